@@ -1,0 +1,204 @@
+//! Pile generators (SPEC §5): the class-uniform default, the unbiased generator, and outliers
+//! (Figure 15). Each draws a [`Scene`] with exactly one green block, from a seeded generator.
+//!
+//! The paper says only "a randomly configured pile of 4 blocks, with the pile always containing
+//! exactly one green block" (Section 5). The class-uniform default is inferred in docs/model.md.
+
+use crate::scene::{BlockId, Color, Scene};
+use rand::seq::SliceRandom;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// How problem instances are drawn. Every kind has exactly one green block, the others red or
+/// blue with probability 1/2 each, and the hand empty.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PileGenerator {
+    /// The default. The number of blocks above green is uniform over `0..n_blocks`; those blocks
+    /// go on green; each remaining block in turn goes, uniformly at random, under the green stack,
+    /// on the table as a new stack, or on top of another (non-green) stack; then the stacks are
+    /// shuffled left to right.
+    ClassUniform {
+        /// Blocks in the pile (at least 1).
+        n_blocks: u16,
+    },
+    /// Each block, in random order, goes on the table as a new stack or on top of one of the
+    /// existing stacks, uniformly over those choices.
+    Unbiased {
+        /// Blocks in the pile (at least 1).
+        n_blocks: u16,
+    },
+    /// A class-uniform pile of `n_blocks` plus a uniform number in `min_outliers..=max_outliers`
+    /// of extra single blocks on the table; the stacks are then shuffled (Figure 15: 0–20).
+    Outliers {
+        /// Blocks in the core pile (at least 1).
+        n_blocks: u16,
+        /// Fewest outlying blocks.
+        min_outliers: u16,
+        /// Most outlying blocks.
+        max_outliers: u16,
+    },
+}
+
+impl Default for PileGenerator {
+    fn default() -> Self {
+        PileGenerator::ClassUniform { n_blocks: 4 }
+    }
+}
+
+impl PileGenerator {
+    /// Draws one pile. Parameters are assumed valid (see `deictic-experiments` for the checks):
+    /// `n_blocks ≥ 1`, `min_outliers ≤ max_outliers`, and at most 65535 blocks in all.
+    pub fn generate<R: Rng + ?Sized>(&self, rng: &mut R) -> Scene {
+        match *self {
+            PileGenerator::ClassUniform { n_blocks } => class_uniform(n_blocks, 0, rng),
+            PileGenerator::Unbiased { n_blocks } => unbiased(n_blocks, rng),
+            PileGenerator::Outliers {
+                n_blocks,
+                min_outliers,
+                max_outliers,
+            } => {
+                let extra = rng.random_range(min_outliers..=max_outliers);
+                class_uniform(n_blocks, extra, rng)
+            }
+        }
+    }
+
+    /// The largest number of blocks a drawn pile can have.
+    pub fn max_blocks(&self) -> usize {
+        match *self {
+            PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks } => {
+                n_blocks as usize
+            }
+            PileGenerator::Outliers {
+                n_blocks,
+                max_outliers,
+                ..
+            } => n_blocks as usize + max_outliers as usize,
+        }
+    }
+}
+
+fn random_other<R: Rng + ?Sized>(rng: &mut R) -> Color {
+    if rng.random_bool(0.5) {
+        Color::Red
+    } else {
+        Color::Blue
+    }
+}
+
+fn class_uniform<R: Rng + ?Sized>(n_blocks: u16, outliers: u16, rng: &mut R) -> Scene {
+    let n = n_blocks.max(1);
+    let above = rng.random_range(0..n);
+    let mut colors = vec![Color::Green];
+    let green = BlockId(0);
+    let new_block = |colors: &mut Vec<Color>, rng: &mut R| {
+        colors.push(random_other(rng));
+        BlockId(colors.len() as u16 - 1)
+    };
+    let mut green_stack = vec![green];
+    for _ in 0..above {
+        green_stack.push(new_block(&mut colors, rng));
+    }
+    let mut others: Vec<Vec<BlockId>> = Vec::new();
+    for _ in 0..(n - 1 - above) {
+        let b = new_block(&mut colors, rng);
+        // Choices: 0 = under the green stack, 1 = new stack, 2.. = on top of another stack.
+        let choice = rng.random_range(0..2 + others.len());
+        match choice {
+            0 => green_stack.insert(0, b),
+            1 => others.push(vec![b]),
+            k => others[k - 2].push(b),
+        }
+    }
+    for _ in 0..outliers {
+        let b = new_block(&mut colors, rng);
+        others.push(vec![b]);
+    }
+    let mut stacks = others;
+    stacks.push(green_stack);
+    stacks.shuffle(rng);
+    Scene::new(colors, stacks, None).expect("generated piles are valid")
+}
+
+fn unbiased<R: Rng + ?Sized>(n_blocks: u16, rng: &mut R) -> Scene {
+    let n = n_blocks.max(1) as usize;
+    let green_at = rng.random_range(0..n);
+    let colors: Vec<Color> = (0..n)
+        .map(|i| {
+            if i == green_at {
+                Color::Green
+            } else {
+                random_other(rng)
+            }
+        })
+        .collect();
+    let mut stacks: Vec<Vec<BlockId>> = Vec::new();
+    for i in 0..n {
+        let b = BlockId(i as u16);
+        let choice = rng.random_range(0..=stacks.len());
+        if choice == stacks.len() {
+            stacks.push(vec![b]);
+        } else {
+            stacks[choice].push(b);
+        }
+    }
+    Scene::new(colors, stacks, None).expect("generated piles are valid")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::DifficultyClass;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64Mcg;
+
+    #[test]
+    fn class_uniform_draws_each_class_about_equally() {
+        let mut rng = Pcg64Mcg::seed_from_u64(7);
+        let gen = PileGenerator::default();
+        let mut counts = [0usize; 4];
+        for _ in 0..8000 {
+            let s = gen.generate(&mut rng);
+            assert_eq!(s.n_blocks(), 4);
+            assert_eq!(s.colors().iter().filter(|&&c| c == Color::Green).count(), 1);
+            counts[s.difficulty_class().unwrap().index()] += 1;
+        }
+        for c in counts {
+            // Each class has probability 1/4: 2000 expected, sd ≈ 39.
+            assert!((1800..2200).contains(&c), "{counts:?}");
+        }
+    }
+
+    #[test]
+    fn unbiased_favours_easy_piles() {
+        let mut rng = Pcg64Mcg::seed_from_u64(8);
+        let gen = PileGenerator::Unbiased { n_blocks: 4 };
+        let mut counts = [0usize; 4];
+        for _ in 0..4000 {
+            let s = gen.generate(&mut rng);
+            assert_eq!(s.n_blocks(), 4);
+            counts[s.difficulty_class().unwrap().index()] += 1;
+        }
+        assert!(counts[0] > counts[3] * 3, "{counts:?}");
+    }
+
+    #[test]
+    fn outliers_add_single_blocks_within_range() {
+        let mut rng = Pcg64Mcg::seed_from_u64(9);
+        let gen = PileGenerator::Outliers {
+            n_blocks: 4,
+            min_outliers: 0,
+            max_outliers: 20,
+        };
+        let mut seen_max = 0;
+        for _ in 0..500 {
+            let s = gen.generate(&mut rng);
+            assert!((4..=24).contains(&s.n_blocks()));
+            assert_ne!(s.difficulty_class(), None);
+            seen_max = seen_max.max(s.n_blocks());
+            assert!(s.difficulty_class().unwrap() <= DifficultyClass::MostDifficult);
+        }
+        assert_eq!(seen_max, 24);
+    }
+}

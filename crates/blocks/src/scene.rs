@@ -1,0 +1,388 @@
+//! A blocks-world state (a [`Scene`]): colored blocks in stacks on a table and a hand holding at most
+//! one block, with the grasp and place operations of paper Section 2.3 / Figure 3 ("the action
+//! works if the robot's hand is empty and the marked object has a clear top", "place ... if the
+//! robot is holding a block and the target object has a clear top").
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A block's color. The paper's blocks are red, green or blue.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Color {
+    /// Red.
+    Red,
+    /// Green: the block the agent must pick up.
+    Green,
+    /// Blue.
+    Blue,
+}
+
+impl Color {
+    /// All colors, in the order red, green, blue.
+    pub const ALL: [Color; 3] = [Color::Red, Color::Green, Color::Blue];
+
+    /// The letter used in pile notation: `r`, `g` or `b`.
+    pub fn letter(self) -> char {
+        match self {
+            Color::Red => 'r',
+            Color::Green => 'g',
+            Color::Blue => 'b',
+        }
+    }
+
+    /// The color written by `letter`, if any.
+    pub fn from_letter(letter: char) -> Option<Color> {
+        match letter {
+            'r' => Some(Color::Red),
+            'g' => Some(Color::Green),
+            'b' => Some(Color::Blue),
+            _ => None,
+        }
+    }
+}
+
+/// The identity of a block within one scene: an index into its color list.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BlockId(pub u16);
+
+/// Something a marker can be bound to: a block, or the table (always clear, never moved).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Object {
+    /// The table.
+    Table,
+    /// A block.
+    Block(BlockId),
+}
+
+/// Difficulty class of a world state: how many blocks are above the green block (paper Section 5:
+/// easy, intermediate, difficult, very/most difficult).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum DifficultyClass {
+    /// The green block is clear.
+    Easy,
+    /// One block on the green block.
+    Intermediate,
+    /// Two blocks on the green block.
+    Difficult,
+    /// Three or more blocks on the green block.
+    MostDifficult,
+}
+
+impl DifficultyClass {
+    /// All classes, easiest first.
+    pub const ALL: [DifficultyClass; 4] = [
+        DifficultyClass::Easy,
+        DifficultyClass::Intermediate,
+        DifficultyClass::Difficult,
+        DifficultyClass::MostDifficult,
+    ];
+
+    /// The class of a green block with `blocks_above` blocks on it.
+    pub fn from_blocks_above(blocks_above: usize) -> Self {
+        match blocks_above {
+            0 => DifficultyClass::Easy,
+            1 => DifficultyClass::Intermediate,
+            2 => DifficultyClass::Difficult,
+            _ => DifficultyClass::MostDifficult,
+        }
+    }
+
+    /// 0 (easy) to 3 (most difficult).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// A short lowercase name: `easy`, `intermediate`, `difficult`, `most_difficult`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DifficultyClass::Easy => "easy",
+            DifficultyClass::Intermediate => "intermediate",
+            DifficultyClass::Difficult => "difficult",
+            DifficultyClass::MostDifficult => "most_difficult",
+        }
+    }
+}
+
+/// A world state: blocks (by identity, with colors), stacks on the table, and the hand.
+///
+/// **Invariants** (checked in [`Scene::new`], kept by every operation): every block is in exactly
+/// one place (one stack position or the hand); no stack is empty. Stacks are listed left to right,
+/// each bottom to top.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Scene {
+    colors: Vec<Color>,
+    stacks: Vec<Vec<BlockId>>,
+    held: Option<BlockId>,
+}
+
+/// Why a list of stacks is not a valid scene.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SceneError {
+    /// A stack has no blocks.
+    #[error("stack {0} is empty")]
+    EmptyStack(usize),
+    /// A block id is out of range or appears twice.
+    #[error("block {0} is missing, out of range or placed twice")]
+    BadBlock(u16),
+    /// More blocks than a scene can index.
+    #[error("too many blocks: {0} (at most 65535)")]
+    TooManyBlocks(usize),
+}
+
+impl Scene {
+    /// A scene from block colors (indexed by [`BlockId`]), stacks (left to right, bottom to top) and
+    /// the held block. Every block must appear exactly once.
+    pub fn new(
+        colors: Vec<Color>,
+        stacks: Vec<Vec<BlockId>>,
+        held: Option<BlockId>,
+    ) -> Result<Self, SceneError> {
+        if colors.len() > u16::MAX as usize {
+            return Err(SceneError::TooManyBlocks(colors.len()));
+        }
+        let mut seen = vec![false; colors.len()];
+        for (i, stack) in stacks.iter().enumerate() {
+            if stack.is_empty() {
+                return Err(SceneError::EmptyStack(i));
+            }
+        }
+        for &BlockId(b) in stacks.iter().flatten().chain(held.iter()) {
+            match seen.get_mut(b as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err(SceneError::BadBlock(b)),
+            }
+        }
+        if let Some(missing) = seen.iter().position(|s| !s) {
+            return Err(SceneError::BadBlock(missing as u16));
+        }
+        Ok(Self {
+            colors,
+            stacks,
+            held,
+        })
+    }
+
+    /// A scene built from stacks of colors (left to right, bottom to top), hand empty. Block ids are
+    /// given in reading order: stack by stack, bottom to top.
+    pub fn from_color_stacks(stacks: &[Vec<Color>]) -> Result<Self, SceneError> {
+        let mut colors = Vec::new();
+        let mut id_stacks = Vec::new();
+        for stack in stacks {
+            let mut ids = Vec::with_capacity(stack.len());
+            for &c in stack {
+                ids.push(BlockId(colors.len() as u16));
+                colors.push(c);
+            }
+            id_stacks.push(ids);
+        }
+        Self::new(colors, id_stacks, None)
+    }
+
+    /// Number of blocks, held block included.
+    pub fn n_blocks(&self) -> usize {
+        self.colors.len()
+    }
+
+    /// Every block's color, indexed by block id.
+    pub fn colors(&self) -> &[Color] {
+        &self.colors
+    }
+
+    /// The color of a block.
+    pub fn color(&self, block: BlockId) -> Color {
+        self.colors[block.0 as usize]
+    }
+
+    /// The stacks, left to right, each bottom to top.
+    pub fn stacks(&self) -> &[Vec<BlockId>] {
+        &self.stacks
+    }
+
+    /// The block in the hand, if any.
+    pub fn held(&self) -> Option<BlockId> {
+        self.held
+    }
+
+    /// Where a block is: `Some((stack index, height))` with height 0 on the table, or `None` if held.
+    pub fn position(&self, block: BlockId) -> Option<(usize, usize)> {
+        for (i, stack) in self.stacks.iter().enumerate() {
+            if let Some(h) = stack.iter().position(|&b| b == block) {
+                return Some((i, h));
+            }
+        }
+        None
+    }
+
+    /// Whether `object` can take a block on top of it: the table always; a block if it is on top of
+    /// its stack. The held block is not clear (nothing can be put on it).
+    pub fn is_clear(&self, object: Object) -> bool {
+        match object {
+            Object::Table => true,
+            Object::Block(b) => self.stacks.iter().any(|s| s.last() == Some(&b)),
+        }
+    }
+
+    /// How many blocks are stacked on `block` (0 for the held block).
+    pub fn blocks_above(&self, block: BlockId) -> usize {
+        match self.position(block) {
+            Some((i, h)) => self.stacks[i].len() - h - 1,
+            None => 0,
+        }
+    }
+
+    /// The green block, if the scene has exactly one.
+    pub fn green_block(&self) -> Option<BlockId> {
+        let mut greens = self
+            .colors
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| c == Color::Green);
+        match (greens.next(), greens.next()) {
+            (Some((i, _)), None) => Some(BlockId(i as u16)),
+            _ => None,
+        }
+    }
+
+    /// Whether the hand holds a green block: the goal of the paper's task.
+    pub fn holds_green(&self) -> bool {
+        self.held.is_some_and(|b| self.color(b) == Color::Green)
+    }
+
+    /// The difficulty class (blocks above the green block), or `None` if the scene has no single
+    /// green block or the green block is held.
+    pub fn difficulty_class(&self) -> Option<DifficultyClass> {
+        let green = self.green_block()?;
+        self.position(green)?;
+        Some(DifficultyClass::from_blocks_above(self.blocks_above(green)))
+    }
+
+    /// Picks up `object` if the hand is empty and it is a clear block. Returns whether it worked;
+    /// on failure the scene is unchanged.
+    pub fn grasp(&mut self, object: Object) -> bool {
+        let Object::Block(b) = object else {
+            return false;
+        };
+        if self.held.is_some() {
+            return false;
+        }
+        let Some(i) = self.stacks.iter().position(|s| s.last() == Some(&b)) else {
+            return false;
+        };
+        self.stacks[i].pop();
+        if self.stacks[i].is_empty() {
+            self.stacks.remove(i);
+        }
+        self.held = Some(b);
+        true
+    }
+
+    /// Puts the held block on `object` if it is clear: on a block, on top of its stack; on the
+    /// table, as a new stack at the right end. Returns whether it worked; on failure the scene is
+    /// unchanged (it fails with an empty hand, on a covered block, and on the held block itself).
+    pub fn place(&mut self, object: Object) -> bool {
+        let Some(h) = self.held else {
+            return false;
+        };
+        match object {
+            Object::Table => self.stacks.push(vec![h]),
+            Object::Block(b) => {
+                let Some(i) = self.stacks.iter().position(|s| s.last() == Some(&b)) else {
+                    return false;
+                };
+                self.stacks[i].push(h);
+            }
+        }
+        self.held = None;
+        true
+    }
+}
+
+impl fmt::Display for Scene {
+    /// Pile notation: stacks separated by spaces, each bottom to top; a held block is shown after
+    /// `hand:`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, stack) in self.stacks.iter().enumerate() {
+            if i > 0 {
+                f.write_str(" ")?;
+            }
+            for &b in stack {
+                write!(f, "{}", self.color(b).letter())?;
+            }
+        }
+        if let Some(h) = self.held {
+            if !self.stacks.is_empty() {
+                f.write_str(" ")?;
+            }
+            write!(f, "hand:{}", self.color(h).letter())?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(s: &str) -> Scene {
+        s.parse().unwrap()
+    }
+
+    #[test]
+    fn grasp_and_place_follow_the_clear_top_rules() {
+        let mut s = scene("gr b");
+        // Covered green cannot be grasped; the table cannot be grasped.
+        assert!(!s.grasp(Object::Block(BlockId(0))));
+        assert!(!s.grasp(Object::Table));
+        assert!(!s.place(Object::Table), "nothing held");
+        assert!(s.grasp(Object::Block(BlockId(1))));
+        assert_eq!(s.held(), Some(BlockId(1)));
+        assert!(!s.grasp(Object::Block(BlockId(0))), "hand is full");
+        assert!(
+            !s.place(Object::Block(BlockId(1))),
+            "cannot place on itself"
+        );
+        assert!(s.place(Object::Table));
+        assert_eq!(s.to_string(), "g b r");
+        assert!(s.grasp(Object::Block(BlockId(2))));
+        assert_eq!(s.to_string(), "g r hand:b");
+        assert!(s.place(Object::Block(BlockId(0))));
+        assert_eq!(s.to_string(), "gb r");
+        assert_eq!(s.difficulty_class(), Some(DifficultyClass::Intermediate));
+    }
+
+    #[test]
+    fn classes_count_blocks_above_green() {
+        assert_eq!(
+            scene("g r b").difficulty_class(),
+            Some(DifficultyClass::Easy)
+        );
+        assert_eq!(
+            scene("rgbb").difficulty_class(),
+            Some(DifficultyClass::Difficult)
+        );
+        assert_eq!(
+            scene("grrrrb").difficulty_class(),
+            Some(DifficultyClass::MostDifficult)
+        );
+        let mut s = scene("g");
+        assert!(s.grasp(Object::Block(BlockId(0))));
+        assert!(s.holds_green());
+        assert_eq!(s.difficulty_class(), None);
+    }
+
+    #[test]
+    fn bad_scenes_are_refused() {
+        assert_eq!(
+            Scene::new(vec![Color::Red], vec![vec![]], None),
+            Err(SceneError::EmptyStack(0))
+        );
+        assert_eq!(
+            Scene::new(vec![Color::Red], vec![vec![BlockId(0)]], Some(BlockId(0))),
+            Err(SceneError::BadBlock(0))
+        );
+        assert_eq!(
+            Scene::new(vec![Color::Red, Color::Red], vec![vec![BlockId(0)]], None),
+            Err(SceneError::BadBlock(1))
+        );
+    }
+}

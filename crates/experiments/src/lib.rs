@@ -1,0 +1,5 @@
+//! deictic-experiments: the top library layer. Text views of scenes for the command line
+//! ([`view`]), and (as the toolkit grows) experiment configs, the runner, metrics and reports.
+//! This is the only library crate that may do file IO.
+
+pub mod view;

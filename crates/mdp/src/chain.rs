@@ -1,0 +1,189 @@
+//! The chain task of the paper's Figure 5a (Section 3): states s0…s6 and the goal g, overt actions
+//! a_l and a_r. a_r moves s_k to s_{k+1} (s6 to g); a_l moves s_k to s_{k−1} and leaves s0 at s0.
+//! Entering g gives 5000 and ends the trial; every other state gives 0.
+//!
+//! The aliased perception of Figure 5b lives in `deictic-perception`, not here.
+
+use crate::world::{FiniteMdp, World};
+use rand::Rng;
+
+/// A state of the chain: `ChainState(k)` is s_k for `k < length`, and `ChainState(length)` is g.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ChainState(pub u8);
+
+/// An overt action on the chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ChainAction {
+    /// a_l: one step toward s0 (s0 stays at s0).
+    Left,
+    /// a_r: one step toward the goal.
+    Right,
+}
+
+impl ChainAction {
+    /// Both actions, in the order a_l, a_r.
+    pub const ALL: [ChainAction; 2] = [ChainAction::Left, ChainAction::Right];
+}
+
+/// The chain task. The paper's is `Chain::paper()`: 7 non-goal states, reward 5000.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Chain {
+    length: u8,
+    goal_reward: f64,
+    start: u8,
+}
+
+impl Chain {
+    /// The chain of Figure 5a: s0…s6, g; reward 5000; trials start in s0.
+    pub fn paper() -> Self {
+        Self {
+            length: 7,
+            goal_reward: 5000.0,
+            start: 0,
+        }
+    }
+
+    /// A chain of `length` non-goal states (at least 1) with the given goal reward; trials start in s0.
+    ///
+    /// # Panics
+    /// If `length` is 0.
+    pub fn new(length: u8, goal_reward: f64) -> Self {
+        assert!(length >= 1, "a chain needs at least one non-goal state");
+        Self {
+            length,
+            goal_reward,
+            start: 0,
+        }
+    }
+
+    /// Number of non-goal states.
+    pub fn length(&self) -> u8 {
+        self.length
+    }
+
+    /// The goal state g.
+    pub fn goal(&self) -> ChainState {
+        ChainState(self.length)
+    }
+
+    /// The deterministic transition.
+    pub fn next(&self, state: ChainState, action: ChainAction) -> ChainState {
+        if state == self.goal() {
+            return state;
+        }
+        match action {
+            ChainAction::Left => ChainState(state.0.saturating_sub(1)),
+            ChainAction::Right => ChainState(state.0 + 1),
+        }
+    }
+}
+
+impl World for Chain {
+    type State = ChainState;
+    type Action = ChainAction;
+
+    fn reset<R: Rng + ?Sized>(&self, _rng: &mut R) -> ChainState {
+        ChainState(self.start)
+    }
+
+    fn step<R: Rng + ?Sized>(
+        &self,
+        state: &ChainState,
+        action: ChainAction,
+        _rng: &mut R,
+    ) -> ChainState {
+        self.next(*state, action)
+    }
+
+    fn reward(&self, state: &ChainState) -> f64 {
+        if *state == self.goal() {
+            self.goal_reward
+        } else {
+            0.0
+        }
+    }
+
+    fn is_goal(&self, state: &ChainState) -> bool {
+        *state == self.goal()
+    }
+}
+
+impl FiniteMdp for Chain {
+    type State = ChainState;
+    type Action = ChainAction;
+
+    fn states(&self) -> Vec<ChainState> {
+        (0..=self.length).map(ChainState).collect()
+    }
+
+    fn actions(&self, state: &ChainState) -> Vec<ChainAction> {
+        if *state == self.goal() {
+            Vec::new()
+        } else {
+            ChainAction::ALL.to_vec()
+        }
+    }
+
+    fn outcomes(&self, state: &ChainState, action: ChainAction) -> Vec<(ChainState, f64)> {
+        vec![(self.next(*state, action), 1.0)]
+    }
+
+    fn reward(&self, state: &ChainState) -> f64 {
+        World::reward(self, state)
+    }
+
+    fn is_terminal(&self, state: &ChainState) -> bool {
+        *state == self.goal()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::{solve_bfs, value_iteration};
+
+    /// Known answer of SPEC §4 / paper Section 3: V*(s) = 5000·0.8^(d(s)−1).
+    const V_STAR: [f64; 7] = [1310.72, 1638.4, 2048.0, 2560.0, 3200.0, 4000.0, 5000.0];
+
+    #[test]
+    fn v_star_of_the_chain_is_the_papers() {
+        let chain = Chain::paper();
+        let bfs = solve_bfs(&chain, 0.8).unwrap();
+        let vi = value_iteration(&chain, 0.8, 1e-9, 10_000).unwrap();
+        for (k, &v) in V_STAR.iter().enumerate() {
+            let s = ChainState(k as u8);
+            assert!((bfs.value(&s).unwrap() - v).abs() < 1e-9, "bfs V*(s{k})");
+            assert!((vi.value(&s).unwrap() - v).abs() < 1e-6, "vi V*(s{k})");
+            assert_eq!(bfs.distance(&s), Some(Some(7 - k as u32)));
+        }
+        assert_eq!(bfs.value(&chain.goal()), Some(0.0));
+    }
+
+    #[test]
+    fn q_star_at_the_aliased_states() {
+        let chain = Chain::paper();
+        let sol = solve_bfs(&chain, 0.8).unwrap();
+        let q = |k: u8, a| sol.action_value(&ChainState(k), a).unwrap();
+        assert!((q(2, ChainAction::Right) - 2048.0).abs() < 1e-9);
+        assert!((q(5, ChainAction::Right) - 4000.0).abs() < 1e-9);
+        assert!((q(2, ChainAction::Left) - 0.8 * 1638.4).abs() < 1e-9);
+        assert!((q(5, ChainAction::Left) - 0.8 * 3200.0).abs() < 1e-9);
+        // a_l at s0 stays at s0.
+        assert!((q(0, ChainAction::Left) - 0.8 * 1310.72).abs() < 1e-9);
+        assert_eq!(
+            sol.optimal_actions(&ChainState(3), 1e-9),
+            vec![ChainAction::Right]
+        );
+    }
+
+    #[test]
+    fn bad_gamma_is_refused() {
+        assert_eq!(
+            solve_bfs(&Chain::paper(), 1.0).unwrap_err(),
+            SolveError::Gamma(1.0)
+        );
+        assert!(value_iteration(&Chain::paper(), -0.1, 1e-9, 10).is_err());
+    }
+
+    use crate::solve::SolveError;
+}

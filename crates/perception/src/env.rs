@@ -1,0 +1,152 @@
+//! What the decision subsystem sees (paper Figure 1): the [`Environment`] trait, internal states
+//! in and internal actions out, and [`Embodied`], which builds one from a world and a sensory-motor
+//! system.
+//!
+//! **API boundary.** Learners are written against [`Environment`] only. It gives no access to
+//! world states: a learner can neither see block positions nor tell aliased states apart.
+
+use crate::internal::{InternalAction, InternalState, SensoryMotor};
+use deictic_mdp::World;
+use rand::Rng;
+
+/// What an internal action brought.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Feedback {
+    /// The reward for the state entered (0 for perceptual actions).
+    pub reward: f64,
+    /// Whether a goal state was entered (the trial is then over).
+    pub goal: bool,
+}
+
+/// The decision subsystem's view of an embodied task.
+pub trait Environment {
+    /// A saved sensory-motor configuration, opaque to the learner.
+    type Snapshot: Clone;
+
+    /// Number of overt actions (indices `0..n_overt`).
+    fn n_overt(&self) -> usize;
+
+    /// Number of perceptual actions (indices `n_overt..n_overt + n_perceptual`).
+    fn n_perceptual(&self) -> usize;
+
+    /// The current internal state `P(s, c)`.
+    fn observe(&self) -> InternalState;
+
+    /// Executes an internal action. Overt actions may change the world; perceptual ones change
+    /// only the configuration.
+    fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback;
+
+    /// Saves the current configuration.
+    fn snapshot(&self) -> Self::Snapshot;
+
+    /// Restores a configuration saved in the *same* world state (between overt actions). Used by
+    /// the option that puts the attention marker back where the chosen view saw the world.
+    fn restore(&mut self, snapshot: &Self::Snapshot);
+}
+
+/// A world and a sensory-motor system joined: the world state and configuration live here.
+#[derive(Clone, Debug)]
+pub struct Embodied<W: World, SM: SensoryMotor<W::State>> {
+    world: W,
+    sensory_motor: SM,
+    state: W::State,
+    config: SM::Config,
+}
+
+impl<W, SM> Embodied<W, SM>
+where
+    W: World,
+    SM: SensoryMotor<W::State, External = W::Action>,
+{
+    /// Joins a world and a sensory-motor system, starting from `state`.
+    pub fn new(world: W, sensory_motor: SM, state: W::State) -> Self {
+        let config = sensory_motor.initial_config(&state);
+        Self {
+            world,
+            sensory_motor,
+            state,
+            config,
+        }
+    }
+
+    /// Starts a new trial: draws a start state and resets the configuration.
+    pub fn reset<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        self.state = self.world.reset(rng);
+        self.config = self.sensory_motor.initial_config(&self.state);
+    }
+
+    /// Starts a new trial from a given world state.
+    pub fn reset_to(&mut self, state: W::State) {
+        self.config = self.sensory_motor.initial_config(&state);
+        self.state = state;
+    }
+
+    /// The world state (for experiments and traces; not part of [`Environment`]).
+    pub fn state(&self) -> &W::State {
+        &self.state
+    }
+
+    /// The configuration (marker bindings).
+    pub fn config(&self) -> &SM::Config {
+        &self.config
+    }
+
+    /// The world.
+    pub fn world(&self) -> &W {
+        &self.world
+    }
+
+    /// The sensory-motor system.
+    pub fn sensory_motor(&self) -> &SM {
+        &self.sensory_motor
+    }
+}
+
+impl<W, SM> Environment for Embodied<W, SM>
+where
+    W: World,
+    SM: SensoryMotor<W::State, External = W::Action>,
+{
+    type Snapshot = SM::Config;
+
+    fn n_overt(&self) -> usize {
+        self.sensory_motor.n_overt()
+    }
+
+    fn n_perceptual(&self) -> usize {
+        self.sensory_motor.n_perceptual()
+    }
+
+    fn observe(&self) -> InternalState {
+        self.sensory_motor.perceive(&self.state, &self.config)
+    }
+
+    fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
+        let next_config = self
+            .sensory_motor
+            .configure(&self.state, action, &self.config);
+        if self.sensory_motor.is_overt(action) {
+            let external = self.sensory_motor.motor(action, &self.config);
+            self.world.step_in_place(&mut self.state, external, rng);
+            self.config = next_config;
+            Feedback {
+                reward: self.world.reward(&self.state),
+                goal: self.world.is_goal(&self.state),
+            }
+        } else {
+            self.config = next_config;
+            Feedback {
+                reward: 0.0,
+                goal: false,
+            }
+        }
+    }
+
+    fn snapshot(&self) -> SM::Config {
+        self.config.clone()
+    }
+
+    fn restore(&mut self, snapshot: &SM::Config) {
+        self.config = snapshot.clone();
+    }
+}

@@ -1,0 +1,25 @@
+//! deictic-perception: the agent's sensory-motor subsystem (paper Sections 2.1.4 and 2.3).
+//!
+//! A [`SensoryMotor`] system has a configuration `C` (marker bindings), a perceptual function
+//! `P: S_E × C → S_I`, a configuration function `I: A_I × C → C` and a motor function
+//! `M: A_I × C → A_E`, all pure, so that the consistency analysis can enumerate them.
+//! [`Figure3`] is the paper's two-marker system for the blocks world; [`AliasedChain`] is the fixed
+//! perception of Figure 5b. [`Embodied`] joins a world and a sensory-motor system into the
+//! [`Environment`] a decision subsystem sees: internal states and internal actions only.
+//!
+//! This crate does not learn and does no file IO.
+
+pub mod chain;
+pub mod env;
+pub mod figure3;
+pub mod internal;
+pub mod plan;
+
+pub use chain::AliasedChain;
+pub use env::{Embodied, Environment, Feedback};
+pub use figure3::{
+    Bindings, Figure3, Figure3Action, Figure3Config, MarkerAspects, Observation, ScanOrder,
+    StackReference,
+};
+pub use internal::{InternalAction, InternalState, SensoryMotor};
+pub use plan::{optimal_plan, Plan, PlanError};
