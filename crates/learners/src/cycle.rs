@@ -1,0 +1,158 @@
+//! Pieces shared by the learners with the overt/perceptual architecture of Figure 7 (the lion and
+//! variance subtraction): the perceptual cycle, the policy decision over `S_t × A_O`, and the best
+//! view for a given overt action (the lion of Equation 18).
+
+use crate::params::TieBreak;
+use crate::report::{TraceEvent, TrialReport};
+use crate::table::QTable;
+use deictic_perception::{Environment, InternalAction, InternalState};
+use rand::Rng;
+
+/// A view collected by the perceptual cycle, with the configuration that produced it.
+pub(crate) struct View<S> {
+    pub state: InternalState,
+    pub snapshot: Option<S>,
+}
+
+/// The fixed settings of a perceptual cycle.
+#[derive(Clone, Copy)]
+pub(crate) struct CycleSettings {
+    pub n_overt: usize,
+    pub n_perceptual_actions: usize,
+    pub length: u32,
+    pub p_prime: f64,
+    pub alpha: f64,
+    pub ties: TieBreak,
+    pub keep_snapshots: bool,
+}
+
+/// The perceptual cycle (Figure 7): `length` perceptual actions from the current view, each chosen
+/// greedily on `table` with probability p' (else at random) and updated by
+/// `Q(s_c, pa) += α(V_I(s') − Q(s_c, pa))`. Fills `views` with the distinct views `S_t`, first the
+/// one seen on entry.
+pub(crate) fn perceptual_cycle<E, R, V>(
+    table: &mut QTable,
+    value: V,
+    settings: CycleSettings,
+    env: &mut E,
+    rng: &mut R,
+    report: &mut TrialReport,
+    views: &mut Vec<View<E::Snapshot>>,
+) where
+    E: Environment,
+    R: Rng + ?Sized,
+    V: Fn(&QTable, InternalState) -> f64,
+{
+    views.clear();
+    let keep = settings.keep_snapshots;
+    let mut current = env.observe();
+    views.push(View {
+        state: current,
+        snapshot: keep.then(|| env.snapshot()),
+    });
+    if settings.n_perceptual_actions == 0 {
+        return;
+    }
+    let range = settings.n_overt..settings.n_overt + settings.n_perceptual_actions;
+    for _ in 0..settings.length {
+        let action = if rng.random::<f64>() < settings.p_prime {
+            table.argmax(current, range.clone(), settings.ties, rng)
+        } else {
+            InternalAction(rng.random_range(range.clone()) as u8)
+        };
+        env.act(action, rng);
+        report.perceptual_actions += 1;
+        let next = env.observe();
+        let target = value(table, next);
+        let q = &mut table.row_mut(current)[action.index()];
+        *q += settings.alpha * (target - *q);
+        if report.record_trace {
+            report.trace.push(TraceEvent::Perceptual {
+                from: current,
+                action,
+                to: next,
+            });
+        }
+        if !views.iter().any(|v| v.state == next) {
+            views.push(View {
+                state: next,
+                snapshot: keep.then(|| env.snapshot()),
+            });
+        }
+        current = next;
+    }
+}
+
+/// The policy decision (Equation 17): the maximum of `score` over `S_t × A_O`.
+/// Returns (view index, action).
+pub(crate) fn policy_decision<S, R, Q>(
+    views: &[View<S>],
+    n_overt: usize,
+    ties: TieBreak,
+    score: Q,
+    rng: &mut R,
+) -> (usize, InternalAction)
+where
+    R: Rng + ?Sized,
+    Q: Fn(InternalState, InternalAction) -> f64,
+{
+    let mut best = (0usize, InternalAction(0));
+    let mut best_q = f64::NEG_INFINITY;
+    let mut n_best = 0u32;
+    for (i, v) in views.iter().enumerate() {
+        for a in 0..n_overt {
+            let action = InternalAction(a as u8);
+            let q = score(v.state, action);
+            if q > best_q {
+                best_q = q;
+                best = (i, action);
+                n_best = 1;
+            } else if q == best_q && ties == TieBreak::Random {
+                n_best += 1;
+                if rng.random_range(0..n_best) == 0 {
+                    best = (i, action);
+                }
+            }
+        }
+    }
+    best
+}
+
+/// The view with the largest `score(s, action)` (Equation 18's lion for `action`).
+pub(crate) fn best_view<S, R, Q>(
+    views: &[View<S>],
+    action: InternalAction,
+    ties: TieBreak,
+    score: Q,
+    rng: &mut R,
+) -> usize
+where
+    R: Rng + ?Sized,
+    Q: Fn(InternalState, InternalAction) -> f64,
+{
+    let mut best = 0;
+    let mut best_q = f64::NEG_INFINITY;
+    let mut n_best = 0u32;
+    for (i, v) in views.iter().enumerate() {
+        let q = score(v.state, action);
+        if q > best_q {
+            best_q = q;
+            best = i;
+            n_best = 1;
+        } else if q == best_q && ties == TieBreak::Random {
+            n_best += 1;
+            if rng.random_range(0..n_best) == 0 {
+                best = i;
+            }
+        }
+    }
+    best
+}
+
+/// The largest `value` over the views: `V_E(x_t) = max_{s ∈ S_t} V_I(s)`.
+pub(crate) fn world_value<S, V: Fn(InternalState) -> f64>(views: &[View<S>], value: V) -> f64 {
+    views
+        .iter()
+        .map(|v| value(v.state))
+        .fold(f64::NEG_INFINITY, f64::max)
+}

@@ -1,0 +1,52 @@
+//! deictic-learners: decision subsystems (paper Sections 2.2 and 4). Each learner sees only
+//! internal states and internal actions through `deictic_perception::Environment`: it never sees a
+//! world state, a block or a difficulty class.
+//!
+//! - [`QLearner`]: plain 1-step Q-learning over all internal actions in one cycle (Figure 2).
+//! - [`Lion`]: the overt cycle with its perceptual subcycle, the lion and suppression (Figure 7);
+//!   with suppression turned off it is the ablation of SPEC §6.
+//! - [`VarianceSubtraction`]: the same architecture ranking decisions by mean − k·std (Section 4.3).
+//! - [`RandomAgent`]: uniform overt actions, the baseline of Figure 11.
+//!
+//! Learners report what they did in a [`TrialReport`] (steps, perceptual actions, one
+//! [`UpdateEvent`] per overt update); experiments attach world-side labels to those events.
+
+mod cycle;
+pub mod lion;
+pub mod params;
+pub mod plain;
+pub mod random;
+pub mod report;
+pub mod table;
+pub mod variance;
+
+pub use lion::Lion;
+pub use params::{
+    Exploration, LionParams, NonLionError, ParamError, PlainQParams, Suppression, TieBreak,
+    Truncation, ValueOver, VarianceParams,
+};
+pub use plain::QLearner;
+pub use random::RandomAgent;
+pub use report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
+pub use table::QTable;
+pub use variance::VarianceSubtraction;
+
+use deictic_perception::Environment;
+use rand::Rng;
+
+/// A decision subsystem that runs whole trials on an [`Environment`].
+pub trait Learner {
+    /// Runs one trial from the environment's current state until a goal is entered or
+    /// `limits.n_quit` overt actions have been taken, learning as it goes. `report` is cleared
+    /// and filled.
+    fn run_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    );
+
+    /// The learner's action-value table, if it has one.
+    fn table(&self) -> Option<&QTable>;
+}

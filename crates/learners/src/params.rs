@@ -1,0 +1,326 @@
+//! Learner parameters, checked once at construction (the linfa pattern of STYLE.md): each struct
+//! here is the unchecked form with public fields; `Lion::new`, `QLearner::new` and
+//! `VarianceSubtraction::new` reject a bad value with a [`ParamError`] naming the field and range.
+//!
+//! The readings of Figure 7 that the paper leaves open (SPEC §6) are enums here, each default the
+//! literal reading; docs/model.md and docs/reproduction.md say why each default is what it is.
+
+use serde::{Deserialize, Serialize};
+
+/// A parameter outside its allowed range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParamError {
+    /// γ must be in [0, 1).
+    #[error("gamma = {0}: must be in [0, 1)")]
+    Gamma(f64),
+    /// α must be in (0, 1].
+    #[error("alpha = {0}: must be in (0, 1]")]
+    Alpha(f64),
+    /// α' must be in [0, α].
+    #[error("alpha_prime = {value}: must be in [0, alpha] = [0, {alpha}]")]
+    AlphaPrime {
+        /// The given α'.
+        value: f64,
+        /// The given α.
+        alpha: f64,
+    },
+    /// p must be in [0, 1].
+    #[error("p = {0}: must be in [0, 1]")]
+    P(f64),
+    /// p' must be in [0, 1].
+    #[error("p_prime = {0}: must be in [0, 1]")]
+    PPrime(f64),
+    /// The initial value must be finite.
+    #[error("initial_value = {0}: must be finite")]
+    InitialValue(f64),
+    /// A suppression threshold must be finite and ≥ 0.
+    #[error("suppression threshold = {0}: must be finite and >= 0")]
+    Threshold(f64),
+    /// A partial-suppression fraction must be in [0, 1].
+    #[error("suppression fraction = {0}: must be in [0, 1]")]
+    Fraction(f64),
+    /// The variance weight k must be finite and ≥ 0.
+    #[error("k = {0}: must be finite and >= 0")]
+    K(f64),
+}
+
+/// How ties among equal action values are broken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TieBreak {
+    /// Uniformly at random among the maxima (the default, SPEC §6).
+    #[default]
+    Random,
+    /// The first maximum in index order.
+    First,
+}
+
+/// Which error moves the non-lion views (Figure 7, Update-Overt-Q-Estimates step 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NonLionError {
+    /// The lion's error, as written: `Q(s, a) += α'·error_lion`.
+    #[default]
+    Lions,
+    /// Each view's own 1-step error: `Q(s, a) += α'·(target − Q(s, a))`.
+    Own,
+}
+
+/// What `V_I(s)` maximizes over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ValueOver {
+    /// Overt actions only (the default: the value of a view is what it promises to do).
+    #[default]
+    Overt,
+    /// All internal actions, perceptual ones included.
+    All,
+}
+
+/// The target used when a trial is cut off by `n_quit`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Truncation {
+    /// Look once more (a perceptual cycle on the last state) and bootstrap from `V_E` as on any
+    /// step (the default: giving up is not a state of zero value).
+    #[default]
+    Bootstrap,
+    /// Make no update for the last overt action.
+    Skip,
+    /// Treat the cut-off like a terminal state of value 0.
+    Zero,
+}
+
+/// What happens to a lion whose 1-step error is negative (Section 4.2 and the Section 6.1 variants).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Suppression {
+    /// Reset to 0 on any negative error (the paper's lion algorithm).
+    Full,
+    /// Reset to 0 only when the error is below −threshold; otherwise the 1-step rule (Section 6.1).
+    Threshold {
+        /// The allowed overestimation.
+        threshold: f64,
+    },
+    /// Reset to `fraction` of the 1-step target ("some fraction (say 95%) of the lower estimate").
+    Partial {
+        /// The fraction, e.g. 0.95.
+        fraction: f64,
+    },
+    /// Never suppress: the 1-step rule always (the ablation).
+    Off,
+}
+
+/// The paper's action-selection rule: follow the policy with probability `p`, else uniform.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Exploration {
+    /// Probability of following the policy, in [0, 1].
+    pub p: f64,
+}
+
+/// Parameters of plain 1-step Q-learning (Figure 2).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlainQParams {
+    /// Learning rate α, in (0, 1].
+    pub alpha: f64,
+    /// Discount γ, in [0, 1).
+    pub gamma: f64,
+    /// Probability of following the policy, in [0, 1].
+    pub p: f64,
+    /// Initial action value.
+    pub initial_value: f64,
+    /// Tie-breaking.
+    pub ties: TieBreak,
+    /// Target at a truncated step.
+    pub truncation: Truncation,
+}
+
+impl Default for PlainQParams {
+    fn default() -> Self {
+        Self {
+            alpha: 0.5,
+            gamma: 0.9,
+            p: 0.9,
+            initial_value: 0.0,
+            ties: TieBreak::Random,
+            truncation: Truncation::Bootstrap,
+        }
+    }
+}
+
+/// Parameters of the lion algorithm (Figure 7).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LionParams {
+    /// Learning rate α of the lion and of perceptual decisions, in (0, 1].
+    pub alpha: f64,
+    /// Learning rate α' of the non-lion views, in [0, α].
+    pub alpha_prime: f64,
+    /// Discount γ, in [0, 1).
+    pub gamma: f64,
+    /// Probability p of following the overt policy.
+    pub p: f64,
+    /// Probability p' of following the perceptual policy.
+    pub p_prime: f64,
+    /// Perceptual actions per perceptual cycle (the paper's n = 4).
+    pub n_perceptual: u32,
+    /// Initial action value.
+    pub initial_value: f64,
+    /// Tie-breaking.
+    pub ties: TieBreak,
+    /// What a negative lion error does.
+    pub suppression: Suppression,
+    /// Which error moves the non-lion views.
+    pub non_lion_error: NonLionError,
+    /// Whether non-lion views move when the lion is suppressed (as written: yes).
+    pub non_lions_when_suppressed: bool,
+    /// What V_I maximizes over.
+    pub value_over: ValueOver,
+    /// Whether the configuration is put back to the one the chosen view saw before the overt action.
+    pub restore_view: bool,
+    /// Target at a truncated step.
+    pub truncation: Truncation,
+}
+
+impl Default for LionParams {
+    fn default() -> Self {
+        Self {
+            alpha: 0.5,
+            alpha_prime: 0.05,
+            gamma: 0.9,
+            p: 0.9,
+            p_prime: 0.9,
+            n_perceptual: 4,
+            initial_value: 0.0,
+            ties: TieBreak::Random,
+            suppression: Suppression::Full,
+            non_lion_error: NonLionError::Lions,
+            non_lions_when_suppressed: true,
+            value_over: ValueOver::Overt,
+            restore_view: false,
+            truncation: Truncation::Bootstrap,
+        }
+    }
+}
+
+/// Parameters of variance subtraction (Section 4.3, after Grefenstette's SAMUEL).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VarianceParams {
+    /// Learning rate α of the chosen decision's running mean and variance, in (0, 1].
+    pub alpha: f64,
+    /// Learning rate of the other views' statistics, in [0, α].
+    pub alpha_prime: f64,
+    /// Discount γ, in [0, 1).
+    pub gamma: f64,
+    /// Probability p of following the overt policy.
+    pub p: f64,
+    /// Probability p' of following the perceptual policy.
+    pub p_prime: f64,
+    /// Perceptual actions per cycle.
+    pub n_perceptual: u32,
+    /// Weight k of the spread in the ranking mean − k·spread.
+    pub k: f64,
+    /// Whether the spread is the standard deviation (true) or the variance (false).
+    pub use_std: bool,
+    /// Tie-breaking.
+    pub ties: TieBreak,
+    /// Target at a truncated step.
+    pub truncation: Truncation,
+}
+
+impl Default for VarianceParams {
+    fn default() -> Self {
+        Self {
+            alpha: 0.5,
+            alpha_prime: 0.05,
+            gamma: 0.9,
+            p: 0.9,
+            p_prime: 0.9,
+            n_perceptual: 4,
+            k: 1.0,
+            use_std: true,
+            ties: TieBreak::Random,
+            truncation: Truncation::Bootstrap,
+        }
+    }
+}
+
+pub(crate) fn check_common(alpha: f64, gamma: f64, p: f64) -> Result<(), ParamError> {
+    if !(alpha > 0.0 && alpha <= 1.0) {
+        return Err(ParamError::Alpha(alpha));
+    }
+    if !(0.0..1.0).contains(&gamma) {
+        return Err(ParamError::Gamma(gamma));
+    }
+    if !(0.0..=1.0).contains(&p) {
+        return Err(ParamError::P(p));
+    }
+    Ok(())
+}
+
+pub(crate) fn check_alpha_prime(alpha_prime: f64, alpha: f64) -> Result<(), ParamError> {
+    if !(alpha_prime >= 0.0 && alpha_prime <= alpha) {
+        return Err(ParamError::AlphaPrime {
+            value: alpha_prime,
+            alpha,
+        });
+    }
+    Ok(())
+}
+
+pub(crate) fn check_p_prime(p_prime: f64) -> Result<(), ParamError> {
+    if !(0.0..=1.0).contains(&p_prime) {
+        return Err(ParamError::PPrime(p_prime));
+    }
+    Ok(())
+}
+
+impl PlainQParams {
+    /// Checks every field against its range.
+    pub fn check(&self) -> Result<(), ParamError> {
+        check_common(self.alpha, self.gamma, self.p)?;
+        if !self.initial_value.is_finite() {
+            return Err(ParamError::InitialValue(self.initial_value));
+        }
+        Ok(())
+    }
+}
+
+impl LionParams {
+    /// Checks every field against its range.
+    pub fn check(&self) -> Result<(), ParamError> {
+        check_common(self.alpha, self.gamma, self.p)?;
+        check_alpha_prime(self.alpha_prime, self.alpha)?;
+        check_p_prime(self.p_prime)?;
+        if !self.initial_value.is_finite() {
+            return Err(ParamError::InitialValue(self.initial_value));
+        }
+        match self.suppression {
+            Suppression::Threshold { threshold }
+                if !(threshold.is_finite() && threshold >= 0.0) =>
+            {
+                Err(ParamError::Threshold(threshold))
+            }
+            Suppression::Partial { fraction } if !(0.0..=1.0).contains(&fraction) => {
+                Err(ParamError::Fraction(fraction))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+impl VarianceParams {
+    /// Checks every field against its range.
+    pub fn check(&self) -> Result<(), ParamError> {
+        check_common(self.alpha, self.gamma, self.p)?;
+        check_alpha_prime(self.alpha_prime, self.alpha)?;
+        check_p_prime(self.p_prime)?;
+        if !(self.k.is_finite() && self.k >= 0.0) {
+            return Err(ParamError::K(self.k));
+        }
+        Ok(())
+    }
+}

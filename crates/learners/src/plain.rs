@@ -1,0 +1,143 @@
+//! Plain 1-step Q-learning (paper Section 2.2, Figure 2), run over all internal actions in one
+//! cycle: perceptual actions are ordinary actions with reward 0. `n_quit` counts overt actions and
+//! `TrialLimits::max_actions` caps all actions of a trial.
+//!
+//! For the chain's Figure 6b the policy can be held fixed (`with_fixed_action`): the control rule
+//! then follows that action with probability p, and `V(x) = Q(x, π(x))` (Equation 11) with π fixed.
+
+use crate::params::{ParamError, PlainQParams, Truncation};
+use crate::report::{TrialLimits, TrialReport, UpdateEvent};
+use crate::table::QTable;
+use crate::Learner;
+use deictic_perception::{Environment, InternalAction, InternalState};
+use rand::Rng;
+
+/// The plain Q-learner.
+#[derive(Clone, Debug)]
+pub struct QLearner {
+    params: PlainQParams,
+    table: QTable,
+    n_overt: usize,
+    n_actions: usize,
+    fixed_action: Option<InternalAction>,
+}
+
+impl QLearner {
+    /// A learner for `n_overt` overt and `n_perceptual` perceptual actions; parameters checked here.
+    pub fn new(
+        params: PlainQParams,
+        n_overt: usize,
+        n_perceptual: usize,
+    ) -> Result<Self, ParamError> {
+        params.check()?;
+        Ok(Self {
+            params,
+            table: QTable::new(n_overt + n_perceptual, params.initial_value),
+            n_overt,
+            n_actions: n_overt + n_perceptual,
+            fixed_action: None,
+        })
+    }
+
+    /// Holds the policy fixed at `action` in every state (Figure 6b's "policy held at optimal").
+    pub fn with_fixed_action(mut self, action: InternalAction) -> Self {
+        self.fixed_action = Some(action);
+        self
+    }
+
+    /// `V(x)`: `max_b Q(x, b)`, or `Q(x, π(x))` under a fixed policy.
+    pub fn state_value(&self, state: InternalState) -> f64 {
+        match self.fixed_action {
+            Some(a) => self.table.get(state, a),
+            None => self.table.max_over(state, 0..self.n_actions),
+        }
+    }
+
+    /// The greedy action `π(x)` (ties as configured; random ties draw from `rng`).
+    pub fn greedy<R: Rng + ?Sized>(&self, state: InternalState, rng: &mut R) -> InternalAction {
+        match self.fixed_action {
+            Some(a) => a,
+            None => self
+                .table
+                .argmax(state, 0..self.n_actions, self.params.ties, rng),
+        }
+    }
+
+    /// One 1-step Q update (Figure 2, steps 4–5): `Q(x, a) += α·(target − Q(x, a))`.
+    /// Returns the error.
+    pub fn update(&mut self, state: InternalState, action: InternalAction, target: f64) -> f64 {
+        let q = &mut self.table.row_mut(state)[action.index()];
+        let error = target - *q;
+        *q += self.params.alpha * error;
+        error
+    }
+}
+
+impl Learner for QLearner {
+    fn run_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    ) {
+        report.clear();
+        let gamma = self.params.gamma;
+        let mut x = env.observe();
+        let mut total = 0u32;
+        loop {
+            let greedy = self.greedy(x, rng);
+            let action = if rng.random::<f64>() < self.params.p {
+                greedy
+            } else {
+                InternalAction(rng.random_range(0..self.n_actions) as u8)
+            };
+            let overt = action.index() < self.n_overt;
+            let step = report.steps;
+            let feedback = env.act(action, rng);
+            total += 1;
+            if overt {
+                report.steps += 1;
+            } else {
+                report.perceptual_actions += 1;
+            }
+            let next = env.observe();
+            let out_of_time = report.steps >= limits.n_quit || total >= limits.max_actions;
+            let target = if feedback.goal {
+                Some(feedback.reward)
+            } else if out_of_time {
+                match self.params.truncation {
+                    Truncation::Bootstrap => Some(feedback.reward + gamma * self.state_value(next)),
+                    Truncation::Zero => Some(feedback.reward),
+                    Truncation::Skip => None,
+                }
+            } else {
+                Some(feedback.reward + gamma * self.state_value(next))
+            };
+            if let Some(target) = target {
+                let error = self.update(x, action, target);
+                if overt {
+                    report.updates.push(UpdateEvent {
+                        step,
+                        state: x,
+                        action,
+                        error,
+                        suppressed: false,
+                    });
+                }
+            }
+            if feedback.goal {
+                report.solved = true;
+                return;
+            }
+            if out_of_time {
+                return;
+            }
+            x = next;
+        }
+    }
+
+    fn table(&self) -> Option<&QTable> {
+        Some(&self.table)
+    }
+}

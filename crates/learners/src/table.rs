@@ -1,0 +1,184 @@
+//! Tabular action values over (internal state, internal action), rows created on first visit
+//! with the initial value (SPEC §6: 0 by default), and the greedy choices over a range of
+//! actions with ties broken at random or by order.
+
+use crate::params::TieBreak;
+use deictic_perception::{InternalAction, InternalState};
+use rand::Rng;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast hasher for 32-bit internal-state keys (multiplicative, Fibonacci hashing). Not
+/// collision-resistant against adversaries, which internal states are not.
+#[derive(Default, Clone, Copy)]
+pub struct StateHasher(u64);
+
+impl Hasher for StateHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+    fn write_u32(&mut self, n: u32) {
+        self.0 = (n as u64 ^ 0x2545_F491).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+/// Action values `Q(s, a)` for every internal state seen, `n_actions` per state.
+#[derive(Clone, Debug)]
+pub struct QTable {
+    n_actions: usize,
+    initial: f64,
+    rows: HashMap<u32, u32, BuildHasherDefault<StateHasher>>,
+    values: Vec<f64>,
+}
+
+impl QTable {
+    /// An empty table; unseen entries read as `initial`.
+    pub fn new(n_actions: usize, initial: f64) -> Self {
+        Self {
+            n_actions,
+            initial,
+            rows: HashMap::default(),
+            values: Vec::new(),
+        }
+    }
+
+    /// Number of actions per state.
+    pub fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    /// Number of internal states with a row.
+    pub fn n_states(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// The row of `state`, created with the initial value if new.
+    pub fn row_mut(&mut self, state: InternalState) -> &mut [f64] {
+        let n = self.n_actions;
+        let next = (self.values.len() / n.max(1)) as u32;
+        let row = *self.rows.entry(state.0).or_insert(next);
+        if row == next {
+            self.values.resize(self.values.len() + n, self.initial);
+        }
+        let start = row as usize * n;
+        &mut self.values[start..start + n]
+    }
+
+    /// The row of `state`, if it has been seen.
+    pub fn row(&self, state: InternalState) -> Option<&[f64]> {
+        let start = *self.rows.get(&state.0)? as usize * self.n_actions;
+        Some(&self.values[start..start + self.n_actions])
+    }
+
+    /// `Q(s, a)`; the initial value if unseen.
+    pub fn get(&self, state: InternalState, action: InternalAction) -> f64 {
+        self.row(state).map_or(self.initial, |r| r[action.index()])
+    }
+
+    /// Sets `Q(s, a)`.
+    pub fn set(&mut self, state: InternalState, action: InternalAction, value: f64) {
+        self.row_mut(state)[action.index()] = value;
+    }
+
+    /// `max_{a ∈ range} Q(s, a)`.
+    pub fn max_over(&self, state: InternalState, range: std::ops::Range<usize>) -> f64 {
+        match self.row(state) {
+            Some(r) => r[range].iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            None => self.initial,
+        }
+    }
+
+    /// An action in `range` with maximal `Q(s, a)`, ties broken as `ties` says.
+    pub fn argmax<R: Rng + ?Sized>(
+        &self,
+        state: InternalState,
+        range: std::ops::Range<usize>,
+        ties: TieBreak,
+        rng: &mut R,
+    ) -> InternalAction {
+        let start = range.start;
+        match self.row(state) {
+            Some(r) => InternalAction((start + argmax_slice(&r[range], ties, rng)) as u8),
+            None => {
+                let n = range.len();
+                let k = match ties {
+                    TieBreak::Random if n > 1 => rng.random_range(0..n),
+                    _ => 0,
+                };
+                InternalAction((start + k) as u8)
+            }
+        }
+    }
+
+    /// Every (state, row) pair, sorted by state, for inspection and output.
+    pub fn entries(&self) -> Vec<(InternalState, &[f64])> {
+        let mut keys: Vec<(u32, u32)> = self.rows.iter().map(|(&k, &v)| (k, v)).collect();
+        keys.sort_unstable();
+        keys.into_iter()
+            .map(|(k, row)| {
+                let start = row as usize * self.n_actions;
+                (
+                    InternalState(k),
+                    &self.values[start..start + self.n_actions],
+                )
+            })
+            .collect()
+    }
+}
+
+/// Index of a maximal element; among equal maxima the first, or one uniformly at random.
+pub fn argmax_slice<R: Rng + ?Sized>(values: &[f64], ties: TieBreak, rng: &mut R) -> usize {
+    let mut best = 0;
+    let mut n_best = 1u32;
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        if v > values[best] {
+            best = i;
+            n_best = 1;
+        } else if v == values[best] && ties == TieBreak::Random {
+            n_best += 1;
+            if rng.random_range(0..n_best) == 0 {
+                best = i;
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn rows_start_at_the_initial_value_and_keep_writes() {
+        let mut t = QTable::new(3, 7.0);
+        assert_eq!(t.get(InternalState(5), InternalAction(1)), 7.0);
+        t.set(InternalState(5), InternalAction(1), 2.0);
+        t.set(InternalState(9), InternalAction(0), 1.0);
+        assert_eq!(t.row(InternalState(5)).unwrap(), &[7.0, 2.0, 7.0]);
+        assert_eq!(t.get(InternalState(9), InternalAction(0)), 1.0);
+        assert_eq!(t.n_states(), 2);
+        assert_eq!(t.max_over(InternalState(5), 1..3), 7.0);
+        assert_eq!(t.max_over(InternalState(5), 1..2), 2.0);
+    }
+
+    #[test]
+    fn argmax_breaks_ties_uniformly_or_by_order() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+        let v = [1.0, 3.0, 3.0, 0.0, 3.0];
+        assert_eq!(argmax_slice(&v, TieBreak::First, &mut rng), 1);
+        let mut counts = [0; 5];
+        for _ in 0..3000 {
+            counts[argmax_slice(&v, TieBreak::Random, &mut rng)] += 1;
+        }
+        assert_eq!(counts[0] + counts[3], 0);
+        for i in [1, 2, 4] {
+            assert!((850..1150).contains(&counts[i]), "{counts:?}");
+        }
+    }
+}

@@ -1,0 +1,244 @@
+//! Variance subtraction (paper Section 4.3, after Grefenstette's SAMUEL): the overt/perceptual
+//! architecture of Figure 7 without the lion's suppression. Each overt decision keeps running
+//! (exponentially weighted) estimates of the mean and variance of its 1-step return
+//! `r + γ·V_E(x')`, and decisions are ranked by `mean − k·spread`, spread the standard deviation
+//! or the variance.
+//!
+//! Updates: with `d = y − mean`, `mean += α·d` and `var = (1 − α)·(var + α·d²)` (the exponentially
+//! weighted variance). The best view for the executed action is updated at α, the other views at
+//! α'; perceptual decisions are updated as in the lion algorithm, toward `V_I(s') = max_a strength`.
+
+use crate::cycle::{
+    best_view, perceptual_cycle, policy_decision, world_value, CycleSettings, View,
+};
+use crate::params::{ParamError, Truncation, VarianceParams};
+use crate::report::{TrialLimits, TrialReport, UpdateEvent};
+use crate::table::QTable;
+use crate::Learner;
+use deictic_perception::{Environment, InternalAction, InternalState};
+use rand::Rng;
+
+/// The variance-subtraction learner.
+#[derive(Clone, Debug)]
+pub struct VarianceSubtraction {
+    params: VarianceParams,
+    mean: QTable,
+    variance: QTable,
+    n_overt: usize,
+    n_perceptual: usize,
+}
+
+/// `mean − k·spread` for one decision.
+fn strength(params: &VarianceParams, mean: f64, variance: f64) -> f64 {
+    let spread = if params.use_std {
+        variance.max(0.0).sqrt()
+    } else {
+        variance
+    };
+    mean - params.k * spread
+}
+
+/// One running-statistics update toward the return sample `y`; returns `y − mean` before it.
+pub fn update_stats(mean: &mut f64, variance: &mut f64, y: f64, alpha: f64) -> f64 {
+    let d = y - *mean;
+    *mean += alpha * d;
+    *variance = (1.0 - alpha) * (*variance + alpha * d * d);
+    d
+}
+
+impl VarianceSubtraction {
+    /// A learner for `n_overt` overt and `n_perceptual` perceptual actions; parameters checked here.
+    pub fn new(
+        params: VarianceParams,
+        n_overt: usize,
+        n_perceptual: usize,
+    ) -> Result<Self, ParamError> {
+        params.check()?;
+        Ok(Self {
+            params,
+            mean: QTable::new(n_overt + n_perceptual, 0.0),
+            variance: QTable::new(n_overt + n_perceptual, 0.0),
+            n_overt,
+            n_perceptual,
+        })
+    }
+
+    /// The ranking value `mean − k·spread` of a decision.
+    pub fn strength(&self, state: InternalState, action: InternalAction) -> f64 {
+        strength(
+            &self.params,
+            self.mean.get(state, action),
+            self.variance.get(state, action),
+        )
+    }
+
+    /// `V_I(s) = max` over overt actions of the strength.
+    pub fn state_value(&self, state: InternalState) -> f64 {
+        (0..self.n_overt)
+            .map(|a| self.strength(state, InternalAction(a as u8)))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Sets the running mean and variance of a decision (tests, warm starts).
+    pub fn preset(
+        &mut self,
+        state: InternalState,
+        action: InternalAction,
+        mean: f64,
+        variance: f64,
+    ) {
+        self.mean.set(state, action, mean);
+        self.variance.set(state, action, variance);
+    }
+
+    /// The running variance table (for inspection).
+    pub fn variance_table(&self) -> &QTable {
+        &self.variance
+    }
+
+    fn perceive<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        rng: &mut R,
+        report: &mut TrialReport,
+        views: &mut Vec<View<E::Snapshot>>,
+    ) {
+        let settings = CycleSettings {
+            n_overt: self.n_overt,
+            n_perceptual_actions: self.n_perceptual,
+            length: self.params.n_perceptual,
+            p_prime: self.params.p_prime,
+            alpha: self.params.alpha,
+            ties: self.params.ties,
+            keep_snapshots: false,
+        };
+        let (params, variance, n_overt) = (self.params, &self.variance, self.n_overt);
+        perceptual_cycle(
+            &mut self.mean,
+            |mean: &QTable, s| {
+                (0..n_overt)
+                    .map(|a| {
+                        let a = InternalAction(a as u8);
+                        strength(&params, mean.get(s, a), variance.get(s, a))
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max)
+            },
+            settings,
+            env,
+            rng,
+            report,
+            views,
+        );
+    }
+
+    fn update<S>(
+        &mut self,
+        step: u32,
+        chosen: InternalState,
+        action: InternalAction,
+        views: &[View<S>],
+        target: f64,
+        report: &mut TrialReport,
+    ) {
+        let mut error = 0.0;
+        for v in views {
+            let alpha = if v.state == chosen {
+                self.params.alpha
+            } else {
+                self.params.alpha_prime
+            };
+            let mut m = self.mean.get(v.state, action);
+            let mut var = self.variance.get(v.state, action);
+            let d = update_stats(&mut m, &mut var, target, alpha);
+            if v.state == chosen {
+                error = d;
+            }
+            self.mean.set(v.state, action, m);
+            self.variance.set(v.state, action, var);
+        }
+        report.updates.push(UpdateEvent {
+            step,
+            state: chosen,
+            action,
+            error,
+            suppressed: false,
+        });
+    }
+}
+
+impl Learner for VarianceSubtraction {
+    fn run_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    ) {
+        report.clear();
+        let gamma = self.params.gamma;
+        let mut views = Vec::with_capacity(8);
+        let mut next_views = Vec::with_capacity(8);
+        self.perceive(env, rng, report, &mut views);
+        loop {
+            let step = report.steps;
+            let (policy_view, policy_action) = policy_decision(
+                &views,
+                self.n_overt,
+                self.params.ties,
+                |s, a| self.strength(s, a),
+                rng,
+            );
+            let random = rng.random::<f64>() >= self.params.p;
+            let action = if random {
+                InternalAction(rng.random_range(0..self.n_overt) as u8)
+            } else {
+                policy_action
+            };
+            let chosen_index = if random {
+                best_view(
+                    &views,
+                    action,
+                    self.params.ties,
+                    |s, a| self.strength(s, a),
+                    rng,
+                )
+            } else {
+                policy_view
+            };
+            let chosen = views[chosen_index].state;
+            let feedback = env.act(action, rng);
+            report.steps += 1;
+            if feedback.goal {
+                report.solved = true;
+                self.update(step, chosen, action, &views, feedback.reward, report);
+                return;
+            }
+            let out_of_time = report.steps >= limits.n_quit
+                || report.steps + report.perceptual_actions >= limits.max_actions;
+            if out_of_time {
+                match self.params.truncation {
+                    Truncation::Bootstrap => {
+                        self.perceive(env, rng, report, &mut next_views);
+                        let target = feedback.reward
+                            + gamma * world_value(&next_views, |s| self.state_value(s));
+                        self.update(step, chosen, action, &views, target, report);
+                    }
+                    Truncation::Zero => {
+                        self.update(step, chosen, action, &views, feedback.reward, report)
+                    }
+                    Truncation::Skip => {}
+                }
+                return;
+            }
+            self.perceive(env, rng, report, &mut next_views);
+            let target =
+                feedback.reward + gamma * world_value(&next_views, |s| self.state_value(s));
+            self.update(step, chosen, action, &views, target, report);
+            std::mem::swap(&mut views, &mut next_views);
+        }
+    }
+
+    fn table(&self) -> Option<&QTable> {
+        Some(&self.mean)
+    }
+}
