@@ -63,6 +63,9 @@ pub fn parse_pile(text: &str) -> Result<Scene, PileParseError> {
                 letter,
                 position: start + 5,
             })?;
+            if colors.len() >= u16::MAX as usize {
+                return Err(PileParseError::TooManyBlocks(colors.len() + 1));
+            }
             held = Some(BlockId(colors.len() as u16));
             colors.push(color);
             continue;

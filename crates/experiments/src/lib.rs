@@ -2,4 +2,13 @@
 //! ([`view`]), and (as the toolkit grows) experiment configs, the runner, metrics and reports.
 //! This is the only library crate that may do file IO.
 
+pub mod analysis;
+pub mod config;
+pub mod output;
+pub mod plots;
+pub mod records;
+pub mod report;
+pub mod run;
+pub mod runner;
+pub mod trace;
 pub mod view;

@@ -10,16 +10,20 @@
 //! This crate does not learn and does no file IO.
 
 pub mod chain;
+pub mod conformance;
 pub mod env;
 pub mod figure3;
 pub mod internal;
 pub mod plan;
 
 pub use chain::AliasedChain;
+pub use conformance::{check_embodied, CheckOptions, ConformanceError, ConformanceReport};
 pub use env::{Embodied, Environment, Feedback};
 pub use figure3::{
     Bindings, Figure3, Figure3Action, Figure3Config, MarkerAspects, Observation, ScanOrder,
     StackReference,
 };
 pub use internal::{InternalAction, InternalState, SensoryMotor};
-pub use plan::{optimal_plan, Plan, PlanError};
+pub use plan::{
+    green_task_lower_bound, green_task_plan, optimal_plan, optimal_plan_astar, Plan, PlanError,
+};

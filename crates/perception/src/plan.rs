@@ -5,10 +5,13 @@
 //!
 //! Planning assumes a deterministic world (the paper's problem-solving tasks).
 
+use crate::figure3::Bindings;
 use crate::internal::{InternalAction, SensoryMotor};
+use deictic_blocks::{Object, Scene};
 use deictic_mdp::World;
 use rand::SeedableRng;
-use std::collections::{HashMap, VecDeque};
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap, VecDeque};
 
 /// A shortest sequence of overt internal actions from a start to a goal.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -92,4 +95,202 @@ where
         }
     }
     Err(PlanError::Unreachable)
+}
+
+/// The shortest overt plan by A* search with an admissible `heuristic` (a lower bound on the steps
+/// still needed from a (state, configuration) pair). Nodes are reopened when a shorter path is
+/// found, so the plan is optimal even if the heuristic is not consistent. With `|_, _| 0` this is
+/// uniform-cost search and agrees with [`optimal_plan`].
+pub fn optimal_plan_astar<W, SM, H>(
+    world: &W,
+    sensory_motor: &SM,
+    start: &W::State,
+    max_states: usize,
+    heuristic: H,
+) -> Result<Plan, PlanError>
+where
+    W: World,
+    SM: SensoryMotor<W::State, External = W::Action>,
+    H: Fn(&W::State, &SM::Config) -> u32,
+{
+    if world.is_goal(start) {
+        return Ok(Plan {
+            actions: Vec::new(),
+        });
+    }
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(0);
+    let root = (start.clone(), sensory_motor.initial_config(start));
+    let mut index: HashMap<(W::State, SM::Config), usize> = HashMap::new();
+    let mut nodes: Vec<(W::State, SM::Config)> = vec![root.clone()];
+    let mut best_g: Vec<u32> = vec![0];
+    let mut parent: Vec<Option<(usize, InternalAction)>> = vec![None];
+    let mut goal_parent: Option<(usize, InternalAction, u32)> = None;
+    index.insert(root.clone(), 0);
+    // Min-heap on (f, −g, insertion order): among equal f the deepest first, which reaches the goal
+    // soon when the bound is tight; the order is deterministic.
+    let mut open = BinaryHeap::new();
+    let mut counter = 0u64;
+    open.push(Reverse((
+        heuristic(&root.0, &root.1),
+        Reverse(0u32),
+        counter,
+        0usize,
+    )));
+    while let Some(Reverse((f, Reverse(g), _, i))) = open.pop() {
+        if let Some((_, _, goal_g)) = goal_parent {
+            if f >= goal_g {
+                break;
+            }
+        }
+        if g > best_g[i] {
+            continue; // a stale entry
+        }
+        let (state, config) = nodes[i].clone();
+        for a in 0..sensory_motor.n_overt() {
+            let action = InternalAction(a as u8);
+            let external = sensory_motor.motor(action, &config);
+            let next_config = sensory_motor.configure(&state, action, &config);
+            let next_state = world.step(&state, external, &mut rng);
+            let g2 = g + 1;
+            if world.is_goal(&next_state) {
+                if goal_parent.is_none_or(|(_, _, gg)| g2 < gg) {
+                    goal_parent = Some((i, action, g2));
+                }
+                continue;
+            }
+            let key = (next_state, next_config);
+            let j = match index.get(&key) {
+                Some(&j) => {
+                    if g2 >= best_g[j] {
+                        continue;
+                    }
+                    best_g[j] = g2;
+                    parent[j] = Some((i, action));
+                    j
+                }
+                None => {
+                    if nodes.len() >= max_states {
+                        return Err(PlanError::TooLarge(nodes.len()));
+                    }
+                    index.insert(key.clone(), nodes.len());
+                    nodes.push(key);
+                    best_g.push(g2);
+                    parent.push(Some((i, action)));
+                    nodes.len() - 1
+                }
+            };
+            counter += 1;
+            let h = heuristic(&nodes[j].0, &nodes[j].1);
+            open.push(Reverse((g2 + h, Reverse(g2), counter, j)));
+        }
+    }
+    let Some((last, action, _)) = goal_parent else {
+        return Err(PlanError::Unreachable);
+    };
+    let mut actions = vec![action];
+    let mut at = last;
+    while let Some((p, a)) = parent[at] {
+        actions.push(a);
+        at = p;
+    }
+    actions.reverse();
+    Ok(Plan { actions })
+}
+
+/// An admissible lower bound on the overt steps left in the green task with the Figure 3 system
+/// (any of its configurations): each block above green needs at least a marker move onto it, a
+/// grasp, a marker move off it and a place (4; 3 if the action marker is already on the top one);
+/// a held non-green block needs a place (and a marker move first if the marker is on it); the green
+/// block needs a grasp (and a marker move first if the marker is not on it).
+pub fn green_task_lower_bound(scene: &Scene, bindings: &Bindings) -> u32 {
+    if scene.holds_green() {
+        return 0;
+    }
+    let Some(green) = scene.green_block() else {
+        return 0;
+    };
+    let marker = bindings.action;
+    let mut h = if marker == Object::Block(green) { 1 } else { 2 };
+    if let Some((stack, height)) = scene.position(green) {
+        let above = &scene.stacks()[stack][height + 1..];
+        h += 4 * above.len() as u32;
+        if above
+            .last()
+            .is_some_and(|&top| marker == Object::Block(top))
+        {
+            h -= 1;
+        }
+    }
+    if let Some(held) = scene.held() {
+        h += 1;
+        if marker == Object::Block(held) {
+            h += 1;
+        }
+    }
+    h
+}
+
+/// The optimal steps of a green-task instance under the Figure 3 system: A* with
+/// [`green_task_lower_bound`]. Exact, and fast even with many outlying blocks.
+pub fn green_task_plan<W, SM>(
+    world: &W,
+    sensory_motor: &SM,
+    start: &Scene,
+    max_states: usize,
+) -> Result<Plan, PlanError>
+where
+    W: World<State = Scene>,
+    SM: SensoryMotor<Scene, External = W::Action, Config = Bindings>,
+{
+    optimal_plan_astar(
+        world,
+        sensory_motor,
+        start,
+        max_states,
+        green_task_lower_bound,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::figure3::{Figure3, Figure3Config, ScanOrder};
+    use deictic_blocks::{BlocksTask, PileGenerator};
+    use rand::SeedableRng;
+
+    #[test]
+    fn astar_with_the_lower_bound_agrees_with_breadth_first_search() {
+        let task = BlocksTask::default();
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(5);
+        for sm in [
+            Figure3::default(),
+            Figure3::new(Figure3Config {
+                scan_order: ScanOrder::LeftToRightBottomUp,
+                ..Figure3Config::default()
+            }),
+        ] {
+            for generator in [
+                PileGenerator::ClassUniform { n_blocks: 4 },
+                PileGenerator::Unbiased { n_blocks: 5 },
+                PileGenerator::ClassUniform { n_blocks: 6 },
+                PileGenerator::Outliers {
+                    n_blocks: 4,
+                    min_outliers: 0,
+                    max_outliers: 2,
+                },
+            ] {
+                for _ in 0..40 {
+                    let scene = generator.generate(&mut rng);
+                    let bfs = optimal_plan(&task, &sm, &scene, 10_000_000).unwrap();
+                    let astar = green_task_plan(&task, &sm, &scene, 10_000_000).unwrap();
+                    assert_eq!(bfs.steps(), astar.steps(), "{scene}");
+                    let h = green_task_lower_bound(&scene, &Bindings::default());
+                    assert!(
+                        h as usize <= bfs.steps(),
+                        "bound {h} above optimum on {scene}"
+                    );
+                }
+            }
+        }
+    }
 }

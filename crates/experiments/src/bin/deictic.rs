@@ -4,8 +4,9 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Object, Scene};
-use deictic_experiments::view;
-use deictic_perception::{optimal_plan, Bindings, Embodied, Environment, Figure3, SensoryMotor};
+use deictic_experiments::{config, output, report, run, trace, view};
+use deictic_perception::{green_task_plan, Bindings, Embodied, Environment, Figure3, SensoryMotor};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Learning to perceive and act: the deictic blocks world of Whitehead & Ballard (1991).
@@ -35,6 +36,56 @@ enum Command {
         /// The pile: stacks separated by spaces, each bottom to top in r, g, b (e.g. "gr b").
         pile: String,
     },
+    /// List the named experiments, one a line, with a one-line description.
+    List,
+    /// Run an experiment (a name from `deictic list`, or a TOML config file).
+    Run(RunArgs),
+    /// Write figures (SVG) and report.md for a result folder, or for a folder of result folders.
+    Report {
+        /// A result folder (with manifest.json), or a folder holding several.
+        dir: PathBuf,
+    },
+    /// Run one trial step by step and print the views, decisions, lions and suppressions.
+    Trace {
+        /// A named experiment or a TOML config with a blocks task.
+        experiment: String,
+        /// Master seed.
+        #[arg(long, default_value_t = 1991)]
+        seed: u64,
+        /// Trials to train before the traced one (the traced trial is number K, 0-based).
+        #[arg(long, default_value_t = 0)]
+        trial: u32,
+    },
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// A named experiment or a TOML config file.
+    experiment: String,
+    /// Number of runs (overrides the config).
+    #[arg(long)]
+    runs: Option<u32>,
+    /// Trials per run (overrides the config).
+    #[arg(long)]
+    trials: Option<u32>,
+    /// Master seed (overrides the config).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Result folder (default: results/NAME).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the config as TOML and exit, without running.
+    #[arg(long)]
+    dump_config: bool,
+    /// Overwrite a result folder that holds results of a different config.
+    #[arg(long)]
+    force: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// A user error: printed with its message, exit code 2.
@@ -85,7 +136,7 @@ fn run(cli: Cli) -> Result<()> {
             let scene = parse_pile_arg(&pile)?;
             let task = BlocksTask::default();
             let sm = Figure3::default();
-            let plan = optimal_plan(&task, &sm, &scene, 5_000_000)?;
+            let plan = green_task_plan(&task, &sm, &scene, 5_000_000)?;
             let mut env = Embodied::new(task, sm, scene);
             let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(0);
             println!("start: {}", env.state());
@@ -101,7 +152,100 @@ fn run(cli: Cli) -> Result<()> {
             }
             println!("optimal_steps={}", plan.steps());
         }
+        Command::List => {
+            for c in config::named_experiments() {
+                println!("{:<22} {}", c.name, c.description);
+            }
+        }
+        Command::Run(args) => run_experiment(args)?,
+        Command::Report { dir } => {
+            let written = report::report_dir(&dir).map_err(|e| match e {
+                report::ReportError::Input(m) => anyhow::Error::from(BadInput(m)),
+                other => anyhow::Error::from(other),
+            })?;
+            for path in written {
+                println!("wrote {}", path.display());
+            }
+        }
+        Command::Trace {
+            experiment,
+            seed,
+            trial,
+        } => {
+            let mut config = load_config(&experiment)?;
+            config.seed = seed;
+            let text = trace::trace(&config, trial).map_err(BadInput)?;
+            print!("{text}");
+        }
     }
+    Ok(())
+}
+
+fn load_config(experiment: &str) -> Result<config::ExperimentConfig> {
+    let path = std::path::Path::new(experiment);
+    if experiment.ends_with(".toml") || path.is_file() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| BadInput(format!("cannot read config {experiment:?}: {e}")))?;
+        config::ExperimentConfig::from_toml(&text)
+            .map_err(|e| BadInput(format!("invalid config {experiment:?}: {e}")).into())
+    } else {
+        config::named(experiment).map_err(|e| BadInput(e.to_string()).into())
+    }
+}
+
+fn run_experiment(args: RunArgs) -> Result<()> {
+    let mut config = load_config(&args.experiment)?;
+    if let Some(r) = args.runs {
+        config.runs = r;
+    }
+    if let Some(t) = args.trials {
+        config.trials = t;
+    }
+    if let Some(s) = args.seed {
+        config.seed = s;
+    }
+    config
+        .check()
+        .map_err(|e| BadInput(format!("invalid option: {e}")))?;
+    if args.dump_config {
+        print!("{}", config.to_toml());
+        return Ok(());
+    }
+    let threads = match args.threads {
+        Some(0) => return Err(BadInput("--threads 0: must be at least 1".to_string()).into()),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("results").join(&config.name));
+    if let Ok(existing) = output::read_manifest(&out) {
+        if existing.config != config && !args.force {
+            return Err(BadInput(format!(
+                "--out {}: holds results of a different config; choose another folder or pass --force",
+                out.display()
+            ))
+            .into());
+        }
+    }
+    std::fs::create_dir_all(&out)
+        .and_then(|_| {
+            let probe = out.join(".write-test");
+            std::fs::write(&probe, b"")?;
+            std::fs::remove_file(&probe)
+        })
+        .map_err(|e| BadInput(format!("--out {}: cannot write there: {e}", out.display())))?;
+    let manifest = run::run_and_write(&config, &out, threads, !args.quiet)?;
+    eprintln!(
+        "{}: {} runs x {} trials in {:.1} s ({} threads); results in {}",
+        config.name,
+        config.runs,
+        config.trials,
+        manifest.wall_time_s,
+        threads,
+        out.display()
+    );
+    eprintln!("next: deictic report {}", out.display());
     Ok(())
 }
 

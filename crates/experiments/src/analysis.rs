@@ -1,0 +1,219 @@
+//! Measurements behind the report's claims (SPEC §7): per-run aggregates over trial windows with
+//! 95 % CIs across runs, learning onsets by class, and the chain measurements of Figure 6b and §3.
+//! Each claim's test (what counts as reproduced) is written next to it in [`crate::report`] and in
+//! docs/reproduction.md.
+
+use crate::records::{Estimate, SummaryRow, TrialRecord};
+use crate::runner::ChainRecord;
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+/// The "end of training" window: the last 100 trials, or the last tenth if there are fewer than
+/// 1000 trials (at least one trial).
+pub fn final_window(n_trials: u32) -> Range<u32> {
+    let width = if n_trials >= 1000 {
+        100
+    } else {
+        (n_trials / 10).max(1)
+    };
+    n_trials - width..n_trials
+}
+
+/// The first-trials window: the first 10 trials (or all, if fewer).
+pub fn first_window(n_trials: u32) -> Range<u32> {
+    0..n_trials.min(10)
+}
+
+/// Groups records by run.
+fn by_run(records: &[TrialRecord]) -> BTreeMap<u32, Vec<&TrialRecord>> {
+    let mut m: BTreeMap<u32, Vec<&TrialRecord>> = BTreeMap::new();
+    for r in records {
+        m.entry(r.run).or_default().push(r);
+    }
+    m
+}
+
+/// Per run, the mean of `f` over the run's trials in `window` (and of class `class`, if given);
+/// then the estimate across runs (runs with no such trial are left out).
+pub fn window_estimate(
+    records: &[TrialRecord],
+    window: Range<u32>,
+    class: Option<u8>,
+    f: impl Fn(&TrialRecord) -> f64,
+) -> Estimate {
+    let per_run = by_run(records).into_values().filter_map(|recs| {
+        let sel: Vec<f64> = recs
+            .iter()
+            .filter(|r| window.contains(&r.trial) && class.is_none_or(|c| r.class == c))
+            .map(|r| f(r))
+            .collect();
+        (!sel.is_empty()).then(|| sel.iter().sum::<f64>() / sel.len() as f64)
+    });
+    Estimate::of(per_run.collect::<Vec<_>>())
+}
+
+/// Per run, the fraction of overt updates of world states of class `class` in `window` that
+/// overestimated; then the estimate across runs.
+pub fn overestimation_estimate(
+    records: &[TrialRecord],
+    window: Range<u32>,
+    class: usize,
+) -> Estimate {
+    let per_run = by_run(records).into_values().filter_map(|recs| {
+        let (mut n, mut over) = (0u64, 0u64);
+        for r in recs.iter().filter(|r| window.contains(&r.trial)) {
+            n += r.updates[class] as u64;
+            over += r.overestimates[class] as u64;
+        }
+        (n > 0).then(|| over as f64 / n as f64)
+    });
+    Estimate::of(per_run.collect::<Vec<_>>())
+}
+
+/// Per run, the ratio of total steps to total optimal steps over `window`; across runs.
+pub fn ratio_to_optimal(records: &[TrialRecord], window: Range<u32>) -> Estimate {
+    let per_run = by_run(records).into_values().filter_map(|recs| {
+        let (mut steps, mut opt) = (0u64, 0u64);
+        for r in recs.iter().filter(|r| window.contains(&r.trial)) {
+            steps += r.steps as u64;
+            opt += r.optimal_steps as u64;
+        }
+        (opt > 0).then(|| steps as f64 / opt as f64)
+    });
+    Estimate::of(per_run.collect::<Vec<_>>())
+}
+
+/// The learning onset of a class: the first trial `t` at which the class's mean steps over trials
+/// `t..t+10` (summary rows, all runs) is at least `drop` steps below its mean over the first
+/// 10 trials. `None` if that never happens.
+pub fn onset(rows: &[SummaryRow], group: &str, drop: f64) -> Option<u32> {
+    let series: Vec<(u32, f64, u32)> = rows
+        .iter()
+        .filter(|r| r.group == group)
+        .map(|r| (r.trial, r.steps_mean, r.n))
+        .collect();
+    let window_mean = |s: &[(u32, f64, u32)]| -> Option<f64> {
+        let n: u32 = s.iter().map(|x| x.2).sum();
+        (n > 0).then(|| s.iter().map(|x| x.1 * x.2 as f64).sum::<f64>() / n as f64)
+    };
+    if series.len() < 20 {
+        return None;
+    }
+    let initial = window_mean(&series[..10])?;
+    (0..series.len() - 10).find_map(|t| {
+        window_mean(&series[t..t + 10])
+            .filter(|&m| m <= initial - drop)
+            .map(|_| series[t].0)
+    })
+}
+
+/// The chain's V_I along the trajectory at the end of each run: per trajectory step, the estimate
+/// across runs.
+pub fn chain_final_values(records: &[ChainRecord]) -> Vec<Estimate> {
+    let mut last: BTreeMap<u32, &ChainRecord> = BTreeMap::new();
+    for r in records {
+        let e = last.entry(r.run).or_insert(r);
+        if r.trial > e.trial {
+            *e = r;
+        }
+    }
+    let len = records.first().map_or(0, |r| r.values.len());
+    (0..len)
+        .map(|t| Estimate::of(last.values().map(|r| r.values[t]).collect::<Vec<_>>()))
+        .collect()
+}
+
+/// The policy at trajectory step `t` on the free chain: per run, the fraction of trials after which
+/// the greedy action there was a_l, the number of times it switched, and whether it was ever a_l;
+/// estimates across runs.
+pub fn chain_policy_instability(
+    records: &[ChainRecord],
+    t: usize,
+) -> (Estimate, Estimate, Estimate) {
+    let mut runs: BTreeMap<u32, Vec<&ChainRecord>> = BTreeMap::new();
+    for r in records {
+        runs.entry(r.run).or_default().push(r);
+    }
+    let mut left = Vec::new();
+    let mut switches = Vec::new();
+    let mut ever = Vec::new();
+    for recs in runs.values_mut() {
+        recs.sort_by_key(|r| r.trial);
+        let g: Vec<u8> = recs
+            .iter()
+            .map(|r| r.greedy.get(t).copied().unwrap_or(1))
+            .collect();
+        left.push(g.iter().filter(|&&a| a == 0).count() as f64 / g.len().max(1) as f64);
+        switches.push(g.windows(2).filter(|w| w[0] != w[1]).count() as f64);
+        ever.push(g.contains(&0) as u8 as f64);
+    }
+    (
+        Estimate::of(left),
+        Estimate::of(switches),
+        Estimate::of(ever),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(run: u32, trial: u32, class: u8, steps: u32) -> TrialRecord {
+        TrialRecord {
+            run,
+            trial,
+            class,
+            steps,
+            solved: steps < 30,
+            optimal_steps: 2,
+            perceptual_actions: 0,
+            updates: [4, 0, 0, 0],
+            overestimates: [1, 0, 0, 0],
+            suppressions: [1, 0, 0, 0],
+        }
+    }
+
+    #[test]
+    fn window_estimates_average_within_runs_first() {
+        // Run 0: steps 2 and 4 in the window (mean 3); run 1: 10 (mean 10). Across runs: 6.5.
+        let r = vec![
+            rec(0, 0, 0, 2),
+            rec(0, 1, 0, 4),
+            rec(1, 0, 0, 10),
+            rec(1, 5, 0, 99),
+        ];
+        let e = window_estimate(&r, 0..2, None, |r| r.steps as f64);
+        assert_eq!(e.n, 2);
+        assert_eq!(e.mean, 6.5);
+        assert_eq!(window_estimate(&r, 0..2, Some(1), |r| r.steps as f64).n, 0);
+        let o = overestimation_estimate(&r, 0..2, 0);
+        assert_eq!(o.mean, 0.25);
+        let q = ratio_to_optimal(&r, 0..2);
+        // Run 0: 6/4 = 1.5; run 1: 10/2 = 5.
+        assert_eq!(q.mean, 3.25);
+    }
+
+    #[test]
+    fn windows_scale_with_the_number_of_trials() {
+        assert_eq!(final_window(1000), 900..1000);
+        assert_eq!(final_window(50), 45..50);
+        assert_eq!(final_window(3), 2..3);
+        assert_eq!(first_window(5), 0..5);
+    }
+
+    #[test]
+    fn chain_instability_counts_switches() {
+        let mk = |trial, g3| ChainRecord {
+            run: 0,
+            trial,
+            steps: 7,
+            values: vec![0.0; 7],
+            greedy: vec![1, 1, 1, g3, 1, 1, 1],
+        };
+        let recs = vec![mk(0, 1), mk(1, 0), mk(2, 0), mk(3, 1)];
+        let (left, switches, ever) = chain_policy_instability(&recs, 3);
+        assert_eq!(left.mean, 0.5);
+        assert_eq!(switches.mean, 2.0);
+        assert_eq!(ever.mean, 1.0);
+    }
+}

@@ -1,0 +1,298 @@
+//! Result folders (SPEC §8): `config.toml`, `trials.csv` (blocks) or `chain.csv` (chain),
+//! `summary.csv`, `manifest.json`. Every file is written to a temporary name and renamed into
+//! place, so no reader sees a half-written file. The manifest records the full config, the seed
+//! derivation, crate version, git revision, wall time, thread count, peak memory and a checksum of
+//! each data file.
+
+use crate::config::ExperimentConfig;
+use crate::records::{summarize, SummaryRow, TrialRecord, TRIAL_HEADER};
+use crate::runner::ChainRecord;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+/// An error reading or writing a result folder.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file could not be written or read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: io::Error,
+    },
+    /// A file's content is not what the toolkit writes.
+    #[error("{path}: {message}")]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes `bytes` to `path` atomically (a temporary file beside it, then a rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    let mut f = fs::File::create(&tmp).map_err(io_err(&tmp))?;
+    f.write_all(bytes).map_err(io_err(&tmp))?;
+    f.sync_all().map_err(io_err(&tmp))?;
+    drop(f);
+    fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// FNV-1a 64-bit checksum of a file's bytes, as 16 hex digits.
+pub fn checksum(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The manifest of a result folder.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Manifest {
+    /// Experiment name.
+    pub name: String,
+    /// The full config.
+    pub config: ExperimentConfig,
+    /// How run seeds derive from the master seed.
+    pub seed_derivation: String,
+    /// deictic-experiments version.
+    pub crate_version: String,
+    /// `git rev-parse HEAD` of the working directory, or `unknown`.
+    pub git_revision: String,
+    /// Wall time of the run in seconds.
+    pub wall_time_s: f64,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Peak resident memory of the process in KiB (Linux `VmHWM`), 0 if unknown.
+    pub peak_rss_kib: u64,
+    /// Internal actions (overt plus perceptual) simulated.
+    pub internal_actions: u64,
+    /// Data files and their FNV-1a checksums.
+    pub files: BTreeMap<String, String>,
+}
+
+/// The git revision of the current directory, or `unknown`.
+pub fn git_revision() -> String {
+    std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .and_then(|o| String::from_utf8(o.stdout).ok())
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|| "unknown".to_string())
+}
+
+/// Peak resident set size of this process in KiB (Linux), 0 elsewhere.
+pub fn peak_rss_kib() -> u64 {
+    fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|v| v.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+/// `trials.csv` as bytes.
+pub fn trials_csv(records: &[TrialRecord]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(TRIAL_HEADER).expect("in-memory write");
+    for r in records {
+        w.write_record(r.fields()).expect("in-memory write");
+    }
+    w.into_inner().expect("in-memory write")
+}
+
+/// `summary.csv` as bytes.
+pub fn summary_csv(rows: &[SummaryRow]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).expect("in-memory write");
+    }
+    w.into_inner().expect("in-memory write")
+}
+
+/// `chain.csv` as bytes: run, trial, steps, then v_t and greedy_t for each trajectory step t.
+pub fn chain_csv(records: &[ChainRecord]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let len = records.first().map_or(0, |r| r.values.len());
+    let mut header = vec!["run".to_string(), "trial".to_string(), "steps".to_string()];
+    header.extend((0..len).map(|t| format!("v_{t}")));
+    header.extend((0..len).map(|t| format!("greedy_{t}")));
+    w.write_record(&header).expect("in-memory write");
+    for r in records {
+        let mut row = vec![r.run.to_string(), r.trial.to_string(), r.steps.to_string()];
+        row.extend(r.values.iter().map(|v| format!("{v}")));
+        row.extend(r.greedy.iter().map(|g| g.to_string()));
+        w.write_record(&row).expect("in-memory write");
+    }
+    w.into_inner().expect("in-memory write")
+}
+
+/// What a finished run produced.
+pub enum RunData {
+    /// Blocks trials.
+    Blocks(Vec<TrialRecord>),
+    /// Chain records.
+    Chain(Vec<ChainRecord>),
+}
+
+/// Writes a whole result folder (creating it). Data files first, the manifest last.
+pub fn write_results(
+    dir: &Path,
+    config: &ExperimentConfig,
+    data: &RunData,
+    wall_time_s: f64,
+    threads: usize,
+) -> Result<Manifest, OutputError> {
+    fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mut files = BTreeMap::new();
+    let mut put = |name: &str, bytes: Vec<u8>| -> Result<(), OutputError> {
+        files.insert(name.to_string(), checksum(&bytes));
+        write_atomic(&dir.join(name), &bytes)
+    };
+    put("config.toml", config.to_toml().into_bytes())?;
+    let internal_actions = match data {
+        RunData::Blocks(records) => {
+            put("trials.csv", trials_csv(records))?;
+            put(
+                "summary.csv",
+                summary_csv(&summarize(records, config.trials)),
+            )?;
+            records
+                .iter()
+                .map(|r| (r.steps + r.perceptual_actions) as u64)
+                .sum()
+        }
+        RunData::Chain(records) => {
+            put("chain.csv", chain_csv(records))?;
+            records.iter().map(|r| r.steps as u64).sum()
+        }
+    };
+    let manifest = Manifest {
+        name: config.name.clone(),
+        config: config.clone(),
+        seed_derivation:
+            "run i uses Pcg64Mcg::seed_from_u64(splitmix64(seed ^ i·0x9E3779B97F4A7C15))"
+                .to_string(),
+        crate_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_revision: git_revision(),
+        wall_time_s,
+        threads,
+        peak_rss_kib: peak_rss_kib(),
+        internal_actions,
+        files,
+    };
+    let json = serde_json::to_string_pretty(&manifest).expect("manifests serialize");
+    write_atomic(&dir.join("manifest.json"), json.as_bytes())?;
+    Ok(manifest)
+}
+
+/// Reads a result folder's manifest.
+pub fn read_manifest(dir: &Path) -> Result<Manifest, OutputError> {
+    let path = dir.join("manifest.json");
+    let text = fs::read_to_string(&path).map_err(io_err(&path))?;
+    serde_json::from_str(&text).map_err(|e| OutputError::Malformed {
+        path,
+        message: e.to_string(),
+    })
+}
+
+/// Reads and checks a data file against the manifest's checksum.
+pub fn read_checked(dir: &Path, manifest: &Manifest, name: &str) -> Result<Vec<u8>, OutputError> {
+    let path = dir.join(name);
+    let bytes = fs::read(&path).map_err(io_err(&path))?;
+    match manifest.files.get(name) {
+        Some(sum) if *sum == checksum(&bytes) => Ok(bytes),
+        Some(_) => Err(OutputError::Malformed {
+            path,
+            message: "checksum differs from manifest.json: the file was changed or truncated"
+                .to_string(),
+        }),
+        None => Err(OutputError::Malformed {
+            path,
+            message: "not listed in manifest.json".to_string(),
+        }),
+    }
+}
+
+/// Reads `trials.csv` of a result folder.
+pub fn read_trials(dir: &Path, manifest: &Manifest) -> Result<Vec<TrialRecord>, OutputError> {
+    let bytes = read_checked(dir, manifest, "trials.csv")?;
+    let path = dir.join("trials.csv");
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    let mut out = Vec::new();
+    for (i, row) in r.records().enumerate() {
+        let row = row.map_err(|e| OutputError::Malformed {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        let fields: Vec<&str> = row.iter().collect();
+        out.push(
+            TrialRecord::from_fields(&fields).map_err(|message| OutputError::Malformed {
+                path: path.clone(),
+                message: format!("row {}: {message}", i + 2),
+            })?,
+        );
+    }
+    Ok(out)
+}
+
+/// Reads `chain.csv` of a result folder.
+pub fn read_chain(dir: &Path, manifest: &Manifest) -> Result<Vec<ChainRecord>, OutputError> {
+    let bytes = read_checked(dir, manifest, "chain.csv")?;
+    let path = dir.join("chain.csv");
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    let n_fields = r
+        .headers()
+        .map_err(|e| OutputError::Malformed {
+            path: path.clone(),
+            message: e.to_string(),
+        })?
+        .len();
+    let len = n_fields.saturating_sub(3) / 2;
+    let mut out = Vec::new();
+    for (i, row) in r.records().enumerate() {
+        let bad = |m: String| OutputError::Malformed {
+            path: path.clone(),
+            message: format!("row {}: {m}", i + 2),
+        };
+        let row = row.map_err(|e| bad(e.to_string()))?;
+        let num = |k: usize| -> Result<f64, OutputError> {
+            row.get(k)
+                .and_then(|s| s.parse::<f64>().ok())
+                .ok_or_else(|| bad(format!("field {k} is not a number")))
+        };
+        out.push(ChainRecord {
+            run: num(0)? as u32,
+            trial: num(1)? as u32,
+            steps: num(2)? as u32,
+            values: (0..len).map(|t| num(3 + t)).collect::<Result<_, _>>()?,
+            greedy: (0..len)
+                .map(|t| num(3 + len + t).map(|v| v as u8))
+                .collect::<Result<_, _>>()?,
+        });
+    }
+    Ok(out)
+}

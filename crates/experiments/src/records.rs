@@ -1,0 +1,311 @@
+//! The tidy per-trial records of SPEC §8 and their summaries across runs (mean and 95 % CI per
+//! trial, overall and by difficulty class). These rows are what the CSV files hold, what the
+//! figures are drawn from, and what the claims of the report are checked against.
+
+use serde::{Deserialize, Serialize};
+
+/// Names of the four difficulty classes, easiest first, as used in column names and figures.
+pub const CLASS_NAMES: [&str; 4] = ["easy", "intermediate", "difficult", "most_difficult"];
+
+/// One trial of one run (a row of `trials.csv`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrialRecord {
+    /// Run index (0-based).
+    pub run: u32,
+    /// Trial index within the run (0-based).
+    pub trial: u32,
+    /// Difficulty class of the instance (0 easy … 3 most difficult; blocks above green at the start).
+    pub class: u8,
+    /// Overt actions taken.
+    pub steps: u32,
+    /// Whether the goal was reached within n_quit.
+    pub solved: bool,
+    /// Optimal overt steps of the instance (from `optimal_plan`).
+    pub optimal_steps: u32,
+    /// Perceptual actions taken.
+    pub perceptual_actions: u32,
+    /// Overt-decision updates whose world state was of each class (easy … most difficult).
+    pub updates: [u32; 4],
+    /// Updates with a negative error (overestimations), by class of the world state.
+    pub overestimates: [u32; 4],
+    /// Suppressed updates, by class of the world state.
+    pub suppressions: [u32; 4],
+}
+
+/// The header of `trials.csv`.
+pub const TRIAL_HEADER: [&str; 19] = [
+    "run",
+    "trial",
+    "class",
+    "steps",
+    "solved",
+    "optimal_steps",
+    "perceptual_actions",
+    "updates_easy",
+    "updates_intermediate",
+    "updates_difficult",
+    "updates_most_difficult",
+    "overestimates_easy",
+    "overestimates_intermediate",
+    "overestimates_difficult",
+    "overestimates_most_difficult",
+    "suppressions_easy",
+    "suppressions_intermediate",
+    "suppressions_difficult",
+    "suppressions_most_difficult",
+];
+
+impl TrialRecord {
+    /// The CSV fields in [`TRIAL_HEADER`] order.
+    pub fn fields(&self) -> Vec<String> {
+        let mut f = vec![
+            self.run.to_string(),
+            self.trial.to_string(),
+            self.class.to_string(),
+            self.steps.to_string(),
+            (self.solved as u8).to_string(),
+            self.optimal_steps.to_string(),
+            self.perceptual_actions.to_string(),
+        ];
+        for arr in [&self.updates, &self.overestimates, &self.suppressions] {
+            f.extend(arr.iter().map(u32::to_string));
+        }
+        f
+    }
+
+    /// Parses one CSV row in [`TRIAL_HEADER`] order.
+    pub fn from_fields(fields: &[&str]) -> Result<Self, String> {
+        if fields.len() != TRIAL_HEADER.len() {
+            return Err(format!(
+                "expected {} fields, found {}",
+                TRIAL_HEADER.len(),
+                fields.len()
+            ));
+        }
+        let num = |i: usize| -> Result<u32, String> {
+            fields[i]
+                .parse::<u32>()
+                .map_err(|_| format!("column {}: not a count: {:?}", TRIAL_HEADER[i], fields[i]))
+        };
+        let arr = |start: usize| -> Result<[u32; 4], String> {
+            Ok([
+                num(start)?,
+                num(start + 1)?,
+                num(start + 2)?,
+                num(start + 3)?,
+            ])
+        };
+        let class = num(2)?;
+        if class > 3 {
+            return Err(format!("column class: {class} is not 0..=3"));
+        }
+        let solved = match fields[4] {
+            "0" => false,
+            "1" => true,
+            other => return Err(format!("column solved: {other:?} is not 0 or 1")),
+        };
+        Ok(Self {
+            run: num(0)?,
+            trial: num(1)?,
+            class: class as u8,
+            steps: num(3)?,
+            solved,
+            optimal_steps: num(5)?,
+            perceptual_actions: num(6)?,
+            updates: arr(7)?,
+            overestimates: arr(11)?,
+            suppressions: arr(15)?,
+        })
+    }
+}
+
+/// Mean and half-width of the 95 % confidence interval (normal approximation, 1.96·sd/√n).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct Estimate {
+    /// Sample mean (NaN-free: 0 when there are no samples).
+    pub mean: f64,
+    /// Half-width of the 95 % CI (0 with fewer than two samples).
+    pub ci95: f64,
+    /// Number of samples.
+    pub n: u32,
+}
+
+impl Estimate {
+    /// The estimate of a sample.
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
+        let (mut n, mut sum, mut sum_sq) = (0u32, 0.0, 0.0);
+        for v in values {
+            n += 1;
+            sum += v;
+            sum_sq += v * v;
+        }
+        if n == 0 {
+            return Self::default();
+        }
+        let mean = sum / n as f64;
+        let ci95 = if n > 1 {
+            let var = ((sum_sq - n as f64 * mean * mean) / (n as f64 - 1.0)).max(0.0);
+            1.96 * (var / n as f64).sqrt()
+        } else {
+            0.0
+        };
+        Self { mean, ci95, n }
+    }
+
+    /// Lower end of the CI.
+    pub fn low(&self) -> f64 {
+        self.mean - self.ci95
+    }
+
+    /// Upper end of the CI.
+    pub fn high(&self) -> f64 {
+        self.mean + self.ci95
+    }
+}
+
+/// One row of `summary.csv`: one trial index, one group (all instances, or one class).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SummaryRow {
+    /// Trial index (0-based).
+    pub trial: u32,
+    /// `all`, or a class name of [`CLASS_NAMES`] (instances of that class at the start).
+    pub group: String,
+    /// Runs whose instance at this trial is in the group.
+    pub n: u32,
+    /// Mean overt steps.
+    pub steps_mean: f64,
+    /// 95 % CI half-width of the steps.
+    pub steps_ci95: f64,
+    /// Fraction solved.
+    pub success_mean: f64,
+    /// 95 % CI half-width of the fraction solved.
+    pub success_ci95: f64,
+    /// Mean optimal steps of the instances.
+    pub optimal_mean: f64,
+    /// Mean perceptual actions.
+    pub perceptual_mean: f64,
+    /// Updates of world states of this class (for `all`: of every class), summed over runs.
+    pub updates: u64,
+    /// Fraction of those updates that overestimated (negative error); NaN-free: 0 when no updates.
+    pub overestimation: f64,
+    /// Fraction of those updates that were suppressed.
+    pub suppression: f64,
+}
+
+/// Summarizes records (any order) into rows sorted by trial, then group (`all` first, then the
+/// classes easiest first). `n_trials` is the number of trials per run.
+pub fn summarize(records: &[TrialRecord], n_trials: u32) -> Vec<SummaryRow> {
+    let mut by_trial: Vec<Vec<&TrialRecord>> = vec![Vec::new(); n_trials as usize];
+    for r in records {
+        if let Some(v) = by_trial.get_mut(r.trial as usize) {
+            v.push(r);
+        }
+    }
+    let mut rows = Vec::with_capacity(n_trials as usize * 5);
+    for (trial, recs) in by_trial.iter().enumerate() {
+        for group in 0..5usize {
+            let members: Vec<&&TrialRecord> = recs
+                .iter()
+                .filter(|r| group == 0 || r.class as usize == group - 1)
+                .collect();
+            let steps = Estimate::of(members.iter().map(|r| r.steps as f64));
+            let success = Estimate::of(members.iter().map(|r| r.solved as u8 as f64));
+            let optimal = Estimate::of(members.iter().map(|r| r.optimal_steps as f64));
+            let perceptual = Estimate::of(members.iter().map(|r| r.perceptual_actions as f64));
+            // Overestimation is by class of the world state updated, over all runs at this trial.
+            let (mut updates, mut over, mut supp) = (0u64, 0u64, 0u64);
+            for r in recs {
+                for c in 0..4 {
+                    if group == 0 || c == group - 1 {
+                        updates += r.updates[c] as u64;
+                        over += r.overestimates[c] as u64;
+                        supp += r.suppressions[c] as u64;
+                    }
+                }
+            }
+            let frac = |k: u64| {
+                if updates == 0 {
+                    0.0
+                } else {
+                    k as f64 / updates as f64
+                }
+            };
+            rows.push(SummaryRow {
+                trial: trial as u32,
+                group: if group == 0 {
+                    "all".to_string()
+                } else {
+                    CLASS_NAMES[group - 1].to_string()
+                },
+                n: steps.n,
+                steps_mean: steps.mean,
+                steps_ci95: steps.ci95,
+                success_mean: success.mean,
+                success_ci95: success.ci95,
+                optimal_mean: optimal.mean,
+                perceptual_mean: perceptual.mean,
+                updates,
+                overestimation: frac(over),
+                suppression: frac(supp),
+            });
+        }
+    }
+    rows
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(run: u32, trial: u32, class: u8, steps: u32, solved: bool) -> TrialRecord {
+        TrialRecord {
+            run,
+            trial,
+            class,
+            steps,
+            solved,
+            optimal_steps: 2,
+            perceptual_actions: 4 * steps,
+            updates: [steps, 0, 0, 0],
+            overestimates: [1, 0, 0, 0],
+            suppressions: [1, 0, 0, 0],
+        }
+    }
+
+    #[test]
+    fn estimate_known_answer() {
+        let e = Estimate::of([1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(e.mean, 2.5);
+        // sd = sqrt(5/3) = 1.29099; ci = 1.96·1.29099/2 = 1.26517
+        assert!((e.ci95 - 1.265_170).abs() < 1e-5, "{e:?}");
+        assert_eq!(Estimate::of([]), Estimate::default());
+    }
+
+    #[test]
+    fn summary_groups_by_class_and_counts_overestimation_by_state_class() {
+        let records = vec![rec(0, 0, 0, 2, true), rec(1, 0, 1, 30, false)];
+        let rows = summarize(&records, 1);
+        assert_eq!(rows.len(), 5);
+        assert_eq!(rows[0].group, "all");
+        assert_eq!(rows[0].n, 2);
+        assert_eq!(rows[0].steps_mean, 16.0);
+        assert_eq!(rows[0].success_mean, 0.5);
+        assert_eq!(rows[1].group, "easy");
+        assert_eq!(rows[1].steps_mean, 2.0);
+        assert_eq!(rows[2].steps_mean, 30.0);
+        // Updates of easy states: 2 + 30, overestimates 2.
+        assert_eq!(rows[1].updates, 32);
+        assert!((rows[1].overestimation - 2.0 / 32.0).abs() < 1e-12);
+        assert_eq!(rows[2].updates, 0);
+        assert_eq!(rows[2].overestimation, 0.0);
+    }
+
+    #[test]
+    fn csv_fields_round_trip() {
+        let r = rec(3, 7, 2, 11, true);
+        let fields = r.fields();
+        let refs: Vec<&str> = fields.iter().map(String::as_str).collect();
+        assert_eq!(TrialRecord::from_fields(&refs).unwrap(), r);
+        assert!(TrialRecord::from_fields(&refs[..5]).is_err());
+    }
+}

@@ -1,0 +1,605 @@
+//! `deictic report`: figures (SVG, laid out like the paper's) and `report.md` for one result
+//! folder, or for a folder of result folders (a reproduction), whose report has the claims table
+//! C1–C10 of SPEC §7: the claim, the measured value with its 95 % CI over runs, reproduced or
+//! not, and the configuration used. Each claim's test is stated in the table itself.
+
+use crate::analysis::{
+    chain_final_values, chain_policy_instability, final_window, first_window, onset,
+    overestimation_estimate, ratio_to_optimal, window_estimate,
+};
+use crate::config::{ExperimentConfig, LearnerConfig, TaskConfig};
+use crate::output::{
+    read_chain, read_checked, read_manifest, read_trials, write_atomic, Manifest, OutputError,
+};
+use crate::plots;
+use crate::records::{summarize, Estimate, SummaryRow, TrialRecord, CLASS_NAMES};
+use deictic_mdp::{solve_bfs, Chain, ChainState};
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// Why a report could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// The folder given is not a result folder or a folder of them.
+    #[error("{0}")]
+    Input(String),
+    /// A result file is missing, unreadable or altered.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A figure could not be drawn.
+    #[error("drawing a figure: {0}")]
+    Plot(#[from] std::io::Error),
+}
+
+/// One experiment's data, loaded and checked.
+pub struct Loaded {
+    /// Its folder.
+    pub dir: PathBuf,
+    /// Its manifest.
+    pub manifest: Manifest,
+    /// Trial records (blocks experiments).
+    pub trials: Vec<TrialRecord>,
+    /// Summary rows (blocks experiments).
+    pub summary: Vec<SummaryRow>,
+    /// Chain records (chain experiments).
+    pub chain: Vec<crate::runner::ChainRecord>,
+}
+
+/// Loads a result folder, checking every data file against the manifest's checksums.
+pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
+    let manifest = read_manifest(dir)?;
+    let (trials, summary, chain) = match manifest.config.task {
+        TaskConfig::Blocks { .. } => {
+            let trials = read_trials(dir, &manifest)?;
+            read_checked(dir, &manifest, "summary.csv")?;
+            let summary = summarize(&trials, manifest.config.trials);
+            (trials, summary, Vec::new())
+        }
+        TaskConfig::Chain { .. } => (Vec::new(), Vec::new(), read_chain(dir, &manifest)?),
+    };
+    Ok(Loaded {
+        dir: dir.to_path_buf(),
+        manifest,
+        trials,
+        summary,
+        chain,
+    })
+}
+
+fn v_star_chain(length: u8, reward: f64) -> Vec<f64> {
+    let chain = Chain::new(length, reward);
+    let sol = solve_bfs(&chain, 0.8).expect("gamma 0.8 is valid");
+    (0..length)
+        .map(|k| sol.value(&ChainState(k)).expect("a chain state"))
+        .collect()
+}
+
+/// Draws the figures of one experiment into its folder; returns the files written.
+pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, ReportError> {
+    let mut written = Vec::new();
+    let dir = &exp.dir;
+    let config = &exp.manifest.config;
+    let mut put = |name: &str| {
+        let p = dir.join(name);
+        written.push(p.clone());
+        p
+    };
+    match config.task {
+        TaskConfig::Chain {
+            length,
+            goal_reward,
+            fixed_policy,
+            ..
+        } => {
+            let v_star = v_star_chain(length, goal_reward);
+            let v_i = chain_final_values(&exp.chain);
+            let name = if fixed_policy {
+                "fig6.svg"
+            } else {
+                "fig6-free-policy.svg"
+            };
+            plots::figure6(&put(name), &v_star, &v_i)?;
+        }
+        TaskConfig::Blocks { generator, .. } => {
+            let run0: Vec<u32> = exp
+                .trials
+                .iter()
+                .filter(|r| r.run == 0)
+                .map(|r| r.steps)
+                .collect();
+            let outliers = matches!(generator, deictic_blocks::PileGenerator::Outliers { .. });
+            if outliers {
+                plots::figure15(&put("fig15.svg"), &exp.summary)?;
+            } else {
+                plots::figure10(&put("fig10.svg"), &run0)?;
+                let random_rows = random.map_or(&[][..], |r| r.summary.as_slice());
+                plots::figure11(&put("fig11.svg"), &exp.summary, random_rows)?;
+                plots::figure12(&put("fig12.svg"), &exp.summary)?;
+                plots::figure13(&put("fig13.svg"), &exp.summary)?;
+                plots::figure14(&put("fig14.svg"), &exp.summary)?;
+            }
+        }
+    }
+    Ok(written)
+}
+
+/// Whether a claim was reproduced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// The measurement meets the claim's stated test.
+    Reproduced,
+    /// It does not.
+    NotReproduced,
+    /// The experiment it needs is not in the folder.
+    Missing,
+}
+
+impl Verdict {
+    fn of(ok: bool) -> Self {
+        if ok {
+            Verdict::Reproduced
+        } else {
+            Verdict::NotReproduced
+        }
+    }
+
+    /// The table's wording.
+    pub fn text(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "reproduced",
+            Verdict::NotReproduced => "**not reproduced**",
+            Verdict::Missing => "missing (experiment not run)",
+        }
+    }
+}
+
+/// One row of the claims table.
+#[derive(Clone, Debug)]
+pub struct ClaimRow {
+    /// C1 … C10.
+    pub id: &'static str,
+    /// The paper's claim and the test applied.
+    pub claim: String,
+    /// What was measured (with 95 % CIs).
+    pub measured: String,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The experiment(s) and key parameters used.
+    pub config: String,
+}
+
+fn est(e: &Estimate) -> String {
+    format!("{:.2} ± {:.2}", e.mean, e.ci95)
+}
+
+fn pct(e: &Estimate) -> String {
+    format!("{:.1} % ± {:.1}", 100.0 * e.mean, 100.0 * e.ci95)
+}
+
+/// A short description of an experiment's config for the table.
+pub fn describe_config(c: &ExperimentConfig) -> String {
+    let learner = match c.learner {
+        LearnerConfig::Lion(p) => format!(
+            "lion α={} α'={} γ={} p={} p'={} n={} non-lion error={:?} restore view={} suppression={:?}",
+            p.alpha, p.alpha_prime, p.gamma, p.p, p.p_prime, p.n_perceptual, p.non_lion_error, p.restore_view, p.suppression
+        ),
+        LearnerConfig::PlainQ(p) => format!("plain Q α={} γ={} p={}", p.alpha, p.gamma, p.p),
+        LearnerConfig::VarianceSubtraction(p) => format!(
+            "variance subtraction α={} α'={} γ={} k={} {}",
+            p.alpha, p.alpha_prime, p.gamma, p.k, if p.use_std { "std" } else { "variance" }
+        ),
+        LearnerConfig::Random => "random".to_string(),
+    };
+    format!(
+        "`{}`: {} runs × {} trials, n_quit={}, seed {}; {}",
+        c.name, c.runs, c.trials, c.n_quit, c.seed, learner
+    )
+}
+
+fn missing(id: &'static str, claim: &str, needs: &str) -> ClaimRow {
+    ClaimRow {
+        id,
+        claim: claim.to_string(),
+        measured: format!("needs `{needs}`"),
+        verdict: Verdict::Missing,
+        config: String::new(),
+    }
+}
+
+/// Steady-state (final window) figures of a blocks experiment.
+struct Final {
+    steps: Estimate,
+    failure: Estimate,
+    class_failure: Vec<Estimate>,
+}
+
+fn final_of(exp: &Loaded) -> Final {
+    let w = final_window(exp.manifest.config.trials);
+    Final {
+        steps: window_estimate(&exp.trials, w.clone(), None, |r| r.steps as f64),
+        failure: window_estimate(&exp.trials, w.clone(), None, |r| (!r.solved) as u8 as f64),
+        class_failure: (0..4)
+            .map(|c| {
+                window_estimate(&exp.trials, w.clone(), Some(c), |r| {
+                    (!r.solved) as u8 as f64
+                })
+            })
+            .collect(),
+    }
+}
+
+/// Evaluates the claims C1–C10 on the experiments found (by name).
+pub fn claims(exps: &BTreeMap<String, Loaded>) -> Vec<ClaimRow> {
+    let mut rows = Vec::new();
+    // C1: V* on the chain, by the exact solver.
+    let expected = [1310.72, 1638.4, 2048.0, 2560.0, 3200.0, 4000.0, 5000.0];
+    let v = v_star_chain(7, 5000.0);
+    let max_err = v
+        .iter()
+        .zip(expected)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    rows.push(ClaimRow {
+        id: "C1",
+        claim: "V*(s0…s6) = 1310.72, 1638.4, 2048, 2560, 3200, 4000, 5000 for γ = 0.8 (Fig. 6a). Test: exact solver within 1e-9.".into(),
+        measured: format!("{} (max error {max_err:.1e})", v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ")),
+        verdict: Verdict::of(max_err < 1e-9),
+        config: "`solve_bfs` on `Chain::paper()`, γ = 0.8".into(),
+    });
+    // C2: V_I(s'2,5) between 2048 and 4000, aberrational maximum at t = 2.
+    let c2 = "V_I(s'2,5) between 2048 and 4000; aberrational maximum at t = 2 (Fig. 6b). Test: the 95 % CI of V_I(s'2,5) inside [2048, 4000] and V_I(t=2) > V_I(t=1), V_I(t=3).";
+    match exps.get("chain-fixed") {
+        Some(e) => {
+            let vi = chain_final_values(&e.chain);
+            let ok = vi.len() >= 4
+                && vi[2].low() >= 2048.0
+                && vi[2].high() <= 4000.0
+                && vi[2].mean > vi[1].mean
+                && vi[2].mean > vi[3].mean;
+            rows.push(ClaimRow {
+                id: "C2",
+                claim: c2.into(),
+                measured: format!(
+                    "V_I along t=0..6: {}",
+                    vi.iter()
+                        .map(|e| format!("{:.0} ± {:.0}", e.mean, e.ci95))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                verdict: Verdict::of(ok),
+                config: describe_config(&e.manifest.config),
+            });
+        }
+        None => rows.push(missing("C2", c2, "chain-fixed")),
+    }
+    // C3: the free policy is unstable at s'3.
+    let c3 = "With the policy free, s'3 turns toward s'2,5 and the policy oscillates (§3). Test: in at least half of the runs the greedy action at s'3 turns to a_l at some point, and it switches at least twice per run on average.";
+    match exps.get("chain-free") {
+        Some(e) => {
+            let (left, switches, ever) = chain_policy_instability(&e.chain, 3);
+            let ok = ever.mean >= 0.5 && switches.mean >= 2.0;
+            rows.push(ClaimRow {
+                id: "C3",
+                claim: c3.into(),
+                measured: format!(
+                    "greedy a_l at s'3 at some point in {} of runs; after {} of trials; {} switches per run",
+                    pct(&ever),
+                    pct(&left),
+                    est(&switches)
+                ),
+                verdict: Verdict::of(ok),
+                config: describe_config(&e.manifest.config),
+            });
+        }
+        None => rows.push(missing("C3", c3, "chain-free")),
+    }
+    // C4: the lion's learning curve.
+    let c4 = "Lion: ≈30 steps at first; steady state just under 12 steps/trial, ≈125 % of optimal; < 5 % failure after 1000 trials; a random agent stays near 30 (Figs. 10, 11). Test: first-10-trial steps ≥ 25; final steps in [10.5, 12.5]; final steps/optimal in [1.15, 1.35]; final failure < 5 %; random ≥ 27 steps.";
+    match (exps.get("lion"), exps.get("random")) {
+        (Some(l), Some(r)) => {
+            let n = l.manifest.config.trials;
+            let first = window_estimate(&l.trials, first_window(n), None, |r| r.steps as f64);
+            let f = final_of(l);
+            let ratio = ratio_to_optimal(&l.trials, final_window(n));
+            let random = window_estimate(&r.trials, 0..r.manifest.config.trials, None, |r| {
+                r.steps as f64
+            });
+            let ok = first.mean >= 25.0
+                && (10.5..=12.5).contains(&f.steps.mean)
+                && (1.15..=1.35).contains(&ratio.mean)
+                && f.failure.mean < 0.05
+                && random.mean >= 27.0;
+            rows.push(ClaimRow {
+                id: "C4",
+                claim: c4.into(),
+                measured: format!(
+                    "first 10 trials {} steps; final {} steps, {} of optimal (×{}); final failure {}; random {} steps",
+                    est(&first), est(&f.steps), pct(&ratio), est(&ratio), pct(&f.failure), est(&random)
+                ),
+                verdict: Verdict::of(ok),
+                config: describe_config(&l.manifest.config),
+            });
+        }
+        _ => rows.push(missing("C4", c4, "lion and random")),
+    }
+    // C5: order of learning by class.
+    let c5 = "Classes learned in order: easy at once, intermediate after 10–20 trials, difficult 50–60, most difficult 70–80; most difficult fails ≈10 % at the end (Figs. 12, 13). Test: onsets (first trial where the class's 10-trial mean steps is 2 below its first-10 mean) in class order, and final most-difficult failure in [5 %, 15 %].";
+    match exps.get("lion") {
+        Some(l) => {
+            let onsets: Vec<Option<u32>> = CLASS_NAMES
+                .iter()
+                .map(|g| onset(&l.summary, g, 2.0))
+                .collect();
+            let f = final_of(l);
+            let ordered =
+                onsets.iter().all(Option::is_some) && onsets.windows(2).all(|w| w[0] <= w[1]);
+            let md = &f.class_failure[3];
+            let ok = ordered && (0.05..=0.15).contains(&md.mean);
+            rows.push(ClaimRow {
+                id: "C5",
+                claim: c5.into(),
+                measured: format!(
+                    "onsets (trial): {}; final failure by class: {}",
+                    onsets
+                        .iter()
+                        .zip(CLASS_NAMES)
+                        .map(|(o, n)| format!(
+                            "{n} {}",
+                            o.map_or("never".into(), |t| t.to_string())
+                        ))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    f.class_failure
+                        .iter()
+                        .zip(CLASS_NAMES)
+                        .map(|(e, n)| format!("{n} {}", pct(e)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                verdict: Verdict::of(ok),
+                config: describe_config(&l.manifest.config),
+            });
+        }
+        None => rows.push(missing("C5", c5, "lion")),
+    }
+    // C6: overestimation fractions.
+    let c6 = "Overestimation falls first for easy states; after 1000 trials ≈5 % (easy) to ≈45 % (most difficult) (Fig. 14). Test: final easy ≤ 10 % and the lowest class; final most difficult in [35 %, 55 %].";
+    match exps.get("lion") {
+        Some(l) => {
+            let w = final_window(l.manifest.config.trials);
+            let over: Vec<Estimate> = (0..4)
+                .map(|c| overestimation_estimate(&l.trials, w.clone(), c))
+                .collect();
+            let ok = over[0].mean <= 0.10
+                && over.iter().skip(1).all(|e| e.mean >= over[0].mean)
+                && (0.35..=0.55).contains(&over[3].mean);
+            rows.push(ClaimRow {
+                id: "C6",
+                claim: c6.into(),
+                measured: format!(
+                    "final overestimation: {}",
+                    over.iter()
+                        .zip(CLASS_NAMES)
+                        .map(|(e, n)| format!("{n} {}", pct(e)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                verdict: Verdict::of(ok),
+                config: describe_config(&l.manifest.config),
+            });
+        }
+        None => rows.push(missing("C6", c6, "lion")),
+    }
+    // C7: outliers.
+    let c7 = "With 0–20 outlying blocks: comparable, slightly slower, slightly lower success (Fig. 15). Test: final steps between 0 and 3 above the lion's, final failure between 0 and 10 points above.";
+    match (exps.get("lion-outliers"), exps.get("lion")) {
+        (Some(o), Some(l)) => {
+            let (fo, fl) = (final_of(o), final_of(l));
+            let ds = fo.steps.mean - fl.steps.mean;
+            let df = fo.failure.mean - fl.failure.mean;
+            let ok = (0.0..=3.0).contains(&ds) && (0.0..=0.10).contains(&df);
+            rows.push(ClaimRow {
+                id: "C7",
+                claim: c7.into(),
+                measured: format!(
+                    "final steps {} vs lion {} (Δ {ds:+.2}); failure {} vs {} (Δ {:+.1} points); most-difficult failure {}",
+                    est(&fo.steps), est(&fl.steps), pct(&fo.failure), pct(&fl.failure), 100.0 * df, pct(&fo.class_failure[3])
+                ),
+                verdict: Verdict::of(ok),
+                config: describe_config(&o.manifest.config),
+            });
+        }
+        _ => rows.push(missing("C7", c7, "lion-outliers and lion")),
+    }
+    // C8: variance subtraction performs poorly.
+    let c8 = "Variance subtraction performs poorly on the blocks task (§4.3). Test: its final failure at least 20 points above the lion's.";
+    match (exps.get("variance-subtraction"), exps.get("lion")) {
+        (Some(v), Some(l)) => {
+            let (fv, fl) = (final_of(v), final_of(l));
+            let ok = fv.failure.mean >= fl.failure.mean + 0.20;
+            rows.push(ClaimRow {
+                id: "C8",
+                claim: c8.into(),
+                measured: format!(
+                    "final failure {} (lion {}); final steps {} (lion {})",
+                    pct(&fv.failure),
+                    pct(&fl.failure),
+                    est(&fv.steps),
+                    est(&fl.steps)
+                ),
+                verdict: Verdict::of(ok),
+                config: describe_config(&v.manifest.config),
+            });
+        }
+        _ => rows.push(missing("C8", c8, "variance-subtraction and lion")),
+    }
+    // C9: plain Q does not learn.
+    let c9 =
+        "Plain Q-learning does not learn the blocks task (§1, §7). Test: final failure ≥ 50 %.";
+    match exps.get("plain-q") {
+        Some(p) => {
+            let f = final_of(p);
+            rows.push(ClaimRow {
+                id: "C9",
+                claim: c9.into(),
+                measured: format!(
+                    "final failure {}; final steps {}",
+                    pct(&f.failure),
+                    est(&f.steps)
+                ),
+                verdict: Verdict::of(f.failure.mean >= 0.5),
+                config: describe_config(&p.manifest.config),
+            });
+        }
+        None => rows.push(missing("C9", c9, "plain-q")),
+    }
+    // C10: n_quit = 40.
+    let c10 = "n_quit = 40 lets the agent solve even the most difficult instances (note 12). Test: final most-difficult failure ≤ 5 %.";
+    match exps.get("lion-nquit40") {
+        Some(e) => {
+            let f = final_of(e);
+            rows.push(ClaimRow {
+                id: "C10",
+                claim: c10.into(),
+                measured: format!(
+                    "final most-difficult failure {}; all classes {}",
+                    pct(&f.class_failure[3]),
+                    pct(&f.failure)
+                ),
+                verdict: Verdict::of(f.class_failure[3].mean <= 0.05),
+                config: describe_config(&e.manifest.config),
+            });
+        }
+        None => rows.push(missing("C10", c10, "lion-nquit40")),
+    }
+    rows
+}
+
+/// The claims table as Markdown.
+pub fn claims_table(rows: &[ClaimRow]) -> String {
+    let mut s = String::from("| id | claim and test | measured (mean ± 95 % CI over runs) | verdict | configuration |\n|---|---|---|---|---|\n");
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            r.id,
+            r.claim.replace('|', "\\|"),
+            r.measured.replace('|', "\\|"),
+            r.verdict.text(),
+            r.config.replace('|', "\\|")
+        );
+    }
+    s
+}
+
+/// Final-window table of one blocks experiment, by class.
+fn experiment_table(exp: &Loaded) -> String {
+    let c = &exp.manifest.config;
+    let w = final_window(c.trials);
+    let mut s = format!(
+        "Trials {}–{} (final window), mean ± 95 % CI over runs:\n\n| group | steps | failure | overestimation |\n|---|---|---|---|\n",
+        w.start,
+        w.end - 1
+    );
+    let all_steps = window_estimate(&exp.trials, w.clone(), None, |r| r.steps as f64);
+    let all_fail = window_estimate(&exp.trials, w.clone(), None, |r| (!r.solved) as u8 as f64);
+    let _ = writeln!(s, "| all | {} | {} | |", est(&all_steps), pct(&all_fail));
+    for (k, name) in CLASS_NAMES.iter().enumerate() {
+        let steps = window_estimate(&exp.trials, w.clone(), Some(k as u8), |r| r.steps as f64);
+        let fail = window_estimate(&exp.trials, w.clone(), Some(k as u8), |r| {
+            (!r.solved) as u8 as f64
+        });
+        let over = overestimation_estimate(&exp.trials, w.clone(), k);
+        let _ = writeln!(
+            s,
+            "| {name} | {} | {} | {} |",
+            est(&steps),
+            pct(&fail),
+            pct(&over)
+        );
+    }
+    s
+}
+
+fn relative(from: &Path, to: &Path) -> String {
+    to.strip_prefix(from).unwrap_or(to).display().to_string()
+}
+
+/// Writes figures and `report.md` for `dir`; returns the files written.
+pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    if !dir.is_dir() {
+        return Err(ReportError::Input(format!(
+            "{}: not a folder",
+            dir.display()
+        )));
+    }
+    let mut written = Vec::new();
+    if dir.join("manifest.json").is_file() {
+        let exp = load(dir)?;
+        let figs = figures(&exp, None)?;
+        let mut md = format!(
+            "# {}\n\n{}\n\n{}\n\n",
+            exp.manifest.name,
+            exp.manifest.config.description,
+            describe_config(&exp.manifest.config)
+        );
+        if !exp.trials.is_empty() {
+            md.push_str(&experiment_table(&exp));
+        }
+        for f in &figs {
+            let _ = writeln!(md, "\n![{}]({})", relative(dir, f), relative(dir, f));
+        }
+        let path = dir.join("report.md");
+        write_atomic(&path, md.as_bytes())?;
+        written.extend(figs);
+        written.push(path);
+        return Ok(written);
+    }
+    let mut exps = BTreeMap::new();
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| ReportError::Input(format!("{}: {e}", dir.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("manifest.json").is_file())
+        .collect();
+    entries.sort();
+    if entries.is_empty() {
+        return Err(ReportError::Input(format!(
+            "{}: no result folders here (a result folder holds manifest.json; run `deictic run NAME` first)",
+            dir.display()
+        )));
+    }
+    for p in entries {
+        let exp = load(&p)?;
+        exps.insert(exp.manifest.name.clone(), exp);
+    }
+    let mut md = String::from("# Reproduction of Whitehead & Ballard (1991)\n\nGenerated by `deictic report`. Each claim of the paper (SPEC §7) beside what this toolkit measures. Confidence intervals are 1.96 standard errors over runs; \"final\" means the last 100 trials (or the last tenth of a shorter run).\n\n## Claims\n\n");
+    let rows = claims(&exps);
+    md.push_str(&claims_table(&rows));
+    md.push_str("\n## Experiments\n");
+    for exp in exps.values() {
+        let figs = figures(exp, exps.get("random"))?;
+        let _ = writeln!(
+            md,
+            "\n### {}\n\n{}\n\n{}  \nwall time {:.1} s, {} threads, peak memory {} MiB, git {}\n",
+            exp.manifest.name,
+            exp.manifest.config.description,
+            describe_config(&exp.manifest.config),
+            exp.manifest.wall_time_s,
+            exp.manifest.threads,
+            exp.manifest.peak_rss_kib / 1024,
+            exp.manifest.git_revision
+        );
+        if !exp.trials.is_empty() {
+            md.push_str(&experiment_table(exp));
+        }
+        for f in &figs {
+            let _ = writeln!(md, "\n![{}]({})", relative(dir, f), relative(dir, f));
+        }
+        written.extend(figs);
+    }
+    let path = dir.join("report.md");
+    write_atomic(&path, md.as_bytes())?;
+    written.push(path);
+    Ok(written)
+}

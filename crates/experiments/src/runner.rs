@@ -1,0 +1,353 @@
+//! The experiment runner: runs × trials, one seeded generator per run derived from the master seed
+//! and the run index, runs in parallel (rayon) with results collected in run order, so the output
+//! is the same bits for any thread count.
+//!
+//! The learner sees only `Environment`; the runner wraps it in [`ClassLog`] to label each overt
+//! step with the difficulty class of the world state, which the learner never sees.
+
+use crate::config::{ExperimentConfig, LearnerConfig, TaskConfig};
+use crate::records::TrialRecord;
+use deictic_blocks::{BlocksTask, Scene};
+use deictic_learners::{
+    Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialReport, VarianceSubtraction,
+};
+use deictic_mdp::{Chain, ChainState};
+use deictic_perception::{
+    green_task_plan, AliasedChain, Embodied, Environment, Feedback, Figure3, InternalAction,
+    InternalState,
+};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The generator of run `run` under master seed `seed` (SplitMix64 of both, then PCG).
+pub fn run_rng(seed: u64, run: u32) -> Pcg64Mcg {
+    let mut z = seed ^ (run as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    Pcg64Mcg::seed_from_u64(z)
+}
+
+/// Any of the learners, dispatched statically.
+#[derive(Clone, Debug)]
+pub enum AnyLearner {
+    /// The lion algorithm.
+    Lion(Lion),
+    /// Plain Q-learning.
+    PlainQ(QLearner),
+    /// Variance subtraction.
+    Variance(VarianceSubtraction),
+    /// The random agent.
+    Random(RandomAgent),
+}
+
+impl AnyLearner {
+    /// Builds the learner of a (checked) config for the given action counts.
+    pub fn new(config: &LearnerConfig, n_overt: usize, n_perceptual: usize) -> Self {
+        let bug = "configs are checked before learners are built";
+        match *config {
+            LearnerConfig::Lion(p) => {
+                AnyLearner::Lion(Lion::new(p, n_overt, n_perceptual).expect(bug))
+            }
+            LearnerConfig::PlainQ(p) => {
+                AnyLearner::PlainQ(QLearner::new(p, n_overt, n_perceptual).expect(bug))
+            }
+            LearnerConfig::VarianceSubtraction(p) => {
+                AnyLearner::Variance(VarianceSubtraction::new(p, n_overt, n_perceptual).expect(bug))
+            }
+            LearnerConfig::Random => AnyLearner::Random(RandomAgent),
+        }
+    }
+}
+
+impl Learner for AnyLearner {
+    fn run_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    ) {
+        match self {
+            AnyLearner::Lion(l) => l.run_trial(env, limits, rng, report),
+            AnyLearner::PlainQ(l) => l.run_trial(env, limits, rng, report),
+            AnyLearner::Variance(l) => l.run_trial(env, limits, rng, report),
+            AnyLearner::Random(l) => l.run_trial(env, limits, rng, report),
+        }
+    }
+
+    fn table(&self) -> Option<&QTable> {
+        match self {
+            AnyLearner::Lion(l) => l.table(),
+            AnyLearner::PlainQ(l) => l.table(),
+            AnyLearner::Variance(l) => l.table(),
+            AnyLearner::Random(l) => l.table(),
+        }
+    }
+}
+
+/// The blocks environment of the experiments.
+pub type BlocksEnv = Embodied<BlocksTask, Figure3>;
+
+/// Wraps the blocks environment and records, before each overt action, the difficulty class of the
+/// world state (and, optionally, the state itself), so updates can be labelled after the trial.
+pub struct ClassLog<'a> {
+    env: &'a mut BlocksEnv,
+    /// Class index of the world state before each overt action of the trial, in order.
+    pub classes: Vec<u8>,
+    /// World states before each overt action, when `keep_states` is set.
+    pub states: Vec<Scene>,
+    keep_states: bool,
+}
+
+impl<'a> ClassLog<'a> {
+    /// Starts a log for one trial.
+    pub fn new(env: &'a mut BlocksEnv, keep_states: bool) -> Self {
+        Self {
+            env,
+            classes: Vec::with_capacity(64),
+            states: Vec::new(),
+            keep_states,
+        }
+    }
+
+    /// The wrapped environment.
+    pub fn inner(&self) -> &BlocksEnv {
+        self.env
+    }
+}
+
+impl Environment for ClassLog<'_> {
+    type Snapshot = <BlocksEnv as Environment>::Snapshot;
+    fn n_overt(&self) -> usize {
+        self.env.n_overt()
+    }
+    fn n_perceptual(&self) -> usize {
+        self.env.n_perceptual()
+    }
+    fn observe(&self) -> InternalState {
+        self.env.observe()
+    }
+    fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
+        if action.index() < self.env.n_overt() {
+            let class = self
+                .env
+                .state()
+                .difficulty_class()
+                .map_or(3, |c| c.index() as u8);
+            self.classes.push(class);
+            if self.keep_states {
+                self.states.push(self.env.state().clone());
+            }
+        }
+        self.env.act(action, rng)
+    }
+    fn snapshot(&self) -> Self::Snapshot {
+        self.env.snapshot()
+    }
+    fn restore(&mut self, s: &Self::Snapshot) {
+        self.env.restore(s)
+    }
+}
+
+/// Largest search for one instance's optimal steps; beyond it the instance is recorded with 0.
+pub const PLAN_LIMIT: usize = 20_000_000;
+
+/// Optimal steps of piles, memoized by pile notation (the same for every block labelling).
+#[derive(Default)]
+pub struct OptimalMemo {
+    steps: HashMap<String, u32>,
+}
+
+impl OptimalMemo {
+    /// The optimal steps of a start scene (0 if the search limit is hit).
+    pub fn steps(&mut self, task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
+        let key = scene.to_string();
+        if let Some(&s) = self.steps.get(&key) {
+            return s;
+        }
+        let s = green_task_plan(task, sm, scene, PLAN_LIMIT).map_or(0, |p| p.steps() as u32);
+        self.steps.insert(key, s);
+        s
+    }
+}
+
+/// Runs one blocks run: `config.trials` trials with one learner. `progress` is bumped per trial.
+pub fn run_blocks_run(
+    config: &ExperimentConfig,
+    run: u32,
+    progress: &AtomicU64,
+) -> Vec<TrialRecord> {
+    let TaskConfig::Blocks {
+        generator,
+        perception,
+        goal_reward,
+    } = config.task
+    else {
+        panic!("run_blocks_run needs a blocks task");
+    };
+    let mut rng = run_rng(config.seed, run);
+    let task = BlocksTask {
+        generator,
+        goal_reward,
+    };
+    let sm = Figure3::new(perception);
+    let first = task.generator.generate(&mut rng);
+    let mut env = Embodied::new(task, sm, first);
+    let mut learner = AnyLearner::new(&config.learner, 8, 6);
+    let limits = TrialLimits {
+        n_quit: config.n_quit,
+        max_actions: config.max_actions,
+    };
+    let mut memo = OptimalMemo::default();
+    let mut report = TrialReport::default();
+    let mut records = Vec::with_capacity(config.trials as usize);
+    for trial in 0..config.trials {
+        env.reset(&mut rng);
+        let class = env
+            .state()
+            .difficulty_class()
+            .map_or(3, |c| c.index() as u8);
+        let optimal_steps = memo.steps(&task, &sm, env.state());
+        let mut log = ClassLog::new(&mut env, false);
+        learner.run_trial(&mut log, limits, &mut rng, &mut report);
+        let mut rec = TrialRecord {
+            run,
+            trial,
+            class,
+            steps: report.steps,
+            solved: report.solved,
+            optimal_steps,
+            perceptual_actions: report.perceptual_actions,
+            updates: [0; 4],
+            overestimates: [0; 4],
+            suppressions: [0; 4],
+        };
+        for u in &report.updates {
+            let c = log.classes.get(u.step as usize).copied().unwrap_or(3) as usize;
+            rec.updates[c] += 1;
+            rec.overestimates[c] += (u.error < 0.0) as u32;
+            rec.suppressions[c] += u.suppressed as u32;
+        }
+        records.push(rec);
+        progress.fetch_add(1, Ordering::Relaxed);
+    }
+    records
+}
+
+/// Runs the given runs of a blocks experiment on a pool of `threads` threads; records in run order.
+pub fn run_blocks(
+    config: &ExperimentConfig,
+    runs: std::ops::Range<u32>,
+    threads: usize,
+    progress: &AtomicU64,
+) -> Vec<TrialRecord> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .expect("a thread pool");
+    pool.install(|| {
+        let per_run: Vec<Vec<TrialRecord>> = runs
+            .into_par_iter()
+            .map(|run| run_blocks_run(config, run, progress))
+            .collect();
+        per_run.into_iter().flatten().collect()
+    })
+}
+
+/// One row of `chain.csv`: a learner's estimates at the end of a run, or after a trial.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainRecord {
+    /// Run index.
+    pub run: u32,
+    /// Trial index after which the values were read.
+    pub trial: u32,
+    /// Overt steps of that trial.
+    pub steps: u32,
+    /// V_I of each internal state along the optimal trajectory t = 0..length−1.
+    pub values: Vec<f64>,
+    /// Greedy action at each internal state along the trajectory (0 = a_l, 1 = a_r).
+    pub greedy: Vec<u8>,
+}
+
+/// Runs the chain experiment: one record per (run, trial).
+pub fn run_chain(
+    config: &ExperimentConfig,
+    runs: std::ops::Range<u32>,
+    threads: usize,
+    progress: &AtomicU64,
+) -> Vec<ChainRecord> {
+    let TaskConfig::Chain {
+        length,
+        aliased,
+        goal_reward,
+        fixed_policy,
+    } = config.task
+    else {
+        panic!("run_chain needs a chain task");
+    };
+    let LearnerConfig::PlainQ(params) = config.learner else {
+        panic!("the chain experiments use plain Q (checked in the config)");
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .expect("a thread pool");
+    let limits = TrialLimits {
+        n_quit: config.n_quit,
+        max_actions: config.max_actions,
+    };
+    pool.install(|| {
+        let per_run: Vec<Vec<ChainRecord>> = runs
+            .into_par_iter()
+            .map(|run| {
+                let mut rng = run_rng(config.seed, run);
+                let chain = Chain::new(length, goal_reward);
+                let perception = if aliased {
+                    AliasedChain::merging(length, &[(2, 5)])
+                } else {
+                    AliasedChain::identity(length)
+                };
+                let mut env = Embodied::new(chain, perception.clone(), ChainState(0));
+                let mut learner = QLearner::new(params, 2, 0).expect("checked");
+                if fixed_policy {
+                    learner = learner.with_fixed_action(InternalAction(1));
+                }
+                let mut report = TrialReport::default();
+                let mut out = Vec::with_capacity(config.trials as usize);
+                let internal: Vec<InternalState> = (0..length)
+                    .map(|k| {
+                        use deictic_perception::SensoryMotor;
+                        perception.perceive(&ChainState(k), &())
+                    })
+                    .collect();
+                for trial in 0..config.trials {
+                    env.reset(&mut rng);
+                    learner.run_trial(&mut env, limits, &mut rng, &mut report);
+                    let values = internal.iter().map(|&s| learner.state_value(s)).collect();
+                    let greedy = internal
+                        .iter()
+                        .map(|&s| {
+                            let t = learner.table().expect("plain Q has a table");
+                            let (l, r) = (t.get(s, InternalAction(0)), t.get(s, InternalAction(1)));
+                            (r >= l) as u8
+                        })
+                        .collect();
+                    out.push(ChainRecord {
+                        run,
+                        trial,
+                        steps: report.steps,
+                        values,
+                        greedy,
+                    });
+                    progress.fetch_add(1, Ordering::Relaxed);
+                }
+                out
+            })
+            .collect();
+        per_run.into_iter().flatten().collect()
+    })
+}
