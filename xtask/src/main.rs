@@ -26,6 +26,7 @@ const EXPERIMENTS: &[&str] = &[
     "chain-fixed",
     "chain-free",
     "lion",
+    "lion-literal",
     "lion-outliers",
     "lion-nquit40",
     "plain-q",

@@ -5,7 +5,7 @@
 //! (default `results/calibration`). Run it with `cargo xtask calibrate`.
 
 use deictic_experiments::analysis::{final_window, ratio_to_optimal, window_estimate};
-use deictic_experiments::config::{named, LearnerConfig};
+use deictic_experiments::config::{literal_lion, named, LearnerConfig};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::Estimate;
 use deictic_experiments::runner::run_blocks;
@@ -23,15 +23,6 @@ struct Row {
     most_difficult_failure: Estimate,
 }
 
-fn literal() -> LionParams {
-    LionParams {
-        alpha: 0.5,
-        alpha_prime: 0.05,
-        gamma: 0.9,
-        ..LionParams::default()
-    }
-}
-
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let get = |flag: &str, default: &str| -> String {
@@ -47,36 +38,47 @@ fn main() -> anyhow::Result<()> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
 
     let mut rows: Vec<Row> = Vec::new();
-    let mut eval = |stage: &'static str, label: String, p: LionParams| -> (f64, f64) {
-        let mut c = named("lion").expect("lion is a named experiment");
-        c.runs = runs;
-        c.trials = trials;
-        c.learner = LearnerConfig::Lion(p);
-        c.check().expect("calibration configs are valid");
-        let recs = run_blocks(&c, 0..runs, threads, &AtomicU64::new(0));
-        let w = final_window(trials);
-        let row = Row {
-            stage,
-            label,
-            failure: window_estimate(&recs, w.clone(), None, |r| (!r.solved) as u8 as f64),
-            steps: window_estimate(&recs, w.clone(), None, |r| r.steps as f64),
-            ratio: ratio_to_optimal(&recs, w.clone()),
-            most_difficult_failure: window_estimate(&recs, w, Some(3), |r| {
-                (!r.solved) as u8 as f64
-            }),
+    let mut eval =
+        |stage: &'static str, label: String, p: LionParams, confirm: bool| -> (f64, f64) {
+            let mut c = named("lion").expect("lion is a named experiment");
+            // Confirmation runs use 4× the runs and an independent master seed.
+            let runs = if confirm { 4 * runs } else { runs };
+            if confirm {
+                c.seed = c.seed.wrapping_add(1);
+            }
+            c.runs = runs;
+            c.trials = trials;
+            c.learner = LearnerConfig::Lion(p);
+            c.check().expect("calibration configs are valid");
+            let recs = run_blocks(&c, 0..runs, threads, &AtomicU64::new(0));
+            let w = final_window(trials);
+            let row = Row {
+                stage,
+                label,
+                failure: window_estimate(&recs, w.clone(), None, |r| (!r.solved) as u8 as f64),
+                steps: window_estimate(&recs, w.clone(), None, |r| r.steps as f64),
+                ratio: ratio_to_optimal(&recs, w.clone()),
+                most_difficult_failure: window_estimate(&recs, w, Some(3), |r| {
+                    (!r.solved) as u8 as f64
+                }),
+            };
+            eprintln!(
+                "{:<10} {:<48} failure {:.3} steps {:.2}",
+                row.stage, row.label, row.failure.mean, row.steps.mean
+            );
+            let key = (row.failure.mean, row.steps.mean);
+            rows.push(row);
+            key
         };
-        eprintln!(
-            "{:<10} {:<48} failure {:.3} steps {:.2}",
-            row.stage, row.label, row.failure.mean, row.steps.mean
-        );
-        let key = (row.failure.mean, row.steps.mean);
-        rows.push(row);
-        key
-    };
 
     // Stage 1: each open reading alone, from the literal one.
-    let base = literal();
-    eval("reading", "literal (Figure 7 as written)".into(), base);
+    let base = literal_lion();
+    eval(
+        "reading",
+        "literal (Figure 7 as written)".into(),
+        base,
+        false,
+    );
     let readings: Vec<(&str, LionParams)> = vec![
         (
             "non-lions move by their own error",
@@ -129,7 +131,7 @@ fn main() -> anyhow::Result<()> {
         ),
     ];
     for (label, p) in &readings {
-        eval("reading", label.to_string(), *p);
+        eval("reading", label.to_string(), *p, false);
     }
     // Stage 2: the two readings that help, together.
     let both = LionParams {
@@ -137,7 +139,7 @@ fn main() -> anyhow::Result<()> {
         restore_view: true,
         ..base
     };
-    eval("combined", "own error + view restored".into(), both);
+    eval("combined", "own error + view restored".into(), both, false);
     eval(
         "combined",
         "own error + view restored + frozen when suppressed".into(),
@@ -145,9 +147,10 @@ fn main() -> anyhow::Result<()> {
             non_lions_when_suppressed: false,
             ..both
         },
+        false,
     );
     // Stage 3: parameters around the combined reading.
-    let mut best = (f64::INFINITY, f64::INFINITY, both);
+    let mut grid: Vec<(f64, f64, LionParams)> = Vec::new();
     for alpha in [0.1, 0.2, 0.5, 1.0] {
         for alpha_prime in [0.01, 0.02, 0.05, 0.1, 0.2] {
             if alpha_prime > alpha {
@@ -160,15 +163,25 @@ fn main() -> anyhow::Result<()> {
                     gamma,
                     ..both
                 };
-                let (f, s) = eval(
-                    "parameters",
-                    format!("α={alpha} α'={alpha_prime} γ={gamma}"),
-                    p,
-                );
-                if (f, s) < (best.0, best.1) {
-                    best = (f, s, p);
-                }
+                let label = format!("α={alpha} α'={alpha_prime} γ={gamma}");
+                let (f, s) = eval("parameters", label, p, false);
+                grid.push((f, s, p));
             }
+        }
+    }
+    // Stage 3b: the grid's differences are near its CIs, so its minimum is partly noise (the
+    // winner's curse). The five best settings are run again with 4× the runs and a fresh seed,
+    // and the best of those replications is chosen.
+    grid.sort_by(|a, b| (a.0, a.1).partial_cmp(&(b.0, b.1)).expect("finite"));
+    let mut best = (f64::INFINITY, f64::INFINITY, both);
+    for &(_, _, p) in grid.iter().take(5) {
+        let label = format!(
+            "α={} α'={} γ={} (4× runs, new seed)",
+            p.alpha, p.alpha_prime, p.gamma
+        );
+        let (f, s) = eval("confirm", label, p, true);
+        if (f, s) < (best.0, best.1) {
+            best = (f, s, p);
         }
     }
     let b = best.2;
@@ -191,6 +204,7 @@ fn main() -> anyhow::Result<()> {
                 suppression: s,
                 ..b
             },
+            false,
         );
     }
     for n in [2, 8] {
@@ -201,12 +215,14 @@ fn main() -> anyhow::Result<()> {
                 n_perceptual: n,
                 ..b
             },
+            false,
         );
     }
 
     let mut csv = String::from("stage,label,failure,failure_ci95,steps,steps_ci95,ratio,ratio_ci95,most_difficult_failure,most_difficult_failure_ci95\n");
     let mut md = format!(
-        "Calibration of the lion on the 4-block task: {runs} runs × {trials} trials each, final window = last {} trials; mean ± 95 % CI over runs. Chosen: α={} α'={} γ={} with non-lions moved by their own error and the view restored.\n\n| stage | variant | failure | steps | steps / optimal | most-difficult failure |\n|---|---|---|---|---|---|\n",
+        "Calibration of the lion on the 4-block task: {runs} runs × {trials} trials each (confirmation rows: {} runs, seed + 1), final window = last {} trials; mean ± 95 % CI over runs. Chosen: α={} α'={} γ={} with non-lions moved by their own error and the view restored.\n\n| stage | variant | failure | steps | steps / optimal | most-difficult failure |\n|---|---|---|---|---|---|\n",
+        4 * runs,
         final_window(trials).len(),
         b.alpha,
         b.alpha_prime,

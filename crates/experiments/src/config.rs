@@ -103,13 +103,28 @@ pub struct ExperimentConfig {
     pub learner: LearnerConfig,
 }
 
-/// The calibrated lion parameters shared by the lion experiments (docs/reproduction.md).
+/// The calibrated lion parameters shared by the lion experiments: the outcome of the calibration
+/// study (`cargo xtask calibrate`, docs/reproduction.md). Two readings of Figure 7 differ from the
+/// literal one: non-lion views move by their own error, and the view the lion saw is restored
+/// before the overt action.
 pub fn calibrated_lion() -> LionParams {
+    LionParams {
+        alpha: 0.1,
+        alpha_prime: 0.05,
+        gamma: 0.95,
+        non_lion_error: NonLionError::Own,
+        restore_view: true,
+        ..LionParams::default()
+    }
+}
+
+/// Figure 7 read literally (the lion's error moves the non-lions; no view restored), with
+/// α = 0.5, α' = 0.05, γ = 0.9: the starting point of the calibration study.
+pub fn literal_lion() -> LionParams {
     LionParams {
         alpha: 0.5,
         alpha_prime: 0.05,
         gamma: 0.9,
-        non_lion_error: NonLionError::Lions,
         ..LionParams::default()
     }
 }
@@ -184,6 +199,12 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
             "Figures 10-14: the lion algorithm on 4-block piles",
             blocks(four),
             LearnerConfig::Lion(calibrated_lion()),
+        ),
+        base(
+            "lion-literal",
+            "Figure 7 read literally (before calibration), for comparison with `lion`",
+            blocks(four),
+            LearnerConfig::Lion(literal_lion()),
         ),
         base(
             "lion-outliers",
@@ -400,7 +421,7 @@ mod tests {
     #[test]
     fn every_named_experiment_is_valid_and_round_trips_through_toml() {
         let all = named_experiments();
-        assert_eq!(all.len(), 9);
+        assert_eq!(all.len(), 10);
         for c in all {
             c.check().unwrap();
             let back = ExperimentConfig::from_toml(&c.to_toml()).unwrap();

@@ -243,7 +243,10 @@ pub fn claims(exps: &BTreeMap<String, Loaded>) -> Vec<ClaimRow> {
     rows.push(ClaimRow {
         id: "C1",
         claim: "V*(s0…s6) = 1310.72, 1638.4, 2048, 2560, 3200, 4000, 5000 for γ = 0.8 (Fig. 6a). Test: exact solver within 1e-9.".into(),
-        measured: format!("{} (max error {max_err:.1e})", v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ")),
+        measured: format!(
+            "{} (max error {max_err:.1e})",
+            v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ")
+        ),
         verdict: Verdict::of(max_err < 1e-9),
         config: "`solve_bfs` on `Chain::paper()`, γ = 0.8".into(),
     });

@@ -1,0 +1,119 @@
+//! End-to-end tests of the experiments layer: the chain claims C1–C3 hold, runs are bit-identical
+//! for a seed whatever the thread count, and a quick reproduction's report has all ten claim rows.
+
+use deictic_experiments::analysis::{chain_final_values, chain_policy_instability};
+use deictic_experiments::config::{named, named_experiments};
+use deictic_experiments::output::{chain_csv, trials_csv};
+use deictic_experiments::report::report_dir;
+use deictic_experiments::run::run_and_write;
+use deictic_experiments::runner::{run_blocks, run_chain};
+use std::sync::atomic::AtomicU64;
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("deictic-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn c2_aberrational_maximum_on_the_aliased_chain_with_the_policy_held() {
+    let mut c = named("chain-fixed").unwrap();
+    c.runs = 20;
+    let recs = run_chain(&c, 0..c.runs, 2, &AtomicU64::new(0));
+    let v = chain_final_values(&recs);
+    // V_I(s'2,5) lies between V*(s2) = 2048 and V*(s5) = 4000 (Equation 13) ...
+    assert!(v[2].low() >= 2048.0 && v[2].high() <= 4000.0, "{:?}", v[2]);
+    // ... and is a local maximum along the optimal trajectory at t = 2 (Figure 6b).
+    assert!(v[2].mean > v[1].mean && v[2].mean > v[3].mean, "{v:?}");
+    // The same internal state is seen again at t = 5 with the same value: it underestimates there.
+    assert_eq!(v[2].mean, v[5].mean);
+    assert!(v[5].mean < 4000.0);
+}
+
+#[test]
+fn c3_the_free_policy_at_s3_is_unstable() {
+    let mut c = named("chain-free").unwrap();
+    c.runs = 20;
+    let recs = run_chain(&c, 0..c.runs, 2, &AtomicU64::new(0));
+    let (left, switches, ever) = chain_policy_instability(&recs, 3);
+    assert!(ever.mean >= 0.5, "a_l greedy at s'3 in {:?} of runs", ever);
+    assert!(switches.mean >= 2.0, "{switches:?}");
+    assert!(left.mean > 0.0 && left.mean < 1.0);
+    // On the transparent chain the same learner never turns away at s3.
+    let mut transparent = c.clone();
+    if let deictic_experiments::config::TaskConfig::Chain { aliased, .. } = &mut transparent.task {
+        *aliased = false;
+    }
+    let recs = run_chain(&transparent, 0..transparent.runs, 2, &AtomicU64::new(0));
+    let (left, _, _) = chain_policy_instability(&recs, 3);
+    assert!(left.mean < 0.01, "{left:?}");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bytes_for_any_thread_count() {
+    for name in ["lion", "variance-subtraction", "plain-q", "lion-outliers"] {
+        let mut c = named(name).unwrap();
+        c.runs = 6;
+        c.trials = 40;
+        let one = trials_csv(&run_blocks(&c, 0..c.runs, 1, &AtomicU64::new(0)));
+        let two = trials_csv(&run_blocks(&c, 0..c.runs, 2, &AtomicU64::new(0)));
+        let again = trials_csv(&run_blocks(&c, 0..c.runs, 3, &AtomicU64::new(0)));
+        assert_eq!(one, two, "{name}");
+        assert_eq!(one, again, "{name}");
+        c.seed += 1;
+        let other = trials_csv(&run_blocks(&c, 0..c.runs, 2, &AtomicU64::new(0)));
+        assert_ne!(
+            one, other,
+            "{name}: a different seed gives different trials"
+        );
+    }
+    let mut c = named("chain-free").unwrap();
+    c.runs = 5;
+    c.trials = 50;
+    assert_eq!(
+        chain_csv(&run_chain(&c, 0..5, 1, &AtomicU64::new(0))),
+        chain_csv(&run_chain(&c, 0..5, 2, &AtomicU64::new(0)))
+    );
+}
+
+#[test]
+fn a_quick_reproduction_reports_all_ten_claims() {
+    let dir = temp_dir("quick");
+    for mut c in named_experiments() {
+        c.runs = 4;
+        c.trials = if c.name.starts_with("chain") { 300 } else { 60 };
+        run_and_write(&c, &dir.join(&c.name), 2, false).unwrap();
+    }
+    let written = report_dir(&dir).unwrap();
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    for id in 1..=10 {
+        let row = report
+            .lines()
+            .find(|l| l.starts_with(&format!("| C{id} |")))
+            .unwrap_or_else(|| panic!("row C{id} missing"));
+        assert!(row.contains("reproduced"), "C{id} has no verdict: {row}");
+        assert!(!row.contains("missing"), "C{id}: {row}");
+    }
+    for fig in [
+        "chain-fixed/fig6.svg",
+        "lion/fig10.svg",
+        "lion/fig11.svg",
+        "lion/fig12.svg",
+        "lion/fig13.svg",
+        "lion/fig14.svg",
+        "lion-outliers/fig15.svg",
+    ] {
+        let p = dir.join(fig);
+        assert!(written.contains(&p), "{fig} not written");
+        assert!(std::fs::read_to_string(&p).unwrap().starts_with("<svg"));
+    }
+    // The run results pass their checksums; a tampered file is refused.
+    let csv = dir.join("lion/trials.csv");
+    let mut bytes = std::fs::read(&csv).unwrap();
+    bytes.truncate(bytes.len() / 2);
+    std::fs::write(&csv, &bytes).unwrap();
+    let err = report_dir(&dir).unwrap_err().to_string();
+    assert!(err.contains("checksum"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
