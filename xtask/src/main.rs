@@ -26,6 +26,7 @@ const EXPERIMENTS: &[&str] = &[
     "chain-fixed",
     "chain-free",
     "lion",
+    "lion-long",
     "lion-literal",
     "lion-outliers",
     "lion-nquit40",

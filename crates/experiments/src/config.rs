@@ -200,6 +200,15 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
             blocks(four),
             LearnerConfig::Lion(calibrated_lion()),
         ),
+        ExperimentConfig {
+            trials: 5000,
+            ..base(
+                "lion-long",
+                "The lion experiment with 5000 trials per run: where learning ends up",
+                blocks(four),
+                LearnerConfig::Lion(calibrated_lion()),
+            )
+        },
         base(
             "lion-literal",
             "Figure 7 read literally (before calibration), for comparison with `lion`",
@@ -421,7 +430,7 @@ mod tests {
     #[test]
     fn every_named_experiment_is_valid_and_round_trips_through_toml() {
         let all = named_experiments();
-        assert_eq!(all.len(), 10);
+        assert_eq!(all.len(), 11);
         for c in all {
             c.check().unwrap();
             let back = ExperimentConfig::from_toml(&c.to_toml()).unwrap();
@@ -449,7 +458,7 @@ mod tests {
         let text = named("lion")
             .unwrap()
             .to_toml()
-            .replace("alpha = 0.5", "alpha = 0.5\nalfa = 1");
+            .replace("[learner]\n", "[learner]\nalfa = 1\n");
         let e = ExperimentConfig::from_toml(&text).unwrap_err().to_string();
         assert!(e.contains("alfa"), "{e}");
         assert!(named("lions")

@@ -4,9 +4,11 @@
 //! `r + γ·V_E(x')`, and decisions are ranked by `mean − k·spread`, spread the standard deviation
 //! or the variance.
 //!
-//! Updates: with `d = y − mean`, `mean += α·d` and `var = (1 − α)·(var + α·d²)` (the exponentially
-//! weighted variance). The best view for the executed action is updated at α, the other views at
-//! α'; perceptual decisions are updated as in the lion algorithm, toward `V_I(s') = max_a strength`.
+//! Updates: a decision's first sample sets `mean = y`, `var = 0` (so an untried decision is not
+//! mistaken for a wildly varying one); later ones, with `d = y − mean`, set `mean += α·d` and
+//! `var = (1 − α)·(var + α·d²)` (the exponentially weighted variance). The best view for the
+//! executed action is updated at α, the other views at α'; perceptual decisions are updated as in
+//! the lion algorithm, toward `V_I(s') = max_a strength`. Untried decisions have strength 0.
 
 use crate::cycle::{
     best_view, perceptual_cycle, policy_decision, world_value, CycleSettings, View,
@@ -24,6 +26,7 @@ pub struct VarianceSubtraction {
     params: VarianceParams,
     mean: QTable,
     variance: QTable,
+    samples: QTable,
     n_overt: usize,
     n_perceptual: usize,
 }
@@ -58,6 +61,7 @@ impl VarianceSubtraction {
             params,
             mean: QTable::new(n_overt + n_perceptual, 0.0),
             variance: QTable::new(n_overt + n_perceptual, 0.0),
+            samples: QTable::new(n_overt + n_perceptual, 0.0),
             n_overt,
             n_perceptual,
         })
@@ -149,7 +153,16 @@ impl VarianceSubtraction {
             };
             let mut m = self.mean.get(v.state, action);
             let mut var = self.variance.get(v.state, action);
-            let d = update_stats(&mut m, &mut var, target, alpha);
+            let n = self.samples.get(v.state, action);
+            let d = if n == 0.0 {
+                let d = target - m;
+                m = target;
+                var = 0.0;
+                d
+            } else {
+                update_stats(&mut m, &mut var, target, alpha)
+            };
+            self.samples.set(v.state, action, n + 1.0);
             if v.state == chosen {
                 error = d;
             }
