@@ -108,7 +108,7 @@ impl DifficultyClass {
 /// **Invariants** (checked in [`Scene::new`], kept by every operation): every block is in exactly
 /// one place (one stack position or the hand); no stack is empty. Stacks are listed left to right,
 /// each bottom to top.
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Scene {
     colors: Vec<Color>,
     stacks: Vec<Vec<BlockId>>,

@@ -70,6 +70,24 @@ pub fn overestimation_estimate(
     Estimate::of(per_run.collect::<Vec<_>>())
 }
 
+/// Per run, the fraction of labelled lion updates of world states of class `class` in `window`
+/// whose decision is inconsistent by the exact analysis; then the estimate across runs.
+pub fn inconsistency_estimate(
+    records: &[TrialRecord],
+    window: Range<u32>,
+    class: usize,
+) -> Estimate {
+    let per_run = by_run(records).into_values().filter_map(|recs| {
+        let (mut n, mut bad) = (0u64, 0u64);
+        for r in recs.iter().filter(|r| window.contains(&r.trial)) {
+            n += r.labelled[class] as u64;
+            bad += r.inconsistent[class] as u64;
+        }
+        (n > 0).then(|| bad as f64 / n as f64)
+    });
+    Estimate::of(per_run.collect::<Vec<_>>())
+}
+
 /// Per run, the ratio of total steps to total optimal steps over `window`; across runs.
 pub fn ratio_to_optimal(records: &[TrialRecord], window: Range<u32>) -> Estimate {
     let per_run = by_run(records).into_values().filter_map(|recs| {
@@ -170,6 +188,8 @@ mod tests {
             updates: [4, 0, 0, 0],
             overestimates: [1, 0, 0, 0],
             suppressions: [1, 0, 0, 0],
+            labelled: [4, 0, 0, 0],
+            inconsistent: [1, 0, 0, 0],
         }
     }
 

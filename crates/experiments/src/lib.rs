@@ -4,6 +4,7 @@
 
 pub mod analysis;
 pub mod config;
+pub mod consistency;
 pub mod output;
 pub mod plots;
 pub mod records;

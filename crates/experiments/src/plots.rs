@@ -792,6 +792,7 @@ mod tests {
                     updates: 1000,
                     overestimation: 0.8 - progress * (0.7 - 0.1 * c),
                     suppression: 0.1,
+                    inconsistency: 0.0,
                 });
             }
         }

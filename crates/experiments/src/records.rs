@@ -30,10 +30,15 @@ pub struct TrialRecord {
     pub overestimates: [u32; 4],
     /// Suppressed updates, by class of the world state.
     pub suppressions: [u32; 4],
+    /// Updates whose decision the exact consistency analysis could label, by class of the world
+    /// state (0 when the task is too large for the analysis).
+    pub labelled: [u32; 4],
+    /// Labelled updates whose decision (the lion) is inconsistent, by class of the world state.
+    pub inconsistent: [u32; 4],
 }
 
 /// The header of `trials.csv`.
-pub const TRIAL_HEADER: [&str; 19] = [
+pub const TRIAL_HEADER: [&str; 27] = [
     "run",
     "trial",
     "class",
@@ -53,6 +58,14 @@ pub const TRIAL_HEADER: [&str; 19] = [
     "suppressions_intermediate",
     "suppressions_difficult",
     "suppressions_most_difficult",
+    "labelled_easy",
+    "labelled_intermediate",
+    "labelled_difficult",
+    "labelled_most_difficult",
+    "inconsistent_easy",
+    "inconsistent_intermediate",
+    "inconsistent_difficult",
+    "inconsistent_most_difficult",
 ];
 
 impl TrialRecord {
@@ -67,7 +80,13 @@ impl TrialRecord {
             self.optimal_steps.to_string(),
             self.perceptual_actions.to_string(),
         ];
-        for arr in [&self.updates, &self.overestimates, &self.suppressions] {
+        for arr in [
+            &self.updates,
+            &self.overestimates,
+            &self.suppressions,
+            &self.labelled,
+            &self.inconsistent,
+        ] {
             f.extend(arr.iter().map(u32::to_string));
         }
         f
@@ -115,6 +134,8 @@ impl TrialRecord {
             updates: arr(7)?,
             overestimates: arr(11)?,
             suppressions: arr(15)?,
+            labelled: arr(19)?,
+            inconsistent: arr(23)?,
         })
     }
 }
@@ -190,6 +211,9 @@ pub struct SummaryRow {
     pub overestimation: f64,
     /// Fraction of those updates that were suppressed.
     pub suppression: f64,
+    /// Fraction of the labelled updates whose lion was truly inconsistent (exact analysis); 0 when
+    /// none were labelled.
+    pub inconsistency: f64,
 }
 
 /// Summarizes records (any order) into rows sorted by trial, then group (`all` first, then the
@@ -214,12 +238,15 @@ pub fn summarize(records: &[TrialRecord], n_trials: u32) -> Vec<SummaryRow> {
             let perceptual = Estimate::of(members.iter().map(|r| r.perceptual_actions as f64));
             // Overestimation is by class of the world state updated, over all runs at this trial.
             let (mut updates, mut over, mut supp) = (0u64, 0u64, 0u64);
+            let (mut labelled, mut inconsistent) = (0u64, 0u64);
             for r in recs {
                 for c in 0..4 {
                     if group == 0 || c == group - 1 {
                         updates += r.updates[c] as u64;
                         over += r.overestimates[c] as u64;
                         supp += r.suppressions[c] as u64;
+                        labelled += r.labelled[c] as u64;
+                        inconsistent += r.inconsistent[c] as u64;
                     }
                 }
             }
@@ -247,6 +274,11 @@ pub fn summarize(records: &[TrialRecord], n_trials: u32) -> Vec<SummaryRow> {
                 updates,
                 overestimation: frac(over),
                 suppression: frac(supp),
+                inconsistency: if labelled == 0 {
+                    0.0
+                } else {
+                    inconsistent as f64 / labelled as f64
+                },
             });
         }
     }
@@ -269,6 +301,8 @@ mod tests {
             updates: [steps, 0, 0, 0],
             overestimates: [1, 0, 0, 0],
             suppressions: [1, 0, 0, 0],
+            labelled: [steps, 0, 0, 0],
+            inconsistent: [2, 0, 0, 0],
         }
     }
 
@@ -296,6 +330,7 @@ mod tests {
         // Updates of easy states: 2 + 30, overestimates 2.
         assert_eq!(rows[1].updates, 32);
         assert!((rows[1].overestimation - 2.0 / 32.0).abs() < 1e-12);
+        assert!((rows[1].inconsistency - 4.0 / 32.0).abs() < 1e-12);
         assert_eq!(rows[2].updates, 0);
         assert_eq!(rows[2].overestimation, 0.0);
     }

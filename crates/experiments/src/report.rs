@@ -118,10 +118,72 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
                 plots::figure12(&put("fig12.svg"), &exp.summary)?;
                 plots::figure13(&put("fig13.svg"), &exp.summary)?;
                 plots::figure14(&put("fig14.svg"), &exp.summary)?;
+                if exp.trials.iter().any(|r| r.labelled.iter().any(|&n| n > 0)) {
+                    truth_figure(&put("fig14-truth.svg"), &exp.summary)?;
+                }
             }
         }
     }
     Ok(written)
+}
+
+/// Moving average of `(trial, value)` over `window` trials (centred, shorter at the ends).
+fn smooth(points: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
+    let half = window / 2;
+    (0..points.len())
+        .map(|i| {
+            let lo = i.saturating_sub(half);
+            let hi = (i + half + 1).min(points.len());
+            let mean = points[lo..hi].iter().map(|p| p.1).sum::<f64>() / (hi - lo) as f64;
+            (points[i].0, mean)
+        })
+        .collect()
+}
+
+/// The ground-truth figure: per class of world state, the fraction of lion updates that
+/// overestimated (what the paper could measure, Figure 14) beside the fraction whose lion was truly
+/// inconsistent by the exact analysis of Section 3.
+pub fn truth_figure(path: &Path, rows: &[SummaryRow]) -> std::io::Result<()> {
+    let panels: Vec<plots::Panel> = CLASS_NAMES
+        .iter()
+        .map(|class| {
+            let sel: Vec<&SummaryRow> = rows
+                .iter()
+                .filter(|r| r.group == *class && r.updates > 0)
+                .collect();
+            let over: Vec<(f64, f64)> = sel
+                .iter()
+                .map(|r| (r.trial as f64, r.overestimation))
+                .collect();
+            let bad: Vec<(f64, f64)> = sel
+                .iter()
+                .map(|r| (r.trial as f64, r.inconsistency))
+                .collect();
+            plots::Panel {
+                title: class.replace('_', " "),
+                x_label: "trial".into(),
+                y_label: "fraction of lion updates".into(),
+                series: vec![
+                    plots::Series {
+                        name: "overestimated (10-trial mean)".into(),
+                        points: smooth(&over, 10),
+                        band: None,
+                    },
+                    plots::Series {
+                        name: "truly inconsistent lion (10-trial mean)".into(),
+                        points: smooth(&bad, 10),
+                        band: None,
+                    },
+                ],
+                y_range: Some((0.0, 1.0)),
+            }
+        })
+        .collect();
+    plots::multi_panel(
+        path,
+        "Overestimation (Figure 14) vs true inconsistency of the lion, by class of world state",
+        &panels,
+    )
 }
 
 /// Whether a claim was reproduced.
@@ -525,6 +587,46 @@ fn experiment_table(exp: &Loaded) -> String {
     s
 }
 
+/// The report's section on the exact consistency analysis of the 4-block task (Section 3).
+fn consistency_section() -> String {
+    let (_, a) =
+        crate::consistency::blocks_analysis(4, deictic_perception::Figure3Config::default());
+    let (n_dec, n_dec_ok) = a.n_decisions();
+    let bad = a.unrepresentable();
+    let mut s = format!(
+        "\n## Consistency, computed exactly (Section 3)\n\nThe 4-block task with the Figure 3 system (default choices), world state = (pile, hand, action-marker binding), configuration = attention-marker binding (`deictic consistency blocks`): {} world states, {} (state, configuration) pairs, {} internal states of which {} are consistent ({:.1} %), {} overt internal decisions of which {} are consistent.\n\n",
+        a.world_states.len(),
+        a.n_pairs(),
+        a.internal.len(),
+        a.n_consistent_states(),
+        100.0 * a.n_consistent_states() as f64 / a.internal.len().max(1) as f64,
+        n_dec,
+        n_dec_ok
+    );
+    if bad.is_empty() {
+        s.push_str("Every world state has at least one consistent representation: the paper's assumption 1 (Section 4) holds.\n");
+    } else {
+        let mut by_class = [0usize; 4];
+        let mut marker_on_table = 0;
+        for &i in &bad {
+            let w = &a.world_states[i];
+            if let Some(c) = w.scene.difficulty_class() {
+                by_class[c.index()] += 1;
+            }
+            marker_on_table += (w.action == deictic_blocks::Object::Table) as usize;
+        }
+        let _ = writeln!(
+            s,
+            "**The paper's assumption 1 (Section 4) fails**: {} of {} world states have no consistent representation (by class: {}); {} of them have the action marker on the table. In such a state every view is shared with another world state whose best next action differs — typically whether a to-color action reaches the block on green depends on blocks the two markers do not see (scan order) — so no single internal action is optimal for all the world states a view stands for. Example: `r r gr` with the action marker on the table needs to-green, to-top (7 steps), while the same views also stand for `gr r r`, where to-red reaches the top block directly (6 steps).",
+            bad.len(),
+            a.world_states.len(),
+            by_class.iter().zip(CLASS_NAMES).map(|(n, c)| format!("{c} {n}")).collect::<Vec<_>>().join(", "),
+            marker_on_table
+        );
+    }
+    s
+}
+
 fn relative(from: &Path, to: &Path) -> String {
     to.strip_prefix(from).unwrap_or(to).display().to_string()
 }
@@ -576,6 +678,7 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
         let exp = load(&p)?;
         exps.insert(exp.manifest.name.clone(), exp);
     }
+    let consistency_md = consistency_section();
     let mut md = String::from("# Reproduction of Whitehead & Ballard (1991)\n\nGenerated by `deictic report`. Each claim of the paper (SPEC §7) beside what this toolkit measures. Confidence intervals are 1.96 standard errors over runs; \"final\" means the last 100 trials (or the last tenth of a shorter run).\n\n## Claims\n\n");
     let view: BTreeMap<String, &Loaded> = exps.iter().map(|(k, v)| (k.clone(), v)).collect();
     let rows = claims(&view);
@@ -595,6 +698,7 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
         );
         md.push_str(&claims_table(&rows));
     }
+    md.push_str(&consistency_md);
     md.push_str("\n## Experiments\n");
     for exp in exps.values() {
         let figs = figures(exp, exps.get("random"))?;

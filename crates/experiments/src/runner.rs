@@ -7,7 +7,7 @@
 
 use crate::config::{ExperimentConfig, LearnerConfig, TaskConfig};
 use crate::records::TrialRecord;
-use deictic_blocks::{BlocksTask, Scene};
+use deictic_blocks::{BlocksTask, PileGenerator, Scene};
 use deictic_learners::{
     Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialReport, VarianceSubtraction,
 };
@@ -19,7 +19,7 @@ use deictic_perception::{
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The generator of run `run` under master seed `seed` (SplitMix64 of both, then PCG).
@@ -175,10 +175,57 @@ impl OptimalMemo {
     }
 }
 
-/// Runs one blocks run: `config.trials` trials with one learner. `progress` is bumped per trial.
+/// Largest pile for which lion decisions are labelled by the exact consistency analysis.
+pub const MAX_LABELLED_BLOCKS: u16 = 5;
+
+/// Ground truth for learning (Section 3 computed exactly): which internal decisions of the blocks
+/// task are consistent, from `deictic_perception::consistency`.
+#[derive(Clone, Debug, Default)]
+pub struct DecisionLabels {
+    consistent: HashSet<(u32, u8)>,
+    known: HashSet<u32>,
+}
+
+impl DecisionLabels {
+    /// The labels of a blocks task, if its piles are small enough to analyse exactly.
+    pub fn for_task(task: &TaskConfig) -> Option<Self> {
+        let TaskConfig::Blocks {
+            generator:
+                PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks },
+            perception,
+            ..
+        } = *task
+        else {
+            return None;
+        };
+        if n_blocks > MAX_LABELLED_BLOCKS {
+            return None;
+        }
+        let (_, analysis) = crate::consistency::blocks_analysis(n_blocks, perception);
+        let mut labels = Self::default();
+        for info in &analysis.internal {
+            labels.known.insert(info.state.0);
+            for d in info.decisions.iter().filter(|d| d.consistent) {
+                labels.consistent.insert((info.state.0, d.action.0));
+            }
+        }
+        Some(labels)
+    }
+
+    /// Whether the decision is consistent; `None` if the analysis never saw the state.
+    pub fn is_consistent(&self, state: InternalState, action: InternalAction) -> Option<bool> {
+        self.known
+            .contains(&state.0)
+            .then(|| self.consistent.contains(&(state.0, action.0)))
+    }
+}
+
+/// Runs one blocks run: `config.trials` trials with one learner; lion decisions are labelled with
+/// `labels` when given. `progress` is bumped per trial.
 pub fn run_blocks_run(
     config: &ExperimentConfig,
     run: u32,
+    labels: Option<&DecisionLabels>,
     progress: &AtomicU64,
 ) -> Vec<TrialRecord> {
     let TaskConfig::Blocks {
@@ -225,12 +272,18 @@ pub fn run_blocks_run(
             updates: [0; 4],
             overestimates: [0; 4],
             suppressions: [0; 4],
+            labelled: [0; 4],
+            inconsistent: [0; 4],
         };
         for u in &report.updates {
             let c = log.classes.get(u.step as usize).copied().unwrap_or(3) as usize;
             rec.updates[c] += 1;
             rec.overestimates[c] += (u.error < 0.0) as u32;
             rec.suppressions[c] += u.suppressed as u32;
+            if let Some(ok) = labels.and_then(|l| l.is_consistent(u.state, u.action)) {
+                rec.labelled[c] += 1;
+                rec.inconsistent[c] += (!ok) as u32;
+            }
         }
         records.push(rec);
         progress.fetch_add(1, Ordering::Relaxed);
@@ -249,10 +302,11 @@ pub fn run_blocks(
         .num_threads(threads.max(1))
         .build()
         .expect("a thread pool");
+    let labels = DecisionLabels::for_task(&config.task);
     pool.install(|| {
         let per_run: Vec<Vec<TrialRecord>> = runs
             .into_par_iter()
-            .map(|run| run_blocks_run(config, run, progress))
+            .map(|run| run_blocks_run(config, run, labels.as_ref(), progress))
             .collect();
         per_run.into_iter().flatten().collect()
     })

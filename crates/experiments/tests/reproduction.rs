@@ -108,6 +108,10 @@ fn a_quick_reproduction_reports_all_ten_claims() {
         assert!(written.contains(&p), "{fig} not written");
         assert!(std::fs::read_to_string(&p).unwrap().starts_with("<svg"));
     }
+    // The exact consistency analysis of the 4-block task is reported, with assumption 1's outcome.
+    assert!(report.contains("## Consistency, computed exactly (Section 3)"));
+    assert!(report.contains("1582 world states"));
+    assert!(report.contains("assumption 1"));
     // The run results pass their checksums; a tampered file is refused.
     let csv = dir.join("lion/trials.csv");
     let mut bytes = std::fs::read(&csv).unwrap();

@@ -8,7 +8,7 @@ use crate::world::FiniteMdp;
 use std::collections::{HashMap, VecDeque};
 
 /// Why a task could not be solved.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum SolveError {
     /// The discount factor is outside `[0, 1)`.
     #[error("gamma must be in [0, 1), got {0}")]

@@ -11,9 +11,11 @@
 
 pub mod chain;
 pub mod conformance;
+pub mod consistency;
 pub mod env;
 pub mod figure3;
 pub mod internal;
+pub mod marked;
 pub mod plan;
 
 pub use chain::AliasedChain;

@@ -4,7 +4,7 @@
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Object, Scene};
-use deictic_experiments::{config, output, report, run, trace, view};
+use deictic_experiments::{config, consistency, output, report, run, trace, view};
 use deictic_perception::{green_task_plan, Bindings, Embodied, Environment, Figure3, SensoryMotor};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -44,6 +44,17 @@ enum Command {
     Report {
         /// A result folder (with manifest.json), or a folder holding several.
         dir: PathBuf,
+    },
+    /// The exact consistency analysis of Section 3 for a task: `chain` or `blocks`.
+    Consistency {
+        /// `chain` (Figure 5, aliased), `chain-transparent`, or `blocks`.
+        task: String,
+        /// Blocks in the pile (blocks task only), 1 to 6.
+        #[arg(long, default_value_t = 4)]
+        blocks: u16,
+        /// `text` or `csv` (one row per internal state).
+        #[arg(long, default_value = "text")]
+        format: String,
     },
     /// Run one trial step by step and print the views, decisions, lions and suppressions.
     Trace {
@@ -88,6 +99,29 @@ struct RunArgs {
     quiet: bool,
 }
 
+/// Writes to stdout; a closed pipe (e.g. `deictic ... | head`) ends the program quietly.
+fn write_stdout(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to stdout: {e}");
+        std::process::exit(1);
+    }
+}
+
+/// `println!` to stdout through [`write_stdout`].
+macro_rules! say {
+    ($($arg:tt)*) => { write_stdout(&format!("{}\n", format!($($arg)*))) };
+}
+
+/// `print!` to stdout through [`write_stdout`].
+macro_rules! say_raw {
+    ($($arg:tt)*) => { write_stdout(&format!($($arg)*)) };
+}
+
 /// A user error: printed with its message, exit code 2.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
@@ -130,7 +164,7 @@ fn run(cli: Cli) -> Result<()> {
                 action: parse_object(&scene, "action", &action)?,
                 attention: parse_object(&scene, "attention", &attention)?,
             };
-            print!("{}", view::show(&scene, &bindings));
+            say_raw!("{}", view::show(&scene, &bindings));
         }
         Command::Solve { pile } => {
             let scene = parse_pile_arg(&pile)?;
@@ -139,22 +173,22 @@ fn run(cli: Cli) -> Result<()> {
             let plan = green_task_plan(&task, &sm, &scene, 5_000_000)?;
             let mut env = Embodied::new(task, sm, scene);
             let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(0);
-            println!("start: {}", env.state());
-            print!("{}", view::draw_scene(env.state(), env.config()));
+            say!("start: {}", env.state());
+            say_raw!("{}", view::draw_scene(env.state(), env.config()));
             for (i, &a) in plan.actions.iter().enumerate() {
                 env.act(a, &mut rng);
-                println!(
+                say!(
                     "step {}: {:<18} -> {}",
                     i + 1,
                     env.sensory_motor().action_name(a),
                     env.state()
                 );
             }
-            println!("optimal_steps={}", plan.steps());
+            say!("optimal_steps={}", plan.steps());
         }
         Command::List => {
             for c in config::named_experiments() {
-                println!("{:<22} {}", c.name, c.description);
+                say!("{:<22} {}", c.name, c.description);
             }
         }
         Command::Run(args) => run_experiment(args)?,
@@ -164,8 +198,43 @@ fn run(cli: Cli) -> Result<()> {
                 other => anyhow::Error::from(other),
             })?;
             for path in written {
-                println!("wrote {}", path.display());
+                say!("wrote {}", path.display());
             }
+        }
+        Command::Consistency {
+            task,
+            blocks,
+            format,
+        } => {
+            let format = match format.as_str() {
+                "text" => consistency::Format::Text,
+                "csv" => consistency::Format::Csv,
+                other => {
+                    return Err(BadInput(format!(
+                        "invalid --format {other:?}: allowed are `text` and `csv`"
+                    ))
+                    .into())
+                }
+            };
+            let text = match task.as_str() {
+                "chain" => consistency::chain(format, true),
+                "chain-transparent" => consistency::chain(format, false),
+                "blocks" => {
+                    if !(1..=consistency::MAX_BLOCKS).contains(&blocks) {
+                        return Err(BadInput(format!(
+                            "invalid --blocks {blocks}: allowed are 1 to {}",
+                            consistency::MAX_BLOCKS
+                        ))
+                        .into());
+                    }
+                    consistency::blocks(format, blocks)
+                }
+                other => return Err(BadInput(format!(
+                    "unknown task {other:?}: allowed are `chain`, `chain-transparent` and `blocks`"
+                ))
+                .into()),
+            };
+            say_raw!("{text}");
         }
         Command::Trace {
             experiment,
@@ -175,7 +244,7 @@ fn run(cli: Cli) -> Result<()> {
             let mut config = load_config(&experiment)?;
             config.seed = seed;
             let text = trace::trace(&config, trial).map_err(BadInput)?;
-            print!("{text}");
+            say_raw!("{text}");
         }
     }
     Ok(())
@@ -208,7 +277,7 @@ fn run_experiment(args: RunArgs) -> Result<()> {
         .check()
         .map_err(|e| BadInput(format!("invalid option: {e}")))?;
     if args.dump_config {
-        print!("{}", config.to_toml());
+        say_raw!("{}", config.to_toml());
         return Ok(());
     }
     let threads = match args.threads {

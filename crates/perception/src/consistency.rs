@@ -1,0 +1,329 @@
+//! The exact consistency analysis of the paper's Section 3, for any enumerable world
+//! ([`FiniteMdp`]) seen through any sensory-motor system given as pure P and M.
+//!
+//! - `SRep(s')`: world states that some configuration maps to `s'`;
+//! - `DRep(d')`: actual decisions `(s, M(a', c))` over the pairs `(s, c)` with `P(s, c) = s'`;
+//! - `Con(s, s')`: the configurations that map `s` to `s'`;
+//! - a decision `d' = (s', a')` is consistent iff every decision in `DRep(d')` has the same `Q*_E`
+//!   (Equation 16), compared with a stated tolerance;
+//! - a state `s'` is consistent iff some consistent decision `(s', a')` maps, for every
+//!   `s ∈ SRep(s')` and `c ∈ Con(s, s')`, to an optimal action of `s` (the definition after
+//!   Equation 16; with ties in `π*_E`, any optimal action counts);
+//! - `Q_I^ideal(s', a')` is the common `Q*_E` of a consistent decision and 0 otherwise (Equation 19).
+//!
+//! Only overt internal actions make decisions of the actual problem; perceptual actions are not
+//! analysed. Terminal world states are left out (no decision is made there).
+
+use crate::internal::{InternalAction, InternalState, SensoryMotor};
+use deictic_mdp::{solve_bfs, value_iteration, FiniteMdp, Solution};
+use std::collections::BTreeMap;
+
+/// Two action values are equal if they differ by at most this, relative to max(1, |value|).
+pub const TOLERANCE: f64 = 1e-9;
+
+/// Whether two values are equal within [`TOLERANCE`].
+pub fn same_value(a: f64, b: f64) -> bool {
+    (a - b).abs() <= TOLERANCE * a.abs().max(b.abs()).max(1.0)
+}
+
+/// What the analysis found about one internal decision `(s', a')`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DecisionInfo {
+    /// The overt internal action `a'`.
+    pub action: InternalAction,
+    /// Smallest `Q*_E` over `DRep(d')`.
+    pub q_min: f64,
+    /// Largest `Q*_E` over `DRep(d')`.
+    pub q_max: f64,
+    /// Equation 16: every represented decision has the same `Q*_E`.
+    pub consistent: bool,
+    /// Whether `M(a', c)` is an optimal action of `s` for every `(s, c)` seen as `s'`.
+    pub always_optimal: bool,
+    /// `Q_I^ideal(s', a')` (Equation 19).
+    pub ideal: f64,
+}
+
+/// What the analysis found about one internal state `s'`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InternalStateInfo {
+    /// The internal state.
+    pub state: InternalState,
+    /// `|SRep(s')|`, as indices into [`ConsistencyAnalysis::world_states`].
+    pub world_states: Vec<usize>,
+    /// Number of (world state, configuration) pairs seen as `s'`.
+    pub n_pairs: usize,
+    /// The overt decisions of `s'`.
+    pub decisions: Vec<DecisionInfo>,
+    /// Whether `s'` is a consistent internal state.
+    pub consistent: bool,
+}
+
+impl InternalStateInfo {
+    /// The consistent, always-optimal decisions (those that make the state consistent).
+    pub fn optimal_consistent_actions(&self) -> Vec<InternalAction> {
+        self.decisions
+            .iter()
+            .filter(|d| d.consistent && d.always_optimal)
+            .map(|d| d.action)
+            .collect()
+    }
+}
+
+/// What the analysis found about one world state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldStateInfo {
+    /// Number of configurations of this world state.
+    pub n_configurations: usize,
+    /// Distinct internal states it is seen as.
+    pub n_views: usize,
+    /// How many of those are consistent internal states.
+    pub n_consistent_views: usize,
+}
+
+/// The result of the exact analysis.
+#[derive(Clone, Debug)]
+pub struct ConsistencyAnalysis<S> {
+    /// The non-terminal world states analysed, in `FiniteMdp::states` order.
+    pub world_states: Vec<S>,
+    /// Per world state, its representations.
+    pub world: Vec<WorldStateInfo>,
+    /// Per internal state, sorted by state.
+    pub internal: Vec<InternalStateInfo>,
+    index: BTreeMap<InternalState, usize>,
+}
+
+impl<S> ConsistencyAnalysis<S> {
+    /// The information on an internal state, if any world state is seen as it.
+    pub fn internal_state(&self, state: InternalState) -> Option<&InternalStateInfo> {
+        self.index.get(&state).map(|&i| &self.internal[i])
+    }
+
+    /// Whether the decision `(state, action)` is consistent (`None` if `state` never occurs or
+    /// `action` is not overt).
+    pub fn decision_consistent(
+        &self,
+        state: InternalState,
+        action: InternalAction,
+    ) -> Option<bool> {
+        self.internal_state(state)?
+            .decisions
+            .get(action.index())
+            .map(|d| d.consistent)
+    }
+
+    /// Number of (world state, configuration) pairs.
+    pub fn n_pairs(&self) -> usize {
+        self.world.iter().map(|w| w.n_configurations).sum()
+    }
+
+    /// Number of consistent internal states.
+    pub fn n_consistent_states(&self) -> usize {
+        self.internal.iter().filter(|i| i.consistent).count()
+    }
+
+    /// Number of internal decisions, and how many are consistent.
+    pub fn n_decisions(&self) -> (usize, usize) {
+        let all = self.internal.iter().map(|i| i.decisions.len()).sum();
+        let consistent = self
+            .internal
+            .iter()
+            .flat_map(|i| &i.decisions)
+            .filter(|d| d.consistent)
+            .count();
+        (all, consistent)
+    }
+
+    /// World states with no consistent representation at all (violating the paper's
+    /// assumption 1 of Section 4), as indices into `world_states`.
+    pub fn unrepresentable(&self) -> Vec<usize> {
+        self.world
+            .iter()
+            .enumerate()
+            .filter(|(_, w)| w.n_consistent_views == 0)
+            .map(|(i, _)| i)
+            .collect()
+    }
+}
+
+/// Why the analysis could not run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConsistencyError {
+    /// The exact solver failed.
+    #[error("solving the task: {0}")]
+    Solve(#[from] deictic_mdp::SolveError),
+}
+
+/// Solves the task exactly: BFS if it is a deterministic problem-solving task, else value iteration.
+pub fn solve<M: FiniteMdp>(
+    mdp: &M,
+    gamma: f64,
+) -> Result<Solution<M::State, M::Action>, ConsistencyError> {
+    match solve_bfs(mdp, gamma) {
+        Ok(s) => Ok(s),
+        Err(deictic_mdp::SolveError::Gamma(g)) => Err(deictic_mdp::SolveError::Gamma(g).into()),
+        Err(_) => Ok(value_iteration(mdp, gamma, 1e-10, 1_000_000)?),
+    }
+}
+
+/// Runs the exact analysis of `sensory_motor` on `mdp` with discount `gamma`.
+pub fn analyze<M, SM>(
+    mdp: &M,
+    sensory_motor: &SM,
+    gamma: f64,
+) -> Result<ConsistencyAnalysis<M::State>, ConsistencyError>
+where
+    M: FiniteMdp,
+    SM: SensoryMotor<M::State, External = M::Action>,
+{
+    let solution = solve(mdp, gamma)?;
+    let n_overt = sensory_motor.n_overt();
+    let world_states: Vec<M::State> = mdp
+        .states()
+        .into_iter()
+        .filter(|s| !mdp.is_terminal(s))
+        .collect();
+    struct Acc {
+        world_states: Vec<usize>,
+        n_pairs: usize,
+        q_min: Vec<f64>,
+        q_max: Vec<f64>,
+        always_optimal: Vec<bool>,
+    }
+    let mut acc: BTreeMap<InternalState, Acc> = BTreeMap::new();
+    let mut views_of: Vec<Vec<InternalState>> = Vec::with_capacity(world_states.len());
+    let mut n_configs = Vec::with_capacity(world_states.len());
+    for (i, s) in world_states.iter().enumerate() {
+        let configs = sensory_motor.configurations(s);
+        n_configs.push(configs.len());
+        let qs = solution.action_values(s).unwrap_or(&[]);
+        let best = qs.iter().map(|&(_, q)| q).fold(f64::NEG_INFINITY, f64::max);
+        let q_of = |a: M::Action| qs.iter().find(|(b, _)| *b == a).map(|&(_, q)| q);
+        let mut views = Vec::new();
+        for c in &configs {
+            let view = sensory_motor.perceive(s, c);
+            views.push(view);
+            let e = acc.entry(view).or_insert_with(|| Acc {
+                world_states: Vec::new(),
+                n_pairs: 0,
+                q_min: vec![f64::INFINITY; n_overt],
+                q_max: vec![f64::NEG_INFINITY; n_overt],
+                always_optimal: vec![true; n_overt],
+            });
+            if e.world_states.last() != Some(&i) {
+                e.world_states.push(i);
+            }
+            e.n_pairs += 1;
+            for a in 0..n_overt {
+                let external = sensory_motor.motor(InternalAction(a as u8), c);
+                // An action the world does not offer in s has no decision in the actual problem;
+                // it can never be optimal there.
+                match q_of(external) {
+                    Some(q) => {
+                        e.q_min[a] = e.q_min[a].min(q);
+                        e.q_max[a] = e.q_max[a].max(q);
+                        if !same_value(q, best) {
+                            e.always_optimal[a] = false;
+                        }
+                    }
+                    None => e.always_optimal[a] = false,
+                }
+            }
+        }
+        views.sort_unstable();
+        views.dedup();
+        views_of.push(views);
+    }
+    let mut internal = Vec::with_capacity(acc.len());
+    let mut index = BTreeMap::new();
+    for (state, a) in acc {
+        let decisions: Vec<DecisionInfo> = (0..n_overt)
+            .map(|k| {
+                let seen = a.q_min[k].is_finite();
+                let consistent = seen && same_value(a.q_min[k], a.q_max[k]);
+                DecisionInfo {
+                    action: InternalAction(k as u8),
+                    q_min: if seen { a.q_min[k] } else { 0.0 },
+                    q_max: if seen { a.q_max[k] } else { 0.0 },
+                    consistent,
+                    always_optimal: a.always_optimal[k],
+                    ideal: if consistent { a.q_max[k] } else { 0.0 },
+                }
+            })
+            .collect();
+        let consistent = decisions.iter().any(|d| d.consistent && d.always_optimal);
+        index.insert(state, internal.len());
+        internal.push(InternalStateInfo {
+            state,
+            world_states: a.world_states,
+            n_pairs: a.n_pairs,
+            decisions,
+            consistent,
+        });
+    }
+    let world = views_of
+        .iter()
+        .zip(&n_configs)
+        .map(|(views, &n)| WorldStateInfo {
+            n_configurations: n,
+            n_views: views.len(),
+            n_consistent_views: views
+                .iter()
+                .filter(|v| internal[index[*v]].consistent)
+                .count(),
+        })
+        .collect();
+    Ok(ConsistencyAnalysis {
+        world_states,
+        world,
+        internal,
+        index,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::AliasedChain;
+    use deictic_mdp::{Chain, ChainState};
+
+    #[test]
+    fn in_the_aliased_chain_exactly_s25_and_its_decisions_are_inconsistent() {
+        let a = analyze(&Chain::paper(), &AliasedChain::paper(), 0.8).unwrap();
+        assert_eq!(a.world_states.len(), 7);
+        assert_eq!(a.internal.len(), 6);
+        let s25 = InternalState(2);
+        for info in &a.internal {
+            if info.state == s25 {
+                assert!(!info.consistent);
+                assert!(info.decisions.iter().all(|d| !d.consistent));
+                // The values that make it so: Q*(s2, a_r) = 2048 and Q*(s5, a_r) = 4000.
+                let right = &info.decisions[1];
+                assert!(same_value(right.q_min, 2048.0) && same_value(right.q_max, 4000.0));
+                // a_l: Q*(s2, a_l) = 0.8·1638.4, Q*(s5, a_l) = 0.8·3200.
+                let left = &info.decisions[0];
+                assert!(
+                    same_value(left.q_min, 0.8 * 1638.4) && same_value(left.q_max, 0.8 * 3200.0)
+                );
+                assert_eq!(info.world_states.len(), 2);
+                assert!(info.decisions.iter().all(|d| d.ideal == 0.0));
+            } else {
+                assert!(info.consistent, "{:?}", info.state);
+                assert!(info.decisions.iter().all(|d| d.consistent));
+                assert_eq!(info.optimal_consistent_actions(), vec![InternalAction(1)]);
+            }
+        }
+        assert!(a.unrepresentable().iter().all(|&i| {
+            let s = a.world_states[i];
+            s == ChainState(2) || s == ChainState(5)
+        }));
+        assert_eq!(a.unrepresentable().len(), 2);
+        assert_eq!(
+            a.decision_consistent(InternalState(3), InternalAction(1)),
+            Some(true)
+        );
+        assert_eq!(a.decision_consistent(s25, InternalAction(1)), Some(false));
+        let transparent = analyze(&Chain::paper(), &AliasedChain::identity(7), 0.8).unwrap();
+        assert_eq!(transparent.n_consistent_states(), 7);
+        assert!(transparent.unrepresentable().is_empty());
+    }
+}
