@@ -240,8 +240,23 @@ pub fn read_checked(dir: &Path, manifest: &Manifest, name: &str) -> Result<Vec<u
 /// Reads `trials.csv` of a result folder.
 pub fn read_trials(dir: &Path, manifest: &Manifest) -> Result<Vec<TrialRecord>, OutputError> {
     let bytes = read_checked(dir, manifest, "trials.csv")?;
-    let path = dir.join("trials.csv");
-    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    read_trials_bytes(&bytes, &dir.join("trials.csv"))
+}
+
+/// Parses trial records in `trials.csv` format (`path` names the source in errors).
+pub fn read_trials_bytes(bytes: &[u8], path: &Path) -> Result<Vec<TrialRecord>, OutputError> {
+    let path = path.to_path_buf();
+    let mut r = csv::Reader::from_reader(bytes);
+    let header_ok = r
+        .headers()
+        .map(|h| h.iter().eq(TRIAL_HEADER.iter().copied()))
+        .unwrap_or(false);
+    if !header_ok {
+        return Err(OutputError::Malformed {
+            path,
+            message: "the header is not the trials.csv header".to_string(),
+        });
+    }
     let mut out = Vec::new();
     for (i, row) in r.records().enumerate() {
         let row = row.map_err(|e| OutputError::Malformed {
@@ -262,8 +277,13 @@ pub fn read_trials(dir: &Path, manifest: &Manifest) -> Result<Vec<TrialRecord>, 
 /// Reads `chain.csv` of a result folder.
 pub fn read_chain(dir: &Path, manifest: &Manifest) -> Result<Vec<ChainRecord>, OutputError> {
     let bytes = read_checked(dir, manifest, "chain.csv")?;
-    let path = dir.join("chain.csv");
-    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    read_chain_bytes(&bytes, &dir.join("chain.csv"))
+}
+
+/// Parses chain records in `chain.csv` format (`path` names the source in errors).
+pub fn read_chain_bytes(bytes: &[u8], path: &Path) -> Result<Vec<ChainRecord>, OutputError> {
+    let path = path.to_path_buf();
+    let mut r = csv::Reader::from_reader(bytes);
     let n_fields = r
         .headers()
         .map_err(|e| OutputError::Malformed {

@@ -1,22 +1,216 @@
-//! Running an experiment end to end: the runner on a thread pool with a progress bar, then the
-//! result folder written (see [`crate::output`]).
+//! Running an experiment end to end, resumably and in shards.
+//!
+//! Each finished run is saved at once to `DIR/runs/run-NNNNNN.csv` (atomically: a temporary file,
+//! then a rename), so an interrupted experiment (Ctrl-C, SIGKILL, a lost node) started again with
+//! the same command skips the runs already saved and ends with the same bytes as an uninterrupted
+//! one. When every run is saved, the result folder is assembled (see [`crate::output`]) and the
+//! chunks are removed. With a shard `I/N` only the runs `r` with `r % N == I` are run and their
+//! chunks kept, with a `shard.json`; `deictic merge` assembles the shards.
 
 use crate::config::{ExperimentConfig, TaskConfig};
-use crate::output::{write_results, Manifest, OutputError, RunData};
-use crate::runner::{run_blocks, run_chain};
+use crate::output::{
+    chain_csv, read_chain_bytes, read_trials_bytes, trials_csv, write_atomic, write_results,
+    Manifest, OutputError, RunData,
+};
+use crate::runner::{run_blocks_run, run_chain_run, DecisionLabels};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::Path;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-/// Runs every run of `config` and returns the data, showing a progress bar on stderr if asked.
-pub fn run_data(config: &ExperimentConfig, threads: usize, progress_bar: bool) -> RunData {
-    let done = AtomicU64::new(0);
+/// A shard `index/count` of an experiment's runs: the runs `r` with `r % count == index`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This shard's index, `0..count`.
+    pub index: u32,
+    /// Number of shards (≥ 1).
+    pub count: u32,
+}
+
+impl Shard {
+    /// Parses `I/N` with `0 ≤ I < N`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let bad = || format!("invalid --shard {text:?}: write I/N with 0 <= I < N, e.g. 0/4");
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count): (u32, u32) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+
+    /// The runs of this shard among `0..runs`.
+    pub fn runs(&self, runs: u32) -> Vec<u32> {
+        (self.index..runs).step_by(self.count as usize).collect()
+    }
+}
+
+/// What a shard folder records beside its chunks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShardManifest {
+    /// The experiment's full config.
+    pub config: ExperimentConfig,
+    /// Which shard this is.
+    pub shard: Shard,
+    /// The runs it holds.
+    pub runs: Vec<u32>,
+}
+
+/// Why a run did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Writing or reading result files failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The user interrupted; finished runs are saved.
+    #[error("interrupted: {done} of {total} runs are saved in {dir}; run the same command again to resume")]
+    Interrupted {
+        /// Runs saved.
+        done: usize,
+        /// Runs wanted.
+        total: usize,
+        /// Where they are.
+        dir: PathBuf,
+    },
+    /// The folder holds saved runs of a different config.
+    #[error("{}: holds saved runs of a different config; choose another folder or pass --force", .0.display())]
+    OtherConfig(PathBuf),
+    /// Shards to merge do not fit together.
+    #[error("{0}")]
+    Merge(String),
+}
+
+fn chunk_path(dir: &Path, run: u32) -> PathBuf {
+    dir.join("runs").join(format!("run-{run:06}.csv"))
+}
+
+/// A saved run's records, if its chunk exists and is complete for `config`.
+fn read_chunk(dir: &Path, config: &ExperimentConfig, run: u32) -> Option<RunData> {
+    let bytes = std::fs::read(chunk_path(dir, run)).ok()?;
+    let complete = |n: usize, runs_ok: bool| n == config.trials as usize && runs_ok;
+    match config.task {
+        TaskConfig::Blocks { .. } => {
+            let recs = read_trials_bytes(&bytes, &chunk_path(dir, run)).ok()?;
+            let ok = recs
+                .iter()
+                .enumerate()
+                .all(|(t, r)| r.run == run && r.trial == t as u32);
+            complete(recs.len(), ok).then_some(RunData::Blocks(recs))
+        }
+        TaskConfig::Chain { .. } => {
+            let recs = read_chain_bytes(&bytes, &chunk_path(dir, run)).ok()?;
+            let ok = recs
+                .iter()
+                .enumerate()
+                .all(|(t, r)| r.run == run && r.trial == t as u32);
+            complete(recs.len(), ok).then_some(RunData::Chain(recs))
+        }
+    }
+}
+
+fn chunk_bytes(data: &RunData) -> Vec<u8> {
+    match data {
+        RunData::Blocks(r) => trials_csv(r),
+        RunData::Chain(r) => chain_csv(r),
+    }
+}
+
+fn join(parts: Vec<RunData>, config: &ExperimentConfig) -> RunData {
+    match config.task {
+        TaskConfig::Blocks { .. } => RunData::Blocks(
+            parts
+                .into_iter()
+                .flat_map(|p| match p {
+                    RunData::Blocks(r) => r,
+                    RunData::Chain(_) => unreachable!("one task kind per experiment"),
+                })
+                .collect(),
+        ),
+        TaskConfig::Chain { .. } => RunData::Chain(
+            parts
+                .into_iter()
+                .flat_map(|p| match p {
+                    RunData::Chain(r) => r,
+                    RunData::Blocks(_) => unreachable!("one task kind per experiment"),
+                })
+                .collect(),
+        ),
+    }
+}
+
+/// How to run.
+#[derive(Clone, Copy, Debug)]
+pub struct RunOptions {
+    /// Worker threads (results do not depend on it).
+    pub threads: usize,
+    /// Show a progress bar on stderr.
+    pub progress_bar: bool,
+    /// Run only this shard.
+    pub shard: Option<Shard>,
+    /// Discard saved runs of a different config instead of refusing.
+    pub force: bool,
+}
+
+/// The interrupt flag set by Ctrl-C (SIGINT) once [`install_interrupt_handler`] has run.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Makes Ctrl-C stop the run after the runs in progress are abandoned and the saved ones kept.
+pub fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+}
+
+/// Runs the runs of `config` not yet saved in `out/runs/`, saving each as it finishes; then (for a
+/// whole experiment) assembles the result folder, or (for a shard) writes `shard.json`.
+/// Returns the manifest of the assembled folder, or `None` for a shard.
+pub fn run_and_write_with(
+    config: &ExperimentConfig,
+    out: &Path,
+    options: RunOptions,
+) -> Result<Option<Manifest>, RunError> {
+    let start = Instant::now();
+    let wanted: Vec<u32> = match options.shard {
+        Some(s) => s.runs(config.runs),
+        None => (0..config.runs).collect(),
+    };
+    let runs_dir = out.join("runs");
+    let saved_config = runs_dir.join("config.toml");
+    if let Ok(text) = std::fs::read_to_string(&saved_config) {
+        if text != config.to_toml() {
+            if !options.force {
+                return Err(RunError::OtherConfig(out.to_path_buf()));
+            }
+            let _ = std::fs::remove_dir_all(&runs_dir);
+        }
+    }
+    std::fs::create_dir_all(&runs_dir).map_err(|source| OutputError::Io {
+        path: runs_dir.clone(),
+        source,
+    })?;
+    write_atomic(&saved_config, config.to_toml().as_bytes())?;
+    let todo: Vec<u32> = wanted
+        .iter()
+        .copied()
+        .filter(|&r| read_chunk(out, config, r).is_none())
+        .collect();
+    let done_trials = AtomicU64::new((wanted.len() - todo.len()) as u64 * config.trials as u64);
     let finished = AtomicBool::new(false);
-    let total = config.runs as u64 * config.trials as u64;
-    std::thread::scope(|scope| {
-        if progress_bar {
-            let (done, finished) = (&done, &finished);
+    let total = wanted.len() as u64 * config.trials as u64;
+    let labels = match config.task {
+        TaskConfig::Blocks { .. } => DecisionLabels::for_task(&config.task),
+        TaskConfig::Chain { .. } => None,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.max(1))
+        .build()
+        .expect("a thread pool");
+    let result: Result<(), OutputError> = std::thread::scope(|scope| {
+        if options.progress_bar {
+            let (done, finished) = (&done_trials, &finished);
             let name = config.name.clone();
             scope.spawn(move || {
                 let bar = ProgressBar::new(total);
@@ -32,31 +226,155 @@ pub fn run_data(config: &ExperimentConfig, threads: usize, progress_bar: bool) -
                     bar.set_position(done.load(Ordering::Relaxed));
                     std::thread::sleep(Duration::from_millis(100));
                 }
-                bar.set_position(total);
+                bar.set_position(done.load(Ordering::Relaxed));
                 bar.finish();
             });
         }
-        let data = match config.task {
-            TaskConfig::Blocks { .. } => {
-                RunData::Blocks(run_blocks(config, 0..config.runs, threads, &done))
-            }
-            TaskConfig::Chain { .. } => {
-                RunData::Chain(run_chain(config, 0..config.runs, threads, &done))
-            }
-        };
+        let r = pool.install(|| {
+            todo.par_iter().try_for_each(|&run| {
+                if INTERRUPTED.load(Ordering::SeqCst) {
+                    return Ok(());
+                }
+                let data = match config.task {
+                    TaskConfig::Blocks { .. } => {
+                        RunData::Blocks(run_blocks_run(config, run, labels.as_ref(), &done_trials))
+                    }
+                    TaskConfig::Chain { .. } => {
+                        RunData::Chain(run_chain_run(config, run, &done_trials))
+                    }
+                };
+                if INTERRUPTED.load(Ordering::SeqCst) {
+                    return Ok(()); // abandoned: it may have been cut short in spirit; rerun it
+                }
+                write_atomic(&chunk_path(out, run), &chunk_bytes(&data))
+            })
+        });
         finished.store(true, Ordering::Relaxed);
-        data
-    })
+        r
+    });
+    result?;
+    let saved: Vec<u32> = wanted
+        .iter()
+        .copied()
+        .filter(|&r| chunk_path(out, r).is_file())
+        .collect();
+    if INTERRUPTED.load(Ordering::SeqCst) || saved.len() < wanted.len() {
+        return Err(RunError::Interrupted {
+            done: saved.len(),
+            total: wanted.len(),
+            dir: out.to_path_buf(),
+        });
+    }
+    if let Some(shard) = options.shard {
+        let manifest = ShardManifest {
+            config: config.clone(),
+            shard,
+            runs: wanted,
+        };
+        let json = serde_json::to_string_pretty(&manifest).expect("shard manifests serialize");
+        write_atomic(&out.join("shard.json"), json.as_bytes())?;
+        return Ok(None);
+    }
+    let mut parts = Vec::with_capacity(wanted.len());
+    for &r in &wanted {
+        parts.push(
+            read_chunk(out, config, r).ok_or_else(|| OutputError::Malformed {
+                path: chunk_path(out, r),
+                message: "saved run is incomplete".into(),
+            })?,
+        );
+    }
+    let data = join(parts, config);
+    let manifest = write_results(
+        out,
+        config,
+        &data,
+        start.elapsed().as_secs_f64(),
+        options.threads,
+    )?;
+    let _ = std::fs::remove_dir_all(&runs_dir);
+    Ok(Some(manifest))
 }
 
-/// Runs `config` and writes its result folder to `out`.
+/// Runs `config` whole (no shard) and writes its result folder to `out`.
 pub fn run_and_write(
     config: &ExperimentConfig,
     out: &Path,
     threads: usize,
     progress_bar: bool,
-) -> Result<Manifest, OutputError> {
+) -> Result<Manifest, RunError> {
+    let options = RunOptions {
+        threads,
+        progress_bar,
+        shard: None,
+        force: false,
+    };
+    Ok(run_and_write_with(config, out, options)?.expect("a whole run assembles its folder"))
+}
+
+/// Merges shard folders (each written by `deictic run --shard I/N`) into one result folder `out`,
+/// identical in its data files to an unsharded run.
+pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Manifest, RunError> {
     let start = Instant::now();
-    let data = run_data(config, threads, progress_bar);
-    write_results(out, config, &data, start.elapsed().as_secs_f64(), threads)
+    let mut config: Option<ExperimentConfig> = None;
+    let mut owner: std::collections::BTreeMap<u32, PathBuf> = std::collections::BTreeMap::new();
+    for dir in shards {
+        let path = dir.join("shard.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            RunError::Merge(format!(
+                "{}: {e} (is it a finished shard of `deictic run --shard`?)",
+                path.display()
+            ))
+        })?;
+        let m: ShardManifest = serde_json::from_str(&text)
+            .map_err(|e| RunError::Merge(format!("{}: {e}", path.display())))?;
+        match &config {
+            None => config = Some(m.config.clone()),
+            Some(c) if *c != m.config => {
+                return Err(RunError::Merge(format!(
+                    "{}: a different config from the first shard",
+                    dir.display()
+                )))
+            }
+            Some(_) => {}
+        }
+        for r in m.runs {
+            if let Some(other) = owner.insert(r, dir.clone()) {
+                return Err(RunError::Merge(format!(
+                    "run {r} is in both {} and {}",
+                    other.display(),
+                    dir.display()
+                )));
+            }
+        }
+    }
+    let config = config.ok_or_else(|| RunError::Merge("no shard folders given".into()))?;
+    let missing: Vec<u32> = (0..config.runs)
+        .filter(|r| !owner.contains_key(r))
+        .collect();
+    if !missing.is_empty() {
+        return Err(RunError::Merge(format!(
+            "runs missing from the shards: {} of {} (first: {})",
+            missing.len(),
+            config.runs,
+            missing[0]
+        )));
+    }
+    let mut parts = Vec::with_capacity(config.runs as usize);
+    for (&r, dir) in &owner {
+        parts.push(read_chunk(dir, &config, r).ok_or_else(|| {
+            RunError::Merge(format!(
+                "{}: run {r} is missing or incomplete",
+                dir.display()
+            ))
+        })?);
+    }
+    let data = join(parts, &config);
+    Ok(write_results(
+        out,
+        &config,
+        &data,
+        start.elapsed().as_secs_f64(),
+        1,
+    )?)
 }

@@ -327,11 +327,10 @@ pub struct ChainRecord {
     pub greedy: Vec<u8>,
 }
 
-/// Runs the chain experiment: one record per (run, trial).
-pub fn run_chain(
+/// Runs one run of a chain experiment: one record per trial.
+pub fn run_chain_run(
     config: &ExperimentConfig,
-    runs: std::ops::Range<u32>,
-    threads: usize,
+    run: u32,
     progress: &AtomicU64,
 ) -> Vec<ChainRecord> {
     let TaskConfig::Chain {
@@ -341,66 +340,71 @@ pub fn run_chain(
         fixed_policy,
     } = config.task
     else {
-        panic!("run_chain needs a chain task");
+        panic!("run_chain_run needs a chain task");
     };
     let LearnerConfig::PlainQ(params) = config.learner else {
         panic!("the chain experiments use plain Q (checked in the config)");
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
-        .build()
-        .expect("a thread pool");
     let limits = TrialLimits {
         n_quit: config.n_quit,
         max_actions: config.max_actions,
     };
+    let mut rng = run_rng(config.seed, run);
+    let chain = Chain::new(length, goal_reward);
+    let perception = if aliased {
+        AliasedChain::merging(length, &[(2, 5)])
+    } else {
+        AliasedChain::identity(length)
+    };
+    let mut env = Embodied::new(chain, perception.clone(), ChainState(0));
+    let mut learner = QLearner::new(params, 2, 0).expect("checked");
+    if fixed_policy {
+        learner = learner.with_fixed_action(InternalAction(1));
+    }
+    let mut report = TrialReport::default();
+    let mut out = Vec::with_capacity(config.trials as usize);
+    let internal: Vec<InternalState> = (0..length)
+        .map(|k| {
+            use deictic_perception::SensoryMotor;
+            perception.perceive(&ChainState(k), &())
+        })
+        .collect();
+    for trial in 0..config.trials {
+        env.reset(&mut rng);
+        learner.run_trial(&mut env, limits, &mut rng, &mut report);
+        let values = internal.iter().map(|&s| learner.state_value(s)).collect();
+        let t = learner.table().expect("plain Q has a table");
+        let greedy = internal
+            .iter()
+            .map(|&s| (t.get(s, InternalAction(1)) >= t.get(s, InternalAction(0))) as u8)
+            .collect();
+        out.push(ChainRecord {
+            run,
+            trial,
+            steps: report.steps,
+            values,
+            greedy,
+        });
+        progress.fetch_add(1, Ordering::Relaxed);
+    }
+    out
+}
+
+/// Runs the given runs of a chain experiment on `threads` threads; records in run order.
+pub fn run_chain(
+    config: &ExperimentConfig,
+    runs: std::ops::Range<u32>,
+    threads: usize,
+    progress: &AtomicU64,
+) -> Vec<ChainRecord> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .expect("a thread pool");
     pool.install(|| {
         let per_run: Vec<Vec<ChainRecord>> = runs
             .into_par_iter()
-            .map(|run| {
-                let mut rng = run_rng(config.seed, run);
-                let chain = Chain::new(length, goal_reward);
-                let perception = if aliased {
-                    AliasedChain::merging(length, &[(2, 5)])
-                } else {
-                    AliasedChain::identity(length)
-                };
-                let mut env = Embodied::new(chain, perception.clone(), ChainState(0));
-                let mut learner = QLearner::new(params, 2, 0).expect("checked");
-                if fixed_policy {
-                    learner = learner.with_fixed_action(InternalAction(1));
-                }
-                let mut report = TrialReport::default();
-                let mut out = Vec::with_capacity(config.trials as usize);
-                let internal: Vec<InternalState> = (0..length)
-                    .map(|k| {
-                        use deictic_perception::SensoryMotor;
-                        perception.perceive(&ChainState(k), &())
-                    })
-                    .collect();
-                for trial in 0..config.trials {
-                    env.reset(&mut rng);
-                    learner.run_trial(&mut env, limits, &mut rng, &mut report);
-                    let values = internal.iter().map(|&s| learner.state_value(s)).collect();
-                    let greedy = internal
-                        .iter()
-                        .map(|&s| {
-                            let t = learner.table().expect("plain Q has a table");
-                            let (l, r) = (t.get(s, InternalAction(0)), t.get(s, InternalAction(1)));
-                            (r >= l) as u8
-                        })
-                        .collect();
-                    out.push(ChainRecord {
-                        run,
-                        trial,
-                        steps: report.steps,
-                        values,
-                        greedy,
-                    });
-                    progress.fetch_add(1, Ordering::Relaxed);
-                }
-                out
-            })
+            .map(|run| run_chain_run(config, run, progress))
             .collect();
         per_run.into_iter().flatten().collect()
     })

@@ -40,6 +40,15 @@ enum Command {
     List,
     /// Run an experiment (a name from `deictic list`, or a TOML config file).
     Run(RunArgs),
+    /// Join the shard folders of one experiment into one result folder, identical to an unsharded run.
+    Merge {
+        /// Shard folders written by `deictic run --shard I/N`.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Result folder (default: results/NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Write figures (SVG) and report.md for a result folder, or for a folder of result folders.
     Report {
         /// A result folder (with manifest.json), or a folder holding several.
@@ -97,6 +106,9 @@ struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Run only shard I of N (the runs r with r % N == I); join shards with `deictic merge`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
 }
 
 /// Writes to stdout; a closed pipe (e.g. `deictic ... | head`) ends the program quietly.
@@ -192,6 +204,34 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Run(args) => run_experiment(args)?,
+        Command::Merge { dirs, out } => {
+            for d in &dirs {
+                if !d.join("shard.json").is_file() {
+                    return Err(BadInput(format!(
+                        "{}: not a finished shard folder (no shard.json); write shards with `deictic run NAME --shard I/N --out DIR`",
+                        d.display()
+                    ))
+                    .into());
+                }
+            }
+            let first: run::ShardManifest = serde_json::from_str(
+                &std::fs::read_to_string(dirs[0].join("shard.json"))
+                    .map_err(|e| BadInput(format!("{}: {e}", dirs[0].display())))?,
+            )
+            .map_err(|e| BadInput(format!("{}: {e}", dirs[0].display())))?;
+            let out = out.unwrap_or_else(|| PathBuf::from("results").join(&first.config.name));
+            let manifest = run::merge(&dirs, &out).map_err(|e| match e {
+                run::RunError::Merge(m) => anyhow::Error::from(BadInput(m)),
+                other => anyhow::Error::from(other),
+            })?;
+            eprintln!(
+                "{}: merged {} shards ({} runs) into {}",
+                manifest.name,
+                dirs.len(),
+                manifest.config.runs,
+                out.display()
+            );
+        }
         Command::Report { dir } => {
             let written = report::report_dir(&dir).map_err(|e| match e {
                 report::ReportError::Input(m) => anyhow::Error::from(BadInput(m)),
@@ -229,10 +269,12 @@ fn run(cli: Cli) -> Result<()> {
                     }
                     consistency::blocks(format, blocks)
                 }
-                other => return Err(BadInput(format!(
+                other => {
+                    return Err(BadInput(format!(
                     "unknown task {other:?}: allowed are `chain`, `chain-transparent` and `blocks`"
                 ))
-                .into()),
+                    .into())
+                }
             };
             say_raw!("{text}");
         }
@@ -288,6 +330,12 @@ fn run_experiment(args: RunArgs) -> Result<()> {
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&config.name));
+    let shard = args
+        .shard
+        .as_deref()
+        .map(run::Shard::parse)
+        .transpose()
+        .map_err(BadInput)?;
     if let Ok(existing) = output::read_manifest(&out) {
         if existing.config != config && !args.force {
             return Err(BadInput(format!(
@@ -295,6 +343,14 @@ fn run_experiment(args: RunArgs) -> Result<()> {
                 out.display()
             ))
             .into());
+        }
+        if existing.config == config && !args.force && shard.is_none() {
+            eprintln!(
+                "{}: results in {} are complete for this config; nothing to do (pass --force to run again)",
+                config.name,
+                out.display()
+            );
+            return Ok(());
         }
     }
     std::fs::create_dir_all(&out)
@@ -304,17 +360,41 @@ fn run_experiment(args: RunArgs) -> Result<()> {
             std::fs::remove_file(&probe)
         })
         .map_err(|e| BadInput(format!("--out {}: cannot write there: {e}", out.display())))?;
-    let manifest = run::run_and_write(&config, &out, threads, !args.quiet)?;
-    eprintln!(
-        "{}: {} runs x {} trials in {:.1} s ({} threads); results in {}",
-        config.name,
-        config.runs,
-        config.trials,
-        manifest.wall_time_s,
+    run::install_interrupt_handler();
+    let options = run::RunOptions {
         threads,
-        out.display()
-    );
-    eprintln!("next: deictic report {}", out.display());
+        progress_bar: !args.quiet,
+        shard,
+        force: args.force,
+    };
+    let result = run::run_and_write_with(&config, &out, options).map_err(|e| match e {
+        run::RunError::OtherConfig(_) => anyhow::Error::from(BadInput(e.to_string())),
+        other => anyhow::Error::from(other),
+    })?;
+    match result {
+        Some(manifest) => {
+            eprintln!(
+                "{}: {} runs x {} trials in {:.1} s ({} threads); results in {}",
+                config.name,
+                config.runs,
+                config.trials,
+                manifest.wall_time_s,
+                threads,
+                out.display()
+            );
+            eprintln!("next: deictic report {}", out.display());
+        }
+        None => {
+            let s = shard.expect("only shards skip assembly");
+            eprintln!(
+                "{}: shard {}/{} saved in {}; when every shard is done: deictic merge SHARD_DIR...",
+                config.name,
+                s.index,
+                s.count,
+                out.display()
+            );
+        }
+    }
     Ok(())
 }
 

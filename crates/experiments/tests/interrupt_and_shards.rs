@@ -1,0 +1,233 @@
+//! The real `deictic` binary, spawned: 1 thread, 2 threads and 3 merged shards give byte-identical
+//! CSVs; a run killed with SIGKILL or interrupted with SIGINT part-way and started again with the
+//! same command ends with the same bytes as an uninterrupted run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn deictic() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_deictic"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("deictic-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run_ok(args: &[&str]) {
+    let out = deictic().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "deictic {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn threads_and_merged_shards_give_identical_bytes() {
+    let d = temp_dir("shards");
+    let s = |p: &str| d.join(p).display().to_string();
+    let common = ["--runs", "9", "--trials", "120", "--quiet"];
+    run_ok(
+        &[
+            &["run", "lion", "--threads", "1", "--out", &s("one")][..],
+            &common,
+        ]
+        .concat(),
+    );
+    run_ok(
+        &[
+            &["run", "lion", "--threads", "2", "--out", &s("two")][..],
+            &common,
+        ]
+        .concat(),
+    );
+    for i in 0..3 {
+        let shard = format!("{i}/3");
+        run_ok(
+            &[
+                &[
+                    "run",
+                    "lion",
+                    "--shard",
+                    &shard,
+                    "--out",
+                    &s(&format!("s{i}")),
+                ][..],
+                &common,
+            ]
+            .concat(),
+        );
+    }
+    run_ok(&["merge", &s("s0"), &s("s1"), &s("s2"), "--out", &s("merged")]);
+    for file in ["trials.csv", "summary.csv", "config.toml"] {
+        let one = read(&d.join("one").join(file));
+        assert_eq!(
+            one,
+            read(&d.join("two").join(file)),
+            "{file}: 1 vs 2 threads"
+        );
+        assert_eq!(
+            one,
+            read(&d.join("merged").join(file)),
+            "{file}: merged shards"
+        );
+    }
+    // A shard set with a run missing is refused with exit code 2.
+    let out = deictic()
+        .args(["merge", &s("s0"), &s("s2"), "--out", &s("bad")])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing"));
+    assert!(!d.join("bad").join("trials.csv").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+fn saved_runs(dir: &Path) -> usize {
+    std::fs::read_dir(dir.join("runs"))
+        .map(|r| {
+            r.filter_map(Result::ok)
+                .filter(|e| e.file_name().to_string_lossy().ends_with(".csv"))
+                .count()
+        })
+        .unwrap_or(0)
+}
+
+/// Starts a run, waits until `after` runs are saved, stops it with `stop`, and returns the folder.
+fn interrupted_run(
+    dir: &Path,
+    after: usize,
+    stop: impl FnOnce(&mut std::process::Child),
+) -> std::process::ExitStatus {
+    let mut child = deictic()
+        .args([
+            "run",
+            "lion",
+            "--runs",
+            "40",
+            "--trials",
+            "1500",
+            "--threads",
+            "1",
+            "--quiet",
+            "--out",
+        ])
+        .arg(dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while saved_runs(dir) < after {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the run made no progress"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it could be stopped"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    stop(&mut child);
+    child.wait().unwrap()
+}
+
+fn resume_matches_uninterrupted(
+    name: &str,
+    after: usize,
+    stop: impl FnOnce(&mut std::process::Child),
+) -> std::process::ExitStatus {
+    let d = temp_dir(name);
+    let status = interrupted_run(&d.join("cut"), after, stop);
+    let saved = saved_runs(&d.join("cut"));
+    assert!(
+        saved >= after && saved < 40,
+        "{saved} runs saved when stopped"
+    );
+    assert!(
+        !d.join("cut").join("trials.csv").exists(),
+        "no result before every run is done"
+    );
+    let args = [
+        "--runs",
+        "40",
+        "--trials",
+        "1500",
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+    ];
+    run_ok(
+        &[
+            &["run", "lion"][..],
+            &args,
+            &[d.join("cut").to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    run_ok(
+        &[
+            &["run", "lion"][..],
+            &args,
+            &[d.join("whole").to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    for file in ["trials.csv", "summary.csv"] {
+        assert_eq!(
+            read(&d.join("cut").join(file)),
+            read(&d.join("whole").join(file)),
+            "{file}"
+        );
+    }
+    assert!(
+        !d.join("cut").join("runs").exists(),
+        "chunks are removed once assembled"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+    status
+}
+
+/// A run index in 1..=12 drawn from the test's process id, so repeated test runs stop at
+/// different places.
+fn some_run_index() -> usize {
+    1 + (std::process::id() as usize * 7919) % 12
+}
+
+#[test]
+fn a_run_killed_with_sigkill_resumes_to_the_same_bytes() {
+    let status = resume_matches_uninterrupted("sigkill", some_run_index(), |c| c.kill().unwrap());
+    assert!(!status.success());
+}
+
+#[test]
+fn a_run_interrupted_with_sigint_stops_says_how_to_resume_and_resumes() {
+    let d = temp_dir("sigint-message");
+    let mut child = None;
+    let status = interrupted_run(&d.join("cut"), some_run_index(), |c| {
+        let ok = Command::new("kill")
+            .args(["-INT", &c.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        child = Some(());
+    });
+    assert_eq!(status.code(), Some(1), "Ctrl-C is not success");
+    let _ = std::fs::remove_dir_all(&d);
+    let status = resume_matches_uninterrupted("sigint", some_run_index(), |c| {
+        Command::new("kill")
+            .args(["-INT", &c.id().to_string()])
+            .status()
+            .unwrap();
+    });
+    assert_eq!(status.code(), Some(1));
+}

@@ -1,0 +1,117 @@
+//! Benchmarks of the optimal-steps solver used for every start pile of an experiment:
+//! `green_task_plan` (A* with the green-task lower bound) on piles of 4, 24 and 104 blocks, and
+//! the breadth-first `optimal_plan` on 4 blocks for comparison; and `green_task_plan` on the
+//! piles of the `lion-outliers` experiment (4 blocks plus 0–20 outliers), where the runner's
+//! per-run memo rarely hits.
+
+mod common;
+
+use common::{n_blocks, piles, OUTLIERS};
+use criterion::{criterion_main, BenchmarkId, Criterion, Throughput};
+use deictic_blocks::{BlocksTask, PileGenerator, Scene};
+use deictic_perception::{
+    green_task_lower_bound, green_task_plan, optimal_plan, Bindings, Figure3,
+};
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+use std::collections::HashSet;
+use std::hint::black_box;
+use std::time::Duration;
+
+/// The search limit of the experiments (`PLAN_LIMIT` in crates/experiments/src/runner.rs).
+const PLAN_LIMIT: usize = 20_000_000;
+/// Piles solved per benchmark iteration (a mix of difficulty classes, from a fixed seed).
+const PILES: usize = 16;
+
+fn planner(c: &mut Criterion) {
+    let mut group = c.benchmark_group("plan");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_secs(1));
+    group.measurement_time(Duration::from_secs(3));
+    group.throughput(Throughput::Elements(PILES as u64));
+    let task = BlocksTask::default();
+    let sm = Figure3::default();
+    for outliers in OUTLIERS {
+        let piles: Vec<Scene> = piles(outliers, PILES, 41);
+        let steps: Vec<usize> = piles
+            .iter()
+            .map(|p| {
+                green_task_plan(&task, &sm, p, PLAN_LIMIT)
+                    .expect("solvable")
+                    .steps()
+            })
+            .collect();
+        let bound_exact = piles
+            .iter()
+            .zip(&steps)
+            .filter(|(p, &s)| green_task_lower_bound(p, &Bindings::default()) as usize == s)
+            .count();
+        eprintln!(
+            "{} blocks: {:.2} optimal steps per pile; the A* lower bound is exact on {bound_exact} of {PILES}",
+            n_blocks(outliers),
+            steps.iter().sum::<usize>() as f64 / PILES as f64
+        );
+        let param = format!("blocks={}", n_blocks(outliers));
+        group.bench_with_input(
+            BenchmarkId::new("green_task_plan", &param),
+            &piles,
+            |b, piles| {
+                b.iter(|| {
+                    for p in piles {
+                        black_box(green_task_plan(&task, &sm, black_box(p), PLAN_LIMIT).ok());
+                    }
+                })
+            },
+        );
+        if outliers == 0 {
+            group.bench_with_input(
+                BenchmarkId::new("optimal_plan (BFS)", &param),
+                &piles,
+                |b, piles| {
+                    b.iter(|| {
+                        for p in piles {
+                            black_box(optimal_plan(&task, &sm, black_box(p), PLAN_LIMIT).ok());
+                        }
+                    })
+                },
+            );
+        }
+    }
+    // The `lion-outliers` generator (crates/experiments/src/config.rs). The runner memoizes
+    // optimal steps by pile notation per run; count how many of a run's 1000 piles are new.
+    let generator = PileGenerator::Outliers {
+        n_blocks: 4,
+        min_outliers: 0,
+        max_outliers: 20,
+    };
+    let mut rng = Pcg64Mcg::seed_from_u64(42);
+    let run: Vec<Scene> = (0..1000).map(|_| generator.generate(&mut rng)).collect();
+    let distinct: HashSet<String> = run.iter().map(|p| p.to_string()).collect();
+    eprintln!(
+        "lion-outliers: {} distinct piles in a run of 1000 trials ({:.1} blocks per pile)",
+        distinct.len(),
+        run.iter().map(|p| p.n_blocks()).sum::<usize>() as f64 / run.len() as f64
+    );
+    // More piles than above: their sizes vary from 4 to 24 blocks.
+    let piles = &run[..4 * PILES];
+    group.throughput(Throughput::Elements(piles.len() as u64));
+    group.bench_with_input(
+        BenchmarkId::new("green_task_plan", "blocks=4..24/lion-outliers"),
+        piles,
+        |b, piles| {
+            b.iter(|| {
+                for p in piles {
+                    black_box(green_task_plan(&task, &sm, black_box(p), PLAN_LIMIT).ok());
+                }
+            })
+        },
+    );
+    group.finish();
+}
+
+/// The group lives in a private module: `criterion_group!` defines an undocumented `pub fn`.
+mod group {
+    criterion::criterion_group!(benches, super::planner);
+}
+
+criterion_main!(group::benches);
