@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::sync::Arc;
 
 /// A block's color. The paper's blocks are red, green or blue.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -107,13 +108,21 @@ impl DifficultyClass {
 ///
 /// **Invariants** (checked in [`Scene::new`], kept by every operation): every block is in exactly
 /// one place (one stack position or the hand); no stack is empty. Stacks are listed left to right,
-/// each bottom to top.
+/// each bottom to top. The colors never change, so they are shared between clones; each block's
+/// position is cached so that [`Scene::position`] is O(1).
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Scene {
-    colors: Vec<Color>,
+    colors: Arc<[Color]>,
     stacks: Vec<Vec<BlockId>>,
     held: Option<BlockId>,
+    /// Per block: (stack, height), or `HELD` for the held block. Derived from `stacks`.
+    positions: Vec<(u16, u16)>,
+    /// Bit `c` set if a block of color `c` exists (colors never change).
+    present: u8,
 }
+
+/// The cached position of the held block.
+const HELD: (u16, u16) = (u16::MAX, u16::MAX);
 
 /// Why a list of stacks is not a valid scene.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -155,11 +164,26 @@ impl Scene {
         if let Some(missing) = seen.iter().position(|s| !s) {
             return Err(SceneError::BadBlock(missing as u16));
         }
-        Ok(Self {
-            colors,
+        let present = colors.iter().fold(0u8, |m, &c| m | 1 << c as u8);
+        let mut scene = Self {
+            colors: colors.into(),
             stacks,
             held,
-        })
+            positions: Vec::new(),
+            present,
+        };
+        scene.positions = vec![HELD; scene.colors.len()];
+        scene.reindex_from(0);
+        Ok(scene)
+    }
+
+    /// Recomputes the cached positions of the blocks in stacks `first..`.
+    fn reindex_from(&mut self, first: usize) {
+        for (i, stack) in self.stacks.iter().enumerate().skip(first) {
+            for (h, b) in stack.iter().enumerate() {
+                self.positions[b.0 as usize] = (i as u16, h as u16);
+            }
+        }
     }
 
     /// A scene built from stacks of colors (left to right, bottom to top), hand empty. Block ids are
@@ -188,6 +212,11 @@ impl Scene {
         &self.colors
     }
 
+    /// Whether some block of the scene (held or not) has color `color`.
+    pub fn has_color(&self, color: Color) -> bool {
+        self.present >> color as u8 & 1 == 1
+    }
+
     /// The color of a block.
     pub fn color(&self, block: BlockId) -> Color {
         self.colors[block.0 as usize]
@@ -203,14 +232,13 @@ impl Scene {
         self.held
     }
 
-    /// Where a block is: `Some((stack index, height))` with height 0 on the table, or `None` if held.
+    /// Where a block is: `Some((stack index, height))` with height 0 on the table, or `None` if held
+    /// (or not a block of this scene).
     pub fn position(&self, block: BlockId) -> Option<(usize, usize)> {
-        for (i, stack) in self.stacks.iter().enumerate() {
-            if let Some(h) = stack.iter().position(|&b| b == block) {
-                return Some((i, h));
-            }
+        match self.positions.get(block.0 as usize) {
+            Some(&p) if p != HELD => Some((p.0 as usize, p.1 as usize)),
+            _ => None,
         }
-        None
     }
 
     /// Whether `object` can take a block on top of it: the table always; a block if it is on top of
@@ -218,8 +246,17 @@ impl Scene {
     pub fn is_clear(&self, object: Object) -> bool {
         match object {
             Object::Table => true,
-            Object::Block(b) => self.stacks.iter().any(|s| s.last() == Some(&b)),
+            Object::Block(b) => self
+                .position(b)
+                .is_some_and(|(i, h)| h + 1 == self.stacks[i].len()),
         }
+    }
+
+    /// The index of the stack whose top block is `block`, if it is a clear block on the table.
+    fn clear_stack(&self, block: BlockId) -> Option<usize> {
+        self.position(block)
+            .filter(|&(i, h)| h + 1 == self.stacks[i].len())
+            .map(|(i, _)| i)
     }
 
     /// How many blocks are stacked on `block` (0 for the held block).
@@ -265,14 +302,16 @@ impl Scene {
         if self.held.is_some() {
             return false;
         }
-        let Some(i) = self.stacks.iter().position(|s| s.last() == Some(&b)) else {
+        let Some(i) = self.clear_stack(b) else {
             return false;
         };
         self.stacks[i].pop();
         if self.stacks[i].is_empty() {
             self.stacks.remove(i);
+            self.reindex_from(i);
         }
         self.held = Some(b);
+        self.positions[b.0 as usize] = HELD;
         true
     }
 
@@ -284,11 +323,15 @@ impl Scene {
             return false;
         };
         match object {
-            Object::Table => self.stacks.push(vec![h]),
+            Object::Table => {
+                self.positions[h.0 as usize] = (self.stacks.len() as u16, 0);
+                self.stacks.push(vec![h]);
+            }
             Object::Block(b) => {
-                let Some(i) = self.stacks.iter().position(|s| s.last() == Some(&b)) else {
+                let Some(i) = self.clear_stack(b) else {
                     return false;
                 };
+                self.positions[h.0 as usize] = (i as u16, self.stacks[i].len() as u16);
                 self.stacks[i].push(h);
             }
         }

@@ -13,14 +13,15 @@ use deictic_learners::{
 };
 use deictic_mdp::{Chain, ChainState};
 use deictic_perception::{
-    green_task_plan, AliasedChain, Embodied, Environment, Feedback, Figure3, InternalAction,
-    InternalState,
+    green_task_plan, AliasedChain, Embodied, Environment, Feedback, Figure3, Figure3Config,
+    InternalAction, InternalState,
 };
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{OnceLock, RwLock};
 
 /// The generator of run `run` under master seed `seed` (SplitMix64 of both, then PCG).
 pub fn run_rng(seed: u64, run: u32) -> Pcg64Mcg {
@@ -156,23 +157,29 @@ impl Environment for ClassLog<'_> {
 /// Largest search for one instance's optimal steps; beyond it the instance is recorded with 0.
 pub const PLAN_LIMIT: usize = 20_000_000;
 
-/// Optimal steps of piles, memoized by pile notation (the same for every block labelling).
-#[derive(Default)]
-pub struct OptimalMemo {
-    steps: HashMap<String, u32>,
-}
+/// Most piles kept in the optimal-steps memo (beyond it, new piles are solved but not kept).
+pub const MEMO_CAPACITY: usize = 2_000_000;
 
-impl OptimalMemo {
-    /// The optimal steps of a start scene (0 if the search limit is hit).
-    pub fn steps(&mut self, task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
-        let key = scene.to_string();
-        if let Some(&s) = self.steps.get(&key) {
-            return s;
-        }
-        let s = green_task_plan(task, sm, scene, PLAN_LIMIT).map_or(0, |p| p.steps() as u32);
-        self.steps.insert(key, s);
-        s
+type MemoKey = (Figure3Config, String);
+
+/// Optimal steps of piles, memoized by (Figure 3 choices, pile notation) and shared by every run
+/// and thread of the process: the value is a pure function of the key, so sharing changes no
+/// result, only how often the search runs.
+static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32>>> = OnceLock::new();
+
+/// The optimal steps of a start scene (0 if the search limit is hit), memoized process-wide.
+pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
+    let memo = MEMO.get_or_init(|| RwLock::new(HashMap::new()));
+    let key = (sm.config, scene.to_string());
+    if let Some(&s) = memo.read().expect("the memo is never poisoned").get(&key) {
+        return s;
     }
+    let s = green_task_plan(task, sm, scene, PLAN_LIMIT).map_or(0, |p| p.steps() as u32);
+    let mut m = memo.write().expect("the memo is never poisoned");
+    if m.len() < MEMO_CAPACITY {
+        m.insert(key, s);
+    }
+    s
 }
 
 /// Largest pile for which lion decisions are labelled by the exact consistency analysis.
@@ -249,7 +256,6 @@ pub fn run_blocks_run(
         n_quit: config.n_quit,
         max_actions: config.max_actions,
     };
-    let mut memo = OptimalMemo::default();
     let mut report = TrialReport::default();
     let mut records = Vec::with_capacity(config.trials as usize);
     for trial in 0..config.trials {
@@ -258,7 +264,7 @@ pub fn run_blocks_run(
             .state()
             .difficulty_class()
             .map_or(3, |c| c.index() as u8);
-        let optimal_steps = memo.steps(&task, &sm, env.state());
+        let optimal_steps = optimal_steps(&task, &sm, env.state());
         let mut log = ClassLog::new(&mut env, false);
         learner.run_trial(&mut log, limits, &mut rng, &mut report);
         let mut rec = TrialRecord {

@@ -83,26 +83,29 @@ pub(crate) fn perceptual_cycle<E, R, V>(
     }
 }
 
-/// The policy decision (Equation 17): the maximum of `score` over `S_t × A_O`.
+/// The policy decision (Equation 17): the maximum over `S_t × A_O`, where `scores(s, out)` writes
+/// the scores of view `s`'s overt actions into `out` (one table lookup per view).
 /// Returns (view index, action).
 pub(crate) fn policy_decision<S, R, Q>(
     views: &[View<S>],
     n_overt: usize,
     ties: TieBreak,
-    score: Q,
+    mut scores: Q,
     rng: &mut R,
 ) -> (usize, InternalAction)
 where
     R: Rng + ?Sized,
-    Q: Fn(InternalState, InternalAction) -> f64,
+    Q: FnMut(InternalState, &mut [f64]),
 {
     let mut best = (0usize, InternalAction(0));
     let mut best_q = f64::NEG_INFINITY;
     let mut n_best = 0u32;
+    let mut buffer = [0.0f64; 256];
+    let out = &mut buffer[..n_overt];
     for (i, v) in views.iter().enumerate() {
-        for a in 0..n_overt {
+        scores(v.state, out);
+        for (a, &q) in out.iter().enumerate() {
             let action = InternalAction(a as u8);
-            let q = score(v.state, action);
             if q > best_q {
                 best_q = q;
                 best = (i, action);

@@ -159,11 +159,15 @@ impl Learner for Lion {
         loop {
             let step = report.steps;
             let table = &self.table;
+            let initial = self.params.initial_value;
             let (policy_view, policy_action) = policy_decision(
                 &views,
                 self.n_overt,
                 self.params.ties,
-                |s, a| table.get(s, a),
+                |s, out| match table.row(s) {
+                    Some(row) => out.copy_from_slice(&row[..out.len()]),
+                    None => out.fill(initial),
+                },
                 rng,
             );
             let random = rng.random::<f64>() >= self.params.p;

@@ -27,13 +27,20 @@ impl Hasher for StateHasher {
     }
 }
 
+/// Internal states below this value (the Figure 3 system's 20 bits) are indexed densely: one array
+/// read per lookup instead of a hash. Larger states go to a hash map.
+pub const DENSE_STATES: u32 = 1 << 20;
+
 /// Action values `Q(s, a)` for every internal state seen, `n_actions` per state.
 #[derive(Clone, Debug)]
 pub struct QTable {
     n_actions: usize,
     initial: f64,
+    /// For states below [`DENSE_STATES`]: row + 1, or 0 if unseen (allocated on first use).
+    dense: Vec<u32>,
     rows: HashMap<u32, u32, BuildHasherDefault<StateHasher>>,
     values: Vec<f64>,
+    n_rows: u32,
 }
 
 impl QTable {
@@ -42,8 +49,10 @@ impl QTable {
         Self {
             n_actions,
             initial,
+            dense: Vec::new(),
             rows: HashMap::default(),
             values: Vec::new(),
+            n_rows: 0,
         }
     }
 
@@ -54,24 +63,47 @@ impl QTable {
 
     /// Number of internal states with a row.
     pub fn n_states(&self) -> usize {
-        self.rows.len()
+        self.n_rows as usize
+    }
+
+    fn find(&self, state: InternalState) -> Option<u32> {
+        if state.0 < DENSE_STATES {
+            match self.dense.get(state.0 as usize) {
+                Some(&r) if r > 0 => Some(r - 1),
+                _ => None,
+            }
+        } else {
+            self.rows.get(&state.0).copied()
+        }
     }
 
     /// The row of `state`, created with the initial value if new.
     pub fn row_mut(&mut self, state: InternalState) -> &mut [f64] {
         let n = self.n_actions;
-        let next = (self.values.len() / n.max(1)) as u32;
-        let row = *self.rows.entry(state.0).or_insert(next);
-        if row == next {
-            self.values.resize(self.values.len() + n, self.initial);
-        }
+        let row = match self.find(state) {
+            Some(r) => r,
+            None => {
+                let r = self.n_rows;
+                self.n_rows += 1;
+                self.values.resize(self.values.len() + n, self.initial);
+                if state.0 < DENSE_STATES {
+                    if self.dense.is_empty() {
+                        self.dense = vec![0; DENSE_STATES as usize];
+                    }
+                    self.dense[state.0 as usize] = r + 1;
+                } else {
+                    self.rows.insert(state.0, r);
+                }
+                r
+            }
+        };
         let start = row as usize * n;
         &mut self.values[start..start + n]
     }
 
     /// The row of `state`, if it has been seen.
     pub fn row(&self, state: InternalState) -> Option<&[f64]> {
-        let start = *self.rows.get(&state.0)? as usize * self.n_actions;
+        let start = self.find(state)? as usize * self.n_actions;
         Some(&self.values[start..start + self.n_actions])
     }
 
@@ -118,6 +150,13 @@ impl QTable {
     /// Every (state, row) pair, sorted by state, for inspection and output.
     pub fn entries(&self) -> Vec<(InternalState, &[f64])> {
         let mut keys: Vec<(u32, u32)> = self.rows.iter().map(|(&k, &v)| (k, v)).collect();
+        keys.extend(
+            self.dense
+                .iter()
+                .enumerate()
+                .filter(|(_, &r)| r > 0)
+                .map(|(k, &r)| (k as u32, r - 1)),
+        );
         keys.sort_unstable();
         keys.into_iter()
             .map(|(k, row)| {
@@ -163,6 +202,14 @@ mod tests {
         assert_eq!(t.row(InternalState(5)).unwrap(), &[7.0, 2.0, 7.0]);
         assert_eq!(t.get(InternalState(9), InternalAction(0)), 1.0);
         assert_eq!(t.n_states(), 2);
+        // States beyond the dense range use the hash map, with the same behaviour.
+        let big = InternalState(DENSE_STATES + 7);
+        assert_eq!(t.get(big, InternalAction(2)), 7.0);
+        t.set(big, InternalAction(2), -1.0);
+        assert_eq!(t.row(big).unwrap(), &[7.0, 7.0, -1.0]);
+        assert_eq!(t.n_states(), 3);
+        let states: Vec<u32> = t.entries().iter().map(|(s, _)| s.0).collect();
+        assert_eq!(states, vec![5, 9, DENSE_STATES + 7]);
         assert_eq!(t.max_over(InternalState(5), 1..3), 7.0);
         assert_eq!(t.max_over(InternalState(5), 1..2), 2.0);
     }

@@ -198,7 +198,11 @@ impl Learner for VarianceSubtraction {
                 &views,
                 self.n_overt,
                 self.params.ties,
-                |s, a| self.strength(s, a),
+                |s, out| {
+                    for (a, q) in out.iter_mut().enumerate() {
+                        *q = self.strength(s, InternalAction(a as u8));
+                    }
+                },
                 rng,
             );
             let random = rng.random::<f64>() >= self.params.p;

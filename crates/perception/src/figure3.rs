@@ -331,10 +331,6 @@ impl Figure3 {
 
     /// The full observation (before packing) of a scene under bindings.
     pub fn observe(scene: &Scene, bindings: &Bindings) -> Observation {
-        let mut present = [false; 3];
-        for &c in scene.colors() {
-            present[c as usize] = true;
-        }
         let place = |o: Object| match o {
             Object::Table => None,
             Object::Block(b) => Some(scene.position(b)),
@@ -350,9 +346,9 @@ impl Figure3 {
             _ => false,
         };
         Observation {
-            red_in_scene: present[Color::Red as usize],
-            green_in_scene: present[Color::Green as usize],
-            blue_in_scene: present[Color::Blue as usize],
+            red_in_scene: scene.has_color(Color::Red),
+            green_in_scene: scene.has_color(Color::Green),
+            blue_in_scene: scene.has_color(Color::Blue),
             object_in_hand: scene.held().is_some(),
             action: Self::aspects(scene, bindings.action),
             attention: Self::aspects(scene, bindings.attention),

@@ -12,6 +12,47 @@ use deictic_mdp::World;
 use rand::SeedableRng;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, VecDeque};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast, non-cryptographic hasher for search states (FxHash's multiply-rotate).
+#[derive(Default, Clone, Copy)]
+pub struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(w));
+        }
+    }
+    fn write_u8(&mut self, n: u8) {
+        self.add(n as u64);
+    }
+    fn write_u16(&mut self, n: u16) {
+        self.add(n as u64);
+    }
+    fn write_u32(&mut self, n: u32) {
+        self.add(n as u64);
+    }
+    fn write_u64(&mut self, n: u64) {
+        self.add(n);
+    }
+    fn write_usize(&mut self, n: usize) {
+        self.add(n as u64);
+    }
+}
+
+impl FxHasher {
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
 
 /// A shortest sequence of overt internal actions from a start to a goal.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -120,7 +161,7 @@ where
     }
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(0);
     let root = (start.clone(), sensory_motor.initial_config(start));
-    let mut index: HashMap<(W::State, SM::Config), usize> = HashMap::new();
+    let mut index: FastMap<(W::State, SM::Config), usize> = FastMap::default();
     let mut nodes: Vec<(W::State, SM::Config)> = vec![root.clone()];
     let mut best_g: Vec<u32> = vec![0];
     let mut parent: Vec<Option<(usize, InternalAction)>> = vec![None];
@@ -130,6 +171,7 @@ where
     // soon when the bound is tight; the order is deterministic.
     let mut open = BinaryHeap::new();
     let mut counter = 0u64;
+    let mut successors: Vec<(InternalAction, W::State, SM::Config)> = Vec::with_capacity(16);
     open.push(Reverse((
         heuristic(&root.0, &root.1),
         Reverse(0u32),
@@ -145,12 +187,19 @@ where
         if g > best_g[i] {
             continue; // a stale entry
         }
-        let (state, config) = nodes[i].clone();
-        for a in 0..sensory_motor.n_overt() {
-            let action = InternalAction(a as u8);
-            let external = sensory_motor.motor(action, &config);
-            let next_config = sensory_motor.configure(&state, action, &config);
-            let next_state = world.step(&state, external, &mut rng);
+        successors.clear();
+        {
+            let (state, config) = &nodes[i];
+            for a in 0..sensory_motor.n_overt() {
+                let action = InternalAction(a as u8);
+                let external = sensory_motor.motor(action, config);
+                let next_config = sensory_motor.configure(state, action, config);
+                let mut next_state = state.clone();
+                world.step_in_place(&mut next_state, external, &mut rng);
+                successors.push((action, next_state, next_config));
+            }
+        }
+        for (action, next_state, next_config) in successors.drain(..) {
             let g2 = g + 1;
             if world.is_goal(&next_state) {
                 if goal_parent.is_none_or(|(_, _, gg)| g2 < gg) {
