@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# One shard of a deictic experiment per Slurm array task; a dependent job merges them.
+#
+#   EXPERIMENT=lion SHARDS=20 sbatch --array=0-19 docs/cluster/slurm-array.sh
+#   sbatch --dependency=afterok:<array job id> --export=ALL,EXPERIMENT=lion,SHARDS=20 \
+#          docs/cluster/slurm-merge.sh
+#
+# Each task runs the runs r with r % SHARDS == SLURM_ARRAY_TASK_ID into shards/NAME/I. A task that
+# is preempted or killed can simply be requeued: it resumes from the runs it already saved.
+#SBATCH --job-name=deictic-shard
+#SBATCH --cpus-per-task=2
+#SBATCH --mem=2G
+#SBATCH --time=01:00:00
+#SBATCH --requeue
+set -euo pipefail
+: "${EXPERIMENT:?set EXPERIMENT to a name from 'deictic list' or a config file}"
+: "${SHARDS:?set SHARDS to the number of array tasks}"
+: "${SLURM_ARRAY_TASK_ID:?run this as a Slurm array job (sbatch --array=0-N)}"
+DEICTIC="${DEICTIC:-target/release/deictic}"
+NAME="$(basename "$EXPERIMENT" .toml)"
+OUT="${OUT:-shards}/$NAME/$SLURM_ARRAY_TASK_ID"
+mkdir -p "$(dirname "$OUT")"
+"$DEICTIC" run "$EXPERIMENT" --shard "$SLURM_ARRAY_TASK_ID/$SHARDS" \
+  --threads "${SLURM_CPUS_PER_TASK:-1}" --quiet --out "$OUT" ${EXTRA_ARGS:-}

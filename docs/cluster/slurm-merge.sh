@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Merges the shards written by slurm-array.sh into results/NAME and draws its figures.
+#SBATCH --job-name=deictic-merge
+#SBATCH --cpus-per-task=1
+#SBATCH --mem=4G
+#SBATCH --time=00:30:00
+set -euo pipefail
+: "${EXPERIMENT:?set EXPERIMENT as for slurm-array.sh}"
+: "${SHARDS:?set SHARDS as for slurm-array.sh}"
+DEICTIC="${DEICTIC:-target/release/deictic}"
+NAME="$(basename "$EXPERIMENT" .toml)"
+DIRS=()
+for ((i = 0; i < SHARDS; i++)); do DIRS+=("${OUT:-shards}/$NAME/$i"); done
+"$DEICTIC" merge "${DIRS[@]}" --out "${RESULTS:-results}/$NAME"
+"$DEICTIC" report "${RESULTS:-results}/$NAME"
