@@ -5,9 +5,9 @@
 //!
 //! Planning assumes a deterministic world (the paper's problem-solving tasks).
 
-use crate::figure3::Bindings;
+use crate::figure3::{Bindings, Figure3};
 use crate::internal::{InternalAction, SensoryMotor};
-use deictic_blocks::{Object, Scene};
+use deictic_blocks::{Object, PhysicalAction, Scene};
 use deictic_mdp::World;
 use rand::SeedableRng;
 use std::cmp::Reverse;
@@ -154,6 +154,33 @@ where
     SM: SensoryMotor<W::State, External = W::Action>,
     H: Fn(&W::State, &SM::Config) -> u32,
 {
+    optimal_plan_astar_pruned(
+        world,
+        sensory_motor,
+        start,
+        max_states,
+        heuristic,
+        |_, _, _, _| false,
+    )
+}
+
+/// [`optimal_plan_astar`] that skips the actions `is_noop(state, config, action, next_config)`
+/// says leave the (state, configuration) pair unchanged. Such a step leads back to the node it
+/// came from, so skipping it changes no result; it saves copying the state.
+pub fn optimal_plan_astar_pruned<W, SM, H, N>(
+    world: &W,
+    sensory_motor: &SM,
+    start: &W::State,
+    max_states: usize,
+    heuristic: H,
+    is_noop: N,
+) -> Result<Plan, PlanError>
+where
+    W: World,
+    SM: SensoryMotor<W::State, External = W::Action>,
+    H: Fn(&W::State, &SM::Config) -> u32,
+    N: Fn(&W::State, &SM::Config, InternalAction, &SM::Config) -> bool,
+{
     if world.is_goal(start) {
         return Ok(Plan {
             actions: Vec::new(),
@@ -194,6 +221,9 @@ where
                 let action = InternalAction(a as u8);
                 let external = sensory_motor.motor(action, config);
                 let next_config = sensory_motor.configure(state, action, config);
+                if is_noop(state, config, action, &next_config) {
+                    continue;
+                }
                 let mut next_state = state.clone();
                 world.step_in_place(&mut next_state, external, &mut rng);
                 successors.push((action, next_state, next_config));
@@ -281,29 +311,42 @@ pub fn green_task_lower_bound(scene: &Scene, bindings: &Bindings) -> u32 {
 
 /// The optimal steps of a green-task instance under the Figure 3 system: A* with
 /// [`green_task_lower_bound`]. Exact, and fast even with many outlying blocks.
-pub fn green_task_plan<W, SM>(
+pub fn green_task_plan<W>(
     world: &W,
-    sensory_motor: &SM,
+    sensory_motor: &Figure3,
     start: &Scene,
     max_states: usize,
 ) -> Result<Plan, PlanError>
 where
-    W: World<State = Scene>,
-    SM: SensoryMotor<Scene, External = W::Action, Config = Bindings>,
+    W: World<State = Scene, Action = PhysicalAction>,
 {
-    optimal_plan_astar(
+    optimal_plan_astar_pruned(
         world,
         sensory_motor,
         start,
         max_states,
         green_task_lower_bound,
+        |scene: &Scene, config: &Bindings, action, next: &Bindings| {
+            // Figure 3's overt actions: 0 grasp, 1 place, 2.. marker moves (a failed move keeps
+            // the binding). Grasp needs an empty hand and a clear block; place needs a held block
+            // and a clear target other than the held block.
+            match action.0 {
+                0 => {
+                    !(scene.held().is_none()
+                        && matches!(config.action, Object::Block(_))
+                        && scene.is_clear(config.action))
+                }
+                1 => !(scene.held().is_some() && scene.is_clear(config.action)),
+                _ => next == config,
+            }
+        },
     )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figure3::{Figure3, Figure3Config, ScanOrder};
+    use crate::figure3::{Figure3Config, ScanOrder};
     use deictic_blocks::{BlocksTask, PileGenerator};
     use rand::SeedableRng;
 
