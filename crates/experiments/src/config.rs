@@ -1,6 +1,11 @@
 //! Experiment configurations: the named experiments of SPEC §9 and TOML files with the same
 //! fields. A config is checked once, at the boundary ([`ExperimentConfig::check`]); each bad value
-//! gets a [`ConfigError`] naming the field, the value and the allowed range.
+//! gets a [`ConfigError`] naming the field, the value and the allowed range. TOML that does not
+//! deserialize (wrong type, out-of-range integer, unknown field or variant) is also reported by the
+//! field's full path, e.g. `task.generator.n_blocks`, and a field the config would silently ignore
+//! (a parameter under `kind = "random"`) is refused. docs/reliability.md tabulates every range.
+//!
+//! This module does not run anything and does no file IO.
 
 use deictic_blocks::PileGenerator;
 use deictic_learners::{
@@ -30,6 +35,32 @@ pub enum ConfigError {
     UnknownName(String, String),
 }
 
+/// Most runs of one experiment.
+pub const MAX_RUNS: u32 = 1_000_000;
+/// Most trials per run.
+pub const MAX_TRIALS: u32 = 10_000_000;
+/// Most trials of one experiment in all (runs × trials): every record is held in memory while the
+/// result folder is assembled (about 100 bytes per blocks trial, plus its CSV text), so this keeps
+/// that to a few GB; the paper's experiments have 200 000 (lion-long 1 000 000).
+pub const MAX_TOTAL_TRIALS: u64 = 10_000_000;
+/// Largest master seed: TOML integers are signed 64-bit, and `config.toml` must hold the seed.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+/// Largest `n_quit`.
+pub const MAX_N_QUIT: u32 = 1_000_000;
+/// Largest `max_actions`.
+pub const MAX_ACTIONS: u32 = 100_000_000;
+/// Most blocks in a drawn pile (core pile plus outliers).
+pub const MAX_PILE_BLOCKS: u32 = 10_000;
+/// Largest goal reward. With |initial value| bounded too, every action value stays below
+/// `max(|initial|, reward / (1 − γ)) < 1e29` for any γ < 1, so no value or error overflows.
+pub const MAX_GOAL_REWARD: f64 = 1e12;
+/// Largest |initial action value| (see [`MAX_GOAL_REWARD`]).
+pub const MAX_ABS_INITIAL_VALUE: f64 = 1e12;
+/// Longest experiment name (it names the result folder).
+pub const MAX_NAME_LEN: usize = 100;
+/// Shortest chain: the aliasing merges s2 and s5.
+pub const MIN_CHAIN_LENGTH: u8 = 6;
+
 fn field(field: &str, value: impl ToString, allowed: &str) -> ConfigError {
     ConfigError::Field {
         field: field.to_string(),
@@ -50,6 +81,18 @@ pub enum LearnerConfig {
     VarianceSubtraction(VarianceParams),
     /// Uniform overt actions.
     Random,
+}
+
+impl LearnerConfig {
+    /// The `kind` written in TOML: `lion`, `plain-q`, `variance-subtraction` or `random`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            LearnerConfig::Lion(_) => "lion",
+            LearnerConfig::PlainQ(_) => "plain-q",
+            LearnerConfig::VarianceSubtraction(_) => "variance-subtraction",
+            LearnerConfig::Random => "random",
+        }
+    }
 }
 
 /// The task an experiment runs.
@@ -289,73 +332,347 @@ pub fn named(name: &str) -> Result<ExperimentConfig, ConfigError> {
         .ok_or_else(|| ConfigError::UnknownName(name.to_string(), names.join(", ")))
 }
 
+/// A number for a message: plain when short, in exponent form when huge or tiny (`1e300`, not
+/// three hundred digits).
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
 fn learner_error(e: ParamError) -> ConfigError {
     // ParamError messages start with the field name; prefix the path.
     let text = e.to_string();
     let (name, rest) = text.split_once(" = ").unwrap_or(("learner", &text));
     let (value, allowed) = rest.split_once(": ").unwrap_or((rest, ""));
+    let value = value.parse::<f64>().map_or(value.to_string(), num);
     let name = name.replace("suppression ", "suppression.");
     field(&format!("learner.{name}"), value, allowed)
 }
 
+/// The paths of a TOML table's values (tables listed, then descended into), each with its value, in
+/// the table's key order: the order serde visits them.
+fn leaves<'a>(
+    table: &'a toml::Table,
+    prefix: &mut Vec<String>,
+    out: &mut Vec<(Vec<String>, &'a toml::Value)>,
+) {
+    for (key, value) in table {
+        prefix.push(key.clone());
+        match value {
+            toml::Value::Table(t) => {
+                out.push((prefix.clone(), value));
+                leaves(t, prefix, out);
+            }
+            _ => out.push((prefix.clone(), value)),
+        }
+        prefix.pop();
+    }
+}
+
+/// The value at `path`, if every step is a table holding the next key.
+fn lookup<'a>(table: &'a toml::Table, path: &[String]) -> Option<&'a toml::Value> {
+    let (last, parents) = path.split_last()?;
+    let mut t = table;
+    for key in parents {
+        t = t.get(key)?.as_table()?;
+    }
+    t.get(last)
+}
+
+fn remove_path(table: &mut toml::Table, path: &[String]) {
+    let Some((last, parents)) = path.split_last() else {
+        return;
+    };
+    let mut t = table;
+    for key in parents {
+        match t.get_mut(key).and_then(toml::Value::as_table_mut) {
+            Some(next) => t = next,
+            None => return,
+        }
+    }
+    t.remove(last);
+}
+
+/// A value as written in TOML, shortened to one line for a message.
+fn show_value(value: &toml::Value) -> String {
+    let text = match value {
+        toml::Value::Table(_) => return "(a table)".to_string(),
+        other => other.to_string(),
+    };
+    let one_line = text.replace('\n', " ");
+    if one_line.chars().count() > 60 {
+        format!("{}...", one_line.chars().take(60).collect::<String>())
+    } else {
+        one_line
+    }
+}
+
+/// What an `expected <type>` of serde means for a TOML value.
+fn type_hint(message: &str) -> &'static str {
+    const HINTS: [(&str, &str); 6] = [
+        ("expected u8", " (an integer in 0..=255)"),
+        ("expected u16", " (an integer in 0..=65535)"),
+        ("expected u32", " (an integer in 0..=4294967295)"),
+        ("expected u64", " (an integer in 0..=9223372036854775807)"),
+        ("expected f64", " (a number, e.g. 0.5)"),
+        ("expected a boolean", " (true or false)"),
+    ];
+    HINTS
+        .iter()
+        .find(|(needle, _)| message.ends_with(needle))
+        .map_or("", |(_, hint)| hint)
+}
+
+/// The text between `before` and the next backquote in `message`.
+fn quoted<'a>(message: &'a str, before: &str) -> Option<&'a str> {
+    let start = message.find(before)? + before.len();
+    let len = message[start..].find('`')?;
+    Some(&message[start..start + len])
+}
+
+/// Whether `value` is the value serde's "invalid type/value: <unexpected>, expected ..." names;
+/// `None` when the message names no value.
+fn is_unexpected(message: &str, value: &toml::Value) -> Option<bool> {
+    let rest = message
+        .strip_prefix("invalid type: ")
+        .or_else(|| message.strip_prefix("invalid value: "))?;
+    let shown = |prefix: &str| rest.strip_prefix(prefix).and_then(|r| r.split('`').next());
+    Some(if let Some(n) = shown("integer `") {
+        value.is_integer() && n.parse::<i64>().ok() == value.as_integer()
+    } else if let Some(f) = shown("floating point `") {
+        let (given, f) = (value.as_float(), f.parse::<f64>().ok());
+        given.is_some() && (given == f || given.is_some_and(f64::is_nan))
+    } else if let Some(b) = shown("boolean `") {
+        value.is_bool() && b.parse::<bool>().ok() == value.as_bool()
+    } else if rest.starts_with("string ") {
+        value
+            .as_str()
+            .is_some_and(|s| rest.starts_with(&format!("string {s:?}")))
+    } else if rest.starts_with("map") {
+        value.is_table()
+    } else if rest.starts_with("sequence") {
+        value.is_array()
+    } else {
+        return None;
+    })
+}
+
+/// The field a deserialization error is about, as `path = value` or `path (missing)`. serde names
+/// the bad value but not its field, and inside `kind`-tagged tables toml cannot point at the key
+/// either. serde visits a document depth first, in key order, and stops at the first bad field, so
+/// among the fields holding the value the message names, the culprit is the last one whose removal
+/// changes the error (removing a required field visited earlier changes it too, but only a field
+/// before the culprit). A missing field is located by adding it: only in its own table does that
+/// make the error stop naming it.
+fn locate_error(doc: &toml::Table) -> Option<String> {
+    let error_of = |d: toml::Table| {
+        toml::Value::Table(d)
+            .try_into::<ExperimentConfig>()
+            .err()
+            .map(|e| e.message().to_string())
+    };
+    let mut all = Vec::new();
+    leaves(doc, &mut Vec::new(), &mut all);
+    if all.len() > 1000 {
+        return None; // each candidate costs a copy of the document; a config has ~40 values
+    }
+    let baseline = error_of(doc.clone())?;
+    if let Some(name) = quoted(&baseline, "missing field `") {
+        let needle = format!("`{name}`");
+        let tables = std::iter::once(Vec::new()).chain(
+            all.iter()
+                .filter(|(_, v)| v.is_table())
+                .map(|(p, _)| p.clone()),
+        );
+        return tables
+            .filter(|p| {
+                let table = if p.is_empty() {
+                    Some(doc)
+                } else {
+                    lookup(doc, p).and_then(toml::Value::as_table)
+                };
+                table.is_some_and(|t| !t.contains_key(name))
+            })
+            .find(|p| {
+                let mut d = doc.clone();
+                let mut t = &mut d;
+                for key in p {
+                    match t.get_mut(key).and_then(toml::Value::as_table_mut) {
+                        Some(next) => t = next,
+                        None => return false,
+                    }
+                }
+                t.insert(name.to_string(), toml::Value::Integer(0));
+                error_of(d).is_none_or(|m| !m.contains(&needle))
+            })
+            .map(|p| {
+                format!(
+                    "{} (missing)",
+                    [p, vec![name.to_string()]].concat().join(".")
+                )
+            });
+    }
+    let is_kind = |p: &[String]| p.last().is_some_and(|k| k == "kind");
+    let candidates: Vec<&(Vec<String>, &toml::Value)> =
+        if let Some(name) = quoted(&baseline, "unknown field `") {
+            all.iter()
+                .filter(|(p, _)| p.last().is_some_and(|k| k == name))
+                .collect()
+        } else if let Some(variant) = quoted(&baseline, "unknown variant `") {
+            all.iter()
+                .filter(|(_, v)| v.as_str() == Some(variant))
+                .collect()
+        } else {
+            all.iter()
+                .filter(|(p, v)| !is_kind(p) && is_unexpected(&baseline, v).unwrap_or(true))
+                .collect()
+        };
+    // The last one in visiting order whose removal changes the error.
+    candidates
+        .into_iter()
+        .rev()
+        .find(|(path, _)| {
+            let mut d = doc.clone();
+            remove_path(&mut d, path);
+            error_of(d).as_deref() != Some(baseline.as_str())
+        })
+        .map(|(path, value)| format!("{} = {}", path.join("."), show_value(value)))
+}
+
+/// The first field of `doc` that deserializing `config` did not read (it is absent when `config`
+/// is written back), e.g. a parameter under `kind = "random"` or `kind = "full"`.
+fn ignored_field(doc: &toml::Table, config: &ExperimentConfig) -> Option<ConfigError> {
+    let back: toml::Table = toml::from_str(&toml::to_string(config).ok()?).ok()?;
+    let mut all = Vec::new();
+    leaves(doc, &mut Vec::new(), &mut all);
+    let (path, value) = all.iter().find(|(p, _)| lookup(&back, p).is_none())?;
+    let parent = &path[..path.len() - 1];
+    let kind = lookup(doc, &[parent, &["kind".to_string()]].concat())
+        .and_then(toml::Value::as_str)
+        .map_or(String::new(), |k| format!(" of kind = {k:?}"));
+    let table = if parent.is_empty() {
+        "the top level".to_string()
+    } else {
+        format!("[{}]{kind}", parent.join("."))
+    };
+    Some(field(
+        &path.join("."),
+        show_value(value),
+        &format!("unknown field: {table} has no such field (it would be ignored); remove it"),
+    ))
+}
+
 impl ExperimentConfig {
-    /// Parses a TOML config; unknown fields are refused by name. The result is checked.
+    /// Parses a TOML config; unknown or ignored fields are refused by name, a value of the wrong
+    /// type or out of its integer type's range is reported with its field's path. The result is
+    /// checked.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Toml(e.to_string()))?;
+        let doc: toml::Table =
+            toml::from_str(text).map_err(|e: toml::de::Error| ConfigError::Toml(e.to_string()))?;
+        let config: Self = toml::from_str(text).map_err(|e: toml::de::Error| {
+            let message = e.message().trim();
+            ConfigError::Toml(match locate_error(&doc) {
+                Some(located) => format!(
+                    "{located}: {message}{}\n{}",
+                    type_hint(message),
+                    e.to_string().trim_end()
+                ),
+                None => e.to_string(),
+            })
+        })?;
+        if let Some(e) = ignored_field(&doc, &config) {
+            return Err(e);
+        }
         config.check()?;
         Ok(config)
     }
 
-    /// The config as TOML (what `--dump-config` prints).
+    /// The config as TOML (what `--dump-config` prints). Every checked config serializes.
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("configs serialize")
+        toml::to_string(self).expect("checked configs serialize (seed <= i64::MAX)")
     }
 
-    /// Checks every field against its documented range.
+    /// Checks every field against its documented range (docs/reliability.md has the table).
     pub fn check(&self) -> Result<(), ConfigError> {
         if self.name.is_empty()
+            || self.name.chars().count() > MAX_NAME_LEN
             || !self
                 .name
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
         {
+            let shown: String = self.name.chars().take(MAX_NAME_LEN + 1).collect();
             return Err(field(
                 "name",
-                format!("{:?}", self.name),
-                "must be non-empty and use only letters, digits, '-' and '_'",
+                format!("{shown:?}"),
+                &format!(
+                    "must be 1 to {MAX_NAME_LEN} characters, only letters, digits, '-' and '_'"
+                ),
             ));
         }
-        if self.runs == 0 || self.runs > 1_000_000 {
-            return Err(field("runs", self.runs, "must be in 1..=1000000"));
+        if self.runs == 0 || self.runs > MAX_RUNS {
+            return Err(field(
+                "runs",
+                self.runs,
+                &format!("must be in 1..={MAX_RUNS}"),
+            ));
         }
-        if self.trials == 0 || self.trials > 10_000_000 {
-            return Err(field("trials", self.trials, "must be in 1..=10000000"));
+        if self.trials == 0 || self.trials > MAX_TRIALS {
+            return Err(field(
+                "trials",
+                self.trials,
+                &format!("must be in 1..={MAX_TRIALS}"),
+            ));
         }
-        if self.n_quit == 0 || self.n_quit > 1_000_000 {
-            return Err(field("n_quit", self.n_quit, "must be in 1..=1000000"));
+        let total = self.runs as u64 * self.trials as u64;
+        if total > MAX_TOTAL_TRIALS {
+            return Err(field(
+                "trials",
+                self.trials,
+                &format!(
+                    "runs x trials = {} x {} = {total} must be <= {MAX_TOTAL_TRIALS} \
+                     (every record is held in memory while the result is assembled)",
+                    self.runs, self.trials
+                ),
+            ));
         }
-        if self.max_actions < self.n_quit || self.max_actions > 100_000_000 {
+        if self.seed > MAX_SEED {
+            return Err(field(
+                "seed",
+                self.seed,
+                &format!("must be in 0..={MAX_SEED} (TOML integers are signed 64-bit)"),
+            ));
+        }
+        if self.n_quit == 0 || self.n_quit > MAX_N_QUIT {
+            return Err(field(
+                "n_quit",
+                self.n_quit,
+                &format!("must be in 1..={MAX_N_QUIT}"),
+            ));
+        }
+        if self.max_actions < self.n_quit || self.max_actions > MAX_ACTIONS {
             return Err(field(
                 "max_actions",
                 self.max_actions,
                 &format!(
-                    "must be in n_quit..=100000000 = {}..=100000000",
+                    "must be in n_quit..={MAX_ACTIONS} = {}..={MAX_ACTIONS}",
                     self.n_quit
                 ),
             ));
         }
+        let reward_range = format!("must be finite, > 0 and <= {MAX_GOAL_REWARD:e}");
+        let reward_ok = |r: f64| r.is_finite() && r > 0.0 && r <= MAX_GOAL_REWARD;
         match self.task {
             TaskConfig::Blocks {
                 generator,
                 goal_reward,
                 ..
             } => {
-                if !(goal_reward.is_finite() && goal_reward > 0.0) {
-                    return Err(field(
-                        "task.goal_reward",
-                        goal_reward,
-                        "must be finite and > 0",
-                    ));
+                if !reward_ok(goal_reward) {
+                    return Err(field("task.goal_reward", num(goal_reward), &reward_range));
                 }
                 let n = match generator {
                     PileGenerator::ClassUniform { n_blocks }
@@ -372,18 +689,25 @@ impl ExperimentConfig {
                                 &format!("must be <= max_outliers = {max_outliers}"),
                             ));
                         }
-                        if n_blocks as u32 + max_outliers as u32 > 10_000 {
+                        if n_blocks as u32 + max_outliers as u32 > MAX_PILE_BLOCKS {
                             return Err(field(
                                 "task.generator.max_outliers",
                                 max_outliers,
-                                "n_blocks + max_outliers must be <= 10000",
+                                &format!(
+                                    "n_blocks + max_outliers = {n_blocks} + {max_outliers} \
+                                     must be <= {MAX_PILE_BLOCKS}"
+                                ),
                             ));
                         }
                         n_blocks
                     }
                 };
-                if n == 0 || n > 10_000 {
-                    return Err(field("task.generator.n_blocks", n, "must be in 1..=10000"));
+                if n == 0 || n as u32 > MAX_PILE_BLOCKS {
+                    return Err(field(
+                        "task.generator.n_blocks",
+                        n,
+                        &format!("must be in 1..={MAX_PILE_BLOCKS}"),
+                    ));
                 }
             }
             TaskConfig::Chain {
@@ -391,35 +715,60 @@ impl ExperimentConfig {
                 goal_reward,
                 ..
             } => {
-                if length < 6 {
+                if length < MIN_CHAIN_LENGTH {
                     return Err(field(
                         "task.length",
                         length,
-                        "must be in 6..=255 (the aliasing merges s2 and s5)",
+                        &format!(
+                            "must be in {MIN_CHAIN_LENGTH}..=255 (the aliasing merges s2 and s5)"
+                        ),
                     ));
                 }
-                if !(goal_reward.is_finite() && goal_reward > 0.0) {
-                    return Err(field(
-                        "task.goal_reward",
-                        goal_reward,
-                        "must be finite and > 0",
-                    ));
+                if !reward_ok(goal_reward) {
+                    return Err(field("task.goal_reward", num(goal_reward), &reward_range));
                 }
                 if !matches!(self.learner, LearnerConfig::PlainQ(_)) {
                     return Err(field(
                         "learner.kind",
-                        "not plain-q",
+                        format!("{:?}", self.learner.kind()),
                         "the chain experiments use kind = \"plain-q\"",
                     ));
                 }
             }
         }
-        match self.learner {
-            LearnerConfig::Lion(p) => p.check().map_err(learner_error),
-            LearnerConfig::PlainQ(p) => p.check().map_err(learner_error),
-            LearnerConfig::VarianceSubtraction(p) => p.check().map_err(learner_error),
-            LearnerConfig::Random => Ok(()),
+        let (initial_value, n_perceptual) = match self.learner {
+            LearnerConfig::Lion(p) => {
+                p.check().map_err(learner_error)?;
+                (Some(p.initial_value), Some(p.n_perceptual))
+            }
+            LearnerConfig::PlainQ(p) => {
+                p.check().map_err(learner_error)?;
+                (Some(p.initial_value), None)
+            }
+            LearnerConfig::VarianceSubtraction(p) => {
+                p.check().map_err(learner_error)?;
+                (None, Some(p.n_perceptual))
+            }
+            LearnerConfig::Random => (None, None),
+        };
+        if let Some(v) = initial_value.filter(|v| v.abs() > MAX_ABS_INITIAL_VALUE) {
+            return Err(field(
+                "learner.initial_value",
+                num(v),
+                &format!("must be in [-{MAX_ABS_INITIAL_VALUE:e}, {MAX_ABS_INITIAL_VALUE:e}]"),
+            ));
         }
+        if let Some(n) = n_perceptual.filter(|&n| n > self.max_actions) {
+            return Err(field(
+                "learner.n_perceptual",
+                n,
+                &format!(
+                    "must be in 0..=max_actions = 0..={} (a perceptual cycle runs whole)",
+                    self.max_actions
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 

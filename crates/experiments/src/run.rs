@@ -326,8 +326,11 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Manifest, RunError> {
                 path.display()
             ))
         })?;
-        let m: ShardManifest = serde_json::from_str(&text)
-            .map_err(|e| RunError::Merge(format!("{}: {e}", path.display())))?;
+        // A shard.json that exists but does not parse is damage (exit code 1), not bad input.
+        let m: ShardManifest = serde_json::from_str(&text).map_err(|e| OutputError::Malformed {
+            path: path.clone(),
+            message: format!("not a shard manifest ({e}); run that shard again"),
+        })?;
         match &config {
             None => config = Some(m.config.clone()),
             Some(c) if *c != m.config => {
@@ -362,12 +365,13 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Manifest, RunError> {
     }
     let mut parts = Vec::with_capacity(config.runs as usize);
     for (&r, dir) in &owner {
-        parts.push(read_chunk(dir, &config, r).ok_or_else(|| {
-            RunError::Merge(format!(
-                "{}: run {r} is missing or incomplete",
-                dir.display()
-            ))
-        })?);
+        // shard.json lists the run, so its chunk was saved: a missing or short one is damage.
+        parts.push(
+            read_chunk(dir, &config, r).ok_or_else(|| OutputError::Malformed {
+                path: chunk_path(dir, r),
+                message: format!("run {r} is listed in shard.json but missing or incomplete"),
+            })?,
+        );
     }
     let data = join(parts, &config);
     Ok(write_results(

@@ -154,8 +154,16 @@ impl Environment for ClassLog<'_> {
     }
 }
 
-/// Largest search for one instance's optimal steps; beyond it the instance is recorded with 0.
-pub const PLAN_LIMIT: usize = 20_000_000;
+/// Memory budget of one optimal-steps search, in bytes.
+pub const PLAN_MEMORY: usize = 256 << 20;
+
+/// Largest number of (scene, bindings) nodes one optimal-steps search may keep for a pile of
+/// `n_blocks` blocks: about [`PLAN_MEMORY`] at an estimated 200 + 64·n bytes per node (two copies
+/// of a scene), between 1000 and 20 million. Beyond it the instance is recorded with optimal steps
+/// 0, meaning "not computed" (docs/model.md).
+pub fn plan_limit(n_blocks: usize) -> usize {
+    (PLAN_MEMORY / (200 + 64 * n_blocks)).clamp(1000, 20_000_000)
+}
 
 /// Most piles kept in the optimal-steps memo (beyond it, new piles are solved but not kept).
 pub const MEMO_CAPACITY: usize = 2_000_000;
@@ -174,7 +182,8 @@ pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
     if let Some(&s) = memo.read().expect("the memo is never poisoned").get(&key) {
         return s;
     }
-    let s = green_task_plan(task, sm, scene, PLAN_LIMIT).map_or(0, |p| p.steps() as u32);
+    let limit = plan_limit(scene.n_blocks());
+    let s = green_task_plan(task, sm, scene, limit).map_or(0, |p| p.steps() as u32);
     let mut m = memo.write().expect("the memo is never poisoned");
     if m.len() < MEMO_CAPACITY {
         m.insert(key, s);

@@ -1,9 +1,18 @@
 //! The `deictic` command-line program: glue over the library crates (SPEC §9). Exit codes:
 //! 0 success, 2 bad input (with a message naming the argument and what is allowed), 1 otherwise.
+//!
+//! "Bad input" is what the user fixes by changing the command line or the config file: a value out
+//! of range, an unknown name, a pile that is not a pile, a folder of the wrong kind (not a result
+//! folder, not a shard, holding results of another config, a path that cannot be a folder). Exit
+//! code 1 is for what the command did not cause: an I/O failure during the work, a result or
+//! shard folder whose files were altered or truncated after they were written (checksums), an
+//! interrupt. Every bad value is refused before anything is written. docs/reliability.md has the
+//! list. This program holds no experiment logic.
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Object, Scene};
+use deictic_experiments::config::{MAX_RUNS, MAX_SEED, MAX_TRIALS};
 use deictic_experiments::{config, consistency, output, report, run, trace, view};
 use deictic_perception::{green_task_plan, Bindings, Embodied, Environment, Figure3, SensoryMotor};
 use std::path::PathBuf;
@@ -48,6 +57,9 @@ enum Command {
         /// Result folder (default: results/NAME).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Overwrite a result folder that holds results of a different config.
+        #[arg(long)]
+        force: bool,
     },
     /// Write figures (SVG) and report.md for a result folder, or for a folder of result folders.
     Report {
@@ -59,7 +71,7 @@ enum Command {
         /// `chain` (Figure 5, aliased), `chain-transparent`, or `blocks`.
         task: String,
         /// Blocks in the pile (blocks task only), 1 to 6.
-        #[arg(long, default_value_t = 4)]
+        #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = parse_blocks)]
         blocks: u16,
         /// `text` or `csv` (one row per internal state).
         #[arg(long, default_value = "text")]
@@ -70,10 +82,11 @@ enum Command {
         /// A named experiment or a TOML config with a blocks task.
         experiment: String,
         /// Master seed.
-        #[arg(long, default_value_t = 1991)]
+        #[arg(long, default_value_t = 1991, allow_negative_numbers = true, value_parser = parse_seed)]
         seed: u64,
-        /// Trials to train before the traced one (the traced trial is number K, 0-based).
-        #[arg(long, default_value_t = 0)]
+        /// Trials to train before the traced one (the traced trial is number K, 0-based; below
+        /// the config's trials).
+        #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = parse_trial)]
         trial: u32,
     },
 }
@@ -83,16 +96,16 @@ struct RunArgs {
     /// A named experiment or a TOML config file.
     experiment: String,
     /// Number of runs (overrides the config).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_runs)]
     runs: Option<u32>,
     /// Trials per run (overrides the config).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_trials)]
     trials: Option<u32>,
     /// Master seed (overrides the config).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_seed)]
     seed: Option<u64>,
     /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_threads)]
     threads: Option<usize>,
     /// Result folder (default: results/NAME).
     #[arg(long)]
@@ -107,8 +120,44 @@ struct RunArgs {
     #[arg(long)]
     quiet: bool,
     /// Run only shard I of N (the runs r with r % N == I); join shards with `deictic merge`.
-    #[arg(long, value_name = "I/N")]
+    #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
     shard: Option<String>,
+}
+
+/// Most worker threads accepted by `--threads`.
+const MAX_THREADS: u64 = 1024;
+
+/// An integer in `lo..=hi`, for clap: a bad value is refused with clap's message naming the
+/// argument and the value, followed by this range (exit code 2).
+fn parse_in(text: &str, lo: u64, hi: u64) -> Result<u64, String> {
+    match text.trim().parse::<u64>() {
+        Ok(n) if (lo..=hi).contains(&n) => Ok(n),
+        _ => Err(format!("must be an integer in {lo}..={hi}")),
+    }
+}
+
+fn parse_runs(text: &str) -> Result<u32, String> {
+    parse_in(text, 1, MAX_RUNS as u64).map(|n| n as u32)
+}
+
+fn parse_trials(text: &str) -> Result<u32, String> {
+    parse_in(text, 1, MAX_TRIALS as u64).map(|n| n as u32)
+}
+
+fn parse_trial(text: &str) -> Result<u32, String> {
+    parse_in(text, 0, MAX_TRIALS as u64 - 1).map(|n| n as u32)
+}
+
+fn parse_seed(text: &str) -> Result<u64, String> {
+    parse_in(text, 0, MAX_SEED)
+}
+
+fn parse_threads(text: &str) -> Result<usize, String> {
+    parse_in(text, 1, MAX_THREADS).map(|n| n as usize)
+}
+
+fn parse_blocks(text: &str) -> Result<u16, String> {
+    parse_in(text, 1, consistency::MAX_BLOCKS as u64).map(|n| n as u16)
 }
 
 /// Writes to stdout; a closed pipe (e.g. `deictic ... | head`) ends the program quietly.
@@ -139,8 +188,19 @@ macro_rules! say_raw {
 #[error("{0}")]
 struct BadInput(String);
 
+/// `text` quoted for a message, cut to its first 60 characters (a pile can be 65535 letters).
+fn quote_short(text: &str) -> String {
+    if text.chars().count() > 60 {
+        let head: String = text.chars().take(60).collect();
+        format!("{head:?}... ({} characters)", text.chars().count())
+    } else {
+        format!("{text:?}")
+    }
+}
+
 fn parse_pile_arg(text: &str) -> Result<Scene> {
-    parse_green_task_pile(text).map_err(|e| BadInput(format!("invalid PILE {text:?}: {e}")).into())
+    parse_green_task_pile(text)
+        .map_err(|e| BadInput(format!("invalid PILE {}: {e}", quote_short(text))).into())
 }
 
 fn parse_object(scene: &Scene, flag: &str, text: &str) -> Result<Object> {
@@ -149,8 +209,9 @@ fn parse_object(scene: &Scene, flag: &str, text: &str) -> Result<Object> {
     }
     let bad = || {
         BadInput(format!(
-            "invalid --{flag} {text:?}: allowed are `table` or STACK:HEIGHT naming a block of the pile \
+            "invalid --{flag} {}: allowed are `table` or STACK:HEIGHT naming a block of the pile \
              (0-based; this pile has {} stacks)",
+            quote_short(text),
             scene.stacks().len()
         ))
     };
@@ -204,7 +265,7 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Run(args) => run_experiment(args)?,
-        Command::Merge { dirs, out } => {
+        Command::Merge { dirs, out, force } => {
             for d in &dirs {
                 if !d.join("shard.json").is_file() {
                     return Err(BadInput(format!(
@@ -214,12 +275,20 @@ fn run(cli: Cli) -> Result<()> {
                     .into());
                 }
             }
+            let first_path = dirs[0].join("shard.json");
+            // shard.json exists (checked above): failing to read it is damage, not bad input.
             let first: run::ShardManifest = serde_json::from_str(
-                &std::fs::read_to_string(dirs[0].join("shard.json"))
-                    .map_err(|e| BadInput(format!("{}: {e}", dirs[0].display())))?,
+                &std::fs::read_to_string(&first_path)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", first_path.display()))?,
             )
-            .map_err(|e| BadInput(format!("{}: {e}", dirs[0].display())))?;
+            .map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: not a shard manifest ({e}); the shard folder is damaged: run that shard again",
+                    first_path.display()
+                )
+            })?;
             let out = out.unwrap_or_else(|| PathBuf::from("results").join(&first.config.name));
+            check_out_folder(&out, &first.config, force)?;
             let manifest = run::merge(&dirs, &out).map_err(|e| match e {
                 run::RunError::Merge(m) => anyhow::Error::from(BadInput(m)),
                 other => anyhow::Error::from(other),
@@ -285,6 +354,16 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let mut config = load_config(&experiment)?;
             config.seed = seed;
+            config
+                .check()
+                .map_err(|e| BadInput(format!("invalid option: {e}")))?;
+            if trial >= config.trials {
+                return Err(BadInput(format!(
+                    "invalid --trial {trial}: must be in 0..{} (below the trials per run of {})",
+                    config.trials, config.name
+                ))
+                .into());
+            }
             let text = trace::trace(&config, trial).map_err(BadInput)?;
             say_raw!("{text}");
         }
@@ -302,6 +381,54 @@ fn load_config(experiment: &str) -> Result<config::ExperimentConfig> {
     } else {
         config::named(experiment).map_err(|e| BadInput(e.to_string()).into())
     }
+}
+
+/// Files a result folder holds (SPEC §8), besides `manifest.json` and `runs/`.
+const RESULT_FILES: [&str; 4] = ["config.toml", "trials.csv", "chain.csv", "summary.csv"];
+
+/// Refuses (exit code 2) an `--out` folder that results of `config` must not be written to without
+/// `--force`: a path that is not a folder, a folder whose manifest.json cannot be read or holds
+/// another config, or a folder that holds result-named files but is no result folder (no
+/// manifest.json, no saved runs). Returns whether it already holds the complete results of
+/// `config`.
+fn check_out_folder(
+    out: &std::path::Path,
+    config: &config::ExperimentConfig,
+    force: bool,
+) -> Result<bool> {
+    let refuse = |why: String| -> Result<bool> {
+        Err(BadInput(format!(
+            "--out {}: {why}; choose another folder or pass --force",
+            out.display()
+        ))
+        .into())
+    };
+    if out.exists() && !out.is_dir() {
+        return Err(BadInput(format!(
+            "--out {}: is a file, not a folder; choose another path",
+            out.display()
+        ))
+        .into());
+    }
+    if out.join("manifest.json").exists() {
+        return match output::read_manifest(out) {
+            Ok(existing) if existing.config == *config => Ok(true),
+            Ok(_) if force => Ok(false),
+            Ok(_) => refuse("holds results of a different config".to_string()),
+            Err(_) if force => Ok(false),
+            Err(e) => refuse(format!("holds a manifest.json that cannot be read ({e})")),
+        };
+    }
+    let saved_runs = out.join("runs").join("config.toml").is_file();
+    if let Some(name) = RESULT_FILES.iter().find(|f| out.join(f).exists()) {
+        if !saved_runs && !force {
+            return refuse(format!(
+                "holds {name} but is not a result folder (no manifest.json, no saved runs), \
+                 and it would be overwritten"
+            ));
+        }
+    }
+    Ok(false)
 }
 
 fn run_experiment(args: RunArgs) -> Result<()> {
@@ -323,7 +450,6 @@ fn run_experiment(args: RunArgs) -> Result<()> {
         return Ok(());
     }
     let threads = match args.threads {
-        Some(0) => return Err(BadInput("--threads 0: must be at least 1".to_string()).into()),
         Some(t) => t,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
@@ -336,22 +462,14 @@ fn run_experiment(args: RunArgs) -> Result<()> {
         .map(run::Shard::parse)
         .transpose()
         .map_err(BadInput)?;
-    if let Ok(existing) = output::read_manifest(&out) {
-        if existing.config != config && !args.force {
-            return Err(BadInput(format!(
-                "--out {}: holds results of a different config; choose another folder or pass --force",
-                out.display()
-            ))
-            .into());
-        }
-        if existing.config == config && !args.force && shard.is_none() {
-            eprintln!(
-                "{}: results in {} are complete for this config; nothing to do (pass --force to run again)",
-                config.name,
-                out.display()
-            );
-            return Ok(());
-        }
+    let complete = check_out_folder(&out, &config, args.force)?;
+    if complete && !args.force && shard.is_none() {
+        eprintln!(
+            "{}: results in {} are complete for this config; nothing to do (pass --force to run again)",
+            config.name,
+            out.display()
+        );
+        return Ok(());
     }
     std::fs::create_dir_all(&out)
         .and_then(|_| {

@@ -1,0 +1,790 @@
+//! Bad input to the real `deictic` binary (spawned): every refused value gives exit code 2 (or 1
+//! where the fault is not in the command: a result or shard folder damaged after it was written),
+//! a message on stderr naming the field or argument, the value and what is allowed, nothing on
+//! stdout, and no file created or changed (each test snapshots the files and bytes of its folder
+//! before and after). SPEC §9; docs/reliability.md lists the rules these tests check.
+//!
+//! Configs are written from `deictic run NAME --dump-config` with one value changed, so the tests
+//! follow the dumped format. The good path (results, resume, shards) is tested in
+//! interrupt_and_shards.rs and reproduction.rs, not here.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn deictic() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_deictic"))
+}
+
+/// A fresh, empty folder for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("deictic-bad-input-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Every file under `dir` with its bytes (empty when `dir` does not exist); folders are listed
+/// with no bytes so that a created empty folder counts as a change.
+fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Option<Vec<u8>>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.map(Result::unwrap) {
+            let path = e.path();
+            if path.is_dir() {
+                out.insert(path.clone(), None);
+                stack.push(path);
+            } else {
+                out.insert(path.clone(), Some(std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    out
+}
+
+/// What one refused command printed.
+struct Refusal {
+    stderr: String,
+}
+
+/// Runs `deictic args`, and asserts exit code `code`, nothing on stdout, every one of `needles` in
+/// stderr, and no change to the files under `watch`.
+fn refused(watch: &Path, args: &[&str], code: i32, needles: &[&str]) -> Refusal {
+    let before = snapshot(watch);
+    let out = deictic().args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(code),
+        "deictic {args:?}: expected exit code {code}; stderr: {stderr}"
+    );
+    assert!(
+        out.stdout.is_empty(),
+        "deictic {args:?} printed on stdout: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    for needle in needles {
+        assert!(
+            stderr.contains(needle),
+            "deictic {args:?}: stderr should contain {needle:?}:\n{stderr}"
+        );
+    }
+    assert!(
+        !stderr.contains("panicked"),
+        "deictic {args:?} panicked: {stderr}"
+    );
+    let after = snapshot(watch);
+    assert!(
+        before == after,
+        "deictic {args:?} changed files under {}: before {:?}, after {:?}",
+        watch.display(),
+        before.keys().collect::<Vec<_>>(),
+        after.keys().collect::<Vec<_>>()
+    );
+    Refusal { stderr }
+}
+
+/// Runs `deictic args` and asserts success.
+fn ok(args: &[&str]) -> String {
+    let out = deictic().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "deictic {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn dump(name: &str) -> String {
+    ok(&["run", name, "--dump-config"])
+}
+
+/// `text` with the one occurrence of `from` replaced by `to` (asserted to occur exactly once).
+fn with(text: &str, from: &str, to: &str) -> String {
+    assert_eq!(
+        text.matches(from).count(),
+        1,
+        "{from:?} should occur once in the dumped config:\n{text}"
+    );
+    text.replacen(from, to, 1)
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Writes `text` as a config in `dir`, runs it with `--out dir/out`, and asserts a refusal naming
+/// every one of `needles`, with no result folder created.
+fn config_refused(dir: &Path, case: &str, text: &str, needles: &[&str]) {
+    let file = dir.join(format!("{case}.toml"));
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join(format!("out-{case}"));
+    let r = refused(
+        dir,
+        &[
+            "run",
+            path_str(&file),
+            "--out",
+            path_str(&out),
+            "--quiet",
+            "--threads",
+            "1",
+        ],
+        2,
+        needles,
+    );
+    assert!(
+        r.stderr.contains(&format!("{case}.toml")),
+        "the message names the config file: {}",
+        r.stderr
+    );
+    assert!(!out.exists(), "{case}: no result folder");
+}
+
+#[test]
+fn each_out_of_range_field_of_a_config_is_refused_by_name_value_and_range() {
+    let d = temp_dir("fields");
+    let lion = dump("lion");
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "runs-0",
+            with(&lion, "\nruns = 200\n", "\nruns = 0\n"),
+            vec!["runs = 0", "1..=1000000"],
+        ),
+        (
+            "trials-0",
+            with(&lion, "\ntrials = 1000\n", "\ntrials = 0\n"),
+            vec!["trials = 0", "1..=10000000"],
+        ),
+        (
+            "n-quit-0",
+            with(&lion, "\nn_quit = 30\n", "\nn_quit = 0\n"),
+            vec!["n_quit = 0", "1..=1000000"],
+        ),
+        (
+            "max-actions-below-n-quit",
+            with(&lion, "\nmax_actions = 300\n", "\nmax_actions = 10\n"),
+            vec!["max_actions = 10", "n_quit..=", "30..="],
+        ),
+        (
+            "alpha-0",
+            with(&lion, "\nalpha = 0.1\n", "\nalpha = 0.0\n"),
+            vec!["learner.alpha = 0", "(0, 1]"],
+        ),
+        (
+            "alpha-above-1",
+            with(&lion, "\nalpha = 0.1\n", "\nalpha = 1.5\n"),
+            vec!["learner.alpha = 1.5", "(0, 1]"],
+        ),
+        (
+            "alpha-prime-above-alpha",
+            with(&lion, "\nalpha_prime = 0.05\n", "\nalpha_prime = 0.5\n"),
+            vec!["learner.alpha_prime = 0.5", "[0, alpha] = [0, 0.1]"],
+        ),
+        (
+            "gamma-1",
+            with(&lion, "\ngamma = 0.95\n", "\ngamma = 1.0\n"),
+            vec!["learner.gamma = 1", "[0, 1)"],
+        ),
+        (
+            "p-1.5",
+            with(&lion, "\np = 0.9\n", "\np = 1.5\n"),
+            vec!["learner.p = 1.5", "[0, 1]"],
+        ),
+        (
+            "p-prime-negative",
+            with(&lion, "\np_prime = 0.9\n", "\np_prime = -0.1\n"),
+            vec!["learner.p_prime = -0.1", "[0, 1]"],
+        ),
+        (
+            "initial-value-nan",
+            with(&lion, "\ninitial_value = 0.0\n", "\ninitial_value = nan\n"),
+            vec!["learner.initial_value = NaN", "finite"],
+        ),
+        (
+            "initial-value-huge",
+            with(
+                &lion,
+                "\ninitial_value = 0.0\n",
+                "\ninitial_value = -1e300\n",
+            ),
+            vec!["learner.initial_value = -1e300", "[-1e12, 1e12]"],
+        ),
+        (
+            "n-perceptual-above-max-actions",
+            with(&lion, "\nn_perceptual = 4\n", "\nn_perceptual = 1000\n"),
+            vec!["learner.n_perceptual = 1000", "0..=300"],
+        ),
+        (
+            "threshold-negative",
+            with(
+                &lion,
+                "kind = \"full\"",
+                "kind = \"threshold\"\nthreshold = -1.0",
+            ),
+            vec!["learner.suppression.threshold = -1", ">= 0"],
+        ),
+        (
+            "fraction-2",
+            with(
+                &lion,
+                "kind = \"full\"",
+                "kind = \"partial\"\nfraction = 2.0",
+            ),
+            vec!["learner.suppression.fraction = 2", "[0, 1]"],
+        ),
+        (
+            "goal-reward-0",
+            with(&lion, "\ngoal_reward = 5000.0\n", "\ngoal_reward = 0.0\n"),
+            vec!["task.goal_reward = 0", "> 0"],
+        ),
+        (
+            "goal-reward-inf",
+            with(&lion, "\ngoal_reward = 5000.0\n", "\ngoal_reward = inf\n"),
+            vec!["task.goal_reward = inf", "finite"],
+        ),
+        (
+            "n-blocks-0",
+            with(&lion, "\nn_blocks = 4\n", "\nn_blocks = 0\n"),
+            vec!["task.generator.n_blocks = 0", "1..=10000"],
+        ),
+        (
+            "n-blocks-above-u16",
+            with(&lion, "\nn_blocks = 4\n", "\nn_blocks = 70000\n"),
+            vec!["task.generator.n_blocks = 70000", "0..=65535"],
+        ),
+        (
+            "name-with-space",
+            with(&lion, "name = \"lion\"", "name = \"my lion\""),
+            vec!["name = \"my lion\"", "letters, digits"],
+        ),
+        (
+            "seed-negative",
+            with(&lion, "\nseed = 1991\n", "\nseed = -5\n"),
+            vec!["seed = -5", "0..=9223372036854775807"],
+        ),
+        (
+            "runs-times-trials",
+            with(&lion, "\nruns = 200\n", "\nruns = 1000000\n"),
+            vec!["trials = 1000", "runs x trials", "<= 10000000"],
+        ),
+    ];
+    for (case, text, needles) in &cases {
+        config_refused(&d, case, text, needles);
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn out_of_range_fields_of_other_learners_and_tasks_are_refused() {
+    let d = temp_dir("other-fields");
+    let variance = dump("variance-subtraction");
+    config_refused(
+        &d,
+        "variance-k-negative",
+        &with(&variance, "\nk = 1.0\n", "\nk = -1.0\n"),
+        &["learner.k = -1", ">= 0"],
+    );
+    let outliers = dump("lion-outliers");
+    config_refused(
+        &d,
+        "min-outliers-above-max",
+        &with(&outliers, "\nmin_outliers = 0\n", "\nmin_outliers = 25\n"),
+        &["task.generator.min_outliers = 25", "max_outliers = 20"],
+    );
+    config_refused(
+        &d,
+        "too-many-outliers",
+        &with(
+            &outliers,
+            "\nmax_outliers = 20\n",
+            "\nmax_outliers = 20000\n",
+        ),
+        &["task.generator.max_outliers = 20000", "<= 10000"],
+    );
+    let chain = dump("chain-fixed");
+    config_refused(
+        &d,
+        "chain-too-short",
+        &with(&chain, "\nlength = 7\n", "\nlength = 5\n"),
+        &["task.length = 5", "6..=255"],
+    );
+    // The chain task with the lion's [learner] table.
+    let lion = dump("lion");
+    let lion_learner = &lion[lion.find("[learner]").unwrap()..];
+    let chain_lion = format!(
+        "{}{lion_learner}",
+        &chain[..chain.find("[learner]").unwrap()]
+    );
+    config_refused(
+        &d,
+        "chain-with-lion",
+        &chain_lion,
+        &["learner.kind = \"lion\"", "plain-q"],
+    );
+    let random = dump("random");
+    config_refused(
+        &d,
+        "random-with-alpha",
+        &with(
+            &random,
+            "kind = \"random\"",
+            "kind = \"random\"\nalpha = 0.3",
+        ),
+        &["learner.alpha", "kind = \"random\"", "unknown field"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn unknown_fields_wrong_types_and_malformed_toml_are_refused_by_name() {
+    let d = temp_dir("toml");
+    let lion = dump("lion");
+    config_refused(
+        &d,
+        "unknown-top-level",
+        &with(&lion, "\nseed = 1991\n", "\nseed = 1991\nbogus = 1\n"),
+        &["bogus", "unknown field", "expected one of"],
+    );
+    config_refused(
+        &d,
+        "unknown-in-learner",
+        &with(&lion, "\nalpha = 0.1\n", "\nalpha = 0.1\nalfa = 2\n"),
+        &["learner.alfa = 2", "unknown field `alfa`", "alpha_prime"],
+    );
+    config_refused(
+        &d,
+        "unknown-in-generator",
+        &with(&lion, "\nn_blocks = 4\n", "\nn_blocks = 4\nblocks = 3\n"),
+        &[
+            "task.generator.blocks = 3",
+            "unknown field `blocks`",
+            "n_blocks",
+        ],
+    );
+    config_refused(
+        &d,
+        "ignored-suppression-field",
+        &with(&lion, "kind = \"full\"", "kind = \"full\"\nthreshold = 0.5"),
+        &["learner.suppression.threshold = 0.5", "kind = \"full\""],
+    );
+    config_refused(
+        &d,
+        "unknown-variant",
+        &with(&lion, "kind = \"full\"", "kind = \"sometimes\""),
+        &[
+            "learner.suppression.kind = \"sometimes\"",
+            "unknown variant",
+            "threshold",
+        ],
+    );
+    config_refused(
+        &d,
+        "runs-string",
+        &with(&lion, "\nruns = 200\n", "\nruns = \"ten\"\n"),
+        &["runs = \"ten\"", "expected u32", "0..=4294967295"],
+    );
+    config_refused(
+        &d,
+        "goal-reward-string",
+        &with(
+            &lion,
+            "\ngoal_reward = 5000.0\n",
+            "\ngoal_reward = \"big\"\n",
+        ),
+        &["task.goal_reward = \"big\"", "expected f64"],
+    );
+    config_refused(
+        &d,
+        "missing-field",
+        &with(&lion, "\nn_blocks = 4\n", "\n"),
+        &["task.generator.n_blocks (missing)"],
+    );
+    config_refused(
+        &d,
+        "malformed",
+        &with(&lion, "\nruns = 200\n", "\nruns = = 200\n"),
+        &["TOML parse error", "line 3", "runs = = 200"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn unknown_experiments_and_missing_config_files_are_refused() {
+    let d = temp_dir("names");
+    let out = d.join("out");
+    refused(
+        &d,
+        &["run", "lions", "--out", path_str(&out)],
+        2,
+        &["\"lions\"", "known experiments", "lion-outliers"],
+    );
+    let missing = d.join("nofile.toml");
+    refused(
+        &d,
+        &["run", path_str(&missing), "--out", path_str(&out)],
+        2,
+        &["nofile.toml", "cannot read config"],
+    );
+    refused(
+        &d,
+        &["trace", "chain-fixed"],
+        2,
+        &["chain-fixed", "blocks tasks"],
+    );
+    refused(&d, &["frobnicate"], 2, &["frobnicate"]);
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_numbers_on_the_command_line_name_the_argument_and_the_range() {
+    let d = temp_dir("cli-numbers");
+    let out = d.join("out");
+    let o = path_str(&out);
+    let cases: [(&[&str], &[&str]); 11] = [
+        (&["--runs", "0"], &["--runs", "'0'", "1..=1000000"]),
+        (&["--runs", "-1"], &["--runs", "'-1'", "1..=1000000"]),
+        (&["--runs", "ten"], &["--runs", "'ten'", "1..=1000000"]),
+        (&["--trials", "0"], &["--trials", "'0'", "1..=10000000"]),
+        (&["--threads", "0"], &["--threads", "'0'", "1..=1024"]),
+        (
+            &["--seed", "18446744073709551615"],
+            &["--seed", "0..=9223372036854775807"],
+        ),
+        (
+            &["--runs", "1000", "--trials", "100000"],
+            &["runs x trials", "<= 10000000"],
+        ),
+        (&["--shard", "3/3"], &["--shard", "\"3/3\"", "0 <= I < N"]),
+        (&["--shard", "x"], &["--shard", "\"x\"", "I/N"]),
+        (&["--shard", "1/0"], &["--shard", "\"1/0\"", "0 <= I < N"]),
+        (&["--shard", "-1/2"], &["--shard", "\"-1/2\"", "0 <= I < N"]),
+    ];
+    for (extra, needles) in cases {
+        let args = [&["run", "lion", "--quiet", "--out", o][..], extra].concat();
+        refused(&d, &args, 2, needles);
+    }
+    refused(
+        &d,
+        &["trace", "lion", "--trial", "1000"],
+        2,
+        &["--trial 1000", "0..1000"],
+    );
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_piles_and_marker_bindings_are_refused_for_show_and_solve() {
+    let d = temp_dir("piles");
+    for command in ["show", "solve"] {
+        refused(
+            &d,
+            &[command, "gx b"],
+            2,
+            &["PILE", "\"gx b\"", "'x'", "r (red)"],
+        );
+        refused(&d, &[command, ""], 2, &["PILE", "empty pile"]);
+        refused(&d, &[command, "rb r"], 2, &["PILE", "no green block"]);
+        refused(&d, &[command, "gg r"], 2, &["PILE", "2 green blocks"]);
+        refused(&d, &[command, "r hand:g"], 2, &["PILE", "hand:g"]);
+    }
+    let huge = format!("{}g", "r".repeat(70_000));
+    let r = refused(&d, &["show", &huge], 2, &["PILE", "at most 65535"]);
+    assert!(
+        r.stderr.len() < 1000,
+        "a huge pile is not echoed whole: {} bytes",
+        r.stderr.len()
+    );
+    refused(
+        &d,
+        &["show", "gr b", "--action", "5:0"],
+        2,
+        &["--action", "\"5:0\"", "table", "STACK:HEIGHT"],
+    );
+    refused(
+        &d,
+        &["show", "gr b", "--attention", "up"],
+        2,
+        &["--attention", "\"up\"", "STACK:HEIGHT"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn bad_consistency_arguments_are_refused() {
+    let d = temp_dir("consistency");
+    refused(
+        &d,
+        &["consistency", "maze"],
+        2,
+        &["\"maze\"", "chain", "blocks"],
+    );
+    for blocks in ["0", "7"] {
+        refused(
+            &d,
+            &["consistency", "blocks", "--blocks", blocks],
+            2,
+            &["--blocks", &format!("'{blocks}'"), "1..=6"],
+        );
+    }
+    refused(
+        &d,
+        &["consistency", "chain", "--format", "xml"],
+        2,
+        &["--format", "\"xml\"", "text", "csv"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// A small finished result folder of `lion` (2 runs × 3 trials) in `dir`.
+fn small_result(dir: &Path, seed: &str) {
+    ok(&[
+        "run",
+        "lion",
+        "--runs",
+        "2",
+        "--trials",
+        "3",
+        "--seed",
+        seed,
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+        path_str(dir),
+    ]);
+    assert!(dir.join("manifest.json").is_file());
+}
+
+#[test]
+fn report_refuses_folders_without_results_and_damaged_results() {
+    let d = temp_dir("report");
+    let empty = d.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    refused(
+        &d,
+        &["report", path_str(&empty)],
+        2,
+        &["empty", "no result folders", "manifest.json"],
+    );
+    refused(
+        &d,
+        &["report", path_str(&d.join("nowhere"))],
+        2,
+        &["nowhere", "not a folder"],
+    );
+    // A result folder whose trials.csv was truncated after it was written: the folder argument is
+    // right, its content is damaged, so exit code 1, naming the file and the checksum.
+    let res = d.join("res");
+    small_result(&res, "1");
+    let trials = res.join("trials.csv");
+    let bytes = std::fs::read(&trials).unwrap();
+    std::fs::write(&trials, &bytes[..bytes.len() / 2]).unwrap();
+    refused(
+        &d,
+        &["report", path_str(&res)],
+        1,
+        &["trials.csv", "checksum"],
+    );
+    assert!(!res.join("report.md").exists());
+    // A manifest that does not parse is damage too.
+    std::fs::write(&trials, &bytes).unwrap();
+    std::fs::write(res.join("manifest.json"), "{").unwrap();
+    refused(&d, &["report", path_str(&res)], 1, &["manifest.json"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
+    let d = temp_dir("merge");
+    let not_shard = d.join("not-shard");
+    std::fs::create_dir_all(&not_shard).unwrap();
+    let out = d.join("merged");
+    refused(
+        &d,
+        &["merge", path_str(&not_shard), "--out", path_str(&out)],
+        2,
+        &["not-shard", "not a finished shard folder", "shard.json"],
+    );
+    // A result folder is not a shard either.
+    let res = d.join("res");
+    small_result(&res, "1");
+    refused(
+        &d,
+        &["merge", path_str(&res), "--out", path_str(&out)],
+        2,
+        &["not a finished shard folder"],
+    );
+    // Two shards of 2; the second's shard.json damaged: exit code 1, naming the file.
+    let shard = |i: u32| {
+        let dir = d.join(format!("s{i}"));
+        ok(&[
+            "run",
+            "lion",
+            "--runs",
+            "2",
+            "--trials",
+            "3",
+            "--quiet",
+            "--threads",
+            "1",
+            "--shard",
+            &format!("{i}/2"),
+            "--out",
+            path_str(&dir),
+        ]);
+        dir
+    };
+    let (s0, s1) = (shard(0), shard(1));
+    let manifest = s1.join("shard.json");
+    let good = std::fs::read(&manifest).unwrap();
+    std::fs::write(&manifest, &good[..good.len() / 2]).unwrap();
+    refused(
+        &d,
+        &[
+            "merge",
+            path_str(&s0),
+            path_str(&s1),
+            "--out",
+            path_str(&out),
+        ],
+        1,
+        &["shard.json", "not a shard manifest"],
+    );
+    // A saved run removed from a finished shard: damage, exit code 1, naming the chunk.
+    std::fs::write(&manifest, &good).unwrap();
+    let chunk = s1.join("runs").join("run-000001.csv");
+    let chunk_bytes = std::fs::read(&chunk).unwrap();
+    std::fs::remove_file(&chunk).unwrap();
+    refused(
+        &d,
+        &[
+            "merge",
+            path_str(&s0),
+            path_str(&s1),
+            "--out",
+            path_str(&out),
+        ],
+        1,
+        &["run-000001.csv", "missing or incomplete"],
+    );
+    std::fs::write(&chunk, &chunk_bytes).unwrap();
+    // Merging into a folder holding results of a different config is refused without --force.
+    refused(
+        &d,
+        &[
+            "merge",
+            path_str(&s0),
+            path_str(&s1),
+            "--out",
+            path_str(&res),
+        ],
+        2,
+        &["--out", "different config", "--force"],
+    );
+    assert!(!out.exists());
+    ok(&[
+        "merge",
+        path_str(&s0),
+        path_str(&s1),
+        "--out",
+        path_str(&out),
+    ]);
+    assert!(
+        out.join("manifest.json").is_file(),
+        "the repaired shards merge"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn out_folders_that_cannot_be_written_are_refused() {
+    let d = temp_dir("out-unwritable");
+    let file = d.join("a-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    // A path under a regular file can never be created (even as root).
+    let under = file.join("results");
+    refused(
+        &d,
+        &["run", "lion", "--quiet", "--out", path_str(&under)],
+        2,
+        &["--out", "a-file", "cannot write there"],
+    );
+    refused(
+        &d,
+        &["run", "lion", "--quiet", "--out", path_str(&file)],
+        2,
+        &["--out", "a-file", "is a file"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn out_folders_holding_other_results_are_refused_without_force() {
+    let d = temp_dir("out-other");
+    let res = d.join("res");
+    small_result(&res, "1");
+    let args = |seed: &'static str, out: &Path| -> Vec<String> {
+        [
+            "run", "lion", "--runs", "2", "--trials", "3", "--seed", seed, "--quiet", "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([path_str(out).to_string()])
+        .collect()
+    };
+    let run_refused = |args: Vec<String>, needles: &[&str]| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&d, &args, 2, needles);
+    };
+    run_refused(args("2", &res), &["--out", "different config", "--force"]);
+    // A folder with a manifest.json that cannot be read.
+    let broken = d.join("broken");
+    std::fs::create_dir_all(&broken).unwrap();
+    std::fs::write(broken.join("manifest.json"), "{").unwrap();
+    run_refused(
+        args("1", &broken),
+        &["--out", "manifest.json", "cannot be read", "--force"],
+    );
+    // A folder that is not a result folder but holds a file a run would overwrite.
+    let foreign = d.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("config.toml"), "mine = true\n").unwrap();
+    run_refused(
+        args("1", &foreign),
+        &["--out", "config.toml", "not a result folder", "--force"],
+    );
+    // A folder with saved runs (a shard) of a different config.
+    let partial = d.join("partial");
+    ok(&[
+        "run",
+        "lion",
+        "--runs",
+        "2",
+        "--trials",
+        "3",
+        "--shard",
+        "0/2",
+        "--quiet",
+        "--out",
+        path_str(&partial),
+    ]);
+    run_refused(
+        args("2", &partial),
+        &["saved runs of a different config", "--force"],
+    );
+    // With --force the other config's results are replaced.
+    let mut forced = args("2", &res);
+    forced.push("--force".to_string());
+    let forced: Vec<&str> = forced.iter().map(String::as_str).collect();
+    ok(&forced);
+    let manifest = std::fs::read_to_string(res.join("manifest.json")).unwrap();
+    assert!(manifest.contains("\"seed\": 2"), "{manifest}");
+    let _ = std::fs::remove_dir_all(&d);
+}
