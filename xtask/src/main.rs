@@ -50,18 +50,20 @@ fn run(mut cmd: Command) -> Result<()> {
     Ok(())
 }
 
+/// The release `deictic` binary built by `reproduce` (in `$CARGO_TARGET_DIR` or the workspace's
+/// `target/`), called directly to spare a cargo freshness check per experiment.
 fn deictic(args: &[String]) -> Command {
-    let mut cmd = cargo();
-    cmd.args([
-        "run",
-        "--release",
-        "-q",
-        "-p",
-        "deictic-experiments",
-        "--bin",
-        "deictic",
-        "--",
-    ]);
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("..")
+                .join("target")
+        });
+    let exe = target
+        .join("release")
+        .join(format!("deictic{}", std::env::consts::EXE_SUFFIX));
+    let mut cmd = Command::new(exe);
     cmd.args(args);
     cmd
 }

@@ -208,6 +208,7 @@ pub fn run_and_write_with(
         .num_threads(options.threads.max(1))
         .build()
         .expect("a thread pool");
+    let fresh: std::sync::Mutex<std::collections::BTreeMap<u32, RunData>> = Default::default();
     let result: Result<(), OutputError> = std::thread::scope(|scope| {
         if options.progress_bar {
             let (done, finished) = (&done_trials, &finished);
@@ -246,7 +247,12 @@ pub fn run_and_write_with(
                 if INTERRUPTED.load(Ordering::SeqCst) {
                     return Ok(()); // abandoned: it may have been cut short in spirit; rerun it
                 }
-                write_atomic(&chunk_path(out, run), &chunk_bytes(&data))
+                write_atomic(&chunk_path(out, run), &chunk_bytes(&data))?;
+                fresh
+                    .lock()
+                    .expect("no worker panics while holding the lock")
+                    .insert(run, data);
+                Ok(())
             })
         });
         finished.store(true, Ordering::Relaxed);
@@ -275,14 +281,18 @@ pub fn run_and_write_with(
         write_atomic(&out.join("shard.json"), json.as_bytes())?;
         return Ok(None);
     }
+    // Runs done by this process are still in memory; only runs saved before are read back.
+    let mut fresh = fresh.into_inner().expect("the workers are done");
     let mut parts = Vec::with_capacity(wanted.len());
     for &r in &wanted {
-        parts.push(
-            read_chunk(out, config, r).ok_or_else(|| OutputError::Malformed {
+        let part = match fresh.remove(&r) {
+            Some(d) => d,
+            None => read_chunk(out, config, r).ok_or_else(|| OutputError::Malformed {
                 path: chunk_path(out, r),
                 message: "saved run is incomplete".into(),
             })?,
-        );
+        };
+        parts.push(part);
     }
     let data = join(parts, config);
     let manifest = write_results(
