@@ -191,6 +191,55 @@ pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
     s
 }
 
+/// Everything one run of a blocks experiment starts from: its generator, the task, the Figure 3
+/// system, the environment on the run's first pile, a fresh learner and the trial limits.
+pub struct BlocksRun {
+    /// The run's generator (`run_rng(seed, run)`), already used for the first pile.
+    pub rng: Pcg64Mcg,
+    /// The task.
+    pub task: BlocksTask,
+    /// The sensory-motor system.
+    pub sm: Figure3,
+    /// The environment.
+    pub env: BlocksEnv,
+    /// The learner, untrained.
+    pub learner: AnyLearner,
+    /// n_quit and max_actions.
+    pub limits: TrialLimits,
+}
+
+impl BlocksRun {
+    /// The start of run `run` of a (checked) blocks experiment; `None` for a chain task.
+    pub fn new(config: &ExperimentConfig, run: u32) -> Option<Self> {
+        let TaskConfig::Blocks {
+            generator,
+            perception,
+            goal_reward,
+        } = config.task
+        else {
+            return None;
+        };
+        let mut rng = run_rng(config.seed, run);
+        let task = BlocksTask {
+            generator,
+            goal_reward,
+        };
+        let sm = Figure3::new(perception);
+        let first = task.generator.generate(&mut rng);
+        Some(Self {
+            rng,
+            task,
+            sm,
+            env: Embodied::new(task, sm, first),
+            learner: AnyLearner::new(&config.learner, 8, 6),
+            limits: TrialLimits {
+                n_quit: config.n_quit,
+                max_actions: config.max_actions,
+            },
+        })
+    }
+}
+
 /// Largest pile for which lion decisions are labelled by the exact consistency analysis.
 pub const MAX_LABELLED_BLOCKS: u16 = 5;
 
@@ -244,27 +293,14 @@ pub fn run_blocks_run(
     labels: Option<&DecisionLabels>,
     progress: &AtomicU64,
 ) -> Vec<TrialRecord> {
-    let TaskConfig::Blocks {
-        generator,
-        perception,
-        goal_reward,
-    } = config.task
-    else {
-        panic!("run_blocks_run needs a blocks task");
-    };
-    let mut rng = run_rng(config.seed, run);
-    let task = BlocksTask {
-        generator,
-        goal_reward,
-    };
-    let sm = Figure3::new(perception);
-    let first = task.generator.generate(&mut rng);
-    let mut env = Embodied::new(task, sm, first);
-    let mut learner = AnyLearner::new(&config.learner, 8, 6);
-    let limits = TrialLimits {
-        n_quit: config.n_quit,
-        max_actions: config.max_actions,
-    };
+    let BlocksRun {
+        mut rng,
+        task,
+        sm,
+        mut env,
+        mut learner,
+        limits,
+    } = BlocksRun::new(config, run).expect("run_blocks_run needs a blocks task");
     let mut report = TrialReport::default();
     let mut records = Vec::with_capacity(config.trials as usize);
     for trial in 0..config.trials {

@@ -3,13 +3,11 @@
 //! `S_t`, the policy decision and the lion, and each update with its error and whether it was
 //! suppressed. World states are shown beside the decisions for the reader (the learner never saw them).
 
-use crate::config::{ExperimentConfig, TaskConfig};
-use crate::runner::{run_rng, AnyLearner, ClassLog};
-use deictic_blocks::{BlocksTask, Color};
-use deictic_learners::{Learner, TraceEvent, TrialLimits, TrialReport};
-use deictic_perception::{
-    Embodied, Figure3, InternalState, MarkerAspects, Observation, SensoryMotor,
-};
+use crate::config::ExperimentConfig;
+use crate::runner::{BlocksRun, ClassLog};
+use deictic_blocks::Color;
+use deictic_learners::{Learner, TraceEvent, TrialReport};
+use deictic_perception::{InternalState, MarkerAspects, Observation, SensoryMotor};
 use std::fmt::Write;
 
 fn marker(m: &MarkerAspects) -> String {
@@ -64,29 +62,19 @@ pub fn describe_state(state: InternalState) -> String {
 
 /// Runs the trace; an error message if the config cannot be traced.
 pub fn trace(config: &ExperimentConfig, trial: u32) -> Result<String, String> {
-    let TaskConfig::Blocks {
-        generator,
-        perception,
-        goal_reward,
-    } = config.task
+    let Some(BlocksRun {
+        mut rng,
+        sm,
+        mut env,
+        mut learner,
+        limits,
+        ..
+    }) = BlocksRun::new(config, 0)
     else {
         return Err(format!(
             "experiment {:?} has a chain task; trace works on blocks tasks",
             config.name
         ));
-    };
-    let mut rng = run_rng(config.seed, 0);
-    let task = BlocksTask {
-        generator,
-        goal_reward,
-    };
-    let sm = Figure3::new(perception);
-    let first = task.generator.generate(&mut rng);
-    let mut env = Embodied::new(task, sm, first);
-    let mut learner = AnyLearner::new(&config.learner, 8, 6);
-    let limits = TrialLimits {
-        n_quit: config.n_quit,
-        max_actions: config.max_actions,
     };
     let mut report = TrialReport::default();
     for _ in 0..trial {
