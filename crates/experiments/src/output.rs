@@ -43,13 +43,24 @@ fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
 
 /// Writes `bytes` to `path` atomically (a temporary file beside it, then a rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_atomic_with(path, bytes, true)
+}
+
+/// [`write_atomic`], flushing the data to disk before the rename only if `durable`. Without the
+/// flush a reader still never sees a half-written file, and a killed process loses nothing;
+/// only an operating-system crash can leave the file empty or short. The per-run files of a
+/// running experiment use this (a damaged one is detected and run again on resume); result files
+/// are durable.
+pub fn write_atomic_with(path: &Path, bytes: &[u8], durable: bool) -> Result<(), OutputError> {
     let tmp = path.with_extension(format!(
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("")
     ));
     let mut f = fs::File::create(&tmp).map_err(io_err(&tmp))?;
     f.write_all(bytes).map_err(io_err(&tmp))?;
-    f.sync_all().map_err(io_err(&tmp))?;
+    if durable {
+        f.sync_all().map_err(io_err(&tmp))?;
+    }
     drop(f);
     fs::rename(&tmp, path).map_err(io_err(path))
 }

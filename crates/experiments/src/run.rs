@@ -9,8 +9,8 @@
 
 use crate::config::{ExperimentConfig, TaskConfig};
 use crate::output::{
-    chain_csv, read_chain_bytes, read_trials_bytes, trials_csv, write_atomic, write_results,
-    Manifest, OutputError, RunData,
+    chain_csv, read_chain_bytes, read_trials_bytes, trials_csv, write_atomic, write_atomic_with,
+    write_results, Manifest, OutputError, RunData,
 };
 use crate::runner::{run_blocks_run, run_chain_run, DecisionLabels};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -247,7 +247,7 @@ pub fn run_and_write_with(
                 if INTERRUPTED.load(Ordering::SeqCst) {
                     return Ok(()); // abandoned: it may have been cut short in spirit; rerun it
                 }
-                write_atomic(&chunk_path(out, run), &chunk_bytes(&data))?;
+                write_atomic_with(&chunk_path(out, run), &chunk_bytes(&data), false)?;
                 fresh
                     .lock()
                     .expect("no worker panics while holding the lock")

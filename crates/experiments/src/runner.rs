@@ -168,7 +168,22 @@ pub fn plan_limit(n_blocks: usize) -> usize {
 /// Most piles kept in the optimal-steps memo (beyond it, new piles are solved but not kept).
 pub const MEMO_CAPACITY: usize = 2_000_000;
 
-type MemoKey = (Figure3Config, String);
+type MemoKey = (Figure3Config, Vec<u8>);
+
+/// The memo key of a pile: its colors stack by stack (bottom to top), stacks separated by 0 and
+/// the held block after a 255: the same for every labelling of the blocks, like pile notation.
+fn pile_key(scene: &Scene) -> Vec<u8> {
+    let mut key = Vec::with_capacity(scene.n_blocks() + scene.stacks().len() + 2);
+    for stack in scene.stacks() {
+        key.extend(stack.iter().map(|&b| 1 + scene.color(b) as u8));
+        key.push(0);
+    }
+    if let Some(h) = scene.held() {
+        key.push(255);
+        key.push(1 + scene.color(h) as u8);
+    }
+    key
+}
 
 /// Optimal steps of piles, memoized by (Figure 3 choices, pile notation) and shared by every run
 /// and thread of the process: the value is a pure function of the key, so sharing changes no
@@ -178,7 +193,7 @@ static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32>>> = OnceLock::new();
 /// The optimal steps of a start scene (0 if the search limit is hit), memoized process-wide.
 pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
     let memo = MEMO.get_or_init(|| RwLock::new(HashMap::new()));
-    let key = (sm.config, scene.to_string());
+    let key = (sm.config, pile_key(scene));
     if let Some(&s) = memo.read().expect("the memo is never poisoned").get(&key) {
         return s;
     }
