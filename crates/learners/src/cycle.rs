@@ -2,8 +2,8 @@
 //! variance subtraction): the perceptual cycle, the policy decision over `S_t × A_O`, and the best
 //! view for a given overt action (the lion of Equation 18).
 
-use crate::params::TieBreak;
-use crate::report::{TraceEvent, TrialReport};
+use crate::params::{TieBreak, Truncation};
+use crate::report::{TraceEvent, TrialLimits, TrialReport};
 use crate::table::QTable;
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
@@ -158,4 +158,140 @@ pub(crate) fn world_value<S, V: Fn(InternalState) -> f64>(views: &[View<S>], val
         .iter()
         .map(|v| value(v.state))
         .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The fixed settings of an overt cycle.
+#[derive(Clone, Copy)]
+pub(crate) struct OvertSettings {
+    pub n_overt: usize,
+    pub gamma: f64,
+    pub p: f64,
+    pub ties: TieBreak,
+    pub truncation: Truncation,
+    pub restore_view: bool,
+}
+
+/// What the overt cycle of Figure 7 needs from a learner: its perceptual cycle, how it scores
+/// decisions, `V_I`, and its Update-Overt-Q-Estimates.
+pub(crate) trait OvertCycle {
+    /// The cycle's settings.
+    fn overt_settings(&self) -> OvertSettings;
+    /// The perceptual cycle: fills `views` with `S_t`.
+    fn perceive<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        rng: &mut R,
+        report: &mut TrialReport,
+        views: &mut Vec<View<E::Snapshot>>,
+    );
+    /// The scores of a view's overt actions, written into `out`.
+    fn scores(&self, state: InternalState, out: &mut [f64]);
+    /// The score of one decision.
+    fn score(&self, state: InternalState, action: InternalAction) -> f64;
+    /// `V_I(s)`.
+    fn value(&self, state: InternalState) -> f64;
+    /// Updates the decision `(chosen, action)` taken among `views` toward `target`.
+    fn update<S>(
+        &mut self,
+        step: u32,
+        chosen: InternalState,
+        action: InternalAction,
+        views: &[View<S>],
+        target: f64,
+        report: &mut TrialReport,
+    );
+}
+
+/// One trial of the overt cycle (Figure 7): perceive; then, until the goal or the step limit,
+/// choose the policy decision over `S_t × A_O` (with probability p, else a random overt action),
+/// select the lion (Equation 18), execute, perceive again, and update the lion toward
+/// `r + γ·V_E(x_{t+1})` (`r` at a goal; at a truncation as `Truncation` says).
+pub(crate) fn run_overt_cycle<L, E, R>(
+    learner: &mut L,
+    env: &mut E,
+    limits: TrialLimits,
+    rng: &mut R,
+    report: &mut TrialReport,
+) where
+    L: OvertCycle,
+    E: Environment,
+    R: Rng + ?Sized,
+{
+    report.clear();
+    let settings = learner.overt_settings();
+    let mut views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
+    let mut next_views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
+    learner.perceive(env, rng, report, &mut views);
+    loop {
+        let step = report.steps;
+        let (policy_view, policy_action) = policy_decision(
+            &views,
+            settings.n_overt,
+            settings.ties,
+            |s, out| learner.scores(s, out),
+            rng,
+        );
+        let random = rng.random::<f64>() >= settings.p;
+        let action = if random {
+            InternalAction(rng.random_range(0..settings.n_overt) as u8)
+        } else {
+            policy_action
+        };
+        let lion_index = if random {
+            best_view(
+                &views,
+                action,
+                settings.ties,
+                |s, a| learner.score(s, a),
+                rng,
+            )
+        } else {
+            policy_view
+        };
+        let lion = views[lion_index].state;
+        if report.record_trace {
+            report.trace.push(TraceEvent::Overt {
+                views: views.iter().map(|v| v.state).collect(),
+                value_estimate: world_value(&views, |s| learner.value(s)),
+                policy: (views[policy_view].state, policy_action),
+                random,
+                lion: (lion, action),
+                lion_value: learner.score(lion, action),
+            });
+        }
+        if settings.restore_view {
+            if let Some(s) = &views[lion_index].snapshot {
+                env.restore(s);
+            }
+        }
+        let feedback = env.act(action, rng);
+        report.steps += 1;
+        if feedback.goal {
+            report.solved = true;
+            learner.update(step, lion, action, &views, feedback.reward, report);
+            return;
+        }
+        let out_of_time = report.steps >= limits.n_quit
+            || report.steps + report.perceptual_actions >= limits.max_actions;
+        if out_of_time {
+            match settings.truncation {
+                Truncation::Bootstrap => {
+                    learner.perceive(env, rng, report, &mut next_views);
+                    let target = feedback.reward
+                        + settings.gamma * world_value(&next_views, |s| learner.value(s));
+                    learner.update(step, lion, action, &views, target, report);
+                }
+                Truncation::Zero => {
+                    learner.update(step, lion, action, &views, feedback.reward, report)
+                }
+                Truncation::Skip => {}
+            }
+            return;
+        }
+        learner.perceive(env, rng, report, &mut next_views);
+        let target =
+            feedback.reward + settings.gamma * world_value(&next_views, |s| learner.value(s));
+        learner.update(step, lion, action, &views, target, report);
+        std::mem::swap(&mut views, &mut next_views);
+    }
 }

@@ -5,9 +5,9 @@
 //! With `Suppression::Off` this is the ablation "lion architecture without suppression".
 
 use crate::cycle::{
-    best_view, perceptual_cycle, policy_decision, world_value, CycleSettings, View,
+    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, View,
 };
-use crate::params::{LionParams, NonLionError, ParamError, Suppression, Truncation, ValueOver};
+use crate::params::{LionParams, NonLionError, ParamError, Suppression, ValueOver};
 use crate::report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
 use crate::table::QTable;
 use crate::Learner;
@@ -94,10 +94,6 @@ impl Lion {
         );
     }
 
-    fn world_value<S>(&self, views: &[View<S>]) -> f64 {
-        world_value(views, |s| self.state_value(s))
-    }
-
     /// Update-Overt-Q-Estimates (Figure 7) for the lion `(lion, action)` chosen among `views`,
     /// toward `target = r + γ·V_E` (or `r` at a goal).
     fn update<S>(
@@ -143,6 +139,56 @@ impl Lion {
     }
 }
 
+impl OvertCycle for Lion {
+    fn overt_settings(&self) -> OvertSettings {
+        OvertSettings {
+            n_overt: self.n_overt,
+            gamma: self.params.gamma,
+            p: self.params.p,
+            ties: self.params.ties,
+            truncation: self.params.truncation,
+            restore_view: self.params.restore_view,
+        }
+    }
+
+    fn perceive<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        rng: &mut R,
+        report: &mut TrialReport,
+        views: &mut Vec<View<E::Snapshot>>,
+    ) {
+        Lion::perceive(self, env, rng, report, views)
+    }
+
+    fn scores(&self, state: InternalState, out: &mut [f64]) {
+        match self.table.row(state) {
+            Some(row) => out.copy_from_slice(&row[..out.len()]),
+            None => out.fill(self.params.initial_value),
+        }
+    }
+
+    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
+        self.table.get(state, action)
+    }
+
+    fn value(&self, state: InternalState) -> f64 {
+        self.state_value(state)
+    }
+
+    fn update<S>(
+        &mut self,
+        step: u32,
+        chosen: InternalState,
+        action: InternalAction,
+        views: &[View<S>],
+        target: f64,
+        report: &mut TrialReport,
+    ) {
+        Lion::update(self, step, chosen, action, views, target, report)
+    }
+}
+
 impl Learner for Lion {
     fn run_trial<E: Environment, R: Rng + ?Sized>(
         &mut self,
@@ -151,86 +197,7 @@ impl Learner for Lion {
         rng: &mut R,
         report: &mut TrialReport,
     ) {
-        report.clear();
-        let gamma = self.params.gamma;
-        let mut views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
-        let mut next_views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
-        self.perceive(env, rng, report, &mut views);
-        loop {
-            let step = report.steps;
-            let table = &self.table;
-            let initial = self.params.initial_value;
-            let (policy_view, policy_action) = policy_decision(
-                &views,
-                self.n_overt,
-                self.params.ties,
-                |s, out| match table.row(s) {
-                    Some(row) => out.copy_from_slice(&row[..out.len()]),
-                    None => out.fill(initial),
-                },
-                rng,
-            );
-            let random = rng.random::<f64>() >= self.params.p;
-            let action = if random {
-                InternalAction(rng.random_range(0..self.n_overt) as u8)
-            } else {
-                policy_action
-            };
-            let lion_index = if random {
-                best_view(
-                    &views,
-                    action,
-                    self.params.ties,
-                    |s, a| table.get(s, a),
-                    rng,
-                )
-            } else {
-                policy_view
-            };
-            let lion = views[lion_index].state;
-            if report.record_trace {
-                report.trace.push(TraceEvent::Overt {
-                    views: views.iter().map(|v| v.state).collect(),
-                    value_estimate: self.world_value(&views),
-                    policy: (views[policy_view].state, policy_action),
-                    random,
-                    lion: (lion, action),
-                    lion_value: self.table.get(lion, action),
-                });
-            }
-            if self.params.restore_view {
-                if let Some(s) = &views[lion_index].snapshot {
-                    env.restore(s);
-                }
-            }
-            let feedback = env.act(action, rng);
-            report.steps += 1;
-            if feedback.goal {
-                report.solved = true;
-                self.update(step, lion, action, &views, feedback.reward, report);
-                return;
-            }
-            let out_of_time = report.steps >= limits.n_quit
-                || report.steps + report.perceptual_actions >= limits.max_actions;
-            if out_of_time {
-                match self.params.truncation {
-                    Truncation::Bootstrap => {
-                        self.perceive(env, rng, report, &mut next_views);
-                        let target = feedback.reward + gamma * self.world_value(&next_views);
-                        self.update(step, lion, action, &views, target, report);
-                    }
-                    Truncation::Zero => {
-                        self.update(step, lion, action, &views, feedback.reward, report)
-                    }
-                    Truncation::Skip => {}
-                }
-                return;
-            }
-            self.perceive(env, rng, report, &mut next_views);
-            let target = feedback.reward + gamma * self.world_value(&next_views);
-            self.update(step, lion, action, &views, target, report);
-            std::mem::swap(&mut views, &mut next_views);
-        }
+        run_overt_cycle(self, env, limits, rng, report)
     }
 
     fn table(&self) -> Option<&QTable> {

@@ -11,9 +11,9 @@
 //! the lion algorithm, toward `V_I(s') = max_a strength`. Untried decisions have strength 0.
 
 use crate::cycle::{
-    best_view, perceptual_cycle, policy_decision, world_value, CycleSettings, View,
+    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, View,
 };
-use crate::params::{ParamError, Truncation, VarianceParams};
+use crate::params::{ParamError, VarianceParams};
 use crate::report::{TrialLimits, TrialReport, UpdateEvent};
 use crate::table::QTable;
 use crate::Learner;
@@ -179,6 +179,55 @@ impl VarianceSubtraction {
     }
 }
 
+impl OvertCycle for VarianceSubtraction {
+    fn overt_settings(&self) -> OvertSettings {
+        OvertSettings {
+            n_overt: self.n_overt,
+            gamma: self.params.gamma,
+            p: self.params.p,
+            ties: self.params.ties,
+            truncation: self.params.truncation,
+            restore_view: false,
+        }
+    }
+
+    fn perceive<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        rng: &mut R,
+        report: &mut TrialReport,
+        views: &mut Vec<View<E::Snapshot>>,
+    ) {
+        VarianceSubtraction::perceive(self, env, rng, report, views)
+    }
+
+    fn scores(&self, state: InternalState, out: &mut [f64]) {
+        for (a, q) in out.iter_mut().enumerate() {
+            *q = self.strength(state, InternalAction(a as u8));
+        }
+    }
+
+    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
+        self.strength(state, action)
+    }
+
+    fn value(&self, state: InternalState) -> f64 {
+        self.state_value(state)
+    }
+
+    fn update<S>(
+        &mut self,
+        step: u32,
+        chosen: InternalState,
+        action: InternalAction,
+        views: &[View<S>],
+        target: f64,
+        report: &mut TrialReport,
+    ) {
+        VarianceSubtraction::update(self, step, chosen, action, views, target, report)
+    }
+}
+
 impl Learner for VarianceSubtraction {
     fn run_trial<E: Environment, R: Rng + ?Sized>(
         &mut self,
@@ -187,72 +236,7 @@ impl Learner for VarianceSubtraction {
         rng: &mut R,
         report: &mut TrialReport,
     ) {
-        report.clear();
-        let gamma = self.params.gamma;
-        let mut views = Vec::with_capacity(8);
-        let mut next_views = Vec::with_capacity(8);
-        self.perceive(env, rng, report, &mut views);
-        loop {
-            let step = report.steps;
-            let (policy_view, policy_action) = policy_decision(
-                &views,
-                self.n_overt,
-                self.params.ties,
-                |s, out| {
-                    for (a, q) in out.iter_mut().enumerate() {
-                        *q = self.strength(s, InternalAction(a as u8));
-                    }
-                },
-                rng,
-            );
-            let random = rng.random::<f64>() >= self.params.p;
-            let action = if random {
-                InternalAction(rng.random_range(0..self.n_overt) as u8)
-            } else {
-                policy_action
-            };
-            let chosen_index = if random {
-                best_view(
-                    &views,
-                    action,
-                    self.params.ties,
-                    |s, a| self.strength(s, a),
-                    rng,
-                )
-            } else {
-                policy_view
-            };
-            let chosen = views[chosen_index].state;
-            let feedback = env.act(action, rng);
-            report.steps += 1;
-            if feedback.goal {
-                report.solved = true;
-                self.update(step, chosen, action, &views, feedback.reward, report);
-                return;
-            }
-            let out_of_time = report.steps >= limits.n_quit
-                || report.steps + report.perceptual_actions >= limits.max_actions;
-            if out_of_time {
-                match self.params.truncation {
-                    Truncation::Bootstrap => {
-                        self.perceive(env, rng, report, &mut next_views);
-                        let target = feedback.reward
-                            + gamma * world_value(&next_views, |s| self.state_value(s));
-                        self.update(step, chosen, action, &views, target, report);
-                    }
-                    Truncation::Zero => {
-                        self.update(step, chosen, action, &views, feedback.reward, report)
-                    }
-                    Truncation::Skip => {}
-                }
-                return;
-            }
-            self.perceive(env, rng, report, &mut next_views);
-            let target =
-                feedback.reward + gamma * world_value(&next_views, |s| self.state_value(s));
-            self.update(step, chosen, action, &views, target, report);
-            std::mem::swap(&mut views, &mut next_views);
-        }
+        run_overt_cycle(self, env, limits, rng, report)
     }
 
     fn table(&self) -> Option<&QTable> {
