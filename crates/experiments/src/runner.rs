@@ -341,8 +341,16 @@ pub fn run_blocks_run(
             labelled: [0; 4],
             inconsistent: [0; 4],
         };
+        debug_assert_eq!(
+            log.classes.len(),
+            report.steps as usize,
+            "one class per overt step"
+        );
         for u in &report.updates {
-            let c = log.classes.get(u.step as usize).copied().unwrap_or(3) as usize;
+            let c = *log
+                .classes
+                .get(u.step as usize)
+                .expect("every update's step has a logged class") as usize;
             rec.updates[c] += 1;
             rec.overestimates[c] += (u.error < 0.0) as u32;
             rec.suppressions[c] += u.suppressed as u32;
