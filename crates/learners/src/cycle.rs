@@ -295,3 +295,68 @@ pub(crate) fn run_overt_cycle<L, E, R>(
         std::mem::swap(&mut views, &mut next_views);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    fn views(states: &[u32]) -> Vec<View<()>> {
+        states
+            .iter()
+            .map(|&s| View {
+                state: InternalState(s),
+                snapshot: None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_policy_decision_breaks_ties_uniformly_over_view_action_pairs() {
+        // Views 1 and 2; scores: view 1 [5, 9, 9], view 2 [9, 0, 1]: three tied pairs.
+        let v = views(&[1, 2]);
+        let scores = |s: InternalState, out: &mut [f64]| {
+            out.copy_from_slice(if s.0 == 1 {
+                &[5.0, 9.0, 9.0]
+            } else {
+                &[9.0, 0.0, 1.0]
+            })
+        };
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
+        let mut counts = std::collections::BTreeMap::new();
+        for _ in 0..3000 {
+            let d = policy_decision(&v, 3, TieBreak::Random, scores, &mut rng);
+            *counts.entry((d.0, d.1 .0)).or_insert(0) += 1;
+        }
+        assert_eq!(
+            counts.keys().copied().collect::<Vec<_>>(),
+            vec![(0, 1), (0, 2), (1, 0)]
+        );
+        for (&k, &n) in &counts {
+            assert!((850..1150).contains(&n), "{k:?}: {n} of 3000");
+        }
+        let first = policy_decision(&v, 3, TieBreak::First, scores, &mut rng);
+        assert_eq!((first.0, first.1 .0), (0, 1));
+    }
+
+    #[test]
+    fn the_lion_for_an_action_is_the_best_view_with_uniform_ties() {
+        let v = views(&[1, 2, 3]);
+        // Q(s, a) = 4 for views 1 and 3, 2 for view 2.
+        let score = |s: InternalState, _a: InternalAction| if s.0 == 2 { 2.0 } else { 4.0 };
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(12);
+        let mut counts = [0; 3];
+        for _ in 0..2000 {
+            counts[best_view(&v, InternalAction(0), TieBreak::Random, score, &mut rng)] += 1;
+        }
+        assert_eq!(counts[1], 0);
+        assert!(
+            (850..1150).contains(&counts[0]) && (850..1150).contains(&counts[2]),
+            "{counts:?}"
+        );
+        assert_eq!(
+            best_view(&v, InternalAction(0), TieBreak::First, score, &mut rng),
+            0
+        );
+    }
+}

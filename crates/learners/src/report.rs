@@ -11,7 +11,9 @@ pub struct TrialLimits {
     /// Overt actions before the trial is truncated (the paper's n_quit = 30).
     pub n_quit: u32,
     /// Cap on all internal actions (overt plus perceptual) of a trial, for learners that mix them
-    /// in one cycle (plain Q). The trial is truncated when it is reached.
+    /// in one cycle (plain Q), which stop as soon as it is reached. The overt-cycle learners (lion,
+    /// variance subtraction) check it after each overt action only, so a trial can exceed it by
+    /// one perceptual cycle (n + 1 actions); at the named experiments' values it never binds.
     pub max_actions: u32,
 }
 
