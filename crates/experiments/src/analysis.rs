@@ -52,6 +52,25 @@ pub fn window_estimate(
     Estimate::of(per_run.collect::<Vec<_>>())
 }
 
+/// Per run, `Σ numerator / Σ denominator` over the run's trials in `window` (runs whose
+/// denominator is 0 are left out); then the estimate across runs.
+fn per_run_ratio(
+    records: &[TrialRecord],
+    window: Range<u32>,
+    numerator: impl Fn(&TrialRecord) -> u32,
+    denominator: impl Fn(&TrialRecord) -> u32,
+) -> Estimate {
+    let per_run = by_run(records).into_values().filter_map(|recs| {
+        let (mut num, mut den) = (0u64, 0u64);
+        for r in recs.iter().filter(|r| window.contains(&r.trial)) {
+            num += numerator(r) as u64;
+            den += denominator(r) as u64;
+        }
+        (den > 0).then(|| num as f64 / den as f64)
+    });
+    Estimate::of(per_run.collect::<Vec<_>>())
+}
+
 /// Per run, the fraction of overt updates of world states of class `class` in `window` that
 /// overestimated; then the estimate across runs.
 pub fn overestimation_estimate(
@@ -59,15 +78,12 @@ pub fn overestimation_estimate(
     window: Range<u32>,
     class: usize,
 ) -> Estimate {
-    let per_run = by_run(records).into_values().filter_map(|recs| {
-        let (mut n, mut over) = (0u64, 0u64);
-        for r in recs.iter().filter(|r| window.contains(&r.trial)) {
-            n += r.updates[class] as u64;
-            over += r.overestimates[class] as u64;
-        }
-        (n > 0).then(|| over as f64 / n as f64)
-    });
-    Estimate::of(per_run.collect::<Vec<_>>())
+    per_run_ratio(
+        records,
+        window,
+        |r| r.overestimates[class],
+        |r| r.updates[class],
+    )
 }
 
 /// Per run, the fraction of labelled lion updates of world states of class `class` in `window`
@@ -77,28 +93,17 @@ pub fn inconsistency_estimate(
     window: Range<u32>,
     class: usize,
 ) -> Estimate {
-    let per_run = by_run(records).into_values().filter_map(|recs| {
-        let (mut n, mut bad) = (0u64, 0u64);
-        for r in recs.iter().filter(|r| window.contains(&r.trial)) {
-            n += r.labelled[class] as u64;
-            bad += r.inconsistent[class] as u64;
-        }
-        (n > 0).then(|| bad as f64 / n as f64)
-    });
-    Estimate::of(per_run.collect::<Vec<_>>())
+    per_run_ratio(
+        records,
+        window,
+        |r| r.inconsistent[class],
+        |r| r.labelled[class],
+    )
 }
 
 /// Per run, the ratio of total steps to total optimal steps over `window`; across runs.
 pub fn ratio_to_optimal(records: &[TrialRecord], window: Range<u32>) -> Estimate {
-    let per_run = by_run(records).into_values().filter_map(|recs| {
-        let (mut steps, mut opt) = (0u64, 0u64);
-        for r in recs.iter().filter(|r| window.contains(&r.trial)) {
-            steps += r.steps as u64;
-            opt += r.optimal_steps as u64;
-        }
-        (opt > 0).then(|| steps as f64 / opt as f64)
-    });
-    Estimate::of(per_run.collect::<Vec<_>>())
+    per_run_ratio(records, window, |r| r.steps, |r| r.optimal_steps)
 }
 
 /// The learning onset of a class: the first trial `t` at which the class's mean steps over trials
@@ -211,6 +216,8 @@ mod tests {
         let q = ratio_to_optimal(&r, 0..2);
         // Run 0: 6/4 = 1.5; run 1: 10/2 = 5.
         assert_eq!(q.mean, 3.25);
+        // Labelled 4, inconsistent 1 per trial: 1/4 in each run.
+        assert_eq!(inconsistency_estimate(&r, 0..2, 0).mean, 0.25);
     }
 
     #[test]

@@ -694,6 +694,53 @@ pub fn figure14(path: &Path, rows: &[SummaryRow]) -> io::Result<()> {
     )
 }
 
+/// The ground truth beside Figure 14: per class of world state, the fraction of lion updates that
+/// overestimated (what the paper could measure) and the fraction whose lion was truly inconsistent
+/// by the exact analysis of Section 3, each as a centred moving average of [`SMOOTH_WINDOW`]
+/// trials.
+pub fn figure14_truth(path: &Path, rows: &[SummaryRow]) -> io::Result<()> {
+    let panels: Vec<Panel> = CLASS_NAMES
+        .iter()
+        .map(|class| {
+            let sel: Vec<&SummaryRow> = rows
+                .iter()
+                .filter(|r| r.group == *class && r.updates > 0)
+                .collect();
+            let xs: Vec<f64> = sel.iter().map(|r| r.trial as f64).collect();
+            let line = |name: &str, ys: Vec<f64>| Series {
+                name: format!("{name} ({SMOOTH_WINDOW}-trial mean)"),
+                points: xs
+                    .iter()
+                    .copied()
+                    .zip(moving_average(&ys, SMOOTH_WINDOW))
+                    .collect(),
+                band: None,
+            };
+            Panel {
+                title: class.replace('_', " "),
+                x_label: "trial".into(),
+                y_label: "fraction of lion updates".into(),
+                series: vec![
+                    line(
+                        "overestimated",
+                        sel.iter().map(|r| r.overestimation).collect(),
+                    ),
+                    line(
+                        "truly inconsistent lion",
+                        sel.iter().map(|r| r.inconsistency).collect(),
+                    ),
+                ],
+                y_range: Some((0.0, 1.0)),
+            }
+        })
+        .collect();
+    multi_panel(
+        path,
+        "Overestimation (Figure 14) vs true inconsistency of the lion, by class of world state",
+        &panels,
+    )
+}
+
 /// Figure 15 (the experiment with outlying blocks): a) mean steps by class, b) success rate by
 /// class, c) overestimation fraction by class of state, all trials.
 pub fn figure15(path: &Path, rows: &[SummaryRow]) -> io::Result<()> {

@@ -120,71 +120,12 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
                 plots::figure13(&put("fig13.svg"), &exp.summary)?;
                 plots::figure14(&put("fig14.svg"), &exp.summary)?;
                 if exp.trials.iter().any(|r| r.labelled.iter().any(|&n| n > 0)) {
-                    truth_figure(&put("fig14-truth.svg"), &exp.summary)?;
+                    plots::figure14_truth(&put("fig14-truth.svg"), &exp.summary)?;
                 }
             }
         }
     }
     Ok(written)
-}
-
-/// Moving average of `(trial, value)` over `window` trials (centred, shorter at the ends).
-fn smooth(points: &[(f64, f64)], window: usize) -> Vec<(f64, f64)> {
-    let half = window / 2;
-    (0..points.len())
-        .map(|i| {
-            let lo = i.saturating_sub(half);
-            let hi = (i + half + 1).min(points.len());
-            let mean = points[lo..hi].iter().map(|p| p.1).sum::<f64>() / (hi - lo) as f64;
-            (points[i].0, mean)
-        })
-        .collect()
-}
-
-/// The ground-truth figure: per class of world state, the fraction of lion updates that
-/// overestimated (what the paper could measure, Figure 14) beside the fraction whose lion was truly
-/// inconsistent by the exact analysis of Section 3.
-pub fn truth_figure(path: &Path, rows: &[SummaryRow]) -> std::io::Result<()> {
-    let panels: Vec<plots::Panel> = CLASS_NAMES
-        .iter()
-        .map(|class| {
-            let sel: Vec<&SummaryRow> = rows
-                .iter()
-                .filter(|r| r.group == *class && r.updates > 0)
-                .collect();
-            let over: Vec<(f64, f64)> = sel
-                .iter()
-                .map(|r| (r.trial as f64, r.overestimation))
-                .collect();
-            let bad: Vec<(f64, f64)> = sel
-                .iter()
-                .map(|r| (r.trial as f64, r.inconsistency))
-                .collect();
-            plots::Panel {
-                title: class.replace('_', " "),
-                x_label: "trial".into(),
-                y_label: "fraction of lion updates".into(),
-                series: vec![
-                    plots::Series {
-                        name: "overestimated (10-trial mean)".into(),
-                        points: smooth(&over, 10),
-                        band: None,
-                    },
-                    plots::Series {
-                        name: "truly inconsistent lion (10-trial mean)".into(),
-                        points: smooth(&bad, 10),
-                        band: None,
-                    },
-                ],
-                y_range: Some((0.0, 1.0)),
-            }
-        })
-        .collect();
-    plots::multi_panel(
-        path,
-        "Overestimation (Figure 14) vs true inconsistency of the lion, by class of world state",
-        &panels,
-    )
 }
 
 /// Whether a claim was reproduced.
@@ -234,6 +175,16 @@ pub struct ClaimRow {
 
 fn est(e: &Estimate) -> String {
     format!("{:.2} ± {:.2}", e.mean, e.ci95)
+}
+
+/// `easy X, intermediate Y, …`: one value per class, each written by `show`.
+fn by_class<T>(values: &[T], show: impl Fn(&T) -> String) -> String {
+    values
+        .iter()
+        .zip(CLASS_NAMES)
+        .map(|(v, name)| format!("{name} {}", show(v)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn pct(e: &Estimate) -> String {
@@ -407,21 +358,8 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                 claim: c5.into(),
                 measured: format!(
                     "onsets (trial): {}; final failure by class: {}",
-                    onsets
-                        .iter()
-                        .zip(CLASS_NAMES)
-                        .map(|(o, n)| format!(
-                            "{n} {}",
-                            o.map_or("never".into(), |t| t.to_string())
-                        ))
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    f.class_failure
-                        .iter()
-                        .zip(CLASS_NAMES)
-                        .map(|(e, n)| format!("{n} {}", pct(e)))
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    by_class(&onsets, |o| o.map_or("never".into(), |t| t.to_string())),
+                    by_class(&f.class_failure, pct)
                 ),
                 verdict: Verdict::of(ok),
                 config: describe_config(&l.manifest.config),
@@ -443,14 +381,7 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
             rows.push(ClaimRow {
                 id: "C6",
                 claim: c6.into(),
-                measured: format!(
-                    "final overestimation: {}",
-                    over.iter()
-                        .zip(CLASS_NAMES)
-                        .map(|(e, n)| format!("{n} {}", pct(e)))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
+                measured: format!("final overestimation: {}", by_class(&over, pct)),
                 verdict: Verdict::of(ok),
                 config: describe_config(&l.manifest.config),
             });
@@ -607,12 +538,12 @@ fn consistency_section() -> String {
     if bad.is_empty() {
         s.push_str("Every world state has at least one consistent representation: the paper's assumption 1 (Section 4) holds.\n");
     } else {
-        let mut by_class = [0usize; 4];
+        let mut unrepresentable_by_class = [0usize; 4];
         let mut marker_on_table = 0;
         for &i in &bad {
             let w = &a.world_states[i];
             if let Some(c) = w.scene.difficulty_class() {
-                by_class[c.index()] += 1;
+                unrepresentable_by_class[c.index()] += 1;
             }
             marker_on_table += (w.action == deictic_blocks::Object::Table) as usize;
         }
@@ -621,7 +552,7 @@ fn consistency_section() -> String {
             "**The paper's assumption 1 (Section 4) fails**: {} of {} world states have no consistent representation (by class: {}); {} of them have the action marker on the table. In such a state every view is shared with another world state whose best next action differs — typically whether a to-color action reaches the block on green depends on blocks the two markers do not see (scan order) — so no single internal action is optimal for all the world states a view stands for. Example: `r r gr` with the action marker on the table needs to-green, to-top (7 steps), while the same views also stand for `gr r r`, where to-red reaches the top block directly (6 steps).",
             bad.len(),
             a.world_states.len(),
-            by_class.iter().zip(CLASS_NAMES).map(|(n, c)| format!("{c} {n}")).collect::<Vec<_>>().join(", "),
+            by_class(&unrepresentable_by_class, usize::to_string),
             marker_on_table
         );
     }

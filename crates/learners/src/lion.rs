@@ -73,7 +73,21 @@ impl Lion {
             ValueOver::All => 0..self.n_overt + self.n_perceptual,
         }
     }
+}
 
+impl OvertCycle for Lion {
+    fn overt_settings(&self) -> OvertSettings {
+        OvertSettings {
+            n_overt: self.n_overt,
+            gamma: self.params.gamma,
+            p: self.params.p,
+            ties: self.params.ties,
+            truncation: self.params.truncation,
+            restore_view: self.params.restore_view,
+        }
+    }
+
+    /// The perceptual cycle of Figure 7, with `V_I` over the configured actions.
     fn perceive<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
@@ -92,6 +106,21 @@ impl Lion {
             report,
             views,
         );
+    }
+
+    fn scores(&self, state: InternalState, out: &mut [f64]) {
+        match self.table.row(state) {
+            Some(row) => out.copy_from_slice(&row[..out.len()]),
+            None => out.fill(self.params.initial_value),
+        }
+    }
+
+    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
+        self.table.get(state, action)
+    }
+
+    fn value(&self, state: InternalState) -> f64 {
+        self.state_value(state)
     }
 
     /// Update-Overt-Q-Estimates (Figure 7) for the lion `(lion, action)` chosen among `views`,
@@ -136,56 +165,6 @@ impl Lion {
             report.trace.push(TraceEvent::Update(event));
         }
         report.updates.push(event);
-    }
-}
-
-impl OvertCycle for Lion {
-    fn overt_settings(&self) -> OvertSettings {
-        OvertSettings {
-            n_overt: self.n_overt,
-            gamma: self.params.gamma,
-            p: self.params.p,
-            ties: self.params.ties,
-            truncation: self.params.truncation,
-            restore_view: self.params.restore_view,
-        }
-    }
-
-    fn perceive<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        rng: &mut R,
-        report: &mut TrialReport,
-        views: &mut Vec<View<E::Snapshot>>,
-    ) {
-        Lion::perceive(self, env, rng, report, views)
-    }
-
-    fn scores(&self, state: InternalState, out: &mut [f64]) {
-        match self.table.row(state) {
-            Some(row) => out.copy_from_slice(&row[..out.len()]),
-            None => out.fill(self.params.initial_value),
-        }
-    }
-
-    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
-        self.table.get(state, action)
-    }
-
-    fn value(&self, state: InternalState) -> f64 {
-        self.state_value(state)
-    }
-
-    fn update<S>(
-        &mut self,
-        step: u32,
-        chosen: InternalState,
-        action: InternalAction,
-        views: &[View<S>],
-        target: f64,
-        report: &mut TrialReport,
-    ) {
-        Lion::update(self, step, chosen, action, views, target, report)
     }
 }
 

@@ -99,7 +99,21 @@ impl VarianceSubtraction {
     pub fn variance_table(&self) -> &QTable {
         &self.variance
     }
+}
 
+impl OvertCycle for VarianceSubtraction {
+    fn overt_settings(&self) -> OvertSettings {
+        OvertSettings {
+            n_overt: self.n_overt,
+            gamma: self.params.gamma,
+            p: self.params.p,
+            ties: self.params.ties,
+            truncation: self.params.truncation,
+            restore_view: false,
+        }
+    }
+
+    /// The perceptual cycle of Figure 7, ranking views by `V_I = max_a strength`.
     fn perceive<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
@@ -135,6 +149,21 @@ impl VarianceSubtraction {
         );
     }
 
+    fn scores(&self, state: InternalState, out: &mut [f64]) {
+        for (a, q) in out.iter_mut().enumerate() {
+            *q = self.strength(state, InternalAction(a as u8));
+        }
+    }
+
+    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
+        self.strength(state, action)
+    }
+
+    fn value(&self, state: InternalState) -> f64 {
+        self.state_value(state)
+    }
+
+    /// The chosen view's statistics move at α, the other views' at α', toward `target`.
     fn update<S>(
         &mut self,
         step: u32,
@@ -176,55 +205,6 @@ impl VarianceSubtraction {
             error,
             suppressed: false,
         });
-    }
-}
-
-impl OvertCycle for VarianceSubtraction {
-    fn overt_settings(&self) -> OvertSettings {
-        OvertSettings {
-            n_overt: self.n_overt,
-            gamma: self.params.gamma,
-            p: self.params.p,
-            ties: self.params.ties,
-            truncation: self.params.truncation,
-            restore_view: false,
-        }
-    }
-
-    fn perceive<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        rng: &mut R,
-        report: &mut TrialReport,
-        views: &mut Vec<View<E::Snapshot>>,
-    ) {
-        VarianceSubtraction::perceive(self, env, rng, report, views)
-    }
-
-    fn scores(&self, state: InternalState, out: &mut [f64]) {
-        for (a, q) in out.iter_mut().enumerate() {
-            *q = self.strength(state, InternalAction(a as u8));
-        }
-    }
-
-    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
-        self.strength(state, action)
-    }
-
-    fn value(&self, state: InternalState) -> f64 {
-        self.state_value(state)
-    }
-
-    fn update<S>(
-        &mut self,
-        step: u32,
-        chosen: InternalState,
-        action: InternalAction,
-        views: &[View<S>],
-        target: f64,
-        report: &mut TrialReport,
-    ) {
-        VarianceSubtraction::update(self, step, chosen, action, views, target, report)
     }
 }
 
