@@ -119,7 +119,12 @@ pub struct Scene {
     positions: Vec<(u16, u16)>,
     /// Bit `c` set if a block of color `c` exists (colors never change).
     present: u8,
+    /// The green block if there is exactly one, else `NO_GREEN` (colors never change).
+    green: u16,
 }
+
+/// The cached green block of a scene without exactly one green block.
+const NO_GREEN: u16 = u16::MAX;
 
 /// The cached position of the held block.
 const HELD: (u16, u16) = (u16::MAX, u16::MAX);
@@ -165,12 +170,22 @@ impl Scene {
             return Err(SceneError::BadBlock(missing as u16));
         }
         let present = colors.iter().fold(0u8, |m, &c| m | 1 << c as u8);
+        let mut greens = colors
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| c == Color::Green)
+            .map(|(i, _)| i);
+        let green = match (greens.next(), greens.next()) {
+            (Some(i), None) => i as u16,
+            _ => NO_GREEN,
+        };
         let mut scene = Self {
             colors: colors.into(),
             stacks,
             held,
             positions: Vec::new(),
             present,
+            green,
         };
         scene.positions = vec![HELD; scene.colors.len()];
         scene.reindex_from(0);
@@ -269,15 +284,7 @@ impl Scene {
 
     /// The green block, if the scene has exactly one.
     pub fn green_block(&self) -> Option<BlockId> {
-        let mut greens = self
-            .colors
-            .iter()
-            .enumerate()
-            .filter(|(_, &c)| c == Color::Green);
-        match (greens.next(), greens.next()) {
-            (Some((i, _)), None) => Some(BlockId(i as u16)),
-            _ => None,
-        }
+        (self.green != NO_GREEN).then_some(BlockId(self.green))
     }
 
     /// Whether the hand holds a green block: the goal of the paper's task.

@@ -8,6 +8,7 @@
 use crate::config::{ExperimentConfig, LearnerConfig, TaskConfig};
 use crate::records::TrialRecord;
 use deictic_blocks::{BlocksTask, PileGenerator, Scene};
+use deictic_learners::table::StateHasher;
 use deictic_learners::{
     Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialReport, VarianceSubtraction,
 };
@@ -19,7 +20,8 @@ use deictic_perception::{
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
+use std::hash::BuildHasherDefault;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{OnceLock, RwLock};
 
@@ -39,8 +41,8 @@ pub enum AnyLearner {
     Lion(Lion),
     /// Plain Q-learning.
     PlainQ(QLearner),
-    /// Variance subtraction.
-    Variance(VarianceSubtraction),
+    /// Variance subtraction (boxed: it holds two tables).
+    Variance(Box<VarianceSubtraction>),
     /// The random agent.
     Random(RandomAgent),
 }
@@ -56,9 +58,9 @@ impl AnyLearner {
             LearnerConfig::PlainQ(p) => {
                 AnyLearner::PlainQ(QLearner::new(p, n_overt, n_perceptual).expect(bug))
             }
-            LearnerConfig::VarianceSubtraction(p) => {
-                AnyLearner::Variance(VarianceSubtraction::new(p, n_overt, n_perceptual).expect(bug))
-            }
+            LearnerConfig::VarianceSubtraction(p) => AnyLearner::Variance(Box::new(
+                VarianceSubtraction::new(p, n_overt, n_perceptual).expect(bug),
+            )),
             LearnerConfig::Random => AnyLearner::Random(RandomAgent),
         }
     }
@@ -188,11 +190,12 @@ fn pile_key(scene: &Scene) -> Vec<u8> {
 /// Optimal steps of piles, memoized by (Figure 3 choices, pile notation) and shared by every run
 /// and thread of the process: the value is a pure function of the key, so sharing changes no
 /// result, only how often the search runs.
-static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32>>> = OnceLock::new();
+static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32, BuildHasherDefault<StateHasher>>>> =
+    OnceLock::new();
 
 /// The optimal steps of a start scene (0 if the search limit is hit), memoized process-wide.
 pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
-    let memo = MEMO.get_or_init(|| RwLock::new(HashMap::new()));
+    let memo = MEMO.get_or_init(|| RwLock::new(HashMap::default()));
     let key = (sm.config, pile_key(scene));
     if let Some(&s) = memo.read().expect("the memo is never poisoned").get(&key) {
         return s;
@@ -262,8 +265,8 @@ pub const MAX_LABELLED_BLOCKS: u16 = 5;
 /// task are consistent, from `deictic_perception::consistency`.
 #[derive(Clone, Debug, Default)]
 pub struct DecisionLabels {
-    consistent: HashSet<(u32, u8)>,
-    known: HashSet<u32>,
+    /// Per internal state the analysis saw: bit `a` set if decision `(s, a)` is consistent.
+    consistent: HashMap<u32, u64, BuildHasherDefault<StateHasher>>,
 }
 
 impl DecisionLabels {
@@ -284,9 +287,10 @@ impl DecisionLabels {
         let (_, analysis) = crate::consistency::blocks_analysis(n_blocks, perception);
         let mut labels = Self::default();
         for info in &analysis.internal {
-            labels.known.insert(info.state.0);
+            let mask = labels.consistent.entry(info.state.0).or_insert(0);
             for d in info.decisions.iter().filter(|d| d.consistent) {
-                labels.consistent.insert((info.state.0, d.action.0));
+                assert!(d.action.0 < 64, "decision labels hold at most 64 actions");
+                *mask |= 1 << d.action.0;
             }
         }
         Some(labels)
@@ -294,9 +298,8 @@ impl DecisionLabels {
 
     /// Whether the decision is consistent; `None` if the analysis never saw the state.
     pub fn is_consistent(&self, state: InternalState, action: InternalAction) -> Option<bool> {
-        self.known
-            .contains(&state.0)
-            .then(|| self.consistent.contains(&(state.0, action.0)))
+        let mask = *self.consistent.get(&state.0)?;
+        Some(action.0 < 64 && mask >> action.0 & 1 == 1)
     }
 }
 

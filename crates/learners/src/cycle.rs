@@ -83,6 +83,9 @@ pub(crate) fn perceptual_cycle<E, R, V>(
     }
 }
 
+/// Overt actions scored in a stack buffer by [`policy_decision`]; more go to the heap.
+const SMALL_OVERT: usize = 16;
+
 /// The policy decision (Equation 17): the maximum over `S_t × A_O`, where `scores(s, out)` writes
 /// the scores of view `s`'s overt actions into `out` (one table lookup per view).
 /// Returns (view index, action).
@@ -100,8 +103,15 @@ where
     let mut best = (0usize, InternalAction(0));
     let mut best_q = f64::NEG_INFINITY;
     let mut n_best = 0u32;
-    let mut buffer = [0.0f64; 256];
-    let out = &mut buffer[..n_overt];
+    // A stack buffer for the usual few overt actions (a 2 KiB one cost a memset per step).
+    let mut small = [0.0f64; SMALL_OVERT];
+    let mut large = Vec::new();
+    let out = if n_overt <= SMALL_OVERT {
+        &mut small[..n_overt]
+    } else {
+        large.resize(n_overt, 0.0);
+        &mut large[..]
+    };
     for (i, v) in views.iter().enumerate() {
         scores(v.state, out);
         for (a, &q) in out.iter().enumerate() {

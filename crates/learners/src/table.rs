@@ -27,17 +27,26 @@ impl Hasher for StateHasher {
     }
 }
 
-/// Internal states below this value (the Figure 3 system's 20 bits) are indexed densely: one array
-/// read per lookup instead of a hash. Larger states go to a hash map.
+/// Internal states below this value (the Figure 3 system's 20 bits) are indexed directly: two
+/// array reads per lookup (a page directory, then a page) instead of a hash. Larger states go to a
+/// hash map.
 pub const DENSE_STATES: u32 = 1 << 20;
+
+/// States per page of the direct index (pages are allocated on first use, so a run that sees a
+/// few hundred states zeroes a few hundred KiB, not the 4 MiB of one flat index).
+const PAGE_BITS: u32 = 10;
+const PAGE_MASK: usize = (1 << PAGE_BITS) - 1;
 
 /// Action values `Q(s, a)` for every internal state seen, `n_actions` per state.
 #[derive(Clone, Debug)]
 pub struct QTable {
     n_actions: usize,
     initial: f64,
-    /// For states below [`DENSE_STATES`]: row + 1, or 0 if unseen (allocated on first use).
-    dense: Vec<u32>,
+    /// For states below [`DENSE_STATES`]: per page of `1 << PAGE_BITS` states, page + 1 in
+    /// `pages`, or 0 if no state of the page has been seen (allocated on first use).
+    directory: Vec<u32>,
+    /// Pages of the direct index: row + 1, or 0 if unseen.
+    pages: Vec<u32>,
     rows: HashMap<u32, u32, BuildHasherDefault<StateHasher>>,
     values: Vec<f64>,
     n_rows: u32,
@@ -49,7 +58,8 @@ impl QTable {
         Self {
             n_actions,
             initial,
-            dense: Vec::new(),
+            directory: Vec::new(),
+            pages: Vec::new(),
             rows: HashMap::default(),
             values: Vec::new(),
             n_rows: 0,
@@ -68,9 +78,14 @@ impl QTable {
 
     fn find(&self, state: InternalState) -> Option<u32> {
         if state.0 < DENSE_STATES {
-            match self.dense.get(state.0 as usize) {
-                Some(&r) if r > 0 => Some(r - 1),
-                _ => None,
+            let page = *self.directory.get((state.0 >> PAGE_BITS) as usize)?;
+            if page == 0 {
+                return None;
+            }
+            let slot = (page as usize - 1) << PAGE_BITS | (state.0 as usize & PAGE_MASK);
+            match self.pages[slot] {
+                0 => None,
+                r => Some(r - 1),
             }
         } else {
             self.rows.get(&state.0).copied()
@@ -87,10 +102,16 @@ impl QTable {
                 self.n_rows += 1;
                 self.values.resize(self.values.len() + n, self.initial);
                 if state.0 < DENSE_STATES {
-                    if self.dense.is_empty() {
-                        self.dense = vec![0; DENSE_STATES as usize];
+                    if self.directory.is_empty() {
+                        self.directory = vec![0; (DENSE_STATES >> PAGE_BITS) as usize];
                     }
-                    self.dense[state.0 as usize] = r + 1;
+                    let d = &mut self.directory[(state.0 >> PAGE_BITS) as usize];
+                    if *d == 0 {
+                        self.pages.resize(self.pages.len() + PAGE_MASK + 1, 0);
+                        *d = (self.pages.len() >> PAGE_BITS) as u32;
+                    }
+                    let slot = (*d as usize - 1) << PAGE_BITS | (state.0 as usize & PAGE_MASK);
+                    self.pages[slot] = r + 1;
                 } else {
                     self.rows.insert(state.0, r);
                 }
@@ -150,13 +171,16 @@ impl QTable {
     /// Every (state, row) pair, sorted by state, for inspection and output.
     pub fn entries(&self) -> Vec<(InternalState, &[f64])> {
         let mut keys: Vec<(u32, u32)> = self.rows.iter().map(|(&k, &v)| (k, v)).collect();
-        keys.extend(
-            self.dense
-                .iter()
-                .enumerate()
-                .filter(|(_, &r)| r > 0)
-                .map(|(k, &r)| (k as u32, r - 1)),
-        );
+        for (d, &page) in self.directory.iter().enumerate().filter(|(_, &p)| p > 0) {
+            let slots = &self.pages[(page as usize - 1) << PAGE_BITS..][..PAGE_MASK + 1];
+            keys.extend(
+                slots
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &r)| r > 0)
+                    .map(|(k, &r)| ((d << PAGE_BITS | k) as u32, r - 1)),
+            );
+        }
         keys.sort_unstable();
         keys.into_iter()
             .map(|(k, row)| {
@@ -212,6 +236,39 @@ mod tests {
         assert_eq!(states, vec![5, 9, DENSE_STATES + 7]);
         assert_eq!(t.max_over(InternalState(5), 1..3), 7.0);
         assert_eq!(t.max_over(InternalState(5), 1..2), 2.0);
+    }
+
+    #[test]
+    fn states_on_many_pages_of_the_direct_index_keep_their_own_rows() {
+        let states = [
+            DENSE_STATES - 1,
+            0,
+            1023,
+            1024,
+            1025,
+            1 << 19,
+            DENSE_STATES + 1,
+            2047,
+        ];
+        let mut t = QTable::new(2, 0.5);
+        for (i, &s) in states.iter().enumerate() {
+            t.set(InternalState(s), InternalAction(1), i as f64);
+        }
+        assert_eq!(t.n_states(), states.len());
+        for (i, &s) in states.iter().enumerate() {
+            assert_eq!(
+                t.row(InternalState(s)).unwrap(),
+                &[0.5, i as f64],
+                "state {s}"
+            );
+        }
+        for unseen in [1, 1022, 1026, 3000, DENSE_STATES - 2, DENSE_STATES + 2] {
+            assert!(t.row(InternalState(unseen)).is_none(), "state {unseen}");
+        }
+        let mut sorted = states.to_vec();
+        sorted.sort_unstable();
+        let listed: Vec<u32> = t.entries().iter().map(|(s, _)| s.0).collect();
+        assert_eq!(listed, sorted);
     }
 
     #[test]

@@ -401,6 +401,29 @@ impl Figure3 {
     }
 }
 
+/// The 7 local-aspect bits of a marker on `object` (as [`MarkerAspects::encode`]) and, for a
+/// block, its position (`None` inside if held).
+#[inline]
+fn marker_bits(scene: &Scene, object: Object) -> (u32, Option<Option<(usize, usize)>>) {
+    match object {
+        Object::Table => (0, None),
+        Object::Block(b) => {
+            let position = scene.position(b);
+            let (above, on_table) = match position {
+                Some((i, h)) => ((scene.stacks()[i].len() - h - 1).min(3), h == 0),
+                None => (0, false),
+            };
+            let held = position.is_none() && scene.held() == Some(b);
+            let bits = color_code(Some(scene.color(b)))
+                | 1 << 2
+                | (above as u32) << 3
+                | (on_table as u32) << 5
+                | (held as u32) << 6;
+            (bits, Some(position))
+        }
+    }
+}
+
 impl SensoryMotor<Scene> for Figure3 {
     type Config = Bindings;
     type External = PhysicalAction;
@@ -421,8 +444,26 @@ impl SensoryMotor<Scene> for Figure3 {
         Bindings::default()
     }
 
+    /// `Self::observe(state, config).encode()`, computed without the intermediate
+    /// [`Observation`] (each marker's position is read once); the hot path of every learner.
     fn perceive(&self, state: &Scene, config: &Bindings) -> InternalState {
-        Self::observe(state, config).encode()
+        let (action, pa) = marker_bits(state, config.action);
+        let (attention, pt) = marker_bits(state, config.attention);
+        let (vertical, horizontal) = match (pa, pt) {
+            (Some(Some((sa, ha))), Some(Some((st, ht)))) => (sa == st, ha == ht),
+            (Some(None), Some(None)) => (true, false),
+            _ => (false, false),
+        };
+        InternalState(
+            state.has_color(Color::Red) as u32
+                | (state.has_color(Color::Green) as u32) << 1
+                | (state.has_color(Color::Blue) as u32) << 2
+                | (state.held().is_some() as u32) << 3
+                | action << 4
+                | attention << 11
+                | (vertical as u32) << 18
+                | (horizontal as u32) << 19,
+        )
     }
 
     fn configure(&self, state: &Scene, action: InternalAction, config: &Bindings) -> Bindings {
@@ -481,6 +522,28 @@ mod tests {
             let obs = Observation::decode(InternalState(bits));
             assert_eq!(obs.encode(), InternalState(bits));
         }
+    }
+
+    #[test]
+    fn perceive_packs_exactly_the_observation_in_every_configuration() {
+        let sm = Figure3::default();
+        let mut scene: Scene = "rgb gr b".parse().unwrap();
+        let mut checked = 0;
+        // Every configuration of the scene, then of the scene with a block held.
+        for grasp in [None, Some(Object::Block(BlockId(5)))] {
+            if let Some(o) = grasp {
+                assert!(scene.grasp(o));
+            }
+            for c in sm.configurations(&scene) {
+                assert_eq!(
+                    sm.perceive(&scene, &c),
+                    Figure3::observe(&scene, &c).encode(),
+                    "{c:?}"
+                );
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 2 * 7 * 7);
     }
 
     #[test]

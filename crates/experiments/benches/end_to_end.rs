@@ -1,0 +1,54 @@
+//! End-to-end benchmark of the `lion` experiment on one core: whole runs of `run_blocks_run`
+//! (pile generation, world, perception, learner, class labels, consistency labels, optimal steps
+//! and the per-trial records), with throughput in internal actions (overt plus perceptual).
+//!
+//! This is the figure behind issue 5's "10 million internal actions per second per core, end to
+//! end". The consistency labels (a fixed cost per experiment) are computed outside the timing. The
+//! optimal-steps memo is process-wide, as in `deictic run`: after the first iteration every
+//! 4-block pile of these runs is memoized, as it is after the first few runs of a reproduction.
+
+use criterion::{criterion_main, BenchmarkId, Criterion, Throughput};
+use deictic_experiments::config::named;
+use deictic_experiments::runner::{run_blocks_run, DecisionLabels};
+use std::sync::atomic::AtomicU64;
+use std::time::Duration;
+
+/// Trials per timed run (a run of the paper's scale).
+const TRIALS: u32 = 1000;
+
+fn lion_runs(c: &mut Criterion) {
+    let mut config = named("lion").expect("the lion experiment exists");
+    config.trials = TRIALS;
+    let labels = DecisionLabels::for_task(&config.task);
+    let progress = AtomicU64::new(0);
+    let mut group = c.benchmark_group("end-to-end");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(2))
+        .measurement_time(Duration::from_secs(8));
+    for run in [0u32, 1] {
+        // The same run gives the same records every time, so its internal actions are counted once.
+        let records = run_blocks_run(&config, run, labels.as_ref(), &progress);
+        let actions: u64 = records
+            .iter()
+            .map(|r| (r.steps + r.perceptual_actions) as u64)
+            .sum();
+        eprintln!(
+            "end-to-end/lion run {run}: {TRIALS} trials, {actions} internal actions ({:.1} per trial)",
+            actions as f64 / TRIALS as f64
+        );
+        group.throughput(Throughput::Elements(actions));
+        group.bench_with_input(
+            BenchmarkId::new("lion-run", format!("run={run}/trials={TRIALS}")),
+            &run,
+            |b, &run| b.iter(|| run_blocks_run(&config, run, labels.as_ref(), &progress)),
+        );
+    }
+    group.finish();
+}
+
+mod group {
+    criterion::criterion_group!(benches, super::lion_runs);
+}
+
+criterion_main!(group::benches);
