@@ -164,10 +164,14 @@ where
 
 /// The largest `value` over the views: `V_E(x_t) = max_{s ∈ S_t} V_I(s)`.
 pub(crate) fn world_value<S, V: Fn(InternalState) -> f64>(views: &[View<S>], value: V) -> f64 {
-    views
-        .iter()
-        .map(|v| value(v.state))
-        .fold(f64::NEG_INFINITY, f64::max)
+    let mut best = f64::NEG_INFINITY;
+    for v in views {
+        let q = value(v.state);
+        if q > best {
+            best = q;
+        }
+    }
+    best
 }
 
 /// The fixed settings of an overt cycle.

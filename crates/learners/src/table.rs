@@ -36,6 +36,8 @@ pub const DENSE_STATES: u32 = 1 << 20;
 /// few hundred states zeroes a few hundred KiB, not the 4 MiB of one flat index).
 const PAGE_BITS: u32 = 10;
 const PAGE_MASK: usize = (1 << PAGE_BITS) - 1;
+/// Pages in the directory.
+const DIRECTORY: usize = (DENSE_STATES >> PAGE_BITS) as usize;
 
 /// Action values `Q(s, a)` for every internal state seen, `n_actions` per state.
 #[derive(Clone, Debug)]
@@ -44,7 +46,7 @@ pub struct QTable {
     initial: f64,
     /// For states below [`DENSE_STATES`]: per page of `1 << PAGE_BITS` states, page + 1 in
     /// `pages`, or 0 if no state of the page has been seen (allocated on first use).
-    directory: Vec<u32>,
+    directory: Box<[u32; DIRECTORY]>,
     /// Pages of the direct index: row + 1, or 0 if unseen.
     pages: Vec<u32>,
     rows: HashMap<u32, u32, BuildHasherDefault<StateHasher>>,
@@ -58,7 +60,7 @@ impl QTable {
         Self {
             n_actions,
             initial,
-            directory: Vec::new(),
+            directory: Box::new([0; DIRECTORY]),
             pages: Vec::new(),
             rows: HashMap::default(),
             values: Vec::new(),
@@ -76,16 +78,17 @@ impl QTable {
         self.n_rows as usize
     }
 
+    #[inline]
     fn find(&self, state: InternalState) -> Option<u32> {
         if state.0 < DENSE_STATES {
-            let page = *self.directory.get((state.0 >> PAGE_BITS) as usize)?;
+            let page = self.directory[(state.0 >> PAGE_BITS) as usize];
             if page == 0 {
                 return None;
             }
             let slot = (page as usize - 1) << PAGE_BITS | (state.0 as usize & PAGE_MASK);
-            match self.pages[slot] {
-                0 => None,
-                r => Some(r - 1),
+            match self.pages.get(slot) {
+                Some(&r) if r > 0 => Some(r - 1),
+                _ => None,
             }
         } else {
             self.rows.get(&state.0).copied()
@@ -93,6 +96,7 @@ impl QTable {
     }
 
     /// The row of `state`, created with the initial value if new.
+    #[inline]
     pub fn row_mut(&mut self, state: InternalState) -> &mut [f64] {
         let n = self.n_actions;
         let row = match self.find(state) {
@@ -102,9 +106,6 @@ impl QTable {
                 self.n_rows += 1;
                 self.values.resize(self.values.len() + n, self.initial);
                 if state.0 < DENSE_STATES {
-                    if self.directory.is_empty() {
-                        self.directory = vec![0; (DENSE_STATES >> PAGE_BITS) as usize];
-                    }
                     let d = &mut self.directory[(state.0 >> PAGE_BITS) as usize];
                     if *d == 0 {
                         self.pages.resize(self.pages.len() + PAGE_MASK + 1, 0);
@@ -123,25 +124,29 @@ impl QTable {
     }
 
     /// The row of `state`, if it has been seen.
+    #[inline]
     pub fn row(&self, state: InternalState) -> Option<&[f64]> {
         let start = self.find(state)? as usize * self.n_actions;
         Some(&self.values[start..start + self.n_actions])
     }
 
     /// `Q(s, a)`; the initial value if unseen.
+    #[inline]
     pub fn get(&self, state: InternalState, action: InternalAction) -> f64 {
         self.row(state).map_or(self.initial, |r| r[action.index()])
     }
 
     /// Sets `Q(s, a)`.
+    #[inline]
     pub fn set(&mut self, state: InternalState, action: InternalAction, value: f64) {
         self.row_mut(state)[action.index()] = value;
     }
 
     /// `max_{a ∈ range} Q(s, a)`.
+    #[inline]
     pub fn max_over(&self, state: InternalState, range: std::ops::Range<usize>) -> f64 {
         match self.row(state) {
-            Some(r) => r[range].iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            Some(r) => max_of(&r[range]),
             None => self.initial,
         }
     }
@@ -194,15 +199,36 @@ impl QTable {
     }
 }
 
+/// The largest of `values` (−∞ for none). Action values are never NaN (parameters and rewards are
+/// checked finite), so a plain comparison does: `f64::max`'s NaN handling cost about 12
+/// instructions per element here (docs/performance.md).
+#[inline]
+pub fn max_of(values: &[f64]) -> f64 {
+    let mut best = f64::NEG_INFINITY;
+    for &v in values {
+        if v > best {
+            best = v;
+        }
+    }
+    best
+}
+
 /// Index of a maximal element; among equal maxima the first, or one uniformly at random.
+#[inline]
 pub fn argmax_slice<R: Rng + ?Sized>(values: &[f64], ties: TieBreak, rng: &mut R) -> usize {
+    let Some((&first, rest)) = values.split_first() else {
+        return 0;
+    };
     let mut best = 0;
+    let mut best_v = first;
     let mut n_best = 1u32;
-    for (i, &v) in values.iter().enumerate().skip(1) {
-        if v > values[best] {
+    for (i, &v) in rest.iter().enumerate() {
+        let i = i + 1;
+        if v > best_v {
             best = i;
+            best_v = v;
             n_best = 1;
-        } else if v == values[best] && ties == TieBreak::Random {
+        } else if v == best_v && ties == TieBreak::Random {
             n_best += 1;
             if rng.random_range(0..n_best) == 0 {
                 best = i;
