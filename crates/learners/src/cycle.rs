@@ -4,7 +4,7 @@
 
 use crate::params::{TieBreak, Truncation};
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
-use crate::table::QTable;
+use crate::table::{argmax_row, QTable};
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
 
@@ -28,7 +28,8 @@ pub(crate) struct CycleSettings {
 
 /// The perceptual cycle (Figure 7): `length` perceptual actions from the current view, each chosen
 /// greedily on `table` with probability p' (else at random) and updated by
-/// `Q(s_c, pa) += α(V_I(s') − Q(s_c, pa))`. Fills `views` with the distinct views `S_t`, first the
+/// `Q(s_c, pa) += α(V_I(s') − Q(s_c, pa))`, where `value(table, s', row)` gives `V_I(s')` (`row` is
+/// `s'`'s row of `table`, if it has one). Fills `views` with the distinct views `S_t`, first the
 /// one seen on entry.
 pub(crate) fn perceptual_cycle<E, R, V>(
     table: &mut QTable,
@@ -41,7 +42,7 @@ pub(crate) fn perceptual_cycle<E, R, V>(
 ) where
     E: Environment,
     R: Rng + ?Sized,
-    V: Fn(&QTable, InternalState) -> f64,
+    V: Fn(&QTable, InternalState, Option<&[f64]>) -> f64,
 {
     views.clear();
     let keep = settings.keep_snapshots;
@@ -54,17 +55,30 @@ pub(crate) fn perceptual_cycle<E, R, V>(
         return;
     }
     let range = settings.n_overt..settings.n_overt + settings.n_perceptual_actions;
+    // The current view's row, looked up once per perceptual action (the value lookup of `next`
+    // is reused as the next action's choice and update).
+    let mut current_row = table.row_index(current);
     for _ in 0..settings.length {
         let action = if rng.random::<f64>() < settings.p_prime {
-            table.argmax(current, range.clone(), settings.ties, rng)
+            argmax_row(
+                current_row.map(|r| table.row_at(r)),
+                range.clone(),
+                settings.ties,
+                rng,
+            )
         } else {
             InternalAction(rng.random_range(range.clone()) as u8)
         };
         env.act(action, rng);
         report.perceptual_actions += 1;
         let next = env.observe();
-        let target = value(table, next);
-        let q = &mut table.row_mut(current)[action.index()];
+        let next_row = table.row_index(next);
+        let target = value(table, next, next_row.map(|r| table.row_at(r)));
+        let row = match current_row {
+            Some(r) => r,
+            None => table.row_index_mut(current),
+        };
+        let q = &mut table.row_at_mut(row)[action.index()];
         *q += settings.alpha * (target - *q);
         if report.record_trace {
             report.trace.push(TraceEvent::Perceptual {
@@ -79,6 +93,7 @@ pub(crate) fn perceptual_cycle<E, R, V>(
                 snapshot: keep.then(|| env.snapshot()),
             });
         }
+        current_row = if next == current { Some(row) } else { next_row };
         current = next;
     }
 }

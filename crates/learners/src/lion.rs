@@ -9,7 +9,7 @@ use crate::cycle::{
 };
 use crate::params::{LionParams, NonLionError, ParamError, Suppression, ValueOver};
 use crate::report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
-use crate::table::QTable;
+use crate::table::{max_of, QTable};
 use crate::Learner;
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
@@ -96,10 +96,11 @@ impl OvertCycle for Lion {
         views: &mut Vec<View<E::Snapshot>>,
     ) {
         let settings = self.cycle_settings();
-        let range = self.value_range();
+        let (range, initial) = (self.value_range(), self.params.initial_value);
         perceptual_cycle(
             &mut self.table,
-            |t: &QTable, s| t.max_over(s, range.clone()),
+            // `QTable::max_over` on the row already looked up.
+            |_: &QTable, _, row: Option<&[f64]>| row.map_or(initial, |r| max_of(&r[range.clone()])),
             settings,
             env,
             rng,

@@ -98,29 +98,66 @@ impl QTable {
     /// The row of `state`, created with the initial value if new.
     #[inline]
     pub fn row_mut(&mut self, state: InternalState) -> &mut [f64] {
-        let n = self.n_actions;
         let row = match self.find(state) {
             Some(r) => r,
-            None => {
-                let r = self.n_rows;
-                self.n_rows += 1;
-                self.values.resize(self.values.len() + n, self.initial);
-                if state.0 < DENSE_STATES {
-                    let d = &mut self.directory[(state.0 >> PAGE_BITS) as usize];
-                    if *d == 0 {
-                        self.pages.resize(self.pages.len() + PAGE_MASK + 1, 0);
-                        *d = (self.pages.len() >> PAGE_BITS) as u32;
-                    }
-                    let slot = (*d as usize - 1) << PAGE_BITS | (state.0 as usize & PAGE_MASK);
-                    self.pages[slot] = r + 1;
-                } else {
-                    self.rows.insert(state.0, r);
-                }
-                r
-            }
+            None => self.insert(state),
         };
-        let start = row as usize * n;
-        &mut self.values[start..start + n]
+        self.row_at_mut_raw(row)
+    }
+
+    /// Adds a row for an unseen `state`, with the initial value; returns its index.
+    fn insert(&mut self, state: InternalState) -> u32 {
+        let r = self.n_rows;
+        self.n_rows += 1;
+        self.values
+            .resize(self.values.len() + self.n_actions, self.initial);
+        if state.0 < DENSE_STATES {
+            let d = &mut self.directory[(state.0 >> PAGE_BITS) as usize];
+            if *d == 0 {
+                self.pages.resize(self.pages.len() + PAGE_MASK + 1, 0);
+                *d = (self.pages.len() >> PAGE_BITS) as u32;
+            }
+            let slot = (*d as usize - 1) << PAGE_BITS | (state.0 as usize & PAGE_MASK);
+            self.pages[slot] = r + 1;
+        } else {
+            self.rows.insert(state.0, r);
+        }
+        r
+    }
+
+    /// The index of `state`'s row, if it has been seen (valid until the table is dropped: rows
+    /// are only ever added).
+    #[inline]
+    pub fn row_index(&self, state: InternalState) -> Option<RowIndex> {
+        self.find(state).map(RowIndex)
+    }
+
+    /// The index of `state`'s row, created with the initial value if new.
+    #[inline]
+    pub fn row_index_mut(&mut self, state: InternalState) -> RowIndex {
+        RowIndex(match self.find(state) {
+            Some(r) => r,
+            None => self.insert(state),
+        })
+    }
+
+    /// The row at an index from [`QTable::row_index`].
+    #[inline]
+    pub fn row_at(&self, row: RowIndex) -> &[f64] {
+        let start = row.0 as usize * self.n_actions;
+        &self.values[start..start + self.n_actions]
+    }
+
+    /// The row at an index from [`QTable::row_index`], to change.
+    #[inline]
+    pub fn row_at_mut(&mut self, row: RowIndex) -> &mut [f64] {
+        self.row_at_mut_raw(row.0)
+    }
+
+    #[inline]
+    fn row_at_mut_raw(&mut self, row: u32) -> &mut [f64] {
+        let start = row as usize * self.n_actions;
+        &mut self.values[start..start + self.n_actions]
     }
 
     /// The row of `state`, if it has been seen.
@@ -152,6 +189,7 @@ impl QTable {
     }
 
     /// An action in `range` with maximal `Q(s, a)`, ties broken as `ties` says.
+    #[inline]
     pub fn argmax<R: Rng + ?Sized>(
         &self,
         state: InternalState,
@@ -159,18 +197,7 @@ impl QTable {
         ties: TieBreak,
         rng: &mut R,
     ) -> InternalAction {
-        let start = range.start;
-        match self.row(state) {
-            Some(r) => InternalAction((start + argmax_slice(&r[range], ties, rng)) as u8),
-            None => {
-                let n = range.len();
-                let k = match ties {
-                    TieBreak::Random if n > 1 => rng.random_range(0..n),
-                    _ => 0,
-                };
-                InternalAction((start + k) as u8)
-            }
-        }
+        argmax_row(self.row(state), range, ties, rng)
     }
 
     /// Every (state, row) pair, sorted by state, for inspection and output.
@@ -198,6 +225,33 @@ impl QTable {
             .collect()
     }
 }
+
+/// An action in `range` with maximal value in `row` (a row of a table, or `None` for an unseen
+/// state, whose actions all have the initial value and tie), ties broken as `ties` says.
+#[inline]
+pub fn argmax_row<R: Rng + ?Sized>(
+    row: Option<&[f64]>,
+    range: std::ops::Range<usize>,
+    ties: TieBreak,
+    rng: &mut R,
+) -> InternalAction {
+    let start = range.start;
+    match row {
+        Some(r) => InternalAction((start + argmax_slice(&r[range], ties, rng)) as u8),
+        None => {
+            let n = range.len();
+            let k = match ties {
+                TieBreak::Random if n > 1 => rng.random_range(0..n),
+                _ => 0,
+            };
+            InternalAction((start + k) as u8)
+        }
+    }
+}
+
+/// The index of a row in a [`QTable`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RowIndex(u32);
 
 /// The largest of `values` (−∞ for none). Action values are never NaN (parameters and rewards are
 /// checked finite), so a plain comparison does: `f64::max`'s NaN handling cost about 12

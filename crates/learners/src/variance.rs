@@ -133,7 +133,7 @@ impl OvertCycle for VarianceSubtraction {
         let (params, variance, n_overt) = (self.params, &self.variance, self.n_overt);
         perceptual_cycle(
             &mut self.mean,
-            |mean: &QTable, s| {
+            |mean: &QTable, s, _| {
                 (0..n_overt)
                     .map(|a| {
                         let a = InternalAction(a as u8);
