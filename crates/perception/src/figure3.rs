@@ -159,7 +159,7 @@ impl Figure3Action {
     }
 
     /// The marker-moving target of this action, if it moves a marker.
-    pub fn target(self) -> Option<Target> {
+    pub const fn target(self) -> Option<Target> {
         use Figure3Action::*;
         Some(match self {
             Grasp | Place => return None,
@@ -172,6 +172,17 @@ impl Figure3Action {
         })
     }
 }
+
+/// [`Figure3Action::target`] of every action, by internal action index.
+const TARGETS: [Option<Target>; 14] = {
+    let mut targets = [None; 14];
+    let mut i = 0;
+    while i < 14 {
+        targets[i] = Figure3Action::ALL[i].target();
+        i += 1;
+    }
+    targets
+};
 
 /// The local aspects of one marker (7 bits in Figure 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -359,17 +370,17 @@ impl Figure3 {
 
     /// The first block of `color` in scan order, if any.
     pub fn find_color(&self, scene: &Scene, color: Color) -> Option<BlockId> {
+        // Plain loops: the `flat_map` iterator chain cost about twice as many instructions.
+        let colors = scene.colors();
+        let matches = |b: &BlockId| colors.get(b.0 as usize) == Some(&color);
+        let stacks = scene.stacks();
         let found = match self.config.scan_order {
-            ScanOrder::LeftToRightTopDown => scene
-                .stacks()
+            ScanOrder::LeftToRightTopDown => stacks
                 .iter()
-                .flat_map(|s| s.iter().rev())
-                .find(|&&b| scene.color(b) == color),
-            ScanOrder::LeftToRightBottomUp => scene
-                .stacks()
-                .iter()
-                .flat_map(|s| s.iter())
-                .find(|&&b| scene.color(b) == color),
+                .find_map(|s| s.iter().rev().find(|b| matches(b))),
+            ScanOrder::LeftToRightBottomUp => {
+                stacks.iter().find_map(|s| s.iter().find(|b| matches(b)))
+            }
         };
         found.copied().or_else(|| {
             scene
@@ -467,10 +478,7 @@ impl SensoryMotor<Scene> for Figure3 {
     }
 
     fn configure(&self, state: &Scene, action: InternalAction, config: &Bindings) -> Bindings {
-        let Some(a) = Figure3Action::from_internal(action) else {
-            return *config;
-        };
-        let Some(target) = a.target() else {
+        let Some(&Some(target)) = TARGETS.get(action.index()) else {
             return *config;
         };
         let mut next = *config;
