@@ -1,19 +1,27 @@
 //! `cargo xtask`: project tasks run through the `.cargo/config.toml` alias. With no arguments it
 //! lists its tasks. It calls cargo through `$CARGO` and the `deictic` program through `cargo run`,
-//! so it needs nothing but the Rust toolchain.
+//! so it needs nothing but the Rust toolchain. A program it runs that fails makes it fail with
+//! that program's exit code (2 for bad input), so scripts can tell bad input from a failure.
 
-use anyhow::{bail, Context, Result};
+mod calibrate;
+
+use anyhow::{Context, Result};
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, ExitCode};
 
 const TASKS: &[(&str, &str)] = &[
     (
-        "reproduce-figures [--quick] [--out DIR] [--threads T]",
-        "every experiment of the paper, then figures and report.md (default DIR: results)",
+        "reproduce-figures [--quick] [--out DIR] [--threads T] [--force]",
+        "every experiment of the paper, then figures and report.md (default DIR: results); \
+         resumes an interrupted reproduction, --force starts over",
     ),
     (
         "calibrate [--runs N] [--trials N] [--out DIR]",
         "the calibration study of the lion's open readings (docs/reproduction.md)",
+    ),
+    (
+        "calibrate-figure3 [--runs N] [--trials N] [--seed S] [--out DIR] [--threads T]",
+        "the Figure 3 choice points (SPEC §5) with the calibrated lion (docs/reproduction.md)",
     ),
     (
         "check",
@@ -40,14 +48,46 @@ fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string()))
 }
 
+/// A program run by a task failed; xtask exits with its exit code (1 if it was killed).
+#[derive(Debug)]
+struct ChildFailed {
+    /// The command, for the message.
+    command: String,
+    /// Its exit code, `None` if a signal ended it.
+    code: Option<i32>,
+}
+
+impl std::fmt::Display for ChildFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.code {
+            Some(c) => write!(f, "{} failed with exit code {c}", self.command),
+            None => write!(f, "{} was ended by a signal", self.command),
+        }
+    }
+}
+
+impl std::error::Error for ChildFailed {}
+
 fn run(mut cmd: Command) -> Result<()> {
     let status = cmd
         .status()
         .with_context(|| format!("could not start {cmd:?}"))?;
     if !status.success() {
-        bail!("{cmd:?} failed with {status}");
+        return Err(ChildFailed {
+            command: format!("{cmd:?}"),
+            code: status.code(),
+        }
+        .into());
     }
     Ok(())
+}
+
+/// The exit code for an error: a failed program's own (0 would hide the failure, so 1), else 1.
+fn exit_code(e: &anyhow::Error) -> u8 {
+    match e.downcast_ref::<ChildFailed>().and_then(|c| c.code) {
+        Some(code) => u8::try_from(code).ok().filter(|&c| c != 0).unwrap_or(1),
+        None => 1,
+    }
 }
 
 /// The release `deictic` binary built by `reproduce` (in `$CARGO_TARGET_DIR` or the workspace's
@@ -123,9 +163,14 @@ fn options(
     Ok(out)
 }
 
+/// `reproduce-figures`: each experiment into `DIR/NAME`. Without `--force`, `deictic run` resumes
+/// an experiment whose runs are partly saved and leaves a complete one alone, so an interrupted
+/// reproduction started again runs only what is missing; a folder of another scale or config (or
+/// of other code) is refused by `deictic` with exit code 2, which is passed on with a hint.
 fn reproduce(args: &[String]) -> Result<()> {
-    let opts = options(args, &["--out", "--threads"], &["--quick"])?;
+    let opts = options(args, &["--out", "--threads"], &["--quick", "--force"])?;
     let quick = opts.iter().any(|(k, _)| k == "--quick");
+    let force = opts.iter().any(|(k, _)| k == "--force");
     let out = opts
         .iter()
         .find(|(k, _)| k == "--out")
@@ -153,8 +198,10 @@ fn reproduce(args: &[String]) -> Result<()> {
             name.to_string(),
             "--out".to_string(),
             out.join(name).display().to_string(),
-            "--force".to_string(),
         ];
+        if force {
+            a.push("--force".to_string());
+        }
         if quick {
             // The same experiments at a small scale, for CI: enough runs for CIs, few trials.
             let (runs, trials) = if name.starts_with("chain") {
@@ -172,7 +219,18 @@ fn reproduce(args: &[String]) -> Result<()> {
         if let Some(t) = &threads {
             a.extend(["--threads".to_string(), t.clone()]);
         }
-        run(deictic(&a))?;
+        if let Err(e) = run(deictic(&a)) {
+            if exit_code(&e) == 2 && !force && out.join(name).exists() {
+                eprintln!(
+                    "xtask: deictic refused {} (see its message above). If it holds results or \
+                     saved runs of another scale (with or without --quick), config or build, \
+                     add --force to this `cargo xtask reproduce-figures` command to start over \
+                     (discarding them), or choose another --out.",
+                    out.join(name).display()
+                );
+            }
+            return Err(e);
+        }
     }
     run(deictic(&["report".to_string(), out.display().to_string()]))?;
     println!(
@@ -183,17 +241,28 @@ fn reproduce(args: &[String]) -> Result<()> {
     Ok(())
 }
 
-fn main() -> Result<()> {
+fn main() -> ExitCode {
+    match task() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(exit_code(&e))
+        }
+    }
+}
+
+fn task() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         None => {
             println!("cargo xtask TASK\n\ntasks:");
             for (name, about) in TASKS {
-                println!("  {name:<55} {about}");
+                println!("  {name:<64} {about}");
             }
             Ok(())
         }
         Some("reproduce-figures") => reproduce(&args[1..]),
+        Some("calibrate-figure3") => calibrate::figure3(&args[1..]),
         Some("check") => check(),
         Some("calibrate") => {
             let mut cmd = cargo();

@@ -31,6 +31,10 @@ pub enum PileParseError {
     /// The green task needs exactly one green block.
     #[error("the pile has {0} green blocks (g): the green task needs exactly one")]
     SeveralGreens(usize),
+    /// The green task's green block is written in the hand (`hand:g`): holding it is already the
+    /// goal, so there is nothing to solve.
+    #[error("the green block is in the hand (hand:g): holding it is already the goal of the green task; write g in a stack (a held block, if any, must be r or b)")]
+    GreenInHand,
     /// More blocks than a scene can index.
     #[error("too many blocks: {0} (at most 65535)")]
     TooManyBlocks(usize),
@@ -113,9 +117,7 @@ pub fn parse_green_task_pile(text: &str) -> Result<Scene, PileParseError> {
         n => return Err(PileParseError::SeveralGreens(n)),
     }
     if scene.holds_green() {
-        return Err(PileParseError::BadHand(
-            "hand:g (the green block held is already the goal)".to_string(),
-        ));
+        return Err(PileParseError::GreenInHand);
     }
     Ok(scene)
 }
@@ -177,7 +179,14 @@ mod tests {
             parse_green_task_pile("gg r"),
             Err(PileParseError::SeveralGreens(2))
         );
-        assert!(parse_green_task_pile("r hand:g").is_err());
+        assert_eq!(
+            parse_green_task_pile("r hand:g"),
+            Err(PileParseError::GreenInHand)
+        );
+        assert!(
+            parse_pile("r hand:g").is_ok(),
+            "any scene parses; only the task refuses"
+        );
         assert!(parse_green_task_pile("rg hand:b").is_ok());
     }
 }

@@ -1,8 +1,8 @@
 //! Result folders (SPEC §8): `config.toml`, `trials.csv` (blocks) or `chain.csv` (chain),
 //! `summary.csv`, `manifest.json`. Every file is written to a temporary name and renamed into
 //! place, so no reader sees a half-written file. The manifest records the full config, the seed
-//! derivation, crate version, git revision, wall time, thread count, peak memory and a checksum of
-//! each data file.
+//! derivation, crate version, code fingerprint, git revision, wall time, thread count, peak memory
+//! and a checksum of each data file.
 
 use crate::config::ExperimentConfig;
 use crate::records::{summarize, SummaryRow, TrialRecord, TRIAL_HEADER};
@@ -86,6 +86,10 @@ pub struct Manifest {
     pub seed_derivation: String,
     /// deictic-experiments version.
     pub crate_version: String,
+    /// [`code_fingerprint`] of the build that wrote the folder; empty in manifests written before
+    /// the fingerprint was recorded.
+    #[serde(default)]
+    pub code_fingerprint: String,
     /// `git rev-parse HEAD` of the working directory, or `unknown`.
     pub git_revision: String,
     /// Wall time of the run in seconds.
@@ -98,6 +102,91 @@ pub struct Manifest {
     pub internal_actions: u64,
     /// Data files and their FNV-1a checksums.
     pub files: BTreeMap<String, String>,
+}
+
+/// Writes `bytes` to `path` through [`write_atomic`], creating the parent folder first; errors as
+/// [`io::Error`] (the figures of `plots` and `report` use this).
+pub fn write_atomic_creating(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        fs::create_dir_all(parent)?;
+    }
+    write_atomic(path, bytes).map_err(|e| match e {
+        OutputError::Io { ref source, .. } => io::Error::new(source.kind(), e.to_string()),
+        OutputError::Malformed { .. } => io::Error::other(e.to_string()),
+    })
+}
+
+/// The source files (paths from the workspace root) whose text decides the records a run
+/// produces: every source file of deictic-mdp, deictic-blocks, deictic-perception and
+/// deictic-learners, the modules of this crate that configure, run, record and save runs, and
+/// `Cargo.lock` (the versions of `rand` and `rand_pcg`). Embedded at build time; a unit test
+/// checks that no source file of those crates is missing.
+macro_rules! code_sources {
+    ($($path:literal),* $(,)?) => {
+        &[$(($path, include_bytes!(concat!("../../../", $path)) as &[u8])),*]
+    };
+}
+
+/// See [`code_sources!`].
+const CODE_SOURCES: &[(&str, &[u8])] = code_sources![
+    "Cargo.lock",
+    "crates/mdp/src/chain.rs",
+    "crates/mdp/src/lib.rs",
+    "crates/mdp/src/solve.rs",
+    "crates/mdp/src/trial.rs",
+    "crates/mdp/src/world.rs",
+    "crates/blocks/src/generate.rs",
+    "crates/blocks/src/lib.rs",
+    "crates/blocks/src/notation.rs",
+    "crates/blocks/src/scene.rs",
+    "crates/blocks/src/task.rs",
+    "crates/perception/src/chain.rs",
+    "crates/perception/src/conformance.rs",
+    "crates/perception/src/consistency.rs",
+    "crates/perception/src/env.rs",
+    "crates/perception/src/figure3.rs",
+    "crates/perception/src/internal.rs",
+    "crates/perception/src/lib.rs",
+    "crates/perception/src/marked.rs",
+    "crates/perception/src/plan.rs",
+    "crates/learners/src/cycle.rs",
+    "crates/learners/src/lib.rs",
+    "crates/learners/src/lion.rs",
+    "crates/learners/src/params.rs",
+    "crates/learners/src/plain.rs",
+    "crates/learners/src/random.rs",
+    "crates/learners/src/report.rs",
+    "crates/learners/src/table.rs",
+    "crates/learners/src/variance.rs",
+    "crates/experiments/src/config.rs",
+    "crates/experiments/src/output.rs",
+    "crates/experiments/src/records.rs",
+    "crates/experiments/src/run.rs",
+    "crates/experiments/src/runner.rs",
+];
+
+/// A fingerprint of the code that produces a run's records: 16 hex digits of FNV-1a 64 over the
+/// path, length and bytes of each source file that decides them (embedded at build time, so it
+/// is the code this program was built from, not the working directory's). Any edit to those
+/// files, comments included, changes it; edits elsewhere (the report, the figures, the command
+/// line) do not.
+pub fn code_fingerprint() -> &'static str {
+    static FINGERPRINT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    FINGERPRINT.get_or_init(|| {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |bytes: &[u8]| {
+            for &b in bytes {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        for (path, bytes) in CODE_SOURCES {
+            eat(path.as_bytes());
+            eat(&(bytes.len() as u64).to_le_bytes());
+            eat(bytes);
+        }
+        format!("{h:016x}")
+    })
 }
 
 /// The git revision of the current directory, or `unknown`.
@@ -208,6 +297,7 @@ pub fn write_results(
             "run i uses Pcg64Mcg::seed_from_u64(splitmix64(seed ^ i·0x9E3779B97F4A7C15))"
                 .to_string(),
         crate_version: env!("CARGO_PKG_VERSION").to_string(),
+        code_fingerprint: code_fingerprint().to_string(),
         git_revision: git_revision(),
         wall_time_s,
         threads,
@@ -326,4 +416,37 @@ pub fn read_chain_bytes(bytes: &[u8], path: &Path) -> Result<Vec<ChainRecord>, O
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every source file of the crates whose code decides the records is in the fingerprint, so a
+    /// new file cannot change results without changing [`code_fingerprint`].
+    #[test]
+    fn the_code_fingerprint_covers_every_source_file_of_the_simulation_crates() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let listed: Vec<&str> = CODE_SOURCES.iter().map(|(p, _)| *p).collect();
+        for krate in ["mdp", "blocks", "perception", "learners"] {
+            let mut stack = vec![root.join("crates").join(krate).join("src")];
+            while let Some(dir) = stack.pop() {
+                for entry in fs::read_dir(&dir).unwrap() {
+                    let path = entry.unwrap().path();
+                    if path.is_dir() {
+                        stack.push(path);
+                    } else if path.extension().is_some_and(|e| e == "rs") {
+                        let rel = path.strip_prefix(&root).unwrap().to_str().unwrap();
+                        let rel = rel.replace('\\', "/");
+                        assert!(
+                            listed.contains(&rel.as_str()),
+                            "{rel} is not in CODE_SOURCES of output.rs"
+                        );
+                    }
+                }
+            }
+        }
+        assert_eq!(code_fingerprint().len(), 16);
+        assert_eq!(code_fingerprint(), code_fingerprint());
+    }
 }

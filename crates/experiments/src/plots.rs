@@ -72,17 +72,10 @@ fn to_io<E: std::fmt::Display>(e: E) -> io::Error {
     io::Error::other(format!("plotting failed: {e}"))
 }
 
-/// Writes `bytes` to `path` + ".tmp", then renames it to `path` (creating the parent directory).
+/// Writes `bytes` to `path` + ".tmp", syncs it and renames it to `path` (creating the parent
+/// directory): the one atomic write of the crate, [`crate::output::write_atomic_creating`].
 fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    if let Some(parent) = path.parent() {
-        if !parent.as_os_str().is_empty() {
-            std::fs::create_dir_all(parent)?;
-        }
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
+    crate::output::write_atomic_creating(path, bytes)
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;

@@ -68,12 +68,32 @@ pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
     })
 }
 
-fn v_star_chain(length: u8, reward: f64) -> Vec<f64> {
+/// The discount of the paper's chain example (Section 3, Figure 6a): the γ of claim C1.
+pub const PAPER_CHAIN_GAMMA: f64 = 0.8;
+
+/// V* of the chain of Figure 5 (states s0 … s(length−1)) for discount `gamma`, by the exact solver.
+fn v_star_chain(length: u8, reward: f64, gamma: f64) -> Vec<f64> {
     let chain = Chain::new(length, reward);
-    let sol = solve_bfs(&chain, 0.8).expect("gamma 0.8 is valid");
+    let sol = solve_bfs(&chain, gamma).expect("a checked config's gamma is in [0, 1)");
     (0..length)
         .map(|k| sol.value(&ChainState(k)).expect("a chain state"))
         .collect()
+}
+
+/// The discount γ of an experiment's learner; `None` for the random agent, which has none.
+fn learner_gamma(learner: &LearnerConfig) -> Option<f64> {
+    match learner {
+        LearnerConfig::Lion(p) => Some(p.gamma),
+        LearnerConfig::PlainQ(p) => Some(p.gamma),
+        LearnerConfig::VarianceSubtraction(p) => Some(p.gamma),
+        LearnerConfig::Random => None,
+    }
+}
+
+/// Whether an experiment's learner keeps value estimates: the random agent does not, so it has
+/// no overestimation fraction (Figure 14) and no lions to label (SPEC §7, C6).
+fn has_value_estimates(learner: &LearnerConfig) -> bool {
+    learner_gamma(learner).is_some()
 }
 
 /// Draws the figures of one experiment into its folder; returns the files written.
@@ -93,7 +113,10 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
             fixed_policy,
             ..
         } => {
-            let v_star = v_star_chain(length, goal_reward);
+            // Figure 6a's reference values for this experiment's own discount (config checks
+            // hold chain experiments to plain Q, which has one; the paper's γ otherwise).
+            let gamma = learner_gamma(&config.learner).unwrap_or(PAPER_CHAIN_GAMMA);
+            let v_star = v_star_chain(length, goal_reward, gamma);
             let v_i = chain_final_values(&exp.chain);
             let name = if fixed_policy {
                 "fig6.svg"
@@ -118,9 +141,13 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
                 plots::figure11(&put("fig11.svg"), &exp.summary, random_rows)?;
                 plots::figure12(&put("fig12.svg"), &exp.summary)?;
                 plots::figure13(&put("fig13.svg"), &exp.summary)?;
-                plots::figure14(&put("fig14.svg"), &exp.summary)?;
-                if exp.trials.iter().any(|r| r.labelled.iter().any(|&n| n > 0)) {
-                    plots::figure14_truth(&put("fig14-truth.svg"), &exp.summary)?;
+                // Figure 14 plots the fraction of value updates that overestimated: a learner
+                // without value estimates (the random agent) has none to plot.
+                if has_value_estimates(&config.learner) {
+                    plots::figure14(&put("fig14.svg"), &exp.summary)?;
+                    if exp.trials.iter().any(|r| r.labelled.iter().any(|&n| n > 0)) {
+                        plots::figure14_truth(&put("fig14-truth.svg"), &exp.summary)?;
+                    }
                 }
             }
         }
@@ -243,12 +270,108 @@ fn final_of(exp: &Loaded) -> Final {
     }
 }
 
+/// The paper's learning onsets by difficulty class (Section 6.2, Figures 12–13; SPEC §7 C5), as
+/// trial windows: easy "at once" (read as within the first 10-trial window, the resolution of
+/// the onset measure), intermediate after 10–20 trials, difficult 50–60, most difficult 70–80.
+const C5_PAPER_ONSETS: [(u32, u32); 4] = [(0, 10), (10, 20), (50, 60), (70, 80)];
+
+/// C5's timing tolerance: an onset is on time if it lies within this factor of the paper's
+/// window `lo–hi`, i.e. in `[lo / F, F · hi]` (docs/reproduction.md, "Claim-by-claim tests").
+const C5_ONSET_FACTOR: u32 = 2;
+
+/// The drop in a class's 10-trial mean steps, below its first-10-trial mean, that marks its
+/// learning onset ([`onset`]).
+const C5_ONSET_DROP: f64 = 2.0;
+
+/// The range of onsets C5 accepts for a paper window (see [`C5_ONSET_FACTOR`]).
+fn c5_accepted((lo, hi): (u32, u32)) -> String {
+    let (a, b) = (lo / C5_ONSET_FACTOR, hi * C5_ONSET_FACTOR);
+    if a == 0 {
+        format!("≤ {b}")
+    } else {
+        format!("{a}–{b}")
+    }
+}
+
+/// Where one class's measured onset falls against the accepted range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Timing {
+    /// Within the accepted range.
+    OnTime,
+    /// Before it.
+    Early,
+    /// After it.
+    Late,
+    /// The class never met the onset criterion.
+    Never,
+}
+
+impl Timing {
+    fn of(onset: Option<u32>, (lo, hi): (u32, u32)) -> Self {
+        match onset {
+            None => Timing::Never,
+            Some(t) if t < lo / C5_ONSET_FACTOR => Timing::Early,
+            Some(t) if t > hi * C5_ONSET_FACTOR => Timing::Late,
+            Some(_) => Timing::OnTime,
+        }
+    }
+
+    fn text(self) -> &'static str {
+        match self {
+            Timing::OnTime => "on time",
+            Timing::Early => "early",
+            Timing::Late => "late",
+            Timing::Never => "never",
+        }
+    }
+}
+
+/// The three parts of C5's test (SPEC §7): learned in class order, at the paper's times (within
+/// [`C5_ONSET_FACTOR`]), and most difficult failing 5–15 % at the end. All three must hold.
+struct C5Test {
+    /// Every class has an onset and they do not decrease from easy to most difficult.
+    ordered: bool,
+    /// Per class: its onset, the paper's window and where the onset falls.
+    timing: Vec<(Option<u32>, (u32, u32), Timing)>,
+    /// Final most-difficult failure in [5 %, 15 %].
+    final_ok: bool,
+}
+
+impl C5Test {
+    /// The test of measured onsets (one per class, easy first) and the final most-difficult
+    /// failure rate (a fraction).
+    fn of(onsets: &[Option<u32>], most_difficult_failure: f64) -> Self {
+        Self {
+            ordered: onsets.len() == C5_PAPER_ONSETS.len()
+                && onsets.iter().all(Option::is_some)
+                && onsets.windows(2).all(|w| w[0] <= w[1]),
+            timing: onsets
+                .iter()
+                .zip(C5_PAPER_ONSETS)
+                .map(|(&o, w)| (o, w, Timing::of(o, w)))
+                .collect(),
+            final_ok: (0.05..=0.15).contains(&most_difficult_failure),
+        }
+    }
+
+    /// Every class's onset is within the tolerance of the paper's window.
+    fn on_time(&self) -> bool {
+        self.timing.len() == C5_PAPER_ONSETS.len()
+            && self.timing.iter().all(|t| t.2 == Timing::OnTime)
+    }
+
+    /// The claim as stated: order, timing and final failure.
+    fn passed(&self) -> bool {
+        self.ordered && self.on_time() && self.final_ok
+    }
+}
+
 /// Evaluates the claims C1–C10 on the experiments found (by name).
 pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
     let mut rows = Vec::new();
     // C1: V* on the chain, by the exact solver.
     let expected = [1310.72, 1638.4, 2048.0, 2560.0, 3200.0, 4000.0, 5000.0];
-    let v = v_star_chain(7, 5000.0);
+    let v = v_star_chain(7, 5000.0, PAPER_CHAIN_GAMMA);
     let max_err = v
         .iter()
         .zip(expected)
@@ -262,7 +385,7 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
             v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ")
         ),
         verdict: Verdict::of(max_err < 1e-9),
-        config: "`solve_bfs` on `Chain::paper()`, γ = 0.8".into(),
+        config: format!("`solve_bfs` on `Chain::paper()`, γ = {PAPER_CHAIN_GAMMA}"),
     });
     // C2: V_I(s'2,5) between 2048 and 4000, aberrational maximum at t = 2.
     let c2 = "V_I(s'2,5) between 2048 and 4000; aberrational maximum at t = 2 (Fig. 6b). Test: the 95 % CI of V_I(s'2,5) inside [2048, 4000] and V_I(t=2) > V_I(t=1), V_I(t=3).";
@@ -340,32 +463,43 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
         }
         _ => rows.push(missing("C4", c4, "lion and random")),
     }
-    // C5: order of learning by class.
-    let c5 = "Classes learned in order: easy at once, intermediate after 10–20 trials, difficult 50–60, most difficult 70–80; most difficult fails ≈10 % at the end (Figs. 12, 13). Test: onsets (first trial where the class's 10-trial mean steps is 2 below its first-10 mean) in class order, and final most-difficult failure in [5 %, 15 %].";
+    // C5: order and timing of learning by class.
+    let c5 = format!(
+        "Classes learned in order: easy at once, intermediate after 10–20 trials, difficult 50–60, most difficult 70–80; most difficult fails ≈10 % at the end (Figs. 12, 13). Test: onsets (first trial where the class's 10-trial mean steps is {C5_ONSET_DROP} below its first-10 mean) in class order; each onset within a factor {C5_ONSET_FACTOR} of the paper's window ({}); and final most-difficult failure in [5 %, 15 %].",
+        by_class(&C5_PAPER_ONSETS, |&w| c5_accepted(w).to_string())
+    );
     match exps.get("lion") {
         Some(l) => {
             let onsets: Vec<Option<u32>> = CLASS_NAMES
                 .iter()
-                .map(|g| onset(&l.summary, g, 2.0))
+                .map(|g| onset(&l.summary, g, C5_ONSET_DROP))
                 .collect();
             let f = final_of(l);
-            let ordered =
-                onsets.iter().all(Option::is_some) && onsets.windows(2).all(|w| w[0] <= w[1]);
-            let md = &f.class_failure[3];
-            let ok = ordered && (0.05..=0.15).contains(&md.mean);
+            let test = C5Test::of(&onsets, f.class_failure[3].mean);
+            let yes_no = |b: bool| if b { "yes" } else { "no" };
             rows.push(ClaimRow {
                 id: "C5",
-                claim: c5.into(),
+                claim: c5,
                 measured: format!(
-                    "onsets (trial): {}; final failure by class: {}",
-                    by_class(&onsets, |o| o.map_or("never".into(), |t| t.to_string())),
-                    by_class(&f.class_failure, pct)
+                    "onsets (trial; paper's window, accepted range): {}; in class order: {}; all onsets within {C5_ONSET_FACTOR}× of the paper's: {}; final failure by class: {}; final most-difficult failure in [5 %, 15 %]: {}",
+                    by_class(&test.timing, |(o, w, t)| format!(
+                        "{} (paper {}–{}, accepted {}: {})",
+                        o.map_or("never".into(), |t| t.to_string()),
+                        w.0,
+                        w.1,
+                        c5_accepted(*w),
+                        t.text()
+                    )),
+                    yes_no(test.ordered),
+                    yes_no(test.on_time()),
+                    by_class(&f.class_failure, pct),
+                    yes_no(test.final_ok)
                 ),
-                verdict: Verdict::of(ok),
+                verdict: Verdict::of(test.passed()),
                 config: describe_config(&l.manifest.config),
             });
         }
-        None => rows.push(missing("C5", c5, "lion")),
+        None => rows.push(missing("C5", &c5, "lion")),
     }
     // C6: overestimation fractions.
     let c6 = "Overestimation falls first for easy states; after 1000 trials ≈5 % (easy) to ≈45 % (most difficult) (Fig. 14). Test: final easy ≤ 10 % and the lowest class; final most difficult in [35 %, 55 %].";
@@ -507,14 +641,19 @@ fn experiment_table(exp: &Loaded) -> String {
         let fail = window_estimate(&exp.trials, w.clone(), Some(k as u8), |r| {
             (!r.solved) as u8 as f64
         });
-        let over = overestimation_estimate(&exp.trials, w.clone(), k);
-        let _ = writeln!(
-            s,
-            "| {name} | {} | {} | {} |",
-            est(&steps),
-            pct(&fail),
-            pct(&over)
-        );
+        // A learner without value estimates has no overestimation fraction, and a class with
+        // no overt update in the window has none either: both are n/a, not 0 %.
+        let over = if has_value_estimates(&c.learner) {
+            let e = overestimation_estimate(&exp.trials, w.clone(), k);
+            if e.n > 0 {
+                pct(&e)
+            } else {
+                "n/a (no updates)".to_string()
+            }
+        } else {
+            "n/a (no value estimates)".to_string()
+        };
+        let _ = writeln!(s, "| {name} | {} | {} | {over} |", est(&steps), pct(&fail),);
     }
     s
 }
@@ -623,24 +762,49 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
         figures_of.insert(name.clone(), figs?);
     }
     let consistency_md = consistency_section();
-    let mut md = String::from("# Reproduction of Whitehead & Ballard (1991)\n\nGenerated by `deictic report`. Each claim of the paper (SPEC §7) beside what this toolkit measures. Confidence intervals are 1.96 standard errors over runs; \"final\" means the last 100 trials (or the last tenth of a shorter run).\n\n## Claims\n\n");
+    let mut md = String::from("# Reproduction of Whitehead & Ballard (1991)\n\nGenerated by `deictic report`. Each claim of the paper (SPEC §7) beside what this toolkit measures. Confidence intervals are 1.96 standard errors over runs; \"final\" means the last 100 trials (or the last tenth of a shorter run)");
+    if let Some(l) = exps.get("lion") {
+        let w = final_window(l.manifest.config.trials);
+        let _ = write!(
+            md,
+            ": for `lion`, {} trials per run, trials {}–{}",
+            l.manifest.config.trials,
+            w.start,
+            w.end - 1
+        );
+    }
+    md.push_str(".\n\n## Claims\n\n");
     let view: BTreeMap<String, &Loaded> = exps.iter().map(|(k, v)| (k.clone(), v)).collect();
     let rows = claims(&view);
     md.push_str(&claims_table(&rows));
     if let Some(long) = exps.get("lion-long") {
-        // The same tests on the lion trained five times longer than the paper's 1000 trials.
-        let mut longer = view.clone();
-        longer.insert("lion".to_string(), long);
-        let rows: Vec<ClaimRow> = claims(&longer)
-            .into_iter()
-            .filter(|r| matches!(r.id, "C4" | "C5" | "C6"))
-            .collect();
-        let _ = write!(
-            md,
-            "\n### Beyond the paper's budget: the same tests after {} trials\n\nThe rows below apply the tests of C4–C6 to `lion-long`, the `lion` experiment with more trials per run; \"final\" is its last 100 trials. The paper's numbers are for 1000 trials, so these rows show where our learner ends up, not a reproduction.\n\n",
-            long.manifest.config.trials
-        );
-        md.push_str(&claims_table(&rows));
+        // The same tests on the lion trained longer than the paper's 1000 trials. When lion-long
+        // was run with no more trials than lion (e.g. at the quick scale), its rows would only
+        // repeat C4–C6 on a second sample of the same budget, so they are left out.
+        let long_trials = long.manifest.config.trials;
+        let lion_trials = exps.get("lion").map(|l| l.manifest.config.trials);
+        let w = final_window(long_trials);
+        if lion_trials.is_some_and(|n| long_trials <= n) {
+            let _ = write!(
+                md,
+                "\n`lion-long` was run with {long_trials} trials per run, no more than `lion`, so the tests of C4–C6 after a longer training are not repeated for it here (its results are under Experiments below).\n"
+            );
+        } else {
+            let mut longer = view.clone();
+            longer.insert("lion".to_string(), long);
+            let rows: Vec<ClaimRow> = claims(&longer)
+                .into_iter()
+                .filter(|r| matches!(r.id, "C4" | "C5" | "C6"))
+                .collect();
+            let _ = write!(
+                md,
+                "\n### Beyond the paper's budget: the same tests after {long_trials} trials\n\nThe rows below apply the tests of C4–C6 to `lion-long`, the `lion` experiment with more trials per run; \"final\" is its trials {}–{} ({} trials). The paper's numbers are for 1000 trials, so these rows show where our learner ends up, not a reproduction.\n\n",
+                w.start,
+                w.end - 1,
+                w.len()
+            );
+            md.push_str(&claims_table(&rows));
+        }
     }
     md.push_str(&consistency_md);
     md.push_str("\n## Experiments\n");
@@ -669,4 +833,59 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     write_atomic(&path, md.as_bytes())?;
     written.push(path);
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn c5_passes_on_the_papers_onsets_and_fails_on_late_ones() {
+        // The paper's own numbers: in order, on time, most difficult failing 10 %.
+        let paper = C5Test::of(&[Some(1), Some(15), Some(55), Some(75)], 0.10);
+        assert!(paper.ordered && paper.on_time() && paper.final_ok && paper.passed());
+        // The edges of the accepted ranges (easy ≤ 20, intermediate 5–40, difficult 25–120,
+        // most difficult 35–160) still pass.
+        assert!(C5Test::of(&[Some(20), Some(40), Some(120), Some(160)], 0.05).passed());
+        assert!(C5Test::of(&[Some(0), Some(5), Some(25), Some(35)], 0.15).passed());
+        // Our lion-long: in order and the final failure in range, but the onsets far too late.
+        let late = C5Test::of(&[Some(4), Some(170), Some(292), Some(429)], 0.056);
+        assert!(late.ordered && late.final_ok);
+        assert!(!late.on_time() && !late.passed());
+        assert_eq!(
+            late.timing.iter().map(|t| t.2).collect::<Vec<_>>(),
+            [Timing::OnTime, Timing::Late, Timing::Late, Timing::Late]
+        );
+        // Just outside a range, too early, out of order, never learned, final failure off.
+        assert!(!C5Test::of(&[Some(4), Some(41), Some(55), Some(75)], 0.1).passed());
+        let early = C5Test::of(&[Some(4), Some(4), Some(55), Some(75)], 0.1);
+        assert_eq!(early.timing[1].2, Timing::Early);
+        assert!(!early.passed());
+        assert!(!C5Test::of(&[Some(4), Some(60), Some(55), Some(75)], 0.1).ordered);
+        let never = C5Test::of(&[Some(4), Some(15), Some(55), None], 0.1);
+        assert!(!never.ordered && never.timing[3].2 == Timing::Never && !never.passed());
+        assert!(!C5Test::of(&[Some(1), Some(15), Some(55), Some(75)], 0.30).passed());
+    }
+
+    #[test]
+    fn c5_states_the_accepted_ranges() {
+        let ranges: Vec<String> = C5_PAPER_ONSETS.iter().map(|&w| c5_accepted(w)).collect();
+        assert_eq!(ranges, ["≤ 20", "5–40", "25–120", "35–160"]);
+    }
+
+    #[test]
+    fn figure_6a_reference_values_follow_the_configs_gamma() {
+        let paper = v_star_chain(7, 5000.0, PAPER_CHAIN_GAMMA);
+        assert!((paper[0] - 1310.72).abs() < 1e-9);
+        // V*(s_k) = 5000 · γ^(6 − k) for another γ.
+        let other = v_star_chain(7, 5000.0, 0.9);
+        for (k, v) in other.iter().enumerate() {
+            assert!(
+                (v - 5000.0 * 0.9f64.powi(6 - k as i32)).abs() < 1e-9,
+                "s{k}: {v}"
+            );
+        }
+        assert_eq!(learner_gamma(&LearnerConfig::Random), None);
+        assert!(!has_value_estimates(&LearnerConfig::Random));
+    }
 }

@@ -6,11 +6,15 @@
 //! one. When every run is saved, the result folder is assembled (see [`crate::output`]) and the
 //! chunks are removed. With a shard `I/N` only the runs `r` with `r % N == I` are run and their
 //! chunks kept, with a `shard.json`; `deictic merge` assembles the shards.
+//!
+//! Beside the chunks, `runs/config.toml` holds the config and `runs/code.json` the code that saved
+//! them ([`CodeStamp`]: crate version and [`code_fingerprint`]); a resume with another config or
+//! other code is refused, so records of two programs are never mixed.
 
 use crate::config::{ExperimentConfig, TaskConfig};
 use crate::output::{
-    chain_csv, read_chain_bytes, read_trials_bytes, trials_csv, write_atomic, write_atomic_with,
-    write_results, Manifest, OutputError, RunData,
+    chain_csv, code_fingerprint, read_chain_bytes, read_trials_bytes, trials_csv, write_atomic,
+    write_atomic_with, write_results, Manifest, OutputError, RunData,
 };
 use crate::runner::{run_blocks_run, run_chain_run, DecisionLabels};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -61,6 +65,77 @@ pub struct ShardManifest {
     pub runs: Vec<u32>,
 }
 
+/// The code that saved a folder's runs or wrote its results: stored as `runs/code.json`, and in
+/// `manifest.json` (`crate_version`, `code_fingerprint`).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CodeStamp {
+    /// deictic-experiments version (`CARGO_PKG_VERSION`).
+    pub crate_version: String,
+    /// [`code_fingerprint`] of the build.
+    pub code_fingerprint: String,
+}
+
+impl CodeStamp {
+    /// The stamp of this build.
+    pub fn current() -> Self {
+        Self {
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            code_fingerprint: code_fingerprint().to_string(),
+        }
+    }
+
+    /// The stamp recorded in a result folder's manifest.
+    pub fn of_manifest(manifest: &Manifest) -> Self {
+        Self {
+            crate_version: manifest.crate_version.clone(),
+            code_fingerprint: manifest.code_fingerprint.clone(),
+        }
+    }
+
+    /// What differs between `self` (saved) and `now`, e.g. `crate version 0.1.0 saved them, this
+    /// is 0.2.0`, or `None` if they are the same code. An empty fingerprint (not recorded) differs.
+    pub fn difference(&self, now: &CodeStamp) -> Option<String> {
+        let mut parts = Vec::new();
+        if self.crate_version != now.crate_version {
+            parts.push(format!(
+                "crate version {} saved them, this is {}",
+                self.crate_version, now.crate_version
+            ));
+        }
+        if self.code_fingerprint != now.code_fingerprint {
+            let saved = if self.code_fingerprint.is_empty() {
+                "none recorded"
+            } else {
+                &self.code_fingerprint
+            };
+            parts.push(format!(
+                "code fingerprint {saved} saved them, this build's is {}",
+                now.code_fingerprint
+            ));
+        }
+        (!parts.is_empty()).then(|| parts.join("; "))
+    }
+}
+
+/// Why the results in a complete result folder must not be kept as this build's: they were
+/// written by other code (crate version or [`code_fingerprint`] differs, or none was recorded).
+/// `None` if the manifest's code is this build's. For the caller's "nothing to do" check.
+pub fn results_code_mismatch(manifest: &Manifest) -> Option<String> {
+    CodeStamp::of_manifest(manifest)
+        .difference(&CodeStamp::current())
+        .map(|why| format!("holds results of other code ({why})"))
+}
+
+/// Saved runs that a command must not resume.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Mismatch {
+    /// The result folder.
+    pub dir: PathBuf,
+    /// What differs, as a phrase after "holds saved runs": `of a different config`, or `of other
+    /// code (...)` naming the versions or fingerprints.
+    pub what: String,
+}
+
 /// Why a run did not finish.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -77,12 +152,39 @@ pub enum RunError {
         /// Where they are.
         dir: PathBuf,
     },
-    /// The folder holds saved runs of a different config.
-    #[error("{}: holds saved runs of a different config; choose another folder or pass --force", .0.display())]
-    OtherConfig(PathBuf),
+    /// The folder holds saved runs of a different config or of other code; nothing was changed.
+    #[error("{}: holds saved runs {}; choose another folder or pass --force to discard them and start over", .0.dir.display(), .0.what)]
+    OtherConfig(Mismatch),
     /// Shards to merge do not fit together.
     #[error("{0}")]
     Merge(String),
+}
+
+/// Why the saved runs in `runs_dir` must not be resumed by this build for `config`, if so.
+fn saved_runs_mismatch(runs_dir: &Path, config: &ExperimentConfig) -> Option<String> {
+    let text = std::fs::read_to_string(runs_dir.join("config.toml")).ok()?;
+    if text != config.to_toml() {
+        return Some("of a different config".to_string());
+    }
+    let code = runs_dir.join("code.json");
+    let why = match std::fs::read_to_string(&code) {
+        Err(_) => {
+            "with no record of the code that saved them (runs/code.json is missing: an older \
+             deictic saved them)"
+                .to_string()
+        }
+        Ok(text) => match serde_json::from_str::<CodeStamp>(&text) {
+            Err(e) => format!("with an unreadable runs/code.json ({e})"),
+            Ok(saved) => saved.difference(&CodeStamp::current())?,
+        },
+    };
+    Some(format!("of other code ({why})"))
+}
+
+/// The code stamp of a shard folder's saved runs, if recorded.
+fn saved_code(dir: &Path) -> Option<CodeStamp> {
+    let text = std::fs::read_to_string(dir.join("runs").join("code.json")).ok()?;
+    serde_json::from_str(&text).ok()
 }
 
 fn chunk_path(dir: &Path, run: u32) -> PathBuf {
@@ -152,7 +254,7 @@ pub struct RunOptions {
     pub progress_bar: bool,
     /// Run only this shard.
     pub shard: Option<Shard>,
-    /// Discard saved runs of a different config instead of refusing.
+    /// Discard saved runs of a different config or other code instead of refusing.
     pub force: bool,
 }
 
@@ -179,18 +281,22 @@ pub fn run_and_write_with(
     };
     let runs_dir = out.join("runs");
     let saved_config = runs_dir.join("config.toml");
-    if let Ok(text) = std::fs::read_to_string(&saved_config) {
-        if text != config.to_toml() {
-            if !options.force {
-                return Err(RunError::OtherConfig(out.to_path_buf()));
-            }
-            let _ = std::fs::remove_dir_all(&runs_dir);
+    if let Some(what) = saved_runs_mismatch(&runs_dir, config) {
+        if !options.force {
+            return Err(RunError::OtherConfig(Mismatch {
+                dir: out.to_path_buf(),
+                what,
+            }));
         }
+        let _ = std::fs::remove_dir_all(&runs_dir);
     }
     std::fs::create_dir_all(&runs_dir).map_err(|source| OutputError::Io {
         path: runs_dir.clone(),
         source,
     })?;
+    // The code first: saved runs with a config.toml but no code.json are an older program's.
+    let stamp = serde_json::to_string_pretty(&CodeStamp::current()).expect("stamps serialize");
+    write_atomic(&runs_dir.join("code.json"), stamp.as_bytes())?;
     write_atomic(&saved_config, config.to_toml().as_bytes())?;
     let todo: Vec<u32> = wanted
         .iter()
@@ -362,6 +468,21 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Manifest, RunError> {
         }
     }
     let config = config.ok_or_else(|| RunError::Merge("no shard folders given".into()))?;
+    // The merged manifest names this build's code, so every shard must have been run by it.
+    let now = CodeStamp::current();
+    for dir in shards {
+        let why = match saved_code(dir) {
+            None => Some("no record of the code that ran it (runs/code.json)".to_string()),
+            Some(saved) => saved.difference(&now),
+        };
+        if let Some(why) = why {
+            return Err(RunError::Merge(format!(
+                "{}: a shard of other code ({why}); run it again with this build, or merge with \
+                 the build that ran the shards",
+                dir.display()
+            )));
+        }
+    }
     let missing: Vec<u32> = (0..config.runs)
         .filter(|r| !owner.contains_key(r))
         .collect();

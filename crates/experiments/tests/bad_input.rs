@@ -492,7 +492,24 @@ fn bad_piles_and_marker_bindings_are_refused_for_show_and_solve() {
         refused(&d, &[command, ""], 2, &["PILE", "empty pile"]);
         refused(&d, &[command, "rb r"], 2, &["PILE", "no green block"]);
         refused(&d, &[command, "gg r"], 2, &["PILE", "2 green blocks"]);
-        refused(&d, &[command, "r hand:g"], 2, &["PILE", "hand:g"]);
+        // The green block in the hand has its own message, which does not offer g for the hand.
+        for pile in ["r hand:g", "hand:g", "rb r hand:g"] {
+            let r = refused(
+                &d,
+                &[command, pile],
+                2,
+                &[
+                    "PILE",
+                    "green block is in the hand (hand:g)",
+                    "already the goal",
+                ],
+            );
+            assert!(
+                !r.stderr.contains("bad hand token") && !r.stderr.contains("one of r, g, b"),
+                "{pile}: {}",
+                r.stderr
+            );
+        }
     }
     let huge = format!("{}g", "r".repeat(70_000));
     let r = refused(&d, &["show", &huge], 2, &["PILE", "at most 65535"]);
@@ -786,5 +803,130 @@ fn out_folders_holding_other_results_are_refused_without_force() {
     ok(&forced);
     let manifest = std::fs::read_to_string(res.join("manifest.json")).unwrap();
     assert!(manifest.contains("\"seed\": 2"), "{manifest}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn saved_runs_of_other_code_are_refused_without_force() {
+    let d = temp_dir("other-code");
+    let shard = |i: u32, extra: &[&str]| -> Vec<String> {
+        let out = d.join(format!("s{i}"));
+        let spec = format!("{i}/2");
+        [
+            "run",
+            "lion",
+            "--runs",
+            "2",
+            "--trials",
+            "3",
+            "--threads",
+            "1",
+            "--quiet",
+            "--shard",
+            &spec,
+            "--out",
+        ]
+        .iter()
+        .chain([&path_str(&out)])
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect()
+    };
+    fn run(args: &[String]) -> Vec<&str> {
+        args.iter().map(String::as_str).collect()
+    }
+    let s0 = shard(0, &[]);
+    ok(&run(&s0));
+    ok(&run(&shard(1, &[])));
+    let code = d.join("s0").join("runs").join("code.json");
+    let good = std::fs::read_to_string(&code).unwrap();
+    let version = env!("CARGO_PKG_VERSION");
+    assert!(
+        good.contains(&format!("\"crate_version\": \"{version}\"")),
+        "{good}"
+    );
+    let stamp =
+        |v: &str, f: &str| format!("{{\"crate_version\": \"{v}\", \"code_fingerprint\": \"{f}\"}}");
+    let fingerprint = good
+        .split("\"code_fingerprint\": \"")
+        .nth(1)
+        .and_then(|t| t.split('"').next())
+        .unwrap()
+        .to_string();
+    // Saved by another version of the crate: resuming is refused, naming both versions.
+    std::fs::write(&code, stamp("0.0.0-old", &fingerprint)).unwrap();
+    refused(
+        &d,
+        &run(&s0),
+        2,
+        &[
+            "s0",
+            "saved runs of other code",
+            "crate version 0.0.0-old saved them, this is",
+            version,
+            "--force",
+        ],
+    );
+    // The same version, other code: named by its fingerprints.
+    std::fs::write(&code, stamp(version, "0123456789abcdef")).unwrap();
+    refused(
+        &d,
+        &run(&s0),
+        2,
+        &[
+            "saved runs of other code",
+            "code fingerprint 0123456789abcdef saved them, this build's is",
+            &fingerprint,
+            "--force",
+        ],
+    );
+    // A shard of other code is not merged either.
+    let merged = d.join("merged");
+    refused(
+        &d,
+        &[
+            "merge",
+            path_str(&d.join("s0")),
+            path_str(&d.join("s1")),
+            "--out",
+            path_str(&merged),
+        ],
+        2,
+        &["s0", "a shard of other code", "0123456789abcdef"],
+    );
+    // No record of the code at all: saved by a deictic older than the record.
+    std::fs::remove_file(&code).unwrap();
+    refused(
+        &d,
+        &run(&s0),
+        2,
+        &[
+            "saved runs of other code",
+            "runs/code.json is missing",
+            "--force",
+        ],
+    );
+    std::fs::write(&code, "{").unwrap();
+    refused(
+        &d,
+        &run(&s0),
+        2,
+        &["runs/code.json", "unreadable", "--force"],
+    );
+    // --force discards them and runs the shard again with this build's stamp.
+    ok(&run(&shard(0, &["--force"])));
+    assert_eq!(std::fs::read_to_string(&code).unwrap(), good);
+    ok(&[
+        "merge",
+        path_str(&d.join("s0")),
+        path_str(&d.join("s1")),
+        "--out",
+        path_str(&merged),
+    ]);
+    let manifest = std::fs::read_to_string(merged.join("manifest.json")).unwrap();
+    assert!(
+        manifest.contains(&format!("\"code_fingerprint\": \"{fingerprint}\"")),
+        "{manifest}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

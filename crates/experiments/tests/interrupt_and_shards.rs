@@ -2,6 +2,7 @@
 //! CSVs; a run killed with SIGKILL or interrupted with SIGINT part-way and started again with the
 //! same command ends with the same bytes as an uninterrupted run.
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -101,12 +102,28 @@ fn saved_runs(dir: &Path) -> usize {
         .unwrap_or(0)
 }
 
-/// Starts a run, waits until `after` runs are saved, stops it with `stop`, and returns the folder.
+/// How long a stopped run may take to exit. A liveness bound, not a speed assertion: a SIGINT
+/// lets the runs in progress finish (at most one run of 1500 trials per thread here, well under a
+/// second in the test profile), so only a hung process passes it.
+const EXIT_BOUND: Duration = Duration::from_secs(10);
+
+/// How a stopped run ended.
+struct Stopped {
+    /// Its exit status.
+    status: std::process::ExitStatus,
+    /// What it printed on stderr.
+    stderr: String,
+    /// From the stop to the exit.
+    took: Duration,
+}
+
+/// Starts a run, waits until `after` runs are saved, stops it with `stop`, and waits (at most
+/// [`EXIT_BOUND`], else it is killed and the test fails) for it to exit.
 fn interrupted_run(
     dir: &Path,
     after: usize,
     stop: impl FnOnce(&mut std::process::Child),
-) -> std::process::ExitStatus {
+) -> Stopped {
     let mut child = deictic()
         .args([
             "run",
@@ -137,16 +154,41 @@ fn interrupted_run(
         std::thread::sleep(Duration::from_millis(2));
     }
     stop(&mut child);
-    child.wait().unwrap()
+    let stopped = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if stopped.elapsed() > EXIT_BOUND {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("the run did not exit within {EXIT_BOUND:?} of being stopped");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let took = stopped.elapsed();
+    // --quiet: stderr holds a few lines at most, so the pipe cannot fill and block the child.
+    let mut stderr = String::new();
+    child
+        .stderr
+        .take()
+        .expect("stderr is piped")
+        .read_to_string(&mut stderr)
+        .unwrap();
+    Stopped {
+        status,
+        stderr,
+        took,
+    }
 }
 
 fn resume_matches_uninterrupted(
     name: &str,
     after: usize,
     stop: impl FnOnce(&mut std::process::Child),
-) -> std::process::ExitStatus {
+) -> Stopped {
     let d = temp_dir(name);
-    let status = interrupted_run(&d.join("cut"), after, stop);
+    let stopped = interrupted_run(&d.join("cut"), after, stop);
     let saved = saved_runs(&d.join("cut"));
     assert!(
         saved >= after && saved < 40,
@@ -194,7 +236,7 @@ fn resume_matches_uninterrupted(
         "chunks are removed once assembled"
     );
     let _ = std::fs::remove_dir_all(&d);
-    status
+    stopped
 }
 
 /// A run index in 1..=12 drawn from the test's process id, so repeated test runs stop at
@@ -205,29 +247,43 @@ fn some_run_index() -> usize {
 
 #[test]
 fn a_run_killed_with_sigkill_resumes_to_the_same_bytes() {
-    let status = resume_matches_uninterrupted("sigkill", some_run_index(), |c| c.kill().unwrap());
-    assert!(!status.success());
+    let stopped = resume_matches_uninterrupted("sigkill", some_run_index(), |c| c.kill().unwrap());
+    assert!(!stopped.status.success());
+}
+
+/// Sends SIGINT (what Ctrl-C sends) to the child.
+fn sigint(child: &mut std::process::Child) {
+    let ok = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success(), "kill -INT failed");
 }
 
 #[test]
 fn a_run_interrupted_with_sigint_stops_says_how_to_resume_and_resumes() {
-    let d = temp_dir("sigint-message");
-    let mut child = None;
-    let status = interrupted_run(&d.join("cut"), some_run_index(), |c| {
-        let ok = Command::new("kill")
-            .args(["-INT", &c.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(ok.success());
-        child = Some(());
-    });
-    assert_eq!(status.code(), Some(1), "Ctrl-C is not success");
-    let _ = std::fs::remove_dir_all(&d);
-    let status = resume_matches_uninterrupted("sigint", some_run_index(), |c| {
-        Command::new("kill")
-            .args(["-INT", &c.id().to_string()])
-            .status()
-            .unwrap();
-    });
-    assert_eq!(status.code(), Some(1));
+    let stopped = resume_matches_uninterrupted("sigint", some_run_index(), sigint);
+    assert_eq!(
+        stopped.status.code(),
+        Some(1),
+        "Ctrl-C is not success; stderr: {}",
+        stopped.stderr
+    );
+    for needle in [
+        "interrupted:",
+        "of 40 runs are saved in",
+        "cut",
+        "run the same command again to resume",
+    ] {
+        assert!(
+            stopped.stderr.contains(needle),
+            "stderr should contain {needle:?}:\n{}",
+            stopped.stderr
+        );
+    }
+    assert!(
+        stopped.took < EXIT_BOUND,
+        "exited {:?} after SIGINT",
+        stopped.took
+    );
 }

@@ -412,7 +412,13 @@ fn check_out_folder(
     }
     if out.join("manifest.json").exists() {
         return match output::read_manifest(out) {
-            Ok(existing) if existing.config == *config => Ok(true),
+            Ok(existing) if existing.config == *config => {
+                match run::results_code_mismatch(&existing) {
+                    None => Ok(true),
+                    Some(_) if force => Ok(false),
+                    Some(why) => refuse(why),
+                }
+            }
             Ok(_) if force => Ok(false),
             Ok(_) => refuse("holds results of a different config".to_string()),
             Err(_) if force => Ok(false),
