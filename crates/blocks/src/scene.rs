@@ -218,37 +218,44 @@ impl Scene {
     }
 
     /// Number of blocks, held block included.
+    #[inline]
     pub fn n_blocks(&self) -> usize {
         self.colors.len()
     }
 
     /// Every block's color, indexed by block id.
+    #[inline]
     pub fn colors(&self) -> &[Color] {
         &self.colors
     }
 
     /// Whether some block of the scene (held or not) has color `color`.
+    #[inline]
     pub fn has_color(&self, color: Color) -> bool {
         self.present >> color as u8 & 1 == 1
     }
 
     /// The color of a block.
+    #[inline]
     pub fn color(&self, block: BlockId) -> Color {
         self.colors[block.0 as usize]
     }
 
     /// The stacks, left to right, each bottom to top.
+    #[inline]
     pub fn stacks(&self) -> &[Vec<BlockId>] {
         &self.stacks
     }
 
     /// The block in the hand, if any.
+    #[inline]
     pub fn held(&self) -> Option<BlockId> {
         self.held
     }
 
     /// Where a block is: `Some((stack index, height))` with height 0 on the table, or `None` if held
     /// (or not a block of this scene).
+    #[inline]
     pub fn position(&self, block: BlockId) -> Option<(usize, usize)> {
         match self.positions.get(block.0 as usize) {
             Some(&p) if p != HELD => Some((p.0 as usize, p.1 as usize)),
@@ -258,6 +265,7 @@ impl Scene {
 
     /// Whether `object` can take a block on top of it: the table always; a block if it is on top of
     /// its stack. The held block is not clear (nothing can be put on it).
+    #[inline]
     pub fn is_clear(&self, object: Object) -> bool {
         match object {
             Object::Table => true,
@@ -268,6 +276,7 @@ impl Scene {
     }
 
     /// The index of the stack whose top block is `block`, if it is a clear block on the table.
+    #[inline]
     fn clear_stack(&self, block: BlockId) -> Option<usize> {
         self.position(block)
             .filter(|&(i, h)| h + 1 == self.stacks[i].len())
@@ -275,6 +284,7 @@ impl Scene {
     }
 
     /// How many blocks are stacked on `block` (0 for the held block).
+    #[inline]
     pub fn blocks_above(&self, block: BlockId) -> usize {
         match self.position(block) {
             Some((i, h)) => self.stacks[i].len() - h - 1,
@@ -283,17 +293,20 @@ impl Scene {
     }
 
     /// The green block, if the scene has exactly one.
+    #[inline]
     pub fn green_block(&self) -> Option<BlockId> {
         (self.green != NO_GREEN).then_some(BlockId(self.green))
     }
 
     /// Whether the hand holds a green block: the goal of the paper's task.
+    #[inline]
     pub fn holds_green(&self) -> bool {
         self.held.is_some_and(|b| self.color(b) == Color::Green)
     }
 
     /// The difficulty class (blocks above the green block), or `None` if the scene has no single
     /// green block or the green block is held.
+    #[inline]
     pub fn difficulty_class(&self) -> Option<DifficultyClass> {
         let green = self.green_block()?;
         self.position(green)?;

@@ -41,6 +41,7 @@ impl Default for BlocksTask {
 
 /// Applies a physical action in place; returns whether it changed anything it tried to.
 /// A failed action leaves the scene unchanged.
+#[inline]
 pub fn apply(scene: &mut Scene, action: PhysicalAction) -> bool {
     match action {
         PhysicalAction::Grasp(o) => scene.grasp(o),
@@ -72,6 +73,7 @@ impl World for BlocksTask {
         apply(state, action);
     }
 
+    #[inline]
     fn reward(&self, state: &Scene) -> f64 {
         if state.holds_green() {
             self.goal_reward
@@ -80,6 +82,7 @@ impl World for BlocksTask {
         }
     }
 
+    #[inline]
     fn is_goal(&self, state: &Scene) -> bool {
         state.holds_green()
     }

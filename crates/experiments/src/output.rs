@@ -216,12 +216,15 @@ pub fn peak_rss_kib() -> u64 {
 
 /// `trials.csv` as bytes.
 pub fn trials_csv(records: &[TrialRecord]) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(TRIAL_HEADER).expect("in-memory write");
+    // Every field is a number or a plain column name, so no field needs quoting and the rows can
+    // be written directly (the same bytes as the csv crate writes; tested in records.rs).
+    let mut out = Vec::with_capacity(80 * (records.len() + 1));
+    out.extend_from_slice(TRIAL_HEADER.join(",").as_bytes());
+    out.push(b'\n');
     for r in records {
-        w.write_record(r.fields()).expect("in-memory write");
+        r.write_csv_row(&mut out);
     }
-    w.into_inner().expect("in-memory write")
+    out
 }
 
 /// `summary.csv` as bytes.
@@ -421,6 +424,32 @@ pub fn read_chain_bytes(bytes: &[u8], path: &Path) -> Result<Vec<ChainRecord>, O
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn trials_csv_writes_the_bytes_of_the_csv_crate() {
+        let records: Vec<TrialRecord> = (0..5u32)
+            .map(|i| TrialRecord {
+                run: i,
+                trial: 1000 * i,
+                class: (i % 4) as u8,
+                steps: 30 - i,
+                solved: i % 2 == 0,
+                optimal_steps: 9,
+                perceptual_actions: 123_456 * i,
+                updates: [i, 0, 10, 99],
+                overestimates: [1, 2, 3, 4],
+                suppressions: [0; 4],
+                labelled: [7, 70, 700, 7000],
+                inconsistent: [u32::MAX, 0, 1, 2],
+            })
+            .collect();
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(TRIAL_HEADER).unwrap();
+        for r in &records {
+            w.write_record(r.fields()).unwrap();
+        }
+        assert_eq!(trials_csv(&records), w.into_inner().unwrap());
+    }
 
     /// Every source file of the crates whose code decides the records is in the fingerprint, so a
     /// new file cannot change results without changing [`code_fingerprint`].

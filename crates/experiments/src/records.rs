@@ -37,6 +37,21 @@ pub struct TrialRecord {
     pub inconsistent: [u32; 4],
 }
 
+/// Appends the decimal digits of `n` to `out`.
+fn push_decimal(out: &mut Vec<u8>, mut n: u32) {
+    let mut digits = [0u8; 10];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&digits[i..]);
+}
+
 /// The header of `trials.csv`.
 pub const TRIAL_HEADER: [&str; 27] = [
     "run",
@@ -90,6 +105,40 @@ impl TrialRecord {
             f.extend(arr.iter().map(u32::to_string));
         }
         f
+    }
+
+    /// Appends the record as one CSV row (the [`TrialRecord::fields`] joined by commas, then a
+    /// newline) to `out`, without allocating a string per field: `trials.csv` of a full
+    /// reproduction has over a million rows.
+    pub fn write_csv_row(&self, out: &mut Vec<u8>) {
+        let head = [
+            self.run,
+            self.trial,
+            self.class as u32,
+            self.steps,
+            self.solved as u32,
+            self.optimal_steps,
+            self.perceptual_actions,
+        ];
+        let counts = [
+            &self.updates,
+            &self.overestimates,
+            &self.suppressions,
+            &self.labelled,
+            &self.inconsistent,
+        ];
+        let mut first = true;
+        for n in head
+            .into_iter()
+            .chain(counts.into_iter().flatten().copied())
+        {
+            if !first {
+                out.push(b',');
+            }
+            first = false;
+            push_decimal(out, n);
+        }
+        out.push(b'\n');
     }
 
     /// Parses one CSV row in [`TRIAL_HEADER`] order.
@@ -333,6 +382,21 @@ mod tests {
         assert!((rows[1].inconsistency - 4.0 / 32.0).abs() < 1e-12);
         assert_eq!(rows[2].updates, 0);
         assert_eq!(rows[2].overestimation, 0.0);
+    }
+
+    #[test]
+    fn a_csv_row_is_its_fields_joined_by_commas() {
+        let mut r = rec(4_294_967_295, 0, 3, 10, false);
+        r.updates = [0, 9, 10, 99];
+        r.inconsistent = [100, 1_000_000, 7, 4_000_000_000];
+        for r in [r, rec(3, 7, 2, 11, true)] {
+            let mut row = Vec::new();
+            r.write_csv_row(&mut row);
+            assert_eq!(
+                String::from_utf8(row).unwrap(),
+                format!("{}\n", r.fields().join(","))
+            );
+        }
     }
 
     #[test]

@@ -32,9 +32,12 @@ impl Hasher for StateHasher {
 /// hash map.
 pub const DENSE_STATES: u32 = 1 << 20;
 
-/// States per page of the direct index (pages are allocated on first use, so a run that sees a
-/// few hundred states zeroes a few hundred KiB, not the 4 MiB of one flat index).
-const PAGE_BITS: u32 = 10;
+/// log2 of the states per page of the direct index. Pages are allocated on first use, so a run
+/// that sees a few hundred states zeroes tens of KiB, not the 4 MiB of one flat index. With 64
+/// states per page, the 960 internal states of the 4-block task fill 173 pages (43 KiB) and the
+/// directory takes 64 KiB: small enough for the allocator to reuse between runs instead of
+/// mapping fresh pages (with 1024 per page, page faults were 10 % of a `deictic run lion`).
+const PAGE_BITS: u32 = 6;
 const PAGE_MASK: usize = (1 << PAGE_BITS) - 1;
 /// Pages in the directory.
 const DIRECTORY: usize = (DENSE_STATES >> PAGE_BITS) as usize;
@@ -60,7 +63,10 @@ impl QTable {
         Self {
             n_actions,
             initial,
-            directory: Box::new([0; DIRECTORY]),
+            directory: vec![0; DIRECTORY]
+                .into_boxed_slice()
+                .try_into()
+                .expect("DIRECTORY entries"),
             pages: Vec::new(),
             rows: HashMap::default(),
             values: Vec::new(),

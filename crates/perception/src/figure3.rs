@@ -369,6 +369,7 @@ impl Figure3 {
     }
 
     /// The first block of `color` in scan order, if any.
+    #[inline]
     pub fn find_color(&self, scene: &Scene, color: Color) -> Option<BlockId> {
         // Plain loops: the `flat_map` iterator chain cost about twice as many instructions.
         let colors = scene.colors();
@@ -391,6 +392,7 @@ impl Figure3 {
 
     /// Where a marker goes for `target`, moving along the stack of `reference`; `None` if the
     /// action fails (the binding then stays).
+    #[inline]
     fn retarget(&self, scene: &Scene, target: Target, reference: Object) -> Option<Object> {
         match target {
             Target::Table => Some(Object::Table),
@@ -439,10 +441,12 @@ impl SensoryMotor<Scene> for Figure3 {
     type Config = Bindings;
     type External = PhysicalAction;
 
+    #[inline]
     fn n_overt(&self) -> usize {
         8
     }
 
+    #[inline]
     fn n_perceptual(&self) -> usize {
         6
     }
@@ -457,6 +461,7 @@ impl SensoryMotor<Scene> for Figure3 {
 
     /// `Self::observe(state, config).encode()`, computed without the intermediate
     /// [`Observation`] (each marker's position is read once); the hot path of every learner.
+    #[inline]
     fn perceive(&self, state: &Scene, config: &Bindings) -> InternalState {
         let (action, pa) = marker_bits(state, config.action);
         let (attention, pt) = marker_bits(state, config.attention);
@@ -477,6 +482,7 @@ impl SensoryMotor<Scene> for Figure3 {
         )
     }
 
+    #[inline]
     fn configure(&self, state: &Scene, action: InternalAction, config: &Bindings) -> Bindings {
         let Some(&Some(target)) = TARGETS.get(action.index()) else {
             return *config;
@@ -498,6 +504,7 @@ impl SensoryMotor<Scene> for Figure3 {
         next
     }
 
+    #[inline]
     fn motor(&self, action: InternalAction, config: &Bindings) -> PhysicalAction {
         match Figure3Action::from_internal(action) {
             Some(Figure3Action::Grasp) => PhysicalAction::Grasp(config.action),
