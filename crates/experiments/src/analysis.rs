@@ -24,13 +24,36 @@ pub fn first_window(n_trials: u32) -> Range<u32> {
     0..n_trials.min(10)
 }
 
-/// Groups records by run.
-fn by_run(records: &[TrialRecord]) -> BTreeMap<u32, Vec<&TrialRecord>> {
-    let mut m: BTreeMap<u32, Vec<&TrialRecord>> = BTreeMap::new();
-    for r in records {
-        m.entry(r.run).or_default().push(r);
+/// Groups records by run, in run order, keeping in each group only the records in `window`
+/// (every run has a group, possibly empty). Records as written (sorted by run, then trial) are
+/// split by bisection; others go through a map. A report calls this dozens of times on up to a million
+/// records (`lion-long`), so filtering first and not building a map matter.
+fn by_run<'a>(records: &'a [TrialRecord], window: &Range<u32>) -> Vec<Vec<&'a TrialRecord>> {
+    let in_order = records
+        .windows(2)
+        .all(|w| (w[0].run, w[0].trial) < (w[1].run, w[1].trial));
+    if in_order {
+        // Each run is a contiguous slice sorted by trial: find it and its window by bisection.
+        let mut groups = Vec::new();
+        let mut rest = records;
+        while let Some(first) = rest.first() {
+            let (run, tail) = rest.split_at(rest.partition_point(|r| r.run == first.run));
+            let lo = run.partition_point(|r| r.trial < window.start);
+            let hi = run.partition_point(|r| r.trial < window.end).max(lo);
+            groups.push(run[lo..hi].iter().collect());
+            rest = tail;
+        }
+        groups
+    } else {
+        let mut m: BTreeMap<u32, Vec<&TrialRecord>> = BTreeMap::new();
+        for r in records {
+            let group = m.entry(r.run).or_default();
+            if window.contains(&r.trial) {
+                group.push(r);
+            }
+        }
+        m.into_values().collect()
     }
-    m
 }
 
 /// Per run, the mean of `f` over the run's trials in `window` (and of class `class`, if given);
@@ -41,10 +64,10 @@ pub fn window_estimate(
     class: Option<u8>,
     f: impl Fn(&TrialRecord) -> f64,
 ) -> Estimate {
-    let per_run = by_run(records).into_values().filter_map(|recs| {
+    let per_run = by_run(records, &window).into_iter().filter_map(|recs| {
         let sel: Vec<f64> = recs
             .iter()
-            .filter(|r| window.contains(&r.trial) && class.is_none_or(|c| r.class == c))
+            .filter(|r| class.is_none_or(|c| r.class == c))
             .map(|r| f(r))
             .collect();
         (!sel.is_empty()).then(|| sel.iter().sum::<f64>() / sel.len() as f64)
@@ -60,9 +83,9 @@ fn per_run_ratio(
     numerator: impl Fn(&TrialRecord) -> u32,
     denominator: impl Fn(&TrialRecord) -> u32,
 ) -> Estimate {
-    let per_run = by_run(records).into_values().filter_map(|recs| {
+    let per_run = by_run(records, &window).into_iter().filter_map(|recs| {
         let (mut num, mut den) = (0u64, 0u64);
-        for r in recs.iter().filter(|r| window.contains(&r.trial)) {
+        for r in &recs {
             num += numerator(r) as u64;
             den += denominator(r) as u64;
         }
@@ -180,6 +203,38 @@ pub fn chain_policy_instability(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn runs_are_grouped_the_same_in_file_order_and_shuffled() {
+        let mut records: Vec<TrialRecord> = (0..4)
+            .flat_map(|run| (0..50).map(move |t| rec(run, t, (t % 4) as u8, 3 + (run * t) % 29)))
+            .collect();
+        records.retain(|r| !(r.run == 2 && r.trial >= 40)); // a run with a short tail
+        let windows = [0..10, 40..50, 45..200, 60..70, 0..50];
+        let estimate = |recs: &[TrialRecord], w: Range<u32>| {
+            let e = window_estimate(recs, w.clone(), None, |r| r.steps as f64);
+            (
+                e.mean,
+                e.n,
+                per_run_ratio(recs, w, |r| r.steps, |r| r.trial).n,
+            )
+        };
+        let in_order: Vec<_> = windows
+            .iter()
+            .map(|w| estimate(&records, w.clone()))
+            .collect();
+        let mut shuffled = records.clone();
+        shuffled.reverse();
+        shuffled.swap(3, 77);
+        let reordered: Vec<_> = windows
+            .iter()
+            .map(|w| estimate(&shuffled, w.clone()))
+            .collect();
+        assert_eq!(in_order, reordered);
+        assert_eq!(in_order[1].1, 3, "run 2 has no trial in 40..50");
+        assert_eq!(in_order[3].1, 0);
+        assert_eq!(by_run(&records, &(0..50)).len(), 4);
+    }
 
     fn rec(run: u32, trial: u32, class: u8, steps: u32) -> TrialRecord {
         TrialRecord {

@@ -238,19 +238,30 @@ pub fn summary_csv(rows: &[SummaryRow]) -> Vec<u8> {
 
 /// `chain.csv` as bytes: run, trial, steps, then v_t and greedy_t for each trajectory step t.
 pub fn chain_csv(records: &[ChainRecord]) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
+    use std::io::Write as _;
+    // Numbers need no quoting, so rows are formatted straight into the buffer (the bytes of the
+    // csv crate's writer, without a String per field; tested below).
     let len = records.first().map_or(0, |r| r.values.len());
-    let mut header = vec!["run".to_string(), "trial".to_string(), "steps".to_string()];
-    header.extend((0..len).map(|t| format!("v_{t}")));
-    header.extend((0..len).map(|t| format!("greedy_{t}")));
-    w.write_record(&header).expect("in-memory write");
-    for r in records {
-        let mut row = vec![r.run.to_string(), r.trial.to_string(), r.steps.to_string()];
-        row.extend(r.values.iter().map(|v| format!("{v}")));
-        row.extend(r.greedy.iter().map(|g| g.to_string()));
-        w.write_record(&row).expect("in-memory write");
+    let mut out = Vec::with_capacity(16 * (3 + 2 * len) * (records.len() + 1));
+    out.extend_from_slice(b"run,trial,steps");
+    for t in 0..len {
+        write!(out, ",v_{t}").expect("in-memory write");
     }
-    w.into_inner().expect("in-memory write")
+    for t in 0..len {
+        write!(out, ",greedy_{t}").expect("in-memory write");
+    }
+    out.push(b'\n');
+    for r in records {
+        write!(out, "{},{},{}", r.run, r.trial, r.steps).expect("in-memory write");
+        for v in &r.values {
+            write!(out, ",{v}").expect("in-memory write");
+        }
+        for g in &r.greedy {
+            write!(out, ",{g}").expect("in-memory write");
+        }
+        out.push(b'\n');
+    }
+    out
 }
 
 /// What a finished run produced.
@@ -349,6 +360,9 @@ pub fn read_trials(dir: &Path, manifest: &Manifest) -> Result<Vec<TrialRecord>, 
 
 /// Parses trial records in `trials.csv` format (`path` names the source in errors).
 pub fn read_trials_bytes(bytes: &[u8], path: &Path) -> Result<Vec<TrialRecord>, OutputError> {
+    if let Some(records) = read_trials_as_written(bytes) {
+        return Ok(records);
+    }
     let path = path.to_path_buf();
     let mut r = csv::Reader::from_reader(bytes);
     let header_ok = r
@@ -376,6 +390,33 @@ pub fn read_trials_bytes(bytes: &[u8], path: &Path) -> Result<Vec<TrialRecord>, 
         );
     }
     Ok(out)
+}
+
+/// The fast path of [`read_trials_bytes`]: a file exactly as [`trials_csv`] writes it (the header,
+/// then rows of plain numbers, each ending in a newline). `None` for anything else, which then
+/// goes through the csv reader (and its error messages). A report reads a million rows for
+/// `lion-long`; the csv reader took a quarter of its time.
+fn read_trials_as_written(bytes: &[u8]) -> Option<Vec<TrialRecord>> {
+    let header = TRIAL_HEADER.join(",");
+    let rows = bytes.strip_prefix(header.as_bytes())?.strip_prefix(b"\n")?;
+    let rows = std::str::from_utf8(rows).ok()?;
+    if !rows.is_empty() && !rows.ends_with('\n') {
+        return None; // a cut-off last row could still parse, as smaller numbers
+    }
+    let mut out = Vec::with_capacity(rows.len() / 64);
+    let mut fields = [""; TRIAL_HEADER.len()];
+    for line in rows.split_terminator('\n') {
+        let mut n = 0;
+        for f in line.split(',') {
+            *fields.get_mut(n)? = f;
+            n += 1;
+        }
+        if n != fields.len() {
+            return None;
+        }
+        out.push(TrialRecord::from_fields(&fields).ok()?);
+    }
+    Some(out)
 }
 
 /// Reads `chain.csv` of a result folder.
@@ -426,6 +467,39 @@ mod tests {
     use super::*;
 
     #[test]
+    fn chain_csv_writes_the_bytes_of_the_csv_crate() {
+        let records: Vec<ChainRecord> = (0..4u32)
+            .map(|i| ChainRecord {
+                run: i,
+                trial: 7 * i,
+                steps: 6 + i,
+                values: vec![0.0, -1.5, 1310.72 * i as f64, 1e-7, 2048.0 / 3.0, 4e21],
+                greedy: vec![0, 1, 1, 0, 1, i as u8],
+            })
+            .collect();
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let mut header = vec!["run".to_string(), "trial".to_string(), "steps".to_string()];
+        header.extend((0..6).map(|t| format!("v_{t}")));
+        header.extend((0..6).map(|t| format!("greedy_{t}")));
+        w.write_record(&header).unwrap();
+        for r in &records {
+            let mut row = vec![r.run.to_string(), r.trial.to_string(), r.steps.to_string()];
+            row.extend(r.values.iter().map(|v| format!("{v}")));
+            row.extend(r.greedy.iter().map(|g| g.to_string()));
+            w.write_record(&row).unwrap();
+        }
+        let bytes = w.into_inner().unwrap();
+        assert_eq!(chain_csv(&records), bytes);
+        assert_eq!(chain_csv(&[]), csv_of_empty_chain());
+    }
+
+    fn csv_of_empty_chain() -> Vec<u8> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(["run", "trial", "steps"]).unwrap();
+        w.into_inner().unwrap()
+    }
+
+    #[test]
     fn trials_csv_writes_the_bytes_of_the_csv_crate() {
         let records: Vec<TrialRecord> = (0..5u32)
             .map(|i| TrialRecord {
@@ -448,7 +522,19 @@ mod tests {
         for r in &records {
             w.write_record(r.fields()).unwrap();
         }
-        assert_eq!(trials_csv(&records), w.into_inner().unwrap());
+        let bytes = w.into_inner().unwrap();
+        assert_eq!(trials_csv(&records), bytes);
+        // Read back by the fast path and by the csv reader alike.
+        assert_eq!(read_trials_as_written(&bytes).unwrap(), records);
+        let crlf = String::from_utf8(bytes.clone())
+            .unwrap()
+            .replace('\n', "\r\n");
+        assert!(read_trials_as_written(crlf.as_bytes()).is_none());
+        let path = Path::new("trials.csv");
+        assert_eq!(read_trials_bytes(crlf.as_bytes(), path).unwrap(), records);
+        let truncated = &bytes[..bytes.len() - 5];
+        assert!(read_trials_as_written(truncated).is_none());
+        assert!(read_trials_bytes(truncated, path).is_err());
     }
 
     /// Every source file of the crates whose code decides the records is in the fingerprint, so a
