@@ -233,12 +233,32 @@ fn reproduce(args: &[String]) -> Result<()> {
         }
     }
     run(deictic(&["report".to_string(), out.display().to_string()]))?;
+    let resources = out.join("resources.json");
+    let peak = std::fs::read_to_string(&resources)
+        .ok()
+        .and_then(|json| top_level_number(&json, "peak_rss_kib"));
     println!(
-        "reproduction finished in {:.0} s: open {}",
+        "reproduction finished in {:.0} s{}: open {}",
         start.elapsed().as_secs_f64(),
+        peak.map_or(String::new(), |kib| format!(
+            ", peak memory {:.0} MiB ({})",
+            kib / 1024.0,
+            resources.display()
+        )),
         out.join("report.md").display()
     );
     Ok(())
+}
+
+/// The number after the last `"key":` in a JSON text (xtask has no JSON parser; the top-level
+/// `peak_rss_kib` of `resources.json` is its last field).
+fn top_level_number(json: &str, key: &str) -> Option<f64> {
+    let at = json.rfind(&format!("\"{key}\":"))? + key.len() + 3;
+    let rest = json[at..].trim_start();
+    let end = rest
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(rest.len());
+    rest[..end].parse().ok()
 }
 
 fn main() -> ExitCode {
@@ -283,5 +303,18 @@ fn task() -> Result<()> {
             eprintln!("error: unknown task {other:?}; run `cargo xtask` to list the tasks");
             std::process::exit(2);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::top_level_number;
+
+    #[test]
+    fn the_top_level_peak_is_read_not_an_experiments_or_the_reports() {
+        let json = r#"{"experiments": [{"name": "lion", "peak_rss_kib": 5}],
+            "report_peak_rss_kib": 7, "peak_rss_kib": 496896}"#;
+        assert_eq!(top_level_number(json, "peak_rss_kib"), Some(496896.0));
+        assert_eq!(top_level_number("{}", "peak_rss_kib"), None);
     }
 }

@@ -832,7 +832,71 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     let path = dir.join("report.md");
     write_atomic(&path, md.as_bytes())?;
     written.push(path);
+    let path = dir.join(RESOURCES_FILE);
+    let resources = Resources::of(exps.values().map(|e| &e.manifest));
+    let json = serde_json::to_vec_pretty(&resources).expect("plain data serializes");
+    write_atomic(&path, &json)?;
+    written.push(path);
     Ok(written)
+}
+
+/// The file `deictic report DIR` writes beside `report.md` with the resources of the whole
+/// reproduction.
+pub const RESOURCES_FILE: &str = "resources.json";
+
+/// What one experiment of a reproduction took, from its manifest.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct ExperimentResources {
+    /// The experiment.
+    pub name: String,
+    /// Wall time of its run in seconds.
+    pub wall_time_s: f64,
+    /// Worker threads of its run.
+    pub threads: usize,
+    /// Peak resident memory of its `deictic run` process, in KiB (0 if unknown).
+    pub peak_rss_kib: u64,
+}
+
+/// The resources of a whole reproduction (every experiment in a folder, then its report): the
+/// experiments' own figures from their manifests, and the report process's peak memory measured
+/// after the report was written. The processes run one after another, so the peak of the
+/// reproduction is the largest of them.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Resources {
+    /// Per experiment, in folder order.
+    pub experiments: Vec<ExperimentResources>,
+    /// Sum of the experiments' wall times, in seconds.
+    pub experiments_wall_time_s: f64,
+    /// Peak resident memory of the `deictic report` process, in KiB (0 if unknown).
+    pub report_peak_rss_kib: u64,
+    /// The largest peak of any process of the reproduction, in KiB.
+    pub peak_rss_kib: u64,
+}
+
+impl Resources {
+    /// The resources of the experiments with these manifests, and of this (report) process now.
+    fn of<'a>(manifests: impl Iterator<Item = &'a Manifest>) -> Self {
+        let experiments: Vec<ExperimentResources> = manifests
+            .map(|m| ExperimentResources {
+                name: m.name.clone(),
+                wall_time_s: m.wall_time_s,
+                threads: m.threads,
+                peak_rss_kib: m.peak_rss_kib,
+            })
+            .collect();
+        let report_peak_rss_kib = crate::output::peak_rss_kib();
+        Self {
+            experiments_wall_time_s: experiments.iter().map(|e| e.wall_time_s).sum(),
+            peak_rss_kib: experiments
+                .iter()
+                .map(|e| e.peak_rss_kib)
+                .chain([report_peak_rss_kib])
+                .max()
+                .unwrap_or(0),
+            experiments,
+            report_peak_rss_kib,
+        }
+    }
 }
 
 #[cfg(test)]

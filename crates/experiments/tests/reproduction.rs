@@ -108,6 +108,19 @@ fn a_quick_reproduction_reports_all_ten_claims() {
         assert!(written.contains(&p), "{fig} not written");
         assert!(std::fs::read_to_string(&p).unwrap().starts_with("<svg"));
     }
+    // The resources of the whole reproduction, one entry per experiment, peak memory measured.
+    let resources: deictic_experiments::report::Resources =
+        serde_json::from_slice(&std::fs::read(dir.join("resources.json")).unwrap()).unwrap();
+    assert_eq!(resources.experiments.len(), named_experiments().len());
+    assert!(
+        resources.peak_rss_kib > 0,
+        "peak memory is measured on Linux"
+    );
+    assert!(resources.peak_rss_kib >= resources.report_peak_rss_kib);
+    assert!(resources
+        .experiments
+        .iter()
+        .all(|e| e.peak_rss_kib <= resources.peak_rss_kib && e.wall_time_s > 0.0));
     // The exact consistency analysis of the 4-block task is reported, with assumption 1's outcome.
     assert!(report.contains("## Consistency, computed exactly (Section 3)"));
     assert!(report.contains("1582 world states"));
