@@ -16,7 +16,7 @@ use crate::output::{
     chain_csv, code_fingerprint, read_chain_bytes, read_trials_bytes, trials_csv, write_atomic,
     write_atomic_with, write_results, Manifest, OutputError, RunData,
 };
-use crate::runner::{run_blocks_run, run_chain_run, DecisionLabels};
+use crate::runner::{run_blocks_run_until, run_chain_run_until, DecisionLabels};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -342,17 +342,24 @@ pub fn run_and_write_with(
                 if INTERRUPTED.load(Ordering::SeqCst) {
                     return Ok(());
                 }
+                // Checked before every trial: Ctrl-C does not wait for the rest of a long run.
                 let data = match config.task {
-                    TaskConfig::Blocks { .. } => {
-                        RunData::Blocks(run_blocks_run(config, run, labels.as_ref(), &done_trials))
-                    }
+                    TaskConfig::Blocks { .. } => run_blocks_run_until(
+                        config,
+                        run,
+                        labels.as_ref(),
+                        &done_trials,
+                        &INTERRUPTED,
+                    )
+                    .map(RunData::Blocks),
                     TaskConfig::Chain { .. } => {
-                        RunData::Chain(run_chain_run(config, run, &done_trials))
+                        run_chain_run_until(config, run, &done_trials, &INTERRUPTED)
+                            .map(RunData::Chain)
                     }
                 };
-                if INTERRUPTED.load(Ordering::SeqCst) {
-                    return Ok(()); // abandoned: it may have been cut short in spirit; rerun it
-                }
+                let Some(data) = data.filter(|_| !INTERRUPTED.load(Ordering::SeqCst)) else {
+                    return Ok(()); // abandoned (stopped part-way, or just as it ended): rerun it
+                };
                 write_atomic_with(&chunk_path(out, run), &chunk_bytes(&data), false)?;
                 fresh
                     .lock()

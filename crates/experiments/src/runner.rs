@@ -22,7 +22,7 @@ use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::hash::BuildHasherDefault;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{OnceLock, RwLock};
 
 /// The generator of run `run` under master seed `seed` (SplitMix64 of both, then PCG).
@@ -311,6 +311,19 @@ pub fn run_blocks_run(
     labels: Option<&DecisionLabels>,
     progress: &AtomicU64,
 ) -> Vec<TrialRecord> {
+    run_blocks_run_until(config, run, labels, progress, &AtomicBool::new(false))
+        .expect("never stopped")
+}
+
+/// [`run_blocks_run`] that checks `stop` before each trial and gives up (`None`) once it is set,
+/// so an interrupt does not wait for the rest of a long run.
+pub fn run_blocks_run_until(
+    config: &ExperimentConfig,
+    run: u32,
+    labels: Option<&DecisionLabels>,
+    progress: &AtomicU64,
+    stop: &AtomicBool,
+) -> Option<Vec<TrialRecord>> {
     let BlocksRun {
         mut rng,
         task,
@@ -322,6 +335,9 @@ pub fn run_blocks_run(
     let mut report = TrialReport::default();
     let mut records = Vec::with_capacity(config.trials as usize);
     for trial in 0..config.trials {
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
         env.reset(&mut rng);
         let class = env
             .state()
@@ -365,7 +381,7 @@ pub fn run_blocks_run(
         records.push(rec);
         progress.fetch_add(1, Ordering::Relaxed);
     }
-    records
+    Some(records)
 }
 
 /// Runs the given runs of a blocks experiment on a pool of `threads` threads; records in run order.
@@ -410,6 +426,16 @@ pub fn run_chain_run(
     run: u32,
     progress: &AtomicU64,
 ) -> Vec<ChainRecord> {
+    run_chain_run_until(config, run, progress, &AtomicBool::new(false)).expect("never stopped")
+}
+
+/// [`run_chain_run`] that checks `stop` before each trial and gives up (`None`) once it is set.
+pub fn run_chain_run_until(
+    config: &ExperimentConfig,
+    run: u32,
+    progress: &AtomicU64,
+    stop: &AtomicBool,
+) -> Option<Vec<ChainRecord>> {
     let TaskConfig::Chain {
         length,
         aliased,
@@ -447,6 +473,9 @@ pub fn run_chain_run(
         })
         .collect();
     for trial in 0..config.trials {
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
         env.reset(&mut rng);
         learner.run_trial(&mut env, limits, &mut rng, &mut report);
         let values = internal.iter().map(|&s| learner.state_value(s)).collect();
@@ -464,7 +493,7 @@ pub fn run_chain_run(
         });
         progress.fetch_add(1, Ordering::Relaxed);
     }
-    out
+    Some(out)
 }
 
 /// Runs the given runs of a chain experiment on `threads` threads; records in run order.

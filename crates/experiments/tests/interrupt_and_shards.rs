@@ -287,3 +287,60 @@ fn a_run_interrupted_with_sigint_stops_says_how_to_resume_and_resumes() {
         stopped.took
     );
 }
+
+/// Ctrl-C stops a long run part-way (the stop flag is checked before every trial): one run of
+/// two million trials would take minutes, but the program exits within [`EXIT_BOUND`] of the
+/// signal, saving nothing and saying how to resume.
+#[test]
+fn sigint_stops_a_long_run_part_way_through_its_trials() {
+    let dir = temp_dir("sigint-long");
+    let mut child = deictic()
+        .args([
+            "run",
+            "lion",
+            "--runs",
+            "1",
+            "--trials",
+            "2000000",
+            "--threads",
+            "1",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "two million trials ended within 1.5 s"
+    );
+    sigint(&mut child);
+    let stopped = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if stopped.elapsed() > EXIT_BOUND {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("a long run did not stop within {EXIT_BOUND:?} of Ctrl-C");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let mut stderr = String::new();
+    child
+        .stderr
+        .take()
+        .expect("stderr is piped")
+        .read_to_string(&mut stderr)
+        .unwrap();
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("interrupted: 0 of 1 runs are saved"),
+        "{stderr}"
+    );
+    assert_eq!(saved_runs(&dir), 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
