@@ -7,6 +7,7 @@
 use crate::config::ExperimentConfig;
 use crate::records::{summarize, SummaryRow, TrialRecord, TRIAL_HEADER};
 use crate::runner::ChainRecord;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs;
@@ -218,14 +219,28 @@ pub fn peak_rss_kib() -> u64 {
 pub fn trials_csv(records: &[TrialRecord]) -> Vec<u8> {
     // Every field is a number or a plain column name, so no field needs quoting and the rows can
     // be written directly (the same bytes as the csv crate writes; tested in records.rs).
-    let mut out = Vec::with_capacity(80 * (records.len() + 1));
+    let parts: Vec<Vec<u8>> = records
+        .par_chunks(ROWS_PER_TASK)
+        .map(|chunk| {
+            let mut part = Vec::with_capacity(80 * chunk.len());
+            for r in chunk {
+                r.write_csv_row(&mut part);
+            }
+            part
+        })
+        .collect();
+    let mut out = Vec::with_capacity(80 + parts.iter().map(Vec::len).sum::<usize>());
     out.extend_from_slice(TRIAL_HEADER.join(",").as_bytes());
     out.push(b'\n');
-    for r in records {
-        r.write_csv_row(&mut out);
+    for part in parts {
+        out.extend_from_slice(&part);
     }
     out
 }
+
+/// Rows formatted per parallel task by [`trials_csv`] and [`chain_csv`] (in order, so the bytes do
+/// not depend on the number of threads).
+const ROWS_PER_TASK: usize = 8192;
 
 /// `summary.csv` as bytes.
 pub fn summary_csv(rows: &[SummaryRow]) -> Vec<u8> {
@@ -251,15 +266,25 @@ pub fn chain_csv(records: &[ChainRecord]) -> Vec<u8> {
         write!(out, ",greedy_{t}").expect("in-memory write");
     }
     out.push(b'\n');
-    for r in records {
-        write!(out, "{},{},{}", r.run, r.trial, r.steps).expect("in-memory write");
-        for v in &r.values {
-            write!(out, ",{v}").expect("in-memory write");
-        }
-        for g in &r.greedy {
-            write!(out, ",{g}").expect("in-memory write");
-        }
-        out.push(b'\n');
+    let parts: Vec<Vec<u8>> = records
+        .par_chunks(ROWS_PER_TASK)
+        .map(|chunk| {
+            let mut part = Vec::with_capacity(16 * (3 + 2 * len) * chunk.len());
+            for r in chunk {
+                write!(part, "{},{},{}", r.run, r.trial, r.steps).expect("in-memory write");
+                for v in &r.values {
+                    write!(part, ",{v}").expect("in-memory write");
+                }
+                for g in &r.greedy {
+                    write!(part, ",{g}").expect("in-memory write");
+                }
+                part.push(b'\n');
+            }
+            part
+        })
+        .collect();
+    for part in parts {
+        out.extend_from_slice(&part);
     }
     out
 }
@@ -282,25 +307,32 @@ pub fn write_results(
 ) -> Result<Manifest, OutputError> {
     fs::create_dir_all(dir).map_err(io_err(dir))?;
     let mut files = BTreeMap::new();
-    let mut put = |name: &str, bytes: Vec<u8>| -> Result<(), OutputError> {
-        files.insert(name.to_string(), checksum(&bytes));
+    let mut put = |name: &str, (bytes, sum): (Vec<u8>, String)| -> Result<(), OutputError> {
+        files.insert(name.to_string(), sum);
         write_atomic(&dir.join(name), &bytes)
     };
-    put("config.toml", config.to_toml().into_bytes())?;
+    let summed = |bytes: Vec<u8>| {
+        let sum = checksum(&bytes);
+        (bytes, sum)
+    };
+    put("config.toml", summed(config.to_toml().into_bytes()))?;
+    // The data files and the summary are formatted (and checksummed) in parallel, on the pool of
+    // the caller (`--threads`): for `lion-long` this was most of the serial tail of a run.
     let internal_actions = match data {
         RunData::Blocks(records) => {
-            put("trials.csv", trials_csv(records))?;
-            put(
-                "summary.csv",
-                summary_csv(&summarize(records, config.trials)),
-            )?;
+            let (trials, summary) = rayon::join(
+                || summed(trials_csv(records)),
+                || summed(summary_csv(&summarize(records, config.trials))),
+            );
+            put("trials.csv", trials)?;
+            put("summary.csv", summary)?;
             records
                 .iter()
                 .map(|r| (r.steps + r.perceptual_actions) as u64)
                 .sum()
         }
         RunData::Chain(records) => {
-            put("chain.csv", chain_csv(records))?;
+            put("chain.csv", summed(chain_csv(records)))?;
             records.iter().map(|r| r.steps as u64).sum()
         }
     };

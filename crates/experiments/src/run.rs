@@ -408,13 +408,9 @@ pub fn run_and_write_with(
         parts.push(part);
     }
     let data = join(parts, config);
-    let manifest = write_results(
-        out,
-        config,
-        &data,
-        start.elapsed().as_secs_f64(),
-        options.threads,
-    )?;
+    let wall_time_s = start.elapsed().as_secs_f64();
+    let manifest =
+        pool.install(|| write_results(out, config, &data, wall_time_s, options.threads))?;
     let _ = std::fs::remove_dir_all(&runs_dir);
     Ok(Some(manifest))
 }
