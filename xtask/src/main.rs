@@ -232,7 +232,11 @@ fn reproduce(args: &[String]) -> Result<()> {
             return Err(e);
         }
     }
-    run(deictic(&["report".to_string(), out.display().to_string()]))?;
+    let mut report = vec!["report".to_string(), out.display().to_string()];
+    if let Some(t) = &threads {
+        report.extend(["--threads".to_string(), t.clone()]);
+    }
+    run(deictic(&report))?;
     let resources = out.join("resources.json");
     let peak = std::fs::read_to_string(&resources)
         .ok()

@@ -475,6 +475,12 @@ fn bad_numbers_on_the_command_line_name_the_argument_and_the_range() {
         2,
         &["--trial 1000", "0..1000"],
     );
+    refused(
+        &d,
+        &["report", o, "--threads", "0"],
+        2,
+        &["--threads", "'0'", "1..=1024"],
+    );
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&d);
 }

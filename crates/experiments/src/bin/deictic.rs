@@ -9,7 +9,7 @@
 //! interrupt. Every bad value is refused before anything is written. docs/reliability.md has the
 //! list. This program holds no experiment logic.
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Object, Scene};
 use deictic_experiments::config::{MAX_RUNS, MAX_SEED, MAX_TRIALS};
@@ -65,6 +65,9 @@ enum Command {
     Report {
         /// A result folder (with manifest.json), or a folder holding several.
         dir: PathBuf,
+        /// Worker threads (default: all cores). The report does not depend on it.
+        #[arg(long, allow_negative_numbers = true, value_parser = parse_threads)]
+        threads: Option<usize>,
     },
     /// The exact consistency analysis of Section 3 for a task: `chain` or `blocks`.
     Consistency {
@@ -301,11 +304,21 @@ fn run(cli: Cli) -> Result<()> {
                 out.display()
             );
         }
-        Command::Report { dir } => {
-            let written = report::report_dir(&dir).map_err(|e| match e {
-                report::ReportError::Input(m) => anyhow::Error::from(BadInput(m)),
-                other => anyhow::Error::from(other),
-            })?;
+        Command::Report { dir, threads } => {
+            let threads = match threads {
+                Some(t) => t,
+                None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            };
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .context("starting the report's threads")?;
+            let written = pool
+                .install(|| report::report_dir(&dir))
+                .map_err(|e| match e {
+                    report::ReportError::Input(m) => anyhow::Error::from(BadInput(m)),
+                    other => anyhow::Error::from(other),
+                })?;
             for path in written {
                 say!("wrote {}", path.display());
             }
