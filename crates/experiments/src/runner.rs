@@ -82,6 +82,21 @@ impl Learner for AnyLearner {
         }
     }
 
+    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    ) {
+        match self {
+            AnyLearner::Lion(l) => l.run_greedy_trial(env, limits, rng, report),
+            AnyLearner::PlainQ(l) => l.run_greedy_trial(env, limits, rng, report),
+            AnyLearner::Variance(l) => l.run_greedy_trial(env, limits, rng, report),
+            AnyLearner::Random(l) => l.run_greedy_trial(env, limits, rng, report),
+        }
+    }
+
     fn table(&self) -> Option<&QTable> {
         match self {
             AnyLearner::Lion(l) => l.table(),

@@ -24,6 +24,9 @@ pub(crate) struct CycleSettings {
     pub alpha: f64,
     pub ties: TieBreak,
     pub keep_snapshots: bool,
+    /// Whether the perceptual actions' values are updated (false in a greedy evaluation trial,
+    /// which also leaves the table without new rows).
+    pub learn: bool,
 }
 
 /// The perceptual cycle (Figure 7): `length` perceptual actions from the current view, each chosen
@@ -73,13 +76,18 @@ pub(crate) fn perceptual_cycle<E, R, V>(
         report.perceptual_actions += 1;
         let next = env.observe();
         let next_row = table.row_index(next);
-        let target = value(table, next, next_row.map(|r| table.row_at(r)));
-        let row = match current_row {
-            Some(r) => r,
-            None => table.row_index_mut(current),
-        };
-        let q = &mut table.row_at_mut(row)[action.index()];
-        *q += settings.alpha * (target - *q);
+        if settings.learn {
+            let target = value(table, next, next_row.map(|r| table.row_at(r)));
+            let row = match current_row {
+                Some(r) => r,
+                None => table.row_index_mut(current),
+            };
+            let q = &mut table.row_at_mut(row)[action.index()];
+            *q += settings.alpha * (target - *q);
+            if next == current {
+                current_row = Some(row);
+            }
+        }
         if report.record_trace {
             report.trace.push(TraceEvent::Perceptual {
                 from: current,
@@ -93,7 +101,9 @@ pub(crate) fn perceptual_cycle<E, R, V>(
                 snapshot: keep.then(|| env.snapshot()),
             });
         }
-        current_row = if next == current { Some(row) } else { next_row };
+        if next != current {
+            current_row = next_row;
+        }
         current = next;
     }
 }
@@ -200,18 +210,30 @@ pub(crate) struct OvertSettings {
     pub restore_view: bool,
 }
 
+/// Whether a trial of the overt cycle learns (the paper's trials) or is a greedy evaluation trial
+/// (SPEC §6's option: p = p' = 1, no value changed).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum TrialMode {
+    /// Explore with p and p', update every decision.
+    Learn,
+    /// Follow the policy, change nothing.
+    Greedy,
+}
+
 /// What the overt cycle of Figure 7 needs from a learner: its perceptual cycle, how it scores
 /// decisions, `V_I`, and its Update-Overt-Q-Estimates.
 pub(crate) trait OvertCycle {
     /// The cycle's settings.
     fn overt_settings(&self) -> OvertSettings;
-    /// The perceptual cycle: fills `views` with `S_t`.
+    /// The perceptual cycle: fills `views` with `S_t` (greedily and without updates in
+    /// [`TrialMode::Greedy`]).
     fn perceive<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
         rng: &mut R,
         report: &mut TrialReport,
         views: &mut Vec<View<E::Snapshot>>,
+        mode: TrialMode,
     );
     /// The scores of a view's overt actions, written into `out`.
     fn scores(&self, state: InternalState, out: &mut [f64]);
@@ -241,16 +263,21 @@ pub(crate) fn run_overt_cycle<L, E, R>(
     limits: TrialLimits,
     rng: &mut R,
     report: &mut TrialReport,
+    mode: TrialMode,
 ) where
     L: OvertCycle,
     E: Environment,
     R: Rng + ?Sized,
 {
     report.clear();
-    let settings = learner.overt_settings();
+    let mut settings = learner.overt_settings();
+    let learn = mode == TrialMode::Learn;
+    if !learn {
+        settings.p = 1.0;
+    }
     let mut views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
     let mut next_views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
-    learner.perceive(env, rng, report, &mut views);
+    learner.perceive(env, rng, report, &mut views, mode);
     loop {
         let step = report.steps;
         let (policy_view, policy_action) = policy_decision(
@@ -297,15 +324,23 @@ pub(crate) fn run_overt_cycle<L, E, R>(
         report.steps += 1;
         if feedback.goal {
             report.solved = true;
-            learner.update(step, lion, action, &views, feedback.reward, report);
+            if learn {
+                learner.update(step, lion, action, &views, feedback.reward, report);
+            }
             return;
         }
-        let out_of_time = report.steps >= limits.n_quit
-            || report.steps + report.perceptual_actions >= limits.max_actions;
-        if out_of_time {
+        if !learn {
+            if out_of_time(report, limits) {
+                return;
+            }
+            learner.perceive(env, rng, report, &mut next_views, mode);
+            std::mem::swap(&mut views, &mut next_views);
+            continue;
+        }
+        if out_of_time(report, limits) {
             match settings.truncation {
                 Truncation::Bootstrap => {
-                    learner.perceive(env, rng, report, &mut next_views);
+                    learner.perceive(env, rng, report, &mut next_views, mode);
                     let target = feedback.reward
                         + settings.gamma * world_value(&next_views, |s| learner.value(s));
                     learner.update(step, lion, action, &views, target, report);
@@ -317,12 +352,17 @@ pub(crate) fn run_overt_cycle<L, E, R>(
             }
             return;
         }
-        learner.perceive(env, rng, report, &mut next_views);
+        learner.perceive(env, rng, report, &mut next_views, mode);
         let target =
             feedback.reward + settings.gamma * world_value(&next_views, |s| learner.value(s));
         learner.update(step, lion, action, &views, target, report);
         std::mem::swap(&mut views, &mut next_views);
     }
+}
+
+/// Whether a trial has used its overt steps (`n_quit`) or its internal actions (`max_actions`).
+fn out_of_time(report: &TrialReport, limits: TrialLimits) -> bool {
+    report.steps >= limits.n_quit || report.steps + report.perceptual_actions >= limits.max_actions
 }
 
 #[cfg(test)]

@@ -47,6 +47,19 @@ pub trait Learner {
         report: &mut TrialReport,
     );
 
+    /// Runs one greedy evaluation trial (SPEC §6's option beside the paper's exploration rule):
+    /// the policy is followed with p = 1 (and p' = 1 in a perceptual cycle), ties are still
+    /// broken as configured, and no action value is changed (no row is added either). `report`
+    /// is cleared and filled with the steps and the outcome; `updates` stays empty. The learner's
+    /// state after the trial is the one before it.
+    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    );
+
     /// The learner's action-value table, if it has one.
     fn table(&self) -> Option<&QTable>;
 }

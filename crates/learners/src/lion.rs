@@ -5,7 +5,7 @@
 //! With `Suppression::Off` this is the ablation "lion architecture without suppression".
 
 use crate::cycle::{
-    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, View,
+    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, TrialMode, View,
 };
 use crate::params::{LionParams, NonLionError, ParamError, Suppression, ValueOver};
 use crate::report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
@@ -64,6 +64,7 @@ impl Lion {
             alpha: self.params.alpha,
             ties: self.params.ties,
             keep_snapshots: self.params.restore_view,
+            learn: true,
         }
     }
 
@@ -94,8 +95,13 @@ impl OvertCycle for Lion {
         rng: &mut R,
         report: &mut TrialReport,
         views: &mut Vec<View<E::Snapshot>>,
+        mode: TrialMode,
     ) {
-        let settings = self.cycle_settings();
+        let mut settings = self.cycle_settings();
+        if mode == TrialMode::Greedy {
+            settings.p_prime = 1.0;
+            settings.learn = false;
+        }
         let (range, initial) = (self.value_range(), self.params.initial_value);
         perceptual_cycle(
             &mut self.table,
@@ -177,7 +183,17 @@ impl Learner for Lion {
         rng: &mut R,
         report: &mut TrialReport,
     ) {
-        run_overt_cycle(self, env, limits, rng, report)
+        run_overt_cycle(self, env, limits, rng, report, TrialMode::Learn)
+    }
+
+    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    ) {
+        run_overt_cycle(self, env, limits, rng, report, TrialMode::Greedy)
     }
 
     fn table(&self) -> Option<&QTable> {

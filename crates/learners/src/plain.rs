@@ -81,13 +81,42 @@ impl Learner for QLearner {
         rng: &mut R,
         report: &mut TrialReport,
     ) {
+        self.trial(env, limits, rng, report, true)
+    }
+
+    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    ) {
+        self.trial(env, limits, rng, report, false)
+    }
+
+    fn table(&self) -> Option<&QTable> {
+        Some(&self.table)
+    }
+}
+
+impl QLearner {
+    /// One trial of Figure 2; with `learn` false, a greedy evaluation trial (no exploration, no
+    /// update).
+    fn trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+        learn: bool,
+    ) {
         report.clear();
         let gamma = self.params.gamma;
         let mut x = env.observe();
         let mut total = 0u32;
         loop {
             let greedy = self.greedy(x, rng);
-            let action = if rng.random::<f64>() < self.params.p {
+            let action = if !learn || rng.random::<f64>() < self.params.p {
                 greedy
             } else {
                 InternalAction(rng.random_range(0..self.n_actions) as u8)
@@ -103,7 +132,9 @@ impl Learner for QLearner {
             }
             let next = env.observe();
             let out_of_time = report.steps >= limits.n_quit || total >= limits.max_actions;
-            let target = if feedback.goal {
+            let target = if !learn {
+                None
+            } else if feedback.goal {
                 Some(feedback.reward)
             } else if out_of_time {
                 match self.params.truncation {
@@ -135,9 +166,5 @@ impl Learner for QLearner {
             }
             x = next;
         }
-    }
-
-    fn table(&self) -> Option<&QTable> {
-        Some(&self.table)
     }
 }

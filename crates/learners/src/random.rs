@@ -30,6 +30,17 @@ impl Learner for RandomAgent {
         }
     }
 
+    /// The random agent has no policy to follow: its greedy trial is its ordinary trial.
+    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    ) {
+        self.run_trial(env, limits, rng, report)
+    }
+
     fn table(&self) -> Option<&QTable> {
         None
     }

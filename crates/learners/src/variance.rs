@@ -11,7 +11,7 @@
 //! the lion algorithm, toward `V_I(s') = max_a strength`. Untried decisions have strength 0.
 
 use crate::cycle::{
-    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, View,
+    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, TrialMode, View,
 };
 use crate::params::{ParamError, VarianceParams};
 use crate::report::{TrialLimits, TrialReport, UpdateEvent};
@@ -120,15 +120,18 @@ impl OvertCycle for VarianceSubtraction {
         rng: &mut R,
         report: &mut TrialReport,
         views: &mut Vec<View<E::Snapshot>>,
+        mode: TrialMode,
     ) {
+        let learn = mode == TrialMode::Learn;
         let settings = CycleSettings {
             n_overt: self.n_overt,
             n_perceptual_actions: self.n_perceptual,
             length: self.params.n_perceptual,
-            p_prime: self.params.p_prime,
+            p_prime: if learn { self.params.p_prime } else { 1.0 },
             alpha: self.params.alpha,
             ties: self.params.ties,
             keep_snapshots: false,
+            learn,
         };
         let (params, variance, n_overt) = (self.params, &self.variance, self.n_overt);
         perceptual_cycle(
@@ -216,7 +219,17 @@ impl Learner for VarianceSubtraction {
         rng: &mut R,
         report: &mut TrialReport,
     ) {
-        run_overt_cycle(self, env, limits, rng, report)
+        run_overt_cycle(self, env, limits, rng, report, TrialMode::Learn)
+    }
+
+    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+    ) {
+        run_overt_cycle(self, env, limits, rng, report, TrialMode::Greedy)
     }
 
     fn table(&self) -> Option<&QTable> {
