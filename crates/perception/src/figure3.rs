@@ -324,48 +324,37 @@ impl Figure3 {
 
     /// The local aspects of the object a marker is bound to.
     pub fn aspects(scene: &Scene, object: Object) -> MarkerAspects {
-        match object {
-            Object::Table => MarkerAspects::default(),
-            Object::Block(b) => {
-                let held = scene.held() == Some(b);
-                let position = scene.position(b);
-                MarkerAspects {
-                    color: Some(scene.color(b)),
-                    is_block: true,
-                    blocks_above: scene.blocks_above(b).min(3) as u8,
-                    on_table: matches!(position, Some((_, 0))),
-                    held,
-                }
-            }
-        }
+        MarkerAspects::decode(marker_bits(scene, object).0)
     }
 
-    /// The full observation (before packing) of a scene under bindings.
+    /// The full observation (before packing) of a scene under bindings: the fields of
+    /// [`Figure3::packed`].
     pub fn observe(scene: &Scene, bindings: &Bindings) -> Observation {
-        let place = |o: Object| match o {
-            Object::Table => None,
-            Object::Block(b) => Some(scene.position(b)),
+        Observation::decode(Self::packed(scene, bindings))
+    }
+
+    /// The 20 bits of Figure 3 for a scene under bindings, computed without the intermediate
+    /// [`Observation`] (each marker's position is read once): `P(s, c)`, the hot path of every
+    /// learner, and the one place the bits are computed.
+    #[inline]
+    pub fn packed(scene: &Scene, bindings: &Bindings) -> InternalState {
+        let (action, pa) = marker_bits(scene, bindings.action);
+        let (attention, pt) = marker_bits(scene, bindings.attention);
+        let (vertical, horizontal) = match (pa, pt) {
+            (Some(Some((sa, ha))), Some(Some((st, ht)))) => (sa == st, ha == ht),
+            (Some(None), Some(None)) => (true, false),
+            _ => (false, false),
         };
-        let (pa, pt) = (place(bindings.action), place(bindings.attention));
-        let vertically_aligned = match (pa, pt) {
-            (Some(Some((sa, _))), Some(Some((st, _)))) => sa == st,
-            (Some(None), Some(None)) => true,
-            _ => false,
-        };
-        let horizontally_aligned = match (pa, pt) {
-            (Some(Some((_, ha))), Some(Some((_, ht)))) => ha == ht,
-            _ => false,
-        };
-        Observation {
-            red_in_scene: scene.has_color(Color::Red),
-            green_in_scene: scene.has_color(Color::Green),
-            blue_in_scene: scene.has_color(Color::Blue),
-            object_in_hand: scene.held().is_some(),
-            action: Self::aspects(scene, bindings.action),
-            attention: Self::aspects(scene, bindings.attention),
-            vertically_aligned,
-            horizontally_aligned,
-        }
+        InternalState(
+            scene.has_color(Color::Red) as u32
+                | (scene.has_color(Color::Green) as u32) << 1
+                | (scene.has_color(Color::Blue) as u32) << 2
+                | (scene.held().is_some() as u32) << 3
+                | action << 4
+                | attention << 11
+                | (vertical as u32) << 18
+                | (horizontal as u32) << 19,
+        )
     }
 
     /// The first block of `color` in scan order, if any.
@@ -459,30 +448,12 @@ impl SensoryMotor<Scene> for Figure3 {
         Bindings::default()
     }
 
-    /// `Self::observe(state, config).encode()`, computed without the intermediate
-    /// [`Observation`] (each marker's position is read once); the hot path of every learner.
+    /// [`Figure3::packed`].
     #[inline]
     fn perceive(&self, state: &Scene, config: &Bindings) -> InternalState {
-        let (action, pa) = marker_bits(state, config.action);
-        let (attention, pt) = marker_bits(state, config.attention);
-        let (vertical, horizontal) = match (pa, pt) {
-            (Some(Some((sa, ha))), Some(Some((st, ht)))) => (sa == st, ha == ht),
-            (Some(None), Some(None)) => (true, false),
-            _ => (false, false),
-        };
-        InternalState(
-            state.has_color(Color::Red) as u32
-                | (state.has_color(Color::Green) as u32) << 1
-                | (state.has_color(Color::Blue) as u32) << 2
-                | (state.held().is_some() as u32) << 3
-                | action << 4
-                | attention << 11
-                | (vertical as u32) << 18
-                | (horizontal as u32) << 19,
-        )
+        Self::packed(state, config)
     }
 
-    #[inline]
     fn configure(&self, state: &Scene, action: InternalAction, config: &Bindings) -> Bindings {
         let Some(&Some(target)) = TARGETS.get(action.index()) else {
             return *config;
@@ -539,6 +510,43 @@ mod tests {
         }
     }
 
+    /// The observation field by field from `Scene`'s public accessors (an independent reading of
+    /// Figure 3, not the packing code under test).
+    fn reference_observation(scene: &Scene, c: &Bindings) -> Observation {
+        let aspects = |o: Object| match o {
+            Object::Table => MarkerAspects::default(),
+            Object::Block(b) => MarkerAspects {
+                color: Some(scene.color(b)),
+                is_block: true,
+                blocks_above: scene.blocks_above(b).min(3) as u8,
+                on_table: matches!(scene.position(b), Some((_, 0))),
+                held: scene.held() == Some(b),
+            },
+        };
+        let place = |o: Object| match o {
+            Object::Table => None,
+            Object::Block(b) => Some(scene.position(b)),
+        };
+        let (pa, pt) = (place(c.action), place(c.attention));
+        Observation {
+            red_in_scene: scene.has_color(Color::Red),
+            green_in_scene: scene.has_color(Color::Green),
+            blue_in_scene: scene.has_color(Color::Blue),
+            object_in_hand: scene.held().is_some(),
+            action: aspects(c.action),
+            attention: aspects(c.attention),
+            vertically_aligned: match (pa, pt) {
+                (Some(Some((sa, _))), Some(Some((st, _)))) => sa == st,
+                (Some(None), Some(None)) => true,
+                _ => false,
+            },
+            horizontally_aligned: matches!(
+                (pa, pt),
+                (Some(Some((_, ha))), Some(Some((_, ht)))) if ha == ht
+            ),
+        }
+    }
+
     #[test]
     fn perceive_packs_exactly_the_observation_in_every_configuration() {
         let sm = Figure3::default();
@@ -550,11 +558,9 @@ mod tests {
                 assert!(scene.grasp(o));
             }
             for c in sm.configurations(&scene) {
-                assert_eq!(
-                    sm.perceive(&scene, &c),
-                    Figure3::observe(&scene, &c).encode(),
-                    "{c:?}"
-                );
+                let expected = reference_observation(&scene, &c);
+                assert_eq!(Figure3::observe(&scene, &c), expected, "{c:?}");
+                assert_eq!(sm.perceive(&scene, &c), expected.encode(), "{c:?}");
                 checked += 1;
             }
         }
