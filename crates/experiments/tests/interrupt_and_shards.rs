@@ -154,6 +154,12 @@ fn interrupted_run(
         std::thread::sleep(Duration::from_millis(2));
     }
     stop(&mut child);
+    wait_after_stop(child)
+}
+
+/// Waits (at most [`EXIT_BOUND`], else it is killed and the test fails) for a child that was just
+/// stopped to exit, and collects its stderr.
+fn wait_after_stop(mut child: std::process::Child) -> Stopped {
     let stopped = Instant::now();
     let status = loop {
         if let Some(status) = child.try_wait().unwrap() {
@@ -317,29 +323,19 @@ fn sigint_stops_a_long_run_part_way_through_its_trials() {
         "two million trials ended within 1.5 s"
     );
     sigint(&mut child);
-    let stopped = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if stopped.elapsed() > EXIT_BOUND {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("a long run did not stop within {EXIT_BOUND:?} of Ctrl-C");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    let mut stderr = String::new();
-    child
-        .stderr
-        .take()
-        .expect("stderr is piped")
-        .read_to_string(&mut stderr)
-        .unwrap();
-    assert_eq!(status.code(), Some(1), "{stderr}");
+    let stopped = wait_after_stop(child);
+    assert_eq!(stopped.status.code(), Some(1), "{}", stopped.stderr);
     assert!(
-        stderr.contains("interrupted: 0 of 1 runs are saved"),
-        "{stderr}"
+        stopped
+            .stderr
+            .contains("interrupted: 0 of 1 runs are saved"),
+        "{}",
+        stopped.stderr
+    );
+    assert!(
+        stopped.took < EXIT_BOUND,
+        "exited {:?} after SIGINT",
+        stopped.took
     );
     assert_eq!(saved_runs(&dir), 0);
     let _ = std::fs::remove_dir_all(&dir);
