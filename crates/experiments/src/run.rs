@@ -16,7 +16,7 @@ use crate::output::{
     chain_csv, code_fingerprint, read_chain_bytes, read_trials_bytes, trials_csv, write_atomic,
     write_atomic_with, write_results, Manifest, OutputError, RunData,
 };
-use crate::runner::{run_blocks_run_until, run_chain_run_until, DecisionLabels};
+use crate::runner::{run_blocks_run_until, run_chain_run_until, thread_pool, DecisionLabels};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -310,10 +310,7 @@ pub fn run_and_write_with(
         TaskConfig::Blocks { .. } => DecisionLabels::for_task(&config.task),
         TaskConfig::Chain { .. } => None,
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads.max(1))
-        .build()
-        .expect("a thread pool");
+    let pool = thread_pool(options.threads).expect("a thread pool");
     let fresh: std::sync::Mutex<std::collections::BTreeMap<u32, RunData>> = Default::default();
     let result: Result<(), OutputError> = std::thread::scope(|scope| {
         if options.progress_bar {

@@ -406,16 +406,28 @@ pub fn run_blocks(
     threads: usize,
     progress: &AtomicU64,
 ) -> Vec<TrialRecord> {
-    let pool = rayon::ThreadPoolBuilder::new()
+    let labels = DecisionLabels::for_task(&config.task);
+    runs_in_parallel(runs, threads, |run| {
+        run_blocks_run(config, run, labels.as_ref(), progress)
+    })
+}
+
+/// A pool of `threads` worker threads (at least one): the pool every parallel step of an
+/// experiment runs on, so `--threads` bounds all of it.
+pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
+    rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .expect("a thread pool");
-    let labels = DecisionLabels::for_task(&config.task);
-    pool.install(|| {
-        let per_run: Vec<Vec<TrialRecord>> = runs
-            .into_par_iter()
-            .map(|run| run_blocks_run(config, run, labels.as_ref(), progress))
-            .collect();
+}
+
+/// `run(r)` for every run on a pool of `threads` threads, concatenated in run order.
+fn runs_in_parallel<T: Send>(
+    runs: std::ops::Range<u32>,
+    threads: usize,
+    run: impl Fn(u32) -> Vec<T> + Sync,
+) -> Vec<T> {
+    thread_pool(threads).expect("a thread pool").install(|| {
+        let per_run: Vec<Vec<T>> = runs.into_par_iter().map(&run).collect();
         per_run.into_iter().flatten().collect()
     })
 }
@@ -518,15 +530,5 @@ pub fn run_chain(
     threads: usize,
     progress: &AtomicU64,
 ) -> Vec<ChainRecord> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
-        .build()
-        .expect("a thread pool");
-    pool.install(|| {
-        let per_run: Vec<Vec<ChainRecord>> = runs
-            .into_par_iter()
-            .map(|run| run_chain_run(config, run, progress))
-            .collect();
-        per_run.into_iter().flatten().collect()
-    })
+    runs_in_parallel(runs, threads, |run| run_chain_run(config, run, progress))
 }

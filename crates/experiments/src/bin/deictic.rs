@@ -13,7 +13,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Object, Scene};
 use deictic_experiments::config::{MAX_RUNS, MAX_SEED, MAX_TRIALS};
-use deictic_experiments::{config, consistency, output, report, run, trace, view};
+use deictic_experiments::{config, consistency, output, report, run, runner, trace, view};
 use deictic_perception::{green_task_plan, Bindings, Embodied, Environment, Figure3, SensoryMotor};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -305,13 +305,7 @@ fn run(cli: Cli) -> Result<()> {
             );
         }
         Command::Report { dir, threads } => {
-            let threads = match threads {
-                Some(t) => t,
-                None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-            };
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
+            let pool = runner::thread_pool(threads_or_all_cores(threads))
                 .context("starting the report's threads")?;
             let written = pool
                 .install(|| report::report_dir(&dir))
@@ -450,6 +444,11 @@ fn check_out_folder(
     Ok(false)
 }
 
+/// `--threads`, or every core when it is not given.
+fn threads_or_all_cores(threads: Option<usize>) -> usize {
+    threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
 fn run_experiment(args: RunArgs) -> Result<()> {
     let mut config = load_config(&args.experiment)?;
     if let Some(r) = args.runs {
@@ -468,10 +467,7 @@ fn run_experiment(args: RunArgs) -> Result<()> {
         say_raw!("{}", config.to_toml());
         return Ok(());
     }
-    let threads = match args.threads {
-        Some(t) => t,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let threads = threads_or_all_cores(args.threads);
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&config.name));
