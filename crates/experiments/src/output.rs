@@ -219,27 +219,38 @@ pub fn peak_rss_kib() -> u64 {
 pub fn trials_csv(records: &[TrialRecord]) -> Vec<u8> {
     // Every field is a number or a plain column name, so no field needs quoting and the rows can
     // be written directly (the same bytes as the csv crate writes; tested in records.rs).
+    let mut out = TRIAL_HEADER.join(",").into_bytes();
+    out.push(b'\n');
+    push_rows(&mut out, records, 80, TrialRecord::write_csv_row);
+    out
+}
+
+/// Appends `write_row` of every record to `out`, formatting [`ROWS_PER_TASK`] rows per parallel
+/// task (on the caller's pool) and joining them in order, so the bytes do not depend on the number
+/// of threads. `row_bytes` is a capacity hint.
+fn push_rows<T: Sync>(
+    out: &mut Vec<u8>,
+    records: &[T],
+    row_bytes: usize,
+    write_row: impl Fn(&T, &mut Vec<u8>) + Sync,
+) {
     let parts: Vec<Vec<u8>> = records
         .par_chunks(ROWS_PER_TASK)
         .map(|chunk| {
-            let mut part = Vec::with_capacity(80 * chunk.len());
+            let mut part = Vec::with_capacity(row_bytes * chunk.len());
             for r in chunk {
-                r.write_csv_row(&mut part);
+                write_row(r, &mut part);
             }
             part
         })
         .collect();
-    let mut out = Vec::with_capacity(80 + parts.iter().map(Vec::len).sum::<usize>());
-    out.extend_from_slice(TRIAL_HEADER.join(",").as_bytes());
-    out.push(b'\n');
+    out.reserve(parts.iter().map(Vec::len).sum());
     for part in parts {
         out.extend_from_slice(&part);
     }
-    out
 }
 
-/// Rows formatted per parallel task by [`trials_csv`] and [`chain_csv`] (in order, so the bytes do
-/// not depend on the number of threads).
+/// Rows formatted per parallel task by [`push_rows`].
 const ROWS_PER_TASK: usize = 8192;
 
 /// `summary.csv` as bytes.
@@ -257,7 +268,8 @@ pub fn chain_csv(records: &[ChainRecord]) -> Vec<u8> {
     // Numbers need no quoting, so rows are formatted straight into the buffer (the bytes of the
     // csv crate's writer, without a String per field; tested below).
     let len = records.first().map_or(0, |r| r.values.len());
-    let mut out = Vec::with_capacity(16 * (3 + 2 * len) * (records.len() + 1));
+    let row_bytes = 16 * (3 + 2 * len);
+    let mut out = Vec::with_capacity(row_bytes);
     out.extend_from_slice(b"run,trial,steps");
     for t in 0..len {
         write!(out, ",v_{t}").expect("in-memory write");
@@ -266,26 +278,16 @@ pub fn chain_csv(records: &[ChainRecord]) -> Vec<u8> {
         write!(out, ",greedy_{t}").expect("in-memory write");
     }
     out.push(b'\n');
-    let parts: Vec<Vec<u8>> = records
-        .par_chunks(ROWS_PER_TASK)
-        .map(|chunk| {
-            let mut part = Vec::with_capacity(16 * (3 + 2 * len) * chunk.len());
-            for r in chunk {
-                write!(part, "{},{},{}", r.run, r.trial, r.steps).expect("in-memory write");
-                for v in &r.values {
-                    write!(part, ",{v}").expect("in-memory write");
-                }
-                for g in &r.greedy {
-                    write!(part, ",{g}").expect("in-memory write");
-                }
-                part.push(b'\n');
-            }
-            part
-        })
-        .collect();
-    for part in parts {
-        out.extend_from_slice(&part);
-    }
+    push_rows(&mut out, records, row_bytes, |r, row| {
+        write!(row, "{},{},{}", r.run, r.trial, r.steps).expect("in-memory write");
+        for v in &r.values {
+            write!(row, ",{v}").expect("in-memory write");
+        }
+        for g in &r.greedy {
+            write!(row, ",{g}").expect("in-memory write");
+        }
+        row.push(b'\n');
+    });
     out
 }
 
