@@ -104,11 +104,8 @@ impl QTable {
     /// The row of `state`, created with the initial value if new.
     #[inline]
     pub fn row_mut(&mut self, state: InternalState) -> &mut [f64] {
-        let row = match self.find(state) {
-            Some(r) => r,
-            None => self.insert(state),
-        };
-        self.row_at_mut_raw(row)
+        let row = self.row_index_mut(state);
+        self.row_at_mut(row)
     }
 
     /// Adds a row for an unseen `state`, with the initial value; returns its index.
@@ -157,20 +154,14 @@ impl QTable {
     /// The row at an index from [`QTable::row_index`], to change.
     #[inline]
     pub fn row_at_mut(&mut self, row: RowIndex) -> &mut [f64] {
-        self.row_at_mut_raw(row.0)
-    }
-
-    #[inline]
-    fn row_at_mut_raw(&mut self, row: u32) -> &mut [f64] {
-        let start = row as usize * self.n_actions;
+        let start = row.0 as usize * self.n_actions;
         &mut self.values[start..start + self.n_actions]
     }
 
     /// The row of `state`, if it has been seen.
     #[inline]
     pub fn row(&self, state: InternalState) -> Option<&[f64]> {
-        let start = self.find(state)? as usize * self.n_actions;
-        Some(&self.values[start..start + self.n_actions])
+        self.row_index(state).map(|r| self.row_at(r))
     }
 
     /// `Q(s, a)`; the initial value if unseen.
