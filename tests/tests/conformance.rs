@@ -7,9 +7,10 @@
 use deictic_blocks::{BlockId, BlocksTask, Object, PhysicalAction, PileGenerator, Scene};
 use deictic_mdp::{Chain, ChainAction, ChainState, World};
 use deictic_perception::{
-    check_embodied, AliasedChain, Bindings, CheckOptions, ConformanceError, ConformanceReport,
-    Embodied, Environment, Figure3, Figure3Action, Figure3Config, InternalAction, InternalState,
-    ScanOrder, SensoryMotor, StackReference,
+    check_embodied, Ablation, AliasedChain, Bindings, CheckOptions, ColorChoice, ConformanceError,
+    ConformanceReport, Embodied, Environment, Figure3, Figure3Action, Figure3Config, HeightAspect,
+    InternalAction, InternalState, RelationalRule, ScanOrder, SensoryMotor, StackReference,
+    StartBindings, TableAspects,
 };
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -43,9 +44,25 @@ fn figure3_configs() -> Vec<(&'static str, Figure3Config)> {
         (
             "every non-default choice",
             Figure3Config {
-                scan_order: ScanOrder::LeftToRightBottomUp,
+                scan_order: ScanOrder::RightToLeftBottomUp,
                 held_block_findable: true,
                 attention_stack: StackReference::ActionMarkerStack,
+                color_choice: ColorChoice::Nearest,
+                held_in_scene: false,
+                height: HeightAspect::StackSize,
+                table_aspects: TableAspects::BlocksOnIt,
+                relational: RelationalRule::SameObject,
+                start: StartBindings::LeftmostTop,
+                ablate: Ablation::Relational,
+            },
+        ),
+        (
+            "clear blocks first, blocks below, stacks on the table",
+            Figure3Config {
+                color_choice: ColorChoice::ClearFirst,
+                height: HeightAspect::BlocksBelow,
+                table_aspects: TableAspects::StacksOnIt,
+                ..default
             },
         ),
     ]

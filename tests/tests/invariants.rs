@@ -84,6 +84,9 @@ fn figure3_config() -> impl Strategy<Value = Figure3Config> {
             } else {
                 StackReference::OwnStack
             },
+            // The bit-level readings stay at their defaults here: these properties compare with
+            // `Figure3::observe`, the default reading (the others are tested in figure3.rs).
+            ..Figure3Config::default()
         }
     })
 }

@@ -1,8 +1,11 @@
 //! `deictic consistency TASK`: the exact analysis of Section 3 (`deictic_perception::consistency`)
-//! run on the chain or on the blocks task, printed as text or as CSV (one row per internal state).
+//! run on the chain or on the blocks task (with the default Figure 3 system or the task of any
+//! experiment config), printed as text, as CSV (one row per internal state) or as one summary row
+//! ([`BlocksScreen`], what `cargo xtask identify` tabulates).
 
-use deictic_blocks::{DifficultyClass, Object};
-use deictic_mdp::Chain;
+use crate::config::{ExperimentConfig, TaskConfig};
+use deictic_blocks::{DifficultyClass, Object, PileGenerator};
+use deictic_mdp::{solve_bfs, Chain};
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
 use deictic_perception::marked::{AttentionView, MarkedBlocks, MarkedScene};
 use deictic_perception::{AliasedChain, Figure3, Figure3Config, InternalAction, SensoryMotor};
@@ -15,6 +18,8 @@ pub enum Format {
     Text,
     /// One row per internal state.
     Csv,
+    /// One row of [`BlocksScreen`] numbers, with a header (blocks task only).
+    Summary,
 }
 
 /// Largest `--blocks` accepted (the state count grows quickly beyond it).
@@ -73,6 +78,7 @@ pub fn chain(format: Format, aliased: bool) -> String {
     let a = analyze(&Chain::paper(), &perception, 0.8).expect("the chain solves");
     match format {
         Format::Csv => csv_rows(&a, |x| perception.action_name(x)),
+        Format::Summary => summary(&a),
         Format::Text => {
             let mut out = format!(
                 "task: chain of Figure 5, {} perception, gamma 0.8\n",
@@ -119,7 +125,9 @@ pub fn chain(format: Format, aliased: bool) -> String {
     }
 }
 
-/// The analysis of the blocks task with `n_blocks` blocks.
+/// The analysis of the blocks task with `n_blocks` blocks and the Figure 3 choices `config`
+/// (goal reward 5000, γ = 0.9; which decisions are consistent does not depend on either, since
+/// `Q*_E = R·γ^(d−1)` orders decisions by their distance d to the goal alone).
 pub fn blocks_analysis(
     n_blocks: u16,
     config: Figure3Config,
@@ -130,6 +138,176 @@ pub fn blocks_analysis(
     };
     let a = analyze(&mdp, &view, 0.9).expect("the blocks task solves");
     (mdp, a)
+}
+
+/// What the exact analysis says about one blocks task and Figure 3 system: the numbers the
+/// identification screen compares (docs/reproduction.md, "Identifying the unreported choices").
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlocksScreen {
+    /// Non-terminal world states (pile, hand, action marker).
+    pub world_states: usize,
+    /// (world state, attention-marker binding) pairs.
+    pub pairs: usize,
+    /// Internal states seen.
+    pub internal_states: usize,
+    /// Consistent internal states.
+    pub consistent_states: usize,
+    /// Overt internal decisions.
+    pub decisions: usize,
+    /// Consistent overt internal decisions.
+    pub consistent_decisions: usize,
+    /// World states by difficulty class (blocks above green; the held-green goals excluded).
+    pub world_by_class: [usize; 4],
+    /// World states without a consistent representation (assumption 1 of Section 4 fails), by class.
+    pub unrepresentable_by_class: [usize; 4],
+    /// Mean optimal steps of the start piles of each class, each distinct pile counted once.
+    pub start_optimum_by_class: [f64; 4],
+    /// Mean optimal steps over all start piles, each counted once.
+    pub start_optimum: f64,
+}
+
+impl BlocksScreen {
+    /// The CSV header of [`BlocksScreen::csv_row`].
+    pub const CSV_HEADER: &'static str = "world_states,pairs,internal_states,consistent_states,decisions,consistent_decisions,world_easy,world_intermediate,world_difficult,world_most_difficult,unrepresentable_easy,unrepresentable_intermediate,unrepresentable_difficult,unrepresentable_most_difficult,optimum_easy,optimum_intermediate,optimum_difficult,optimum_most_difficult,optimum";
+
+    /// The numbers as one CSV row, in the order of [`BlocksScreen::CSV_HEADER`].
+    pub fn csv_row(&self) -> String {
+        let mut row = format!(
+            "{},{},{},{},{},{}",
+            self.world_states,
+            self.pairs,
+            self.internal_states,
+            self.consistent_states,
+            self.decisions,
+            self.consistent_decisions
+        );
+        for n in self
+            .world_by_class
+            .iter()
+            .chain(&self.unrepresentable_by_class)
+        {
+            let _ = write!(row, ",{n}");
+        }
+        for m in self
+            .start_optimum_by_class
+            .iter()
+            .chain([&self.start_optimum])
+        {
+            let _ = write!(row, ",{m:.4}");
+        }
+        row
+    }
+
+    /// World states without a consistent representation, all classes.
+    pub fn unrepresentable(&self) -> usize {
+        self.unrepresentable_by_class.iter().sum()
+    }
+
+    /// The share of internal states that are consistent.
+    pub fn consistent_share(&self) -> f64 {
+        self.consistent_states as f64 / self.internal_states.max(1) as f64
+    }
+}
+
+/// The screen numbers of an analysis (`mdp` is the task it analysed).
+pub fn screen(mdp: &MarkedBlocks, a: &ConsistencyAnalysis<MarkedScene>) -> BlocksScreen {
+    let (decisions, consistent_decisions) = a.n_decisions();
+    let mut world_by_class = [0; 4];
+    let mut unrepresentable_by_class = [0; 4];
+    for (i, s) in a.world_states.iter().enumerate() {
+        if let Some(c) = s.scene.difficulty_class() {
+            world_by_class[c.index()] += 1;
+            if a.world[i].n_consistent_views == 0 {
+                unrepresentable_by_class[c.index()] += 1;
+            }
+        }
+    }
+    let solution = solve_bfs(mdp, 0.9).expect("the blocks task is deterministic");
+    let (mut sum, mut count) = ([0.0; 4], [0usize; 4]);
+    for s in mdp.starts() {
+        let d = solution
+            .distance(s)
+            .flatten()
+            .expect("every start pile can reach the goal") as f64;
+        let c = s.scene.difficulty_class().map_or(3, |c| c.index());
+        sum[c] += d;
+        count[c] += 1;
+    }
+    let mean = |s: f64, n: usize| if n == 0 { f64::NAN } else { s / n as f64 };
+    BlocksScreen {
+        world_states: a.world_states.len(),
+        pairs: a.n_pairs(),
+        internal_states: a.internal.len(),
+        consistent_states: a.n_consistent_states(),
+        decisions,
+        consistent_decisions,
+        world_by_class,
+        unrepresentable_by_class,
+        start_optimum_by_class: std::array::from_fn(|c| mean(sum[c], count[c])),
+        start_optimum: mean(sum.iter().sum(), count.iter().sum()),
+    }
+}
+
+/// Why an experiment config cannot be analysed exactly.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum AnalysisError {
+    /// The config's task is not the blocks task.
+    #[error("task.kind: the exact blocks analysis needs a `blocks` task, got a chain task (use `deictic consistency chain`)")]
+    NotBlocks,
+    /// The generator adds outlying blocks, which the enumeration does not cover.
+    #[error("task.generator.kind: the exact analysis needs piles of a fixed size (`class-uniform` or `unbiased`), got `outliers`")]
+    Outliers,
+    /// Too many blocks to enumerate.
+    #[error(
+        "task.generator.n_blocks: the exact analysis allows 1 to {MAX_BLOCKS} blocks, got {0}"
+    )]
+    TooManyBlocks(u32),
+}
+
+/// The blocks count and Figure 3 choices of an experiment config whose task can be analysed
+/// exactly (a blocks task whose piles have 1 to [`MAX_BLOCKS`] blocks and no outliers).
+pub fn analysable(config: &ExperimentConfig) -> Result<(u16, Figure3Config), AnalysisError> {
+    let TaskConfig::Blocks {
+        generator,
+        perception,
+        ..
+    } = config.task
+    else {
+        return Err(AnalysisError::NotBlocks);
+    };
+    let n = match generator {
+        PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks } => n_blocks,
+        PileGenerator::Outliers { .. } => return Err(AnalysisError::Outliers),
+    };
+    if !(1..=MAX_BLOCKS).contains(&n) {
+        return Err(AnalysisError::TooManyBlocks(n as u32));
+    }
+    Ok((n, perception))
+}
+
+/// The exact analysis of an experiment config's blocks task (the library form of
+/// `deictic consistency blocks --config FILE`).
+pub fn config_analysis(
+    config: &ExperimentConfig,
+) -> Result<(MarkedBlocks, ConsistencyAnalysis<MarkedScene>), AnalysisError> {
+    let (n, perception) = analysable(config)?;
+    Ok(blocks_analysis(n, perception))
+}
+
+/// The non-default Figure 3 choices, as `key = value` TOML pairs ("default choices" if none).
+pub fn describe_choices(config: &Figure3Config) -> String {
+    let all = toml::Table::try_from(config).expect("a Figure 3 config serializes");
+    let default = toml::Table::try_from(Figure3Config::default()).expect("serializes");
+    let changed: Vec<String> = all
+        .iter()
+        .filter(|(k, v)| default.get(*k) != Some(v))
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect();
+    if changed.is_empty() {
+        "default choices".to_string()
+    } else {
+        changed.join(", ")
+    }
 }
 
 fn describe(s: &MarkedScene) -> String {
@@ -145,16 +323,26 @@ fn describe(s: &MarkedScene) -> String {
 
 /// The blocks task with `n_blocks` blocks and the default Figure 3 system.
 pub fn blocks(format: Format, n_blocks: u16) -> String {
-    let config = Figure3Config::default();
+    blocks_with(format, n_blocks, Figure3Config::default())
+}
+
+/// The blocks task with `n_blocks` blocks and the Figure 3 choices `config`.
+pub fn blocks_with(format: Format, n_blocks: u16, config: Figure3Config) -> String {
     let (mdp, a) = blocks_analysis(n_blocks, config);
     let sm = Figure3::new(config);
     match format {
         Format::Csv => csv_rows(&a, |x| sm.action_name(x)),
+        Format::Summary => format!(
+            "{}\n{}\n",
+            BlocksScreen::CSV_HEADER,
+            screen(&mdp, &a).csv_row()
+        ),
         Format::Text => {
             let mut out = format!(
-                "task: blocks, {n_blocks} blocks (one green), Figure 3 system with default choices, gamma 0.9\n\
+                "task: blocks, {n_blocks} blocks (one green), Figure 3 system with {}, gamma 0.9\n\
                  world state = (pile, hand, action-marker binding); configuration = attention-marker binding\n\
                  piles (pile and hand): {}\n",
+                describe_choices(&config),
                 mdp.n_piles()
             );
             out.push_str(&summary(&a));
@@ -179,6 +367,18 @@ pub fn blocks(format: Format, n_blocks: u16) -> String {
                     views
                 );
             }
+            let sc = screen(&mdp, &a);
+            let _ = writeln!(
+                out,
+                "\nmean optimal steps of the start piles (each distinct pile once): {:.2}; by class: {}",
+                sc.start_optimum,
+                sc.start_optimum_by_class
+                    .iter()
+                    .zip(DifficultyClass::ALL)
+                    .map(|(m, c)| format!("{} {m:.2}", c.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             let bad = a.unrepresentable();
             if bad.is_empty() {
                 out.push_str("\nevery world state has at least one consistent representation (the paper's assumption 1, Section 4, holds)\n");

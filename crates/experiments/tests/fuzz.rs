@@ -20,7 +20,10 @@ use deictic_learners::{
     LionParams, NonLionError, PlainQParams, Suppression, TieBreak, Truncation, ValueOver,
     VarianceParams,
 };
-use deictic_perception::{Figure3Config, ScanOrder, StackReference};
+use deictic_perception::{
+    Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
+    StartBindings, TableAspects,
+};
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -436,16 +439,48 @@ fn random_valid_config<R: Rng>(rng: &mut R) -> ExperimentConfig {
         TaskConfig::Blocks {
             generator,
             perception: Figure3Config {
-                scan_order: *[
-                    ScanOrder::LeftToRightTopDown,
-                    ScanOrder::LeftToRightBottomUp,
-                ]
-                .choose(rng)
-                .unwrap(),
+                scan_order: *ScanOrder::ALL.choose(rng).unwrap(),
                 held_block_findable: rng.random(),
                 attention_stack: *[StackReference::OwnStack, StackReference::ActionMarkerStack]
                     .choose(rng)
                     .unwrap(),
+                color_choice: *[
+                    ColorChoice::First,
+                    ColorChoice::ClearFirst,
+                    ColorChoice::Nearest,
+                ]
+                .choose(rng)
+                .unwrap(),
+                held_in_scene: rng.random(),
+                height: *[
+                    HeightAspect::BlocksAbove,
+                    HeightAspect::BlocksBelow,
+                    HeightAspect::StackSize,
+                ]
+                .choose(rng)
+                .unwrap(),
+                table_aspects: *[
+                    TableAspects::Blank,
+                    TableAspects::StacksOnIt,
+                    TableAspects::BlocksOnIt,
+                ]
+                .choose(rng)
+                .unwrap(),
+                relational: *[RelationalRule::PlacedOnly, RelationalRule::SameObject]
+                    .choose(rng)
+                    .unwrap(),
+                start: *[StartBindings::Table, StartBindings::LeftmostTop]
+                    .choose(rng)
+                    .unwrap(),
+                ablate: *[
+                    Ablation::None,
+                    Ablation::Peripheral,
+                    Ablation::ActionLocal,
+                    Ablation::AttentionLocal,
+                    Ablation::Relational,
+                ]
+                .choose(rng)
+                .unwrap(),
             },
             goal_reward,
         }

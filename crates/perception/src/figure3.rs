@@ -1,5 +1,5 @@
-//! The deictic sensory-motor system of the paper's Figure 3 (Section 2.3), as reconstructed in
-//! SPEC §5 from Ballard, Hayhoe, Pook & Rao (1997), Tables 3–4: an action marker (overt) and an
+//! The deictic sensory-motor system of the paper's Figure 3 (Section 2.3), as reconstructed from
+//! the paper's text and Ballard, Hayhoe, Pook & Rao (1997), Tables 3–4: an action marker (overt) and an
 //! attention marker (perceptual), a 20-bit input vector, 8 overt and 6 perceptual actions.
 //!
 //! Every reading the figure leaves open is a field of [`Figure3Config`]; docs/model.md gives each
@@ -28,7 +28,7 @@ impl Default for Bindings {
     }
 }
 
-/// The order in which a to-color action scans for the first matching block.
+/// The order in which a to-color action scans for the first matching block (docs/model.md §4.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ScanOrder {
@@ -37,6 +37,35 @@ pub enum ScanOrder {
     LeftToRightTopDown,
     /// Stacks left to right, each from bottom to top.
     LeftToRightBottomUp,
+    /// Stacks right to left, each from top to bottom.
+    RightToLeftTopDown,
+    /// Stacks right to left, each from bottom to top.
+    RightToLeftBottomUp,
+}
+
+impl ScanOrder {
+    /// Every scan order.
+    pub const ALL: [ScanOrder; 4] = [
+        ScanOrder::LeftToRightTopDown,
+        ScanOrder::LeftToRightBottomUp,
+        ScanOrder::RightToLeftTopDown,
+        ScanOrder::RightToLeftBottomUp,
+    ];
+}
+
+/// Which block of the requested color a to-color action chooses (docs/model.md §4.2). Section 2.3
+/// says only that the system "chooses the first one it comes to".
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ColorChoice {
+    /// The first block of the color in [`ScanOrder`] (the default).
+    #[default]
+    First,
+    /// The first clear block of the color in scan order; if none is clear, the first one.
+    ClearFirst,
+    /// The block of the color nearest to the moving marker's current block (stacks apart plus
+    /// levels apart), ties by scan order; from the table or the held block, the first one.
+    Nearest,
 }
 
 /// Which stack the attention marker's stack-top / stack-bottom actions move along.
@@ -50,8 +79,111 @@ pub enum StackReference {
     ActionMarkerStack,
 }
 
-/// The open choices of the Figure 3 system (SPEC §5).
+/// What the 2-bit height aspect of a marked block reports (docs/model.md §3.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HeightAspect {
+    /// Blocks stacked above the marked block, 0–3 (3 = "3 or more"): Section 2.3's "the number of
+    /// blocks stacked above the marked object" (the default).
+    #[default]
+    BlocksAbove,
+    /// Blocks below the marked block (its level in the stack, 0 = on the table), 0–3: the 1997
+    /// table's "stack-height (0, 1, 2, >2)" read as the height at which the block sits.
+    BlocksBelow,
+    /// Blocks in the marked block's stack besides itself, 0–3: the 1997 table's "stack-height"
+    /// read as the height of the whole stack.
+    StackSize,
+}
+
+/// What a marker on the table reports in its height aspect; every other local aspect of the table
+/// is 0 (docs/model.md §3.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TableAspects {
+    /// All seven bits 0 (the default).
+    #[default]
+    Blank,
+    /// "Blocks stacked above" the table read as the blocks directly on it: the number of stacks,
+    /// saturating at 3.
+    StacksOnIt,
+    /// "Blocks stacked above" the table read as every block on it: all placed blocks, saturating
+    /// at 3.
+    BlocksOnIt,
+}
+
+/// The relational bits when a marker is not on a placed block (docs/model.md §3.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RelationalRule {
+    /// Only placed blocks are aligned, and both markers on the held block are vertically aligned
+    /// (the default).
+    #[default]
+    PlacedOnly,
+    /// As the default, and both markers on the same object (the table or the held block) are
+    /// aligned both ways, as they are on the same placed block.
+    SameObject,
+}
+
+/// Where the markers are when a new pile arrives (docs/model.md §2.3). The paper is silent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StartBindings {
+    /// Both markers on the table (the default).
+    #[default]
+    Table,
+    /// Both markers on the top block of the leftmost stack, where a left-to-right look at the
+    /// arriving pile first lands.
+    LeftmostTop,
+}
+
+/// A group of input bits forced to 0: a diagnostic of what each aspect group is worth, not a
+/// candidate for the paper's system (which has all 20 bits).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Ablation {
+    /// Nothing removed (the default).
+    #[default]
+    None,
+    /// The 4 peripheral bits (0–3).
+    Peripheral,
+    /// The action marker's 7 local bits (4–10).
+    ActionLocal,
+    /// The attention marker's 7 local bits (11–17).
+    AttentionLocal,
+    /// The 2 relational bits (18–19).
+    Relational,
+}
+
+impl Ablation {
+    /// The bits kept: a mask over the 20 input bits.
+    pub const fn mask(self) -> u32 {
+        let all = (1 << 20) - 1;
+        match self {
+            Ablation::None => all,
+            Ablation::Peripheral => all & !0xf,
+            Ablation::ActionLocal => all & !(0x7f << 4),
+            Ablation::AttentionLocal => all & !(0x7f << 11),
+            Ablation::Relational => all & !(0x3 << 18),
+        }
+    }
+}
+
+fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
+}
+
+fn is_true(value: &bool) -> bool {
+    *value
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// The open choices of the Figure 3 system; docs/model.md §2–§4 gives each default and its source.
+/// A field at its default is left out when the config is written, so configs written before the
+/// field existed read and write the same.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Figure3Config {
     /// Scan order of the to-color actions.
@@ -60,6 +192,58 @@ pub struct Figure3Config {
     pub held_block_findable: bool,
     /// Stack the attention marker's top/bottom actions refer to.
     pub attention_stack: StackReference,
+    /// Which block of a color a to-color action chooses.
+    #[serde(skip_serializing_if = "is_default")]
+    pub color_choice: ColorChoice,
+    /// Whether the peripheral "color in scene" bits count the held block. Default: yes.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub held_in_scene: bool,
+    /// What the height aspect reports.
+    #[serde(skip_serializing_if = "is_default")]
+    pub height: HeightAspect,
+    /// What a marker on the table reports.
+    #[serde(skip_serializing_if = "is_default")]
+    pub table_aspects: TableAspects,
+    /// The relational bits off placed blocks.
+    #[serde(skip_serializing_if = "is_default")]
+    pub relational: RelationalRule,
+    /// The markers' bindings when a pile arrives.
+    #[serde(skip_serializing_if = "is_default")]
+    pub start: StartBindings,
+    /// A bit group forced to 0 (a diagnostic).
+    #[serde(skip_serializing_if = "is_default")]
+    pub ablate: Ablation,
+}
+
+impl Default for Figure3Config {
+    fn default() -> Self {
+        Self {
+            scan_order: ScanOrder::default(),
+            held_block_findable: false,
+            attention_stack: StackReference::default(),
+            color_choice: ColorChoice::default(),
+            held_in_scene: true,
+            height: HeightAspect::default(),
+            table_aspects: TableAspects::default(),
+            relational: RelationalRule::default(),
+            start: StartBindings::default(),
+            ablate: Ablation::default(),
+        }
+    }
+}
+
+impl Figure3Config {
+    /// Whether the input bits are computed as with every default reading (the fast path of
+    /// [`Figure3::packed`]); the action-side choices (scan order, color choice, stacks, start)
+    /// do not change how bits are computed.
+    #[inline]
+    pub fn default_bits(&self) -> bool {
+        self.held_in_scene
+            && self.height == HeightAspect::BlocksAbove
+            && self.table_aspects == TableAspects::Blank
+            && self.relational == RelationalRule::PlacedOnly
+            && self.ablate == Ablation::None
+    }
 }
 
 /// A target of a marker-moving action.
@@ -322,20 +506,20 @@ impl Figure3 {
         Self { config }
     }
 
-    /// The local aspects of the object a marker is bound to.
+    /// The local aspects of the object a marker is bound to, with every default reading.
     pub fn aspects(scene: &Scene, object: Object) -> MarkerAspects {
         MarkerAspects::decode(marker_bits(scene, object).0)
     }
 
-    /// The full observation (before packing) of a scene under bindings: the fields of
-    /// [`Figure3::packed`].
+    /// The full observation (before packing) of a scene under bindings, with every default
+    /// reading: the fields of [`Figure3::packed`].
     pub fn observe(scene: &Scene, bindings: &Bindings) -> Observation {
         Observation::decode(Self::packed(scene, bindings))
     }
 
-    /// The 20 bits of Figure 3 for a scene under bindings, computed without the intermediate
-    /// [`Observation`] (each marker's position is read once): `P(s, c)`, the hot path of every
-    /// learner, and the one place the bits are computed.
+    /// The 20 bits of Figure 3 for a scene under bindings with every default reading, computed
+    /// without the intermediate [`Observation`] (each marker's position is read once): `P(s, c)`,
+    /// the hot path of every learner. [`Figure3::bits`] gives the bits under other readings.
     #[inline]
     pub fn packed(scene: &Scene, bindings: &Bindings) -> InternalState {
         let (action, pa) = marker_bits(scene, bindings.action);
@@ -357,35 +541,178 @@ impl Figure3 {
         )
     }
 
-    /// The first block of `color` in scan order, if any.
+    /// `P(s, c)` with this system's choices: [`Figure3::packed`] when every bit-level choice is
+    /// at its default, else the general computation (docs/model.md §3).
     #[inline]
-    pub fn find_color(&self, scene: &Scene, color: Color) -> Option<BlockId> {
-        // Plain loops: the `flat_map` iterator chain cost about twice as many instructions.
-        let colors = scene.colors();
-        let matches = |b: &BlockId| colors.get(b.0 as usize) == Some(&color);
-        let stacks = scene.stacks();
-        let found = match self.config.scan_order {
-            ScanOrder::LeftToRightTopDown => stacks
-                .iter()
-                .find_map(|s| s.iter().rev().find(|b| matches(b))),
-            ScanOrder::LeftToRightBottomUp => {
-                stacks.iter().find_map(|s| s.iter().find(|b| matches(b)))
-            }
-        };
-        found.copied().or_else(|| {
-            scene
-                .held()
-                .filter(|&h| self.config.held_block_findable && scene.color(h) == color)
-        })
+    pub fn bits(&self, scene: &Scene, bindings: &Bindings) -> InternalState {
+        if self.config.default_bits() {
+            Self::packed(scene, bindings)
+        } else {
+            self.general_bits(scene, bindings)
+        }
     }
 
-    /// Where a marker goes for `target`, moving along the stack of `reference`; `None` if the
-    /// action fails (the binding then stays).
+    /// The observation (fields named) with this system's choices.
+    pub fn observation(&self, scene: &Scene, bindings: &Bindings) -> Observation {
+        Observation::decode(self.bits(scene, bindings))
+    }
+
+    /// The 20 bits for any choice of the bit-level readings (the slow path of [`Figure3::bits`]).
+    fn general_bits(&self, scene: &Scene, bindings: &Bindings) -> InternalState {
+        let c = &self.config;
+        let (action, pa) = self.configured_marker_bits(scene, bindings.action);
+        let (attention, pt) = self.configured_marker_bits(scene, bindings.attention);
+        let same_object = c.relational == RelationalRule::SameObject;
+        let (vertical, horizontal) = match (pa, pt) {
+            (Some(Some((sa, ha))), Some(Some((st, ht)))) => (sa == st, ha == ht),
+            (Some(None), Some(None)) => (true, same_object),
+            (None, None) if same_object => (true, true),
+            _ => (false, false),
+        };
+        let in_scene = |color: Color| {
+            if c.held_in_scene {
+                scene.has_color(color)
+            } else {
+                scene
+                    .stacks()
+                    .iter()
+                    .flatten()
+                    .any(|&b| scene.color(b) == color)
+            }
+        };
+        let bits = in_scene(Color::Red) as u32
+            | (in_scene(Color::Green) as u32) << 1
+            | (in_scene(Color::Blue) as u32) << 2
+            | (scene.held().is_some() as u32) << 3
+            | action << 4
+            | attention << 11
+            | (vertical as u32) << 18
+            | (horizontal as u32) << 19;
+        InternalState(bits & c.ablate.mask())
+    }
+
+    /// [`marker_bits`] with the configured height aspect and table aspects.
+    fn configured_marker_bits(
+        &self,
+        scene: &Scene,
+        object: Object,
+    ) -> (u32, Option<Option<(usize, usize)>>) {
+        match object {
+            Object::Table => {
+                let n = match self.config.table_aspects {
+                    TableAspects::Blank => 0,
+                    TableAspects::StacksOnIt => scene.stacks().len(),
+                    TableAspects::BlocksOnIt => scene.stacks().iter().map(Vec::len).sum(),
+                };
+                ((n.min(3) as u32) << 3, None)
+            }
+            Object::Block(b) => {
+                let position = scene.position(b);
+                let (height, on_table) = match position {
+                    Some((i, h)) => {
+                        let len = scene.stacks()[i].len();
+                        let height = match self.config.height {
+                            HeightAspect::BlocksAbove => len - h - 1,
+                            HeightAspect::BlocksBelow => h,
+                            HeightAspect::StackSize => len - 1,
+                        };
+                        (height.min(3), h == 0)
+                    }
+                    None => (0, false),
+                };
+                let held = position.is_none() && scene.held() == Some(b);
+                let bits = color_code(Some(scene.color(b)))
+                    | 1 << 2
+                    | (height as u32) << 3
+                    | (on_table as u32) << 5
+                    | (held as u32) << 6;
+                (bits, Some(position))
+            }
+        }
+    }
+
+    /// The first block of `color` in scan order, if any (the held block last, if findable).
     #[inline]
-    fn retarget(&self, scene: &Scene, target: Target, reference: Object) -> Option<Object> {
+    pub fn find_color(&self, scene: &Scene, color: Color) -> Option<BlockId> {
+        self.scan(scene, |b| scene.color(b) == color)
+            .or_else(|| self.findable_held(scene, color))
+    }
+
+    /// The block a to-color action moving a marker now on `from` binds to, under the configured
+    /// [`ColorChoice`]; `None` if no block of the color can be found.
+    #[inline]
+    pub fn choose_color(&self, scene: &Scene, color: Color, from: Object) -> Option<BlockId> {
+        match self.config.color_choice {
+            ColorChoice::First => self.find_color(scene, color),
+            ColorChoice::ClearFirst => self
+                .scan(scene, |b| {
+                    scene.color(b) == color && scene.is_clear(Object::Block(b))
+                })
+                .or_else(|| self.find_color(scene, color)),
+            ColorChoice::Nearest => {
+                let Some((fs, fh)) = (match from {
+                    Object::Block(b) => scene.position(b),
+                    Object::Table => None,
+                }) else {
+                    return self.find_color(scene, color);
+                };
+                let mut best: Option<(usize, BlockId)> = None;
+                self.scan(scene, |b| {
+                    if scene.color(b) == color {
+                        let (s, h) = scene.position(b).expect("scanned blocks are placed");
+                        let d = s.abs_diff(fs) + h.abs_diff(fh);
+                        if best.is_none_or(|(bd, _)| d < bd) {
+                            best = Some((d, b));
+                        }
+                    }
+                    false
+                });
+                best.map(|(_, b)| b)
+                    .or_else(|| self.findable_held(scene, color))
+            }
+        }
+    }
+
+    /// The held block, if it has `color` and the held block is findable.
+    fn findable_held(&self, scene: &Scene, color: Color) -> Option<BlockId> {
+        scene
+            .held()
+            .filter(|&h| self.config.held_block_findable && scene.color(h) == color)
+    }
+
+    /// The first placed block in scan order for which `hit` holds.
+    #[inline]
+    fn scan(&self, scene: &Scene, mut hit: impl FnMut(BlockId) -> bool) -> Option<BlockId> {
+        // Plain loops: the `flat_map` iterator chain cost about twice as many instructions.
+        let stacks = scene.stacks();
+        let mut in_stack = |s: &Vec<BlockId>, top_down: bool| {
+            if top_down {
+                s.iter().rev().copied().find(|&b| hit(b))
+            } else {
+                s.iter().copied().find(|&b| hit(b))
+            }
+        };
+        match self.config.scan_order {
+            ScanOrder::LeftToRightTopDown => stacks.iter().find_map(|s| in_stack(s, true)),
+            ScanOrder::LeftToRightBottomUp => stacks.iter().find_map(|s| in_stack(s, false)),
+            ScanOrder::RightToLeftTopDown => stacks.iter().rev().find_map(|s| in_stack(s, true)),
+            ScanOrder::RightToLeftBottomUp => stacks.iter().rev().find_map(|s| in_stack(s, false)),
+        }
+    }
+
+    /// Where a marker now on `from` goes for `target`, moving along the stack of `reference`;
+    /// `None` if the action fails (the binding then stays).
+    #[inline]
+    fn retarget(
+        &self,
+        scene: &Scene,
+        target: Target,
+        from: Object,
+        reference: Object,
+    ) -> Option<Object> {
         match target {
             Target::Table => Some(Object::Table),
-            Target::Color(c) => self.find_color(scene, c).map(Object::Block),
+            Target::Color(c) => self.choose_color(scene, c, from).map(Object::Block),
             Target::StackTop | Target::StackBottom => {
                 let Object::Block(b) = reference else {
                     return None;
@@ -444,14 +771,28 @@ impl SensoryMotor<Scene> for Figure3 {
         Figure3Action::from_internal(action).map_or("unknown", Figure3Action::name)
     }
 
-    fn initial_config(&self, _state: &Scene) -> Bindings {
-        Bindings::default()
+    /// Both markers on the table, or on the leftmost stack's top block ([`StartBindings`]).
+    fn initial_config(&self, state: &Scene) -> Bindings {
+        match self.config.start {
+            StartBindings::Table => Bindings::default(),
+            StartBindings::LeftmostTop => {
+                let top = state
+                    .stacks()
+                    .first()
+                    .and_then(|s| s.last())
+                    .map_or(Object::Table, |&b| Object::Block(b));
+                Bindings {
+                    action: top,
+                    attention: top,
+                }
+            }
+        }
     }
 
-    /// [`Figure3::packed`].
+    /// [`Figure3::bits`].
     #[inline]
     fn perceive(&self, state: &Scene, config: &Bindings) -> InternalState {
-        Self::packed(state, config)
+        self.bits(state, config)
     }
 
     fn configure(&self, state: &Scene, action: InternalAction, config: &Bindings) -> Bindings {
@@ -460,7 +801,7 @@ impl SensoryMotor<Scene> for Figure3 {
         };
         let mut next = *config;
         if self.is_overt(action) {
-            if let Some(o) = self.retarget(state, target, config.action) {
+            if let Some(o) = self.retarget(state, target, config.action, config.action) {
                 next.action = o;
             }
         } else {
@@ -468,7 +809,7 @@ impl SensoryMotor<Scene> for Figure3 {
                 StackReference::OwnStack => config.attention,
                 StackReference::ActionMarkerStack => config.action,
             };
-            if let Some(o) = self.retarget(state, target, reference) {
+            if let Some(o) = self.retarget(state, target, config.attention, reference) {
                 next.attention = o;
             }
         }
@@ -577,5 +918,231 @@ mod tests {
         };
         let next = sm.configure(&scene, Figure3Action::ActionToBlue.internal(), &c);
         assert_eq!(next, c);
+    }
+
+    fn system(config: Figure3Config) -> Figure3 {
+        Figure3::new(config)
+    }
+
+    fn on(action: Object, attention: Object) -> Bindings {
+        Bindings { action, attention }
+    }
+
+    const B: fn(u16) -> Object = |i| Object::Block(BlockId(i));
+
+    #[test]
+    fn default_bit_choices_take_the_fast_path_and_agree_with_the_general_one() {
+        let sm = Figure3::default();
+        assert!(sm.config.default_bits());
+        let mut scene: Scene = "rgb gr b".parse().unwrap();
+        assert!(scene.grasp(B(5)));
+        for c in sm.configurations(&scene) {
+            assert_eq!(sm.general_bits(&scene, &c), Figure3::packed(&scene, &c));
+        }
+    }
+
+    #[test]
+    fn the_peripheral_bits_can_leave_the_held_block_out() {
+        // "r g": red block 0 alone in its stack; held, it leaves no red on the table.
+        let mut scene: Scene = "r g".parse().unwrap();
+        assert!(scene.grasp(B(0)));
+        let counted = Figure3::default().observation(&scene, &Bindings::default());
+        assert!(counted.red_in_scene && counted.object_in_hand);
+        let left_out = system(Figure3Config {
+            held_in_scene: false,
+            ..Figure3Config::default()
+        })
+        .observation(&scene, &Bindings::default());
+        assert!(!left_out.red_in_scene && left_out.green_in_scene && left_out.object_in_hand);
+    }
+
+    #[test]
+    fn the_height_aspect_reads_above_below_or_stack_size() {
+        // One stack r (bottom), g, b (top): the green block has 1 above, 1 below, 2 others.
+        let scene: Scene = "rgb".parse().unwrap();
+        let g = on(B(1), Object::Table);
+        let height = |h| {
+            system(Figure3Config {
+                height: h,
+                ..Figure3Config::default()
+            })
+            .observation(&scene, &g)
+            .action
+            .blocks_above
+        };
+        assert_eq!(height(HeightAspect::BlocksAbove), 1);
+        assert_eq!(height(HeightAspect::BlocksBelow), 1);
+        assert_eq!(height(HeightAspect::StackSize), 2);
+        let top = on(B(2), Object::Table);
+        let sm = |h| {
+            system(Figure3Config {
+                height: h,
+                ..Figure3Config::default()
+            })
+        };
+        assert_eq!(
+            sm(HeightAspect::BlocksAbove)
+                .observation(&scene, &top)
+                .action
+                .blocks_above,
+            0
+        );
+        assert_eq!(
+            sm(HeightAspect::BlocksBelow)
+                .observation(&scene, &top)
+                .action
+                .blocks_above,
+            2
+        );
+    }
+
+    #[test]
+    fn the_table_can_report_what_stands_on_it() {
+        // Three stacks, four blocks.
+        let scene: Scene = "r gb b".parse().unwrap();
+        let table = |t| {
+            system(Figure3Config {
+                table_aspects: t,
+                ..Figure3Config::default()
+            })
+            .observation(&scene, &Bindings::default())
+            .action
+        };
+        assert_eq!(table(TableAspects::Blank), MarkerAspects::default());
+        assert_eq!(table(TableAspects::StacksOnIt).blocks_above, 3);
+        assert_eq!(table(TableAspects::BlocksOnIt).blocks_above, 3);
+        let two: Scene = "rg".parse().unwrap();
+        let sm = system(Figure3Config {
+            table_aspects: TableAspects::StacksOnIt,
+            ..Figure3Config::default()
+        });
+        assert_eq!(
+            sm.observation(&two, &Bindings::default())
+                .action
+                .blocks_above,
+            1
+        );
+        let sm = system(Figure3Config {
+            table_aspects: TableAspects::BlocksOnIt,
+            ..Figure3Config::default()
+        });
+        assert_eq!(
+            sm.observation(&two, &Bindings::default())
+                .action
+                .blocks_above,
+            2
+        );
+        assert!(!sm.observation(&two, &Bindings::default()).action.is_block);
+    }
+
+    #[test]
+    fn same_object_relational_rule_aligns_markers_on_the_table_or_the_held_block() {
+        let mut scene: Scene = "rg b".parse().unwrap();
+        let sm = system(Figure3Config {
+            relational: RelationalRule::SameObject,
+            ..Figure3Config::default()
+        });
+        let both_table = sm.observation(&scene, &Bindings::default());
+        assert!(both_table.vertically_aligned && both_table.horizontally_aligned);
+        let default = Figure3::default().observation(&scene, &Bindings::default());
+        assert!(!default.vertically_aligned && !default.horizontally_aligned);
+        assert!(scene.grasp(B(2)));
+        let held = sm.observation(&scene, &on(B(2), B(2)));
+        assert!(held.vertically_aligned && held.horizontally_aligned);
+        let default = Figure3::default().observation(&scene, &on(B(2), B(2)));
+        assert!(default.vertically_aligned && !default.horizontally_aligned);
+    }
+
+    #[test]
+    fn scan_orders_and_color_choices_pick_the_documented_block() {
+        // Stacks: [r0, g1, r2] (r2 on top), [b3], [r4]; the red blocks are 0, 2 and 4.
+        let scene: Scene = "rgr b r".parse().unwrap();
+        let pick = |scan_order, color_choice, from| {
+            system(Figure3Config {
+                scan_order,
+                color_choice,
+                ..Figure3Config::default()
+            })
+            .choose_color(&scene, Color::Red, from)
+        };
+        use ColorChoice::*;
+        use ScanOrder::*;
+        let t = Object::Table;
+        assert_eq!(pick(LeftToRightTopDown, First, t), Some(BlockId(2)));
+        assert_eq!(pick(LeftToRightBottomUp, First, t), Some(BlockId(0)));
+        assert_eq!(pick(RightToLeftTopDown, First, t), Some(BlockId(4)));
+        assert_eq!(pick(RightToLeftBottomUp, First, t), Some(BlockId(4)));
+        // Clear first: bottom-up finds r0 first, but r2 is the first clear red block.
+        assert_eq!(pick(LeftToRightBottomUp, ClearFirst, t), Some(BlockId(2)));
+        // Nearest to the blue block b3 (stack 1, level 0): r4 and r0 are 1 apart, r2 3; ties by
+        // scan order (left to right: r0).
+        assert_eq!(pick(LeftToRightTopDown, Nearest, B(3)), Some(BlockId(0)));
+        assert_eq!(pick(RightToLeftTopDown, Nearest, B(3)), Some(BlockId(4)));
+        // From the green block (stack 0, level 1): r0 and r2 are 1 apart; top-down sees r2 first.
+        assert_eq!(pick(LeftToRightTopDown, Nearest, B(1)), Some(BlockId(2)));
+        // From the table: as First.
+        assert_eq!(pick(LeftToRightBottomUp, Nearest, t), Some(BlockId(0)));
+        // The to-color action uses the moving marker's own position.
+        let sm = system(Figure3Config {
+            color_choice: Nearest,
+            ..Figure3Config::default()
+        });
+        let next = sm.configure(
+            &scene,
+            Figure3Action::AttentionToRed.internal(),
+            &on(t, B(3)),
+        );
+        assert_eq!(next, on(t, B(0)));
+    }
+
+    #[test]
+    fn start_bindings_are_the_table_or_the_leftmost_top_block() {
+        let scene: Scene = "rg b".parse().unwrap();
+        assert_eq!(
+            Figure3::default().initial_config(&scene),
+            Bindings::default()
+        );
+        let sm = system(Figure3Config {
+            start: StartBindings::LeftmostTop,
+            ..Figure3Config::default()
+        });
+        assert_eq!(sm.initial_config(&scene), on(B(1), B(1)));
+    }
+
+    #[test]
+    fn ablations_zero_exactly_their_bit_group() {
+        let scene: Scene = "rgb gr b".parse().unwrap();
+        // Both markers at level 1 of different stacks: horizontally aligned.
+        let c = on(B(1), B(4));
+        let full = Figure3::packed(&scene, &c).0;
+        for (ablate, group) in [
+            (Ablation::Peripheral, 0xfu32),
+            (Ablation::ActionLocal, 0x7f << 4),
+            (Ablation::AttentionLocal, 0x7f << 11),
+            (Ablation::Relational, 0x3 << 18),
+        ] {
+            let bits = system(Figure3Config {
+                ablate,
+                ..Figure3Config::default()
+            })
+            .perceive(&scene, &c)
+            .0;
+            assert_eq!(bits, full & !group, "{ablate:?}");
+            assert_ne!(full & group, 0, "the scene sets some bit of {ablate:?}");
+        }
+    }
+
+    #[test]
+    fn a_config_written_with_defaults_omits_the_new_fields() {
+        let text = toml::to_string(&Figure3Config::default()).unwrap();
+        assert_eq!(
+            text,
+            "scan_order = \"left-to-right-top-down\"\nheld_block_findable = false\nattention_stack = \"own-stack\"\n"
+        );
+        let back: Figure3Config = toml::from_str("").unwrap();
+        assert_eq!(back, Figure3Config::default());
+        let other: Figure3Config =
+            toml::from_str("held_in_scene = false\nheight = \"stack-size\"").unwrap();
+        assert!(!other.held_in_scene && other.height == HeightAspect::StackSize);
     }
 }

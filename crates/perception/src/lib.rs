@@ -22,8 +22,9 @@ pub use chain::AliasedChain;
 pub use conformance::{check_embodied, CheckOptions, ConformanceError, ConformanceReport};
 pub use env::{Embodied, Environment, Feedback};
 pub use figure3::{
-    Bindings, Figure3, Figure3Action, Figure3Config, MarkerAspects, Observation, ScanOrder,
-    StackReference,
+    Ablation, Bindings, ColorChoice, Figure3, Figure3Action, Figure3Config, HeightAspect,
+    MarkerAspects, Observation, RelationalRule, ScanOrder, StackReference, StartBindings,
+    TableAspects,
 };
 pub use internal::{InternalAction, InternalState, SensoryMotor};
 pub use plan::{

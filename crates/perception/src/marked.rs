@@ -51,23 +51,25 @@ pub struct MarkedBlocks {
     system: Figure3,
     goal_reward: f64,
     states: Vec<MarkedScene>,
+    starts: Vec<MarkedScene>,
 }
 
 impl MarkedBlocks {
     /// Enumerates every state reachable by overt actions from any pile of `n_blocks` blocks
-    /// (one green, the others red or blue, hand empty) with the action marker on the table, as at
-    /// the start of a trial. `n_blocks` should be small (the count grows quickly: see `deictic consistency`).
+    /// (one green, the others red or blue, hand empty) with the action marker where the system's
+    /// `initial_config` puts it at the start of a trial (the table by default). `n_blocks` should be small (the count grows quickly: see `deictic consistency`).
     pub fn new(n_blocks: u16, config: Figure3Config, goal_reward: f64) -> Self {
         let system = Figure3::new(config);
         let mut this = Self {
             system,
             goal_reward,
             states: Vec::new(),
+            starts: Vec::new(),
         };
         let n = n_blocks.max(1) as usize;
         let mut seen: HashSet<MarkedScene> = HashSet::new();
         let mut queue = VecDeque::new();
-        // Seeds: every pile of n blocks (hand empty, marker on the table), as a trial can start in
+        // Seeds: every pile of n blocks (hand empty, marker at its start binding), as a trial can start in
         // any of them: each color sequence with one green, cut into consecutive stacks every way.
         for green_at in 0..n {
             for others in 0..1u32 << (n - 1) {
@@ -96,13 +98,16 @@ impl MarkedBlocks {
                         }
                     }
                     let scene = Scene::from_color_stacks(&stacks).expect("a valid pile");
-                    let s = canonical(&scene, Object::Table);
+                    let start = this.system.initial_config(&scene).action;
+                    let s = canonical(&scene, start);
                     if seen.insert(s.clone()) {
+                        this.starts.push(s.clone());
                         queue.push_back(s);
                     }
                 }
             }
         }
+        this.starts.sort();
         while let Some(s) = queue.pop_front() {
             if s.scene.holds_green() {
                 continue;
@@ -131,6 +136,12 @@ impl MarkedBlocks {
         let mut scene = state.scene.clone();
         apply(&mut scene, physical);
         canonical(&scene, config.action)
+    }
+
+    /// The start states: every pile of `n_blocks` blocks (hand empty) with the action marker at
+    /// its start binding, each once, sorted.
+    pub fn starts(&self) -> &[MarkedScene] {
+        &self.starts
     }
 
     /// Number of states, goal states included.

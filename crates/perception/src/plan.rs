@@ -346,7 +346,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figure3::{Figure3Config, ScanOrder};
+    use crate::figure3::{ColorChoice, Figure3Config, ScanOrder, StartBindings};
     use deictic_blocks::{BlocksTask, PileGenerator};
     use rand::SeedableRng;
 
@@ -358,6 +358,16 @@ mod tests {
             Figure3::default(),
             Figure3::new(Figure3Config {
                 scan_order: ScanOrder::LeftToRightBottomUp,
+                ..Figure3Config::default()
+            }),
+            Figure3::new(Figure3Config {
+                scan_order: ScanOrder::RightToLeftTopDown,
+                color_choice: ColorChoice::Nearest,
+                ..Figure3Config::default()
+            }),
+            Figure3::new(Figure3Config {
+                color_choice: ColorChoice::ClearFirst,
+                start: StartBindings::LeftmostTop,
                 ..Figure3Config::default()
             }),
         ] {
@@ -376,7 +386,7 @@ mod tests {
                     let bfs = optimal_plan(&task, &sm, &scene, 10_000_000).unwrap();
                     let astar = green_task_plan(&task, &sm, &scene, 10_000_000).unwrap();
                     assert_eq!(bfs.steps(), astar.steps(), "{scene}");
-                    let h = green_task_lower_bound(&scene, &Bindings::default());
+                    let h = green_task_lower_bound(&scene, &sm.initial_config(&scene));
                     assert!(
                         h as usize <= bfs.steps(),
                         "bound {h} above optimum on {scene}"

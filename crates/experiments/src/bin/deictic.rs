@@ -76,9 +76,15 @@ enum Command {
         /// Blocks in the pile (blocks task only), 1 to 6.
         #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = parse_blocks)]
         blocks: u16,
-        /// `text` or `csv` (one row per internal state).
+        /// `text`, `csv` (one row per internal state) or `summary` (one row of counts, blocks
+        /// only).
         #[arg(long, default_value = "text")]
         format: String,
+        /// Analyse the task and Figure 3 choices of this experiment (a named experiment or a TOML
+        /// config with a blocks task of 1 to 6 blocks, no outliers) instead of `--blocks` with the
+        /// default choices.
+        #[arg(long, conflicts_with = "blocks")]
+        config: Option<String>,
     },
     /// Run one trial step by step and print the views, decisions, lions and suppressions.
     Trace {
@@ -321,20 +327,35 @@ fn run(cli: Cli) -> Result<()> {
             task,
             blocks,
             format,
+            config,
         } => {
             let format = match format.as_str() {
                 "text" => consistency::Format::Text,
                 "csv" => consistency::Format::Csv,
+                "summary" if task == "blocks" => consistency::Format::Summary,
                 other => {
                     return Err(BadInput(format!(
-                        "invalid --format {other:?}: allowed are `text` and `csv`"
+                        "invalid --format {other:?}: allowed are `text`, `csv` and (blocks only) `summary`"
                     ))
                     .into())
                 }
             };
+            if config.is_some() && task != "blocks" {
+                return Err(BadInput(format!(
+                    "--config applies to the blocks task only, not to {task:?}"
+                ))
+                .into());
+            }
             let text = match task.as_str() {
                 "chain" => consistency::chain(format, true),
                 "chain-transparent" => consistency::chain(format, false),
+                "blocks" if config.is_some() => {
+                    let name = config.as_deref().expect("checked");
+                    let c = load_config(name)?;
+                    let (n, perception) = consistency::analysable(&c)
+                        .map_err(|e| BadInput(format!("cannot analyse {name:?}: {e}")))?;
+                    consistency::blocks_with(format, n, perception)
+                }
                 "blocks" => {
                     if !(1..=consistency::MAX_BLOCKS).contains(&blocks) {
                         return Err(BadInput(format!(
