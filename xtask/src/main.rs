@@ -24,6 +24,11 @@ const TASKS: &[(&str, &str)] = &[
         "the Figure 3 choice points (SPEC §5) with the calibrated lion (docs/reproduction.md)",
     ),
     (
+        "identify [--quick] [--out DIR] [--threads T]",
+        "the identification study of the unreported Figure 3 choices: exact screen, learning at \
+         three seeds, re-calibration, decision at fresh seeds (docs/reproduction.md)",
+    ),
+    (
         "check",
         "cargo fmt --check, cargo clippy -D warnings, cargo test --workspace",
     ),
@@ -288,7 +293,7 @@ fn task() -> Result<()> {
         Some("reproduce-figures") => reproduce(&args[1..]),
         Some("calibrate-figure3") => calibrate::figure3(&args[1..]),
         Some("check") => check(),
-        Some("calibrate") => {
+        Some(task @ ("calibrate" | "identify")) => {
             let mut cmd = cargo();
             cmd.args([
                 "run",
@@ -297,7 +302,7 @@ fn task() -> Result<()> {
                 "-p",
                 "deictic-experiments",
                 "--example",
-                "calibrate",
+                task,
                 "--",
             ]);
             cmd.args(&args[1..]);

@@ -1,0 +1,736 @@
+//! The identification study (`cargo xtask identify`; docs/reproduction.md, "Identifying the
+//! unreported choices"): which unreported choices of the Figure 3 system, the start bindings and
+//! the pile generator move the lion's learning, and does an admissible variant reproduce C4/C5?
+//!
+//! Question and decision rule, fixed before the runs:
+//! - *Screen.* Every admissible combination of the Figure 3 choices goes through the exact
+//!   consistency analysis (internal states, consistent share, world states without a consistent
+//!   representation by class, mean optimum of the start piles by class).
+//! - *Learning.* The calibrated lion (the `lion` experiment) with every single-choice variant,
+//!   the generator alternative, the aspect ablations (diagnostics, never candidates) and the most
+//!   promising combinations (the admissible single choices that lowered the pooled failure,
+//!   combined; and the three admissible screen configurations with the fewest unrepresentable
+//!   world states), at master seeds 1991, 777 and 4242: failure over trials 900–999, steps,
+//!   onsets by class, and C4's failure test and C5's timing test.
+//! - *Re-calibration.* α × α' × γ around the calibrated values for the best admissible variant
+//!   (lowest pooled failure, then steps), at seed 1991.
+//! - *Rule.* A variant becomes the default only if it contradicts no statement of the paper or
+//!   the 1997 tables and, at two fresh seeds (31337, 271828), its failure is below the default's
+//!   with the 95 % interval of the difference excluding 0, at both seeds. Otherwise it is a
+//!   sensitivity result. The rule never looks at the paper's numbers.
+//!
+//! Writes `identify.md`, `identify-screen.csv` and `identify-learning.csv` to `--out` (default
+//! `results/identify`). `--quick` screens only the single-choice variants and runs 8 runs × 300
+//! trials at one seed (a smoke test; its numbers mean nothing).
+
+use deictic_blocks::PileGenerator;
+use deictic_experiments::analysis::{final_window, first_window, onset, ratio_to_optimal};
+use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskConfig};
+use deictic_experiments::consistency::{blocks_analysis, screen, BlocksScreen};
+use deictic_experiments::output::write_atomic;
+use deictic_experiments::records::{summarize, Estimate, TrialRecord, CLASS_NAMES};
+use deictic_experiments::runner::{run_blocks, thread_pool};
+use deictic_learners::LionParams;
+use deictic_perception::{
+    Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
+    StartBindings, TableAspects,
+};
+use rayon::prelude::*;
+use std::fmt::Write;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicU64;
+use std::time::Instant;
+
+/// The master seeds every learning row is run at.
+const SEEDS: [u64; 3] = [1991, 777, 4242];
+/// The fresh seeds of the decision rule (never used before the decision).
+const FRESH: [u64; 2] = [31337, 271828];
+
+/// The paper's onset windows by class (Section 5, Figure 12b) and C5's tolerance factor, as in
+/// the report's C5 test (`crates/experiments/src/report.rs`).
+const C5_WINDOWS: [(u32, u32); 4] = [(0, 10), (10, 20), (50, 60), (70, 80)];
+const C5_FACTOR: u32 = 2;
+
+/// One configuration of the study.
+#[derive(Clone)]
+struct Variant {
+    label: String,
+    stage: &'static str,
+    perception: Figure3Config,
+    generator: PileGenerator,
+    /// Whether it contradicts no statement of the paper or the 1997 tables.
+    admissible: bool,
+}
+
+fn variant(label: &str, stage: &'static str, perception: Figure3Config, ok: bool) -> Variant {
+    Variant {
+        label: label.to_string(),
+        stage,
+        perception,
+        generator: PileGenerator::ClassUniform { n_blocks: 4 },
+        admissible: ok,
+    }
+}
+
+/// The default and every single-choice variant, each with its admissibility.
+fn single_choices() -> Vec<Variant> {
+    let d = Figure3Config::default();
+    let mut v = vec![variant("default", "default", d, true)];
+    let mut add = |label: &str, c: Figure3Config, ok: bool| v.push(variant(label, "single", c, ok));
+    for (label, scan_order) in [
+        (
+            "scan left-to-right, bottom-up",
+            ScanOrder::LeftToRightBottomUp,
+        ),
+        (
+            "scan right-to-left, top-down",
+            ScanOrder::RightToLeftTopDown,
+        ),
+        (
+            "scan right-to-left, bottom-up",
+            ScanOrder::RightToLeftBottomUp,
+        ),
+    ] {
+        add(label, Figure3Config { scan_order, ..d }, true);
+    }
+    for (label, color_choice) in [
+        ("to-color: clear blocks first", ColorChoice::ClearFirst),
+        ("to-color: nearest to the marker", ColorChoice::Nearest),
+    ] {
+        add(label, Figure3Config { color_choice, ..d }, true);
+    }
+    let findable = Figure3Config {
+        held_block_findable: true,
+        ..d
+    };
+    add("to-color finds the held block", findable, true);
+    let att = Figure3Config {
+        attention_stack: StackReference::ActionMarkerStack,
+        ..d
+    };
+    add(
+        "attention top/bottom on the action marker's stack",
+        att,
+        true,
+    );
+    let held = Figure3Config {
+        held_in_scene: false,
+        ..d
+    };
+    add("peripheral colors leave the held block out", held, true);
+    // §2.3 says "the number of blocks stacked above the marked object": the 1997 table's
+    // "stack-height" readings contradict it, so they are sensitivity results only.
+    for (label, height) in [
+        (
+            "height: blocks below (1997 stack-height)",
+            HeightAspect::BlocksBelow,
+        ),
+        (
+            "height: stack size (1997 stack-height)",
+            HeightAspect::StackSize,
+        ),
+    ] {
+        add(label, Figure3Config { height, ..d }, false);
+    }
+    for (label, table_aspects) in [
+        ("table reports the stacks on it", TableAspects::StacksOnIt),
+        ("table reports the blocks on it", TableAspects::BlocksOnIt),
+    ] {
+        add(label, Figure3Config { table_aspects, ..d }, true);
+    }
+    let rel = Figure3Config {
+        relational: RelationalRule::SameObject,
+        ..d
+    };
+    add("relational: same object aligned", rel, true);
+    let start = Figure3Config {
+        start: StartBindings::LeftmostTop,
+        ..d
+    };
+    add("markers start on the leftmost top block", start, true);
+    v
+}
+
+/// The pile generator alternative and the aspect ablations (diagnostics).
+fn other_variants() -> Vec<Variant> {
+    let d = Figure3Config::default();
+    let mut v = vec![Variant {
+        generator: PileGenerator::Unbiased { n_blocks: 4 },
+        ..variant("generator: unbiased piles", "generator", d, true)
+    }];
+    for (label, ablate) in [
+        ("ablation: no peripheral bits", Ablation::Peripheral),
+        (
+            "ablation: no action-marker local bits",
+            Ablation::ActionLocal,
+        ),
+        (
+            "ablation: no attention-marker local bits",
+            Ablation::AttentionLocal,
+        ),
+        ("ablation: no relational bits", Ablation::Relational),
+    ] {
+        v.push(variant(
+            label,
+            "ablation",
+            Figure3Config { ablate, ..d },
+            false,
+        ));
+    }
+    v
+}
+
+/// Every admissible combination of the Figure 3 choices (height as §2.3 says, no ablation).
+fn admissible_product() -> Vec<Figure3Config> {
+    let mut out = Vec::new();
+    for scan_order in ScanOrder::ALL {
+        for color_choice in [
+            ColorChoice::First,
+            ColorChoice::ClearFirst,
+            ColorChoice::Nearest,
+        ] {
+            for held_block_findable in [false, true] {
+                for attention_stack in [StackReference::OwnStack, StackReference::ActionMarkerStack]
+                {
+                    for held_in_scene in [true, false] {
+                        for table_aspects in [
+                            TableAspects::Blank,
+                            TableAspects::StacksOnIt,
+                            TableAspects::BlocksOnIt,
+                        ] {
+                            for relational in
+                                [RelationalRule::PlacedOnly, RelationalRule::SameObject]
+                            {
+                                for start in [StartBindings::Table, StartBindings::LeftmostTop] {
+                                    out.push(Figure3Config {
+                                        scan_order,
+                                        color_choice,
+                                        held_block_findable,
+                                        attention_stack,
+                                        held_in_scene,
+                                        table_aspects,
+                                        relational,
+                                        start,
+                                        ..Figure3Config::default()
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// What one learning run set gave.
+#[derive(Clone)]
+struct Learned {
+    failure: Vec<f64>,
+    steps: Vec<f64>,
+    md_failure: Vec<f64>,
+    ratio: Estimate,
+    first_steps: Estimate,
+    onsets: [Option<u32>; 4],
+    optimum: f64,
+}
+
+/// Per run, the mean of `f` over the trials of `window` (and `class`, if any) that it has.
+fn per_run(
+    records: &[TrialRecord],
+    window: &std::ops::Range<u32>,
+    class: Option<u8>,
+    f: impl Fn(&TrialRecord) -> f64,
+) -> Vec<f64> {
+    let mut sums: std::collections::BTreeMap<u32, (f64, u32)> = Default::default();
+    for r in records
+        .iter()
+        .filter(|r| window.contains(&r.trial) && class.is_none_or(|c| r.class == c))
+    {
+        let e = sums.entry(r.run).or_insert((0.0, 0));
+        e.0 += f(r);
+        e.1 += 1;
+    }
+    sums.values().map(|&(s, n)| s / n as f64).collect()
+}
+
+fn learn(
+    base: &ExperimentConfig,
+    v: &Variant,
+    params: LionParams,
+    seed: u64,
+    threads: usize,
+) -> Learned {
+    let mut c = base.clone();
+    c.seed = seed;
+    c.learner = LearnerConfig::Lion(params);
+    c.task = TaskConfig::Blocks {
+        generator: v.generator,
+        perception: v.perception,
+        goal_reward: 5000.0,
+    };
+    c.check().expect("study configs are valid");
+    let recs = run_blocks(&c, 0..c.runs, threads, &AtomicU64::new(0));
+    let w = final_window(c.trials);
+    let rows = summarize(&recs, c.trials);
+    let failure = |r: &TrialRecord| (!r.solved) as u8 as f64;
+    Learned {
+        failure: per_run(&recs, &w, None, failure),
+        steps: per_run(&recs, &w, None, |r| r.steps as f64),
+        md_failure: per_run(&recs, &w, Some(3), failure),
+        ratio: ratio_to_optimal(&recs, w.clone()),
+        first_steps: Estimate::of(per_run(&recs, &first_window(c.trials), None, |r| {
+            r.steps as f64
+        })),
+        onsets: std::array::from_fn(|k| onset(&rows, CLASS_NAMES[k], 2.0)),
+        optimum: recs.iter().map(|r| r.optimal_steps as f64).sum::<f64>() / recs.len() as f64,
+    }
+}
+
+fn pct(e: &Estimate) -> String {
+    format!("{:.1} % ± {:.1}", 100.0 * e.mean, 100.0 * e.ci95)
+}
+
+fn onsets_text(o: &[Option<u32>; 4]) -> String {
+    o.iter()
+        .map(|x| x.map_or("never".to_string(), |t| t.to_string()))
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
+fn c5_on_time(o: &[Option<u32>; 4]) -> bool {
+    o.iter()
+        .zip(C5_WINDOWS)
+        .all(|(x, (lo, hi))| x.is_some_and(|t| t >= lo / C5_FACTOR && t <= hi * C5_FACTOR))
+}
+
+/// Pools several seeds' per-run values into one estimate.
+fn pooled(values: &[&Vec<f64>]) -> Estimate {
+    Estimate::of(values.iter().flat_map(|v| v.iter().copied()))
+}
+
+/// Whether `a`'s failure is below `b`'s with the 95 % interval of the difference excluding 0.
+fn clearly_lower(a: &Estimate, b: &Estimate) -> bool {
+    let half = (a.ci95.powi(2) + b.ci95.powi(2)).sqrt();
+    b.mean - a.mean > half
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let get = |flag: &str| {
+        args.iter()
+            .position(|a| a == flag)
+            .and_then(|i| args.get(i + 1).cloned())
+    };
+    let quick = args.iter().any(|a| a == "--quick");
+    let out = PathBuf::from(get("--out").unwrap_or_else(|| "results/identify".into()));
+    let threads = match get("--threads") {
+        Some(t) => t.parse()?,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    std::fs::create_dir_all(&out)?;
+    let started = Instant::now();
+    let mut base = named("lion").expect("lion is a named experiment");
+    let seeds: &[u64] = if quick { &SEEDS[..1] } else { &SEEDS };
+    if quick {
+        base.runs = 8;
+        base.trials = 300;
+    }
+    let calibrated = match base.learner {
+        LearnerConfig::Lion(p) => p,
+        _ => unreachable!("the lion experiment runs the lion"),
+    };
+
+    // Stage 1: the screen.
+    let singles = single_choices();
+    let mut screened: Vec<(String, bool, Figure3Config)> = singles
+        .iter()
+        .chain(other_variants().iter().filter(|v| v.stage == "ablation"))
+        .map(|v| (v.label.clone(), v.admissible, v.perception))
+        .collect();
+    if !quick {
+        for c in admissible_product() {
+            screened.push((format!("combination {}", short(&c)), true, c));
+        }
+    }
+    let pool = thread_pool(threads)?;
+    let screens: Vec<BlocksScreen> = pool.install(|| {
+        screened
+            .par_iter()
+            .map(|(_, _, c)| {
+                let (mdp, a) = blocks_analysis(4, *c);
+                screen(&mdp, &a)
+            })
+            .collect()
+    });
+    let screen_secs = started.elapsed().as_secs_f64();
+    eprintln!(
+        "screened {} configurations in {screen_secs:.1} s",
+        screened.len()
+    );
+    let mut csv = format!("label,admissible,{}\n", BlocksScreen::CSV_HEADER);
+    for ((label, ok, _), s) in screened.iter().zip(&screens) {
+        let _ = writeln!(csv, "\"{label}\",{ok},{}", s.csv_row());
+    }
+    write_atomic(&out.join("identify-screen.csv"), csv.as_bytes())?;
+
+    // Stage 2: learning.
+    let mut variants: Vec<Variant> = singles.clone();
+    variants.extend(other_variants());
+    let mut results: Vec<(Variant, Vec<Learned>)> = Vec::new();
+    let run_set = |v: &Variant, p: LionParams, seeds: &[u64]| -> Vec<Learned> {
+        seeds
+            .iter()
+            .map(|&s| {
+                eprintln!("  {} (seed {s})", v.label);
+                learn(&base, v, p, s, threads)
+            })
+            .collect()
+    };
+    for v in &variants {
+        results.push((v.clone(), run_set(v, calibrated, seeds)));
+    }
+    let pooled_failure =
+        |ls: &[Learned]| pooled(&ls.iter().map(|l| &l.failure).collect::<Vec<_>>());
+    let default_failure = pooled_failure(&results[0].1);
+    // Combination A: the admissible single choices (Figure 3 only) that lowered the pooled
+    // failure, the best one per field.
+    let mut combined = Figure3Config::default();
+    let mut improving: Vec<(f64, &Variant)> = results
+        .iter()
+        .filter(|(v, _)| {
+            v.stage == "single" && v.admissible && v.generator == variants[0].generator
+        })
+        .map(|(v, ls)| (pooled_failure(ls).mean, v))
+        .filter(|(f, _)| *f < default_failure.mean)
+        .collect();
+    improving.sort_by(|a, b| b.0.total_cmp(&a.0));
+    // Worst first, so the best improvement of each field is applied last and wins.
+    for (_, v) in &improving {
+        combined = merge(combined, v.perception);
+    }
+    let mut combos = Vec::new();
+    if improving.len() >= 2 {
+        combos.push(variant(
+            &format!("improving singles combined: {}", short(&combined)),
+            "combination",
+            combined,
+            true,
+        ));
+    }
+    // Combination B: the three admissible screen configurations with the fewest unrepresentable
+    // world states (then the largest consistent share).
+    if !quick {
+        let mut ranked: Vec<(usize, &BlocksScreen, Figure3Config)> = screens
+            .iter()
+            .zip(&screened)
+            .filter(|(_, (_, ok, _))| *ok)
+            .map(|(s, (_, _, c))| (s.unrepresentable(), s, *c))
+            .collect();
+        ranked.sort_by(|a, b| {
+            a.0.cmp(&b.0)
+                .then(b.1.consistent_share().total_cmp(&a.1.consistent_share()))
+        });
+        for (n, _, c) in ranked
+            .iter()
+            .filter(|r| r.2 != Figure3Config::default())
+            .take(3)
+        {
+            combos.push(variant(
+                &format!("screen: {n} unrepresentable, {}", short(c)),
+                "combination",
+                *c,
+                true,
+            ));
+        }
+    }
+    for v in &combos {
+        results.push((v.clone(), run_set(v, calibrated, seeds)));
+    }
+
+    // The best admissible variant by pooled failure, then steps.
+    let best = results
+        .iter()
+        .skip(1)
+        // A generator variant draws an easier mix of piles: its failure is not comparable.
+        .filter(|(v, _)| v.admissible && v.stage != "generator")
+        .min_by(|a, b| {
+            let (fa, fb) = (pooled_failure(&a.1).mean, pooled_failure(&b.1).mean);
+            fa.total_cmp(&fb)
+        })
+        .map(|(v, _)| v.clone())
+        .expect("admissible variants exist");
+
+    // Stage 3: re-calibration of the best variant at seed 1991.
+    let mut grid: Vec<(LionParams, Learned)> = Vec::new();
+    let alphas: &[f64] = if quick { &[0.1] } else { &[0.05, 0.1, 0.2] };
+    let alpha_primes: &[f64] = if quick { &[0.05] } else { &[0.02, 0.05] };
+    let gammas: &[f64] = if quick { &[0.95] } else { &[0.9, 0.95] };
+    for &alpha in alphas {
+        for &alpha_prime in alpha_primes {
+            for &gamma in gammas {
+                let p = LionParams {
+                    alpha,
+                    alpha_prime,
+                    gamma,
+                    ..calibrated
+                };
+                eprintln!("  re-calibration α={alpha} α'={alpha_prime} γ={gamma}");
+                grid.push((p, learn(&base, &best, p, SEEDS[0], threads)));
+            }
+        }
+    }
+    let (recal, _) = grid
+        .iter()
+        .min_by(|a, b| {
+            Estimate::of(a.1.failure.clone())
+                .mean
+                .total_cmp(&Estimate::of(b.1.failure.clone()).mean)
+        })
+        .cloned()
+        .expect("a grid cell");
+
+    // Stage 4: the decision at fresh seeds.
+    let fresh: &[u64] = if quick { &FRESH[..1] } else { &FRESH };
+    let default_fresh = run_set(&variants[0], calibrated, fresh);
+    let best_fresh = run_set(&best, calibrated, fresh);
+    let recal_fresh = run_set(&best, recal, fresh);
+    let better_at_all = |ls: &[Learned]| {
+        ls.iter().zip(&default_fresh).all(|(a, d)| {
+            clearly_lower(
+                &Estimate::of(a.failure.clone()),
+                &Estimate::of(d.failure.clone()),
+            )
+        })
+    };
+    let adopt = best.admissible && (better_at_all(&best_fresh) || better_at_all(&recal_fresh));
+
+    // Write the tables.
+    let total = started.elapsed().as_secs_f64();
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# Identification study{}\n\n{} runs × {} trials per row, seeds {:?}; {} threads; \
+         screen {:.1} s, whole study {:.0} s.\n",
+        if quick {
+            " (quick: numbers mean nothing)"
+        } else {
+            ""
+        },
+        base.runs,
+        base.trials,
+        seeds,
+        threads,
+        screen_secs,
+        total
+    );
+    let _ = writeln!(
+        md,
+        "## Screen (exact analysis, 4 blocks)\n\n{} configurations; the single-choice rows, then \
+         the admissible combinations with the fewest unrepresentable world states \
+         (all rows in identify-screen.csv).\n",
+        screened.len()
+    );
+    md.push_str("| configuration | admissible | internal states | consistent | world states without a consistent view (easy / int. / diff. / most) | mean optimum (easy / int. / diff. / most; all) |\n|---|---|---|---|---|---|\n");
+    let mut order: Vec<usize> = (0..screened.len()).collect();
+    let n_single = singles.len() + 4;
+    order[n_single..].sort_by_key(|&i| (screens[i].unrepresentable(), screens[i].internal_states));
+    for &i in order.iter().take(n_single + 20) {
+        let (label, ok, _) = &screened[i];
+        let s = &screens[i];
+        let u = s.unrepresentable_by_class;
+        let o = s.start_optimum_by_class;
+        let _ = writeln!(
+            md,
+            "| {label} | {} | {} | {} ({:.1} %) | {} ({} / {} / {} / {}) | {:.2} / {:.2} / {:.2} / {:.2}; {:.2} |",
+            if *ok { "yes" } else { "no" },
+            s.internal_states,
+            s.consistent_states,
+            100.0 * s.consistent_share(),
+            s.unrepresentable(),
+            u[0], u[1], u[2], u[3],
+            o[0], o[1], o[2], o[3], s.start_optimum
+        );
+    }
+    let best_screen = order[n_single..].first().map(|&i| &screens[i]);
+    if let Some(b) = best_screen {
+        let _ = writeln!(
+            md,
+            "\nFewest unrepresentable world states among the {} admissible combinations: {}.\n",
+            screened.len() - n_single,
+            b.unrepresentable()
+        );
+    }
+
+    md.push_str("\n## Learning (the calibrated lion; failure over trials 900–999, mean ± 95 % CI over runs)\n\n");
+    md.push_str("| variant | admissible | seed | failure | steps | steps / search optimum | most-difficult failure | onsets easy / int. / diff. / most | C4 failure < 5 % | C5 onsets on time |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut lcsv = String::from("variant,stage,admissible,seed,runs,trials,failure,failure_ci95,steps,steps_ci95,ratio,ratio_ci95,most_difficult_failure,most_difficult_failure_ci95,first10_steps,onset_easy,onset_intermediate,onset_difficult,onset_most_difficult,mean_optimum\n");
+    let mut row = |md: &mut String,
+                   label: &str,
+                   stage: &str,
+                   ok: bool,
+                   seed: String,
+                   l: &Learned| {
+        let (f, s, m) = (
+            Estimate::of(l.failure.clone()),
+            Estimate::of(l.steps.clone()),
+            Estimate::of(l.md_failure.clone()),
+        );
+        let _ =
+            writeln!(
+            md,
+            "| {label} | {} | {seed} | {} | {:.2} ± {:.2} | {:.2} ± {:.2} | {} | {} | {} | {} |",
+            if ok { "yes" } else { "no" },
+            pct(&f),
+            s.mean,
+            s.ci95,
+            l.ratio.mean,
+            l.ratio.ci95,
+            pct(&m),
+            onsets_text(&l.onsets),
+            if f.mean < 0.05 { "pass" } else { "fail" },
+            if c5_on_time(&l.onsets) { "pass" } else { "fail" }
+        );
+        let on = |k: usize| l.onsets[k].map_or(String::new(), |t| t.to_string());
+        let _ = writeln!(
+            lcsv,
+            "\"{label}\",{stage},{ok},{seed},{},{},{:.6},{:.6},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.4},{},{},{},{},{:.4}",
+            base.runs, base.trials, f.mean, f.ci95, s.mean, s.ci95, l.ratio.mean, l.ratio.ci95,
+            m.mean, m.ci95, l.first_steps.mean, on(0), on(1), on(2), on(3), l.optimum
+        );
+    };
+    for (v, ls) in &results {
+        for (l, seed) in ls.iter().zip(seeds) {
+            row(
+                &mut md,
+                &v.label,
+                v.stage,
+                v.admissible,
+                seed.to_string(),
+                l,
+            );
+        }
+    }
+    md.push_str("\n### Pooled over the seeds\n\n| variant | admissible | failure (pooled) | per seed | steps (pooled) | most-difficult failure (pooled) |\n|---|---|---|---|---|---|\n");
+    for (v, ls) in &results {
+        let f = pooled_failure(ls);
+        let s = pooled(&ls.iter().map(|l| &l.steps).collect::<Vec<_>>());
+        let m = pooled(&ls.iter().map(|l| &l.md_failure).collect::<Vec<_>>());
+        let per: Vec<String> = ls
+            .iter()
+            .map(|l| format!("{:.1}", 100.0 * Estimate::of(l.failure.clone()).mean))
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {:.2} ± {:.2} | {} |",
+            v.label,
+            if v.admissible { "yes" } else { "no" },
+            pct(&f),
+            per.join(" / "),
+            s.mean,
+            s.ci95,
+            pct(&m)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n## Re-calibration of the best admissible variant ({}), seed {}\n\n| α | α' | γ | failure | steps |\n|---|---|---|---|---|",
+        best.label, SEEDS[0]
+    );
+    for (p, l) in &grid {
+        let s = Estimate::of(l.steps.clone());
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {:.2} ± {:.2} |",
+            p.alpha,
+            p.alpha_prime,
+            p.gamma,
+            pct(&Estimate::of(l.failure.clone())),
+            s.mean,
+            s.ci95
+        );
+    }
+    let _ = writeln!(md, "\n## Decision at fresh seeds {fresh:?}\n");
+    md.push_str("| variant | admissible | seed | failure | steps | steps / search optimum | most-difficult failure | onsets easy / int. / diff. / most | C4 failure < 5 % | C5 onsets on time |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    let recal_label = format!(
+        "{} (re-calibrated α={} α'={} γ={})",
+        best.label, recal.alpha, recal.alpha_prime, recal.gamma
+    );
+    for (label, ls) in [
+        ("default".to_string(), &default_fresh),
+        (best.label.clone(), &best_fresh),
+        (recal_label, &recal_fresh),
+    ] {
+        for (l, seed) in ls.iter().zip(fresh) {
+            row(&mut md, &label, "fresh", true, seed.to_string(), l);
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n**Rule outcome:** {}.",
+        if adopt {
+            format!("`{}` learns clearly better at both fresh seeds and contradicts no text: it qualifies as the new default", best.label)
+        } else {
+            format!("no variant qualifies: the best admissible variant (`{}`) does not learn clearly better than the default at both fresh seeds; every variant is a sensitivity result", best.label)
+        }
+    );
+    write_atomic(&out.join("identify.md"), md.as_bytes())?;
+    write_atomic(&out.join("identify-learning.csv"), lcsv.as_bytes())?;
+    eprintln!(
+        "wrote {} (whole study {total:.0} s)",
+        out.join("identify.md").display()
+    );
+    Ok(())
+}
+
+/// `a` with every field in which `b` differs from the default taken from `b`.
+fn merge(a: Figure3Config, b: Figure3Config) -> Figure3Config {
+    let d = Figure3Config::default();
+    Figure3Config {
+        scan_order: if b.scan_order != d.scan_order {
+            b.scan_order
+        } else {
+            a.scan_order
+        },
+        held_block_findable: a.held_block_findable || b.held_block_findable,
+        attention_stack: if b.attention_stack != d.attention_stack {
+            b.attention_stack
+        } else {
+            a.attention_stack
+        },
+        color_choice: if b.color_choice != d.color_choice {
+            b.color_choice
+        } else {
+            a.color_choice
+        },
+        held_in_scene: a.held_in_scene && b.held_in_scene,
+        height: if b.height != d.height {
+            b.height
+        } else {
+            a.height
+        },
+        table_aspects: if b.table_aspects != d.table_aspects {
+            b.table_aspects
+        } else {
+            a.table_aspects
+        },
+        relational: if b.relational != d.relational {
+            b.relational
+        } else {
+            a.relational
+        },
+        start: if b.start != d.start { b.start } else { a.start },
+        ablate: if b.ablate != d.ablate {
+            b.ablate
+        } else {
+            a.ablate
+        },
+    }
+}
+
+/// The non-default choices of a configuration, compactly.
+fn short(c: &Figure3Config) -> String {
+    let s = deictic_experiments::consistency::describe_choices(c);
+    s.replace('"', "")
+}
