@@ -768,6 +768,20 @@ impl ExperimentConfig {
                 ),
             ));
         }
+        if let LearnerConfig::Lion(p) = self.learner {
+            if !p.oracle.is_off() && !crate::runner::has_labels(&self.task) {
+                return Err(field(
+                    "learner.oracle",
+                    format!("{:?}", p.oracle.name()),
+                    &format!(
+                        "must be \"off\" for this task: an oracle lion (\"suppression\", \"view\", \
+                         \"both\") reads the exact consistency labels, which exist only for blocks \
+                         tasks with a class-uniform or unbiased generator of at most {} blocks",
+                        crate::runner::MAX_LABELLED_BLOCKS
+                    ),
+                ));
+            }
+        }
         Ok(())
     }
 }

@@ -10,7 +10,8 @@ use crate::records::TrialRecord;
 use deictic_blocks::{BlocksTask, PileGenerator, Scene};
 use deictic_learners::table::StateHasher;
 use deictic_learners::{
-    Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialReport, VarianceSubtraction,
+    Learner, Lion, Oracle, QLearner, QTable, RandomAgent, TrialLimits, TrialReport,
+    VarianceSubtraction,
 };
 use deictic_mdp::{Chain, ChainState};
 use deictic_perception::{
@@ -20,10 +21,10 @@ use deictic_perception::{
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::hash::BuildHasherDefault;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{OnceLock, RwLock};
+use std::sync::{Arc, OnceLock, RwLock};
 
 /// The generator of run `run` under master seed `seed` (SplitMix64 of both, then PCG).
 pub fn run_rng(seed: u64, run: u32) -> Pcg64Mcg {
@@ -169,6 +170,12 @@ impl Environment for ClassLog<'_> {
     fn restore(&mut self, s: &Self::Snapshot) {
         self.env.restore(s)
     }
+    fn consistent_view(
+        &self,
+        is_consistent: &dyn Fn(InternalState) -> bool,
+    ) -> Option<(InternalState, Self::Snapshot)> {
+        self.env.consistent_view(is_consistent)
+    }
 }
 
 /// Memory budget of one optimal-steps search, in bytes.
@@ -271,50 +278,101 @@ impl BlocksRun {
             },
         })
     }
+
+    /// Attaches `labels` to an oracle lion (a lion whose `oracle` is not off); any other learner
+    /// is left as it is.
+    ///
+    /// # Panics
+    /// For an oracle lion without labels (`ExperimentConfig::check` refuses such a config).
+    pub fn with_labels(mut self, labels: Option<&DecisionLabels>) -> Self {
+        if let AnyLearner::Lion(lion) = &self.learner {
+            if !lion.params().oracle.is_off() {
+                let labels = labels
+                    .expect("an oracle lion needs decision labels (checked in the config)")
+                    .clone();
+                self.learner = AnyLearner::Lion(lion.clone().with_oracle(Arc::new(labels)));
+            }
+        }
+        self
+    }
 }
 
 /// Largest pile for which lion decisions are labelled by the exact consistency analysis.
 pub const MAX_LABELLED_BLOCKS: u16 = 5;
 
-/// Ground truth for learning (Section 3 computed exactly): which internal decisions of the blocks
-/// task are consistent, from `deictic_perception::consistency`.
+/// The pile size and Figure 3 choices of a blocks task whose decisions can be labelled exactly
+/// (one green block among at most [`MAX_LABELLED_BLOCKS`], no outliers); `None` otherwise.
+fn labelled_task(task: &TaskConfig) -> Option<(u16, Figure3Config)> {
+    let TaskConfig::Blocks {
+        generator: PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks },
+        perception,
+        ..
+    } = *task
+    else {
+        return None;
+    };
+    (n_blocks <= MAX_LABELLED_BLOCKS).then_some((n_blocks, perception))
+}
+
+/// Whether [`DecisionLabels::for_task`] labels `task` (without computing the labels).
+pub fn has_labels(task: &TaskConfig) -> bool {
+    labelled_task(task).is_some()
+}
+
+/// Ground truth for learning (Section 3 computed exactly): which internal decisions and states of
+/// the blocks task are consistent, from `deictic_perception::consistency`. Cloning shares the
+/// tables.
 #[derive(Clone, Debug, Default)]
 pub struct DecisionLabels {
     /// Per internal state the analysis saw: bit `a` set if decision `(s, a)` is consistent.
-    consistent: HashMap<u32, u64, BuildHasherDefault<StateHasher>>,
+    consistent: Arc<HashMap<u32, u64, BuildHasherDefault<StateHasher>>>,
+    /// The consistent internal states.
+    consistent_states: Arc<HashSet<u32, BuildHasherDefault<StateHasher>>>,
 }
 
 impl DecisionLabels {
     /// The labels of a blocks task, if its piles are small enough to analyse exactly.
     pub fn for_task(task: &TaskConfig) -> Option<Self> {
-        let TaskConfig::Blocks {
-            generator:
-                PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks },
-            perception,
-            ..
-        } = *task
-        else {
-            return None;
-        };
-        if n_blocks > MAX_LABELLED_BLOCKS {
-            return None;
-        }
+        let (n_blocks, perception) = labelled_task(task)?;
         let (_, analysis) = crate::consistency::blocks_analysis(n_blocks, perception);
-        let mut labels = Self::default();
+        let mut consistent: HashMap<u32, u64, BuildHasherDefault<StateHasher>> = HashMap::default();
+        let mut consistent_states: HashSet<u32, BuildHasherDefault<StateHasher>> =
+            HashSet::default();
         for info in &analysis.internal {
-            let mask = labels.consistent.entry(info.state.0).or_insert(0);
+            let mask = consistent.entry(info.state.0).or_insert(0);
             for d in info.decisions.iter().filter(|d| d.consistent) {
                 assert!(d.action.0 < 64, "decision labels hold at most 64 actions");
                 *mask |= 1 << d.action.0;
             }
+            if info.consistent {
+                consistent_states.insert(info.state.0);
+            }
         }
-        Some(labels)
+        Some(Self {
+            consistent: Arc::new(consistent),
+            consistent_states: Arc::new(consistent_states),
+        })
+    }
+
+    /// Whether `state` is a consistent internal state (false if the analysis never saw it).
+    pub fn is_consistent_state(&self, state: InternalState) -> bool {
+        self.consistent_states.contains(&state.0)
     }
 
     /// Whether the decision is consistent; `None` if the analysis never saw the state.
     pub fn is_consistent(&self, state: InternalState, action: InternalAction) -> Option<bool> {
         let mask = *self.consistent.get(&state.0)?;
         Some(action.0 < 64 && mask >> action.0 & 1 == 1)
+    }
+}
+
+impl Oracle for DecisionLabels {
+    fn decision_consistent(&self, state: InternalState, action: InternalAction) -> Option<bool> {
+        self.is_consistent(state, action)
+    }
+
+    fn state_consistent(&self, state: InternalState) -> bool {
+        self.is_consistent_state(state)
     }
 }
 
@@ -346,7 +404,9 @@ pub fn run_blocks_run_until(
         mut env,
         mut learner,
         limits,
-    } = BlocksRun::new(config, run).expect("run_blocks_run needs a blocks task");
+    } = BlocksRun::new(config, run)
+        .expect("run_blocks_run needs a blocks task")
+        .with_labels(labels);
     let mut report = TrialReport::default();
     let mut records = Vec::with_capacity(config.trials as usize);
     for trial in 0..config.trials {

@@ -3,8 +3,8 @@
 //! `S_t`, the policy decision and the lion, and each update with its error and whether it was
 //! suppressed. World states are shown beside the decisions for the reader (the learner never saw them).
 
-use crate::config::ExperimentConfig;
-use crate::runner::{BlocksRun, ClassLog};
+use crate::config::{ExperimentConfig, LearnerConfig};
+use crate::runner::{BlocksRun, ClassLog, DecisionLabels};
 use deictic_blocks::Color;
 use deictic_learners::{Learner, TraceEvent, TrialReport};
 use deictic_perception::{InternalState, MarkerAspects, Observation, SensoryMotor};
@@ -69,7 +69,15 @@ pub fn trace(config: &ExperimentConfig, trial: u32) -> Result<String, String> {
         mut learner,
         limits,
         ..
-    }) = BlocksRun::new(config, 0)
+    }) = BlocksRun::new(config, 0).map(|r| {
+        let oracle = matches!(config.learner, LearnerConfig::Lion(p) if !p.oracle.is_off());
+        r.with_labels(
+            oracle
+                .then(|| DecisionLabels::for_task(&config.task))
+                .flatten()
+                .as_ref(),
+        )
+    })
     else {
         return Err(format!(
             "experiment {:?} has a chain task; trace works on blocks tasks",

@@ -306,6 +306,38 @@ fn out_of_range_fields_of_other_learners_and_tasks_are_refused() {
         ),
         &["task.generator.max_outliers = 20000", "<= 10000"],
     );
+    // An oracle lion needs the exact consistency labels: not on outlier piles, nor on piles of
+    // more than 5 blocks; an unknown oracle is refused by name.
+    let oracle = |text: &str, mode: &str| {
+        with(
+            text,
+            "\ntruncation = \"bootstrap\"\n",
+            &format!("\ntruncation = \"bootstrap\"\noracle = \"{mode}\"\n"),
+        )
+    };
+    config_refused(
+        &d,
+        "oracle-on-outliers",
+        &oracle(&outliers, "view"),
+        &[
+            "learner.oracle = \"view\"",
+            "must be \"off\" for this task",
+            "at most 5 blocks",
+        ],
+    );
+    let lion6 = with(&dump("lion"), "\nn_blocks = 4\n", "\nn_blocks = 6\n");
+    config_refused(
+        &d,
+        "oracle-on-six-blocks",
+        &oracle(&lion6, "both"),
+        &["learner.oracle = \"both\"", "must be \"off\""],
+    );
+    config_refused(
+        &d,
+        "oracle-unknown",
+        &oracle(&dump("lion"), "always"),
+        &["always", "suppression"],
+    );
     let chain = dump("chain-fixed");
     config_refused(
         &d,

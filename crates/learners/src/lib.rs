@@ -13,6 +13,7 @@
 
 mod cycle;
 pub mod lion;
+pub mod oracle;
 pub mod params;
 pub mod plain;
 pub mod random;
@@ -21,9 +22,10 @@ pub mod table;
 pub mod variance;
 
 pub use lion::Lion;
+pub use oracle::Oracle;
 pub use params::{
-    Exploration, LionParams, NonLionError, ParamError, PlainQParams, Suppression, TieBreak,
-    Truncation, ValueOver, VarianceParams,
+    Exploration, LionParams, NonLionError, OracleMode, ParamError, PlainQParams, Suppression,
+    TieBreak, Truncation, ValueOver, VarianceParams,
 };
 pub use plain::QLearner;
 pub use random::RandomAgent;

@@ -2,17 +2,21 @@
 //! cycle, the lion (Equation 18), suppression of overestimating lions, the non-lion update at α',
 //! and the perceptual update `Q(s, pa) += α(V_I(s') − Q(s, pa))`.
 //!
-//! With `Suppression::Off` this is the ablation "lion architecture without suppression".
+//! With `Suppression::Off` this is the ablation "lion architecture without suppression". With an
+//! [`OracleMode`] other than off and an [`Oracle`] attached it is an oracle lion (a diagnostic that
+//! reads the task's consistency labels; see [`crate::oracle`]).
 
 use crate::cycle::{
     perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, TrialMode, View,
 };
-use crate::params::{LionParams, NonLionError, ParamError, Suppression, ValueOver};
+use crate::oracle::Oracle;
+use crate::params::{LionParams, NonLionError, OracleMode, ParamError, Suppression, ValueOver};
 use crate::report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
 use crate::table::{max_of, QTable};
 use crate::Learner;
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
+use std::sync::Arc;
 
 /// The lion learner.
 #[derive(Clone, Debug)]
@@ -21,6 +25,8 @@ pub struct Lion {
     table: QTable,
     n_overt: usize,
     n_perceptual: usize,
+    /// The labels an oracle lion reads (`params.oracle` says which use it makes of them).
+    oracle: Option<Arc<dyn Oracle>>,
 }
 
 impl Lion {
@@ -37,7 +43,21 @@ impl Lion {
             table: QTable::new(n_overt + n_perceptual, params.initial_value),
             n_overt,
             n_perceptual,
+            oracle: None,
         })
+    }
+
+    /// Attaches the labels an oracle lion reads; without them a lion whose `params.oracle` is on
+    /// panics at its first oracle step. Has no effect with the oracle off.
+    pub fn with_oracle(mut self, oracle: Arc<dyn Oracle>) -> Self {
+        self.oracle = Some(oracle);
+        self
+    }
+
+    fn oracle(&self) -> &dyn Oracle {
+        self.oracle
+            .as_deref()
+            .expect("an oracle lion needs labels: attach them with Lion::with_oracle")
     }
 
     /// The action-value table, for presetting values (tests, warm starts).
@@ -113,6 +133,20 @@ impl OvertCycle for Lion {
             report,
             views,
         );
+        if self.params.oracle.view() {
+            let oracle = self.oracle();
+            if !views.iter().any(|v| oracle.state_consistent(v.state)) {
+                // No random number is drawn here, and no perceptual action is counted.
+                if let Some((state, snapshot)) =
+                    env.consistent_view(&|s| oracle.state_consistent(s))
+                {
+                    views.push(View {
+                        state,
+                        snapshot: settings.keep_snapshots.then_some(snapshot),
+                    });
+                }
+            }
+        }
     }
 
     fn scores(&self, state: InternalState, out: &mut [f64]) {
@@ -144,7 +178,17 @@ impl OvertCycle for Lion {
         let p = self.params;
         let q = self.table.get(lion, action);
         let error = target - q;
+        let label = match p.oracle {
+            OracleMode::Off | OracleMode::View => None,
+            OracleMode::Suppression | OracleMode::Both => {
+                self.oracle().decision_consistent(lion, action)
+            }
+        };
         let (new_q, suppressed) = match p.suppression {
+            // The oracle: exactly the inconsistent lions are suppressed. A decision the labels do
+            // not know falls back to the configured rule.
+            _ if label == Some(false) => (0.0, true),
+            _ if label == Some(true) => (q + p.alpha * error, false),
             Suppression::Full if error < 0.0 => (0.0, true),
             Suppression::Threshold { threshold } if error < -threshold => (0.0, true),
             Suppression::Partial { fraction } if error < 0.0 => (fraction * target, true),

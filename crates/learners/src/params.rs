@@ -111,6 +111,51 @@ pub enum Suppression {
     Off,
 }
 
+/// Which oracle a lion reads (see [`crate::oracle`]): a diagnostic that reads the task's exact
+/// consistency labels, not a reading of the paper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OracleMode {
+    /// No oracle: the lion of Figure 7 (the default).
+    #[default]
+    Off,
+    /// Update-Overt-Q-Estimates suppresses exactly the inconsistent lions, whatever the error's
+    /// sign, and gives a consistent lion the 1-step rule even when its error is negative.
+    Suppression,
+    /// After the perceptual cycle, a consistent view of the world state is added to `S_t` when
+    /// none of the collected views is consistent and one exists.
+    View,
+    /// Both.
+    Both,
+}
+
+impl OracleMode {
+    /// Whether this is [`OracleMode::Off`] (the default, left out of written configs).
+    pub fn is_off(&self) -> bool {
+        *self == OracleMode::Off
+    }
+
+    /// The name used in configs: "off", "suppression", "view" or "both".
+    pub fn name(self) -> &'static str {
+        match self {
+            OracleMode::Off => "off",
+            OracleMode::Suppression => "suppression",
+            OracleMode::View => "view",
+            OracleMode::Both => "both",
+        }
+    }
+
+    /// Whether the suppression reads the labels.
+    pub fn suppression(self) -> bool {
+        matches!(self, OracleMode::Suppression | OracleMode::Both)
+    }
+
+    /// Whether the perceptual cycle is completed with a consistent view.
+    pub fn view(self) -> bool {
+        matches!(self, OracleMode::View | OracleMode::Both)
+    }
+}
+
 /// The paper's action-selection rule: follow the policy with probability `p`, else uniform.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -182,6 +227,10 @@ pub struct LionParams {
     pub restore_view: bool,
     /// Target at a truncated step.
     pub truncation: Truncation,
+    /// The oracle diagnostic (off by default; not written to a config when off). A lion with an
+    /// oracle on needs one attached with [`crate::Lion::with_oracle`].
+    #[serde(skip_serializing_if = "OracleMode::is_off")]
+    pub oracle: OracleMode,
 }
 
 impl Default for LionParams {
@@ -201,6 +250,7 @@ impl Default for LionParams {
             value_over: ValueOver::Overt,
             restore_view: false,
             truncation: Truncation::Bootstrap,
+            oracle: OracleMode::Off,
         }
     }
 }

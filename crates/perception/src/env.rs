@@ -42,6 +42,18 @@ pub trait Environment {
     /// Restores a configuration saved in the *same* world state (between overt actions). Used by
     /// the option that puts the attention marker back where the chosen view saw the world.
     fn restore(&mut self, snapshot: &Self::Snapshot);
+
+    /// For oracle diagnostics only (a learner of the paper never calls it): the first view of the
+    /// current world state, reachable by perceptual actions alone, whose internal state satisfies
+    /// `is_consistent`, with the snapshot that restores it; `None` if there is none or the
+    /// environment cannot enumerate its views (the default). The configuration is not changed.
+    fn consistent_view(
+        &self,
+        is_consistent: &dyn Fn(InternalState) -> bool,
+    ) -> Option<(InternalState, Self::Snapshot)> {
+        let _ = is_consistent;
+        None
+    }
 }
 
 /// A world and a sensory-motor system joined: the world state and configuration live here.
@@ -148,5 +160,78 @@ where
 
     fn restore(&mut self, snapshot: &SM::Config) {
         self.config = snapshot.clone();
+    }
+
+    /// Tries [`SensoryMotor::perceptual_configurations`] of the current world state and
+    /// configuration in order.
+    fn consistent_view(
+        &self,
+        is_consistent: &dyn Fn(InternalState) -> bool,
+    ) -> Option<(InternalState, SM::Config)> {
+        self.sensory_motor
+            .perceptual_configurations(&self.state, &self.config)
+            .into_iter()
+            .map(|c| (self.sensory_motor.perceive(&self.state, &c), c))
+            .find(|&(s, _)| is_consistent(s))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::figure3::{Bindings, Figure3};
+    use deictic_blocks::{BlockId, BlocksTask, Object};
+
+    #[test]
+    fn the_consistent_view_is_the_first_attention_placement_that_passes_and_moves_nothing() {
+        // Pile "gr b" (three blocks), the action marker on block 1.
+        let mut env = Embodied::new(
+            BlocksTask::default(),
+            Figure3::default(),
+            "gr b".parse().unwrap(),
+        );
+        let action_on_red = Bindings {
+            action: Object::Block(BlockId(1)),
+            attention: Object::Table,
+        };
+        env.restore(&action_on_red);
+        let sm = *env.sensory_motor();
+        let views = sm.perceptual_configurations(env.state(), &action_on_red);
+        assert_eq!(
+            views.iter().map(|c| c.attention).collect::<Vec<_>>(),
+            [
+                Object::Table,
+                Object::Block(BlockId(0)),
+                Object::Block(BlockId(1)),
+                Object::Block(BlockId(2))
+            ]
+        );
+        assert!(views.iter().all(|c| c.action == action_on_red.action));
+        assert!(views
+            .iter()
+            .all(|c| sm.configurations(env.state()).contains(c)));
+        let seen = |attention: u16| {
+            sm.perceive(
+                env.state(),
+                &Bindings {
+                    attention: Object::Block(BlockId(attention)),
+                    ..action_on_red
+                },
+            )
+        };
+        // One accepted view: attention on block 2; two: the first in order (block 0) wins.
+        let on_2 = seen(2);
+        let found = env.consistent_view(&|s| s == on_2).unwrap();
+        assert_eq!(found.0, on_2);
+        assert_eq!(found.1.attention, Object::Block(BlockId(2)));
+        let on_0 = seen(0);
+        let found = env.consistent_view(&|s| s == on_0 || s == on_2).unwrap();
+        assert_eq!(found.1.attention, Object::Block(BlockId(0)));
+        assert_eq!(env.consistent_view(&|_| false), None);
+        assert_eq!(
+            *env.config(),
+            action_on_red,
+            "the configuration is not changed"
+        );
     }
 }

@@ -496,6 +496,18 @@ impl SensoryMotor<Scene> for Figure3 {
         }
         out
     }
+
+    /// Perceptual actions move only the attention marker: every configuration with `config`'s
+    /// action marker, attention on the table first, then on each block in id order.
+    fn perceptual_configurations(&self, state: &Scene, config: &Bindings) -> Vec<Bindings> {
+        std::iter::once(Object::Table)
+            .chain((0..state.n_blocks()).map(|b| Object::Block(BlockId(b as u16))))
+            .map(|attention| Bindings {
+                action: config.action,
+                attention,
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]

@@ -67,4 +67,13 @@ pub trait SensoryMotor<S> {
     /// Every configuration possible in world state `s` (for the exact consistency analysis, which
     /// quantifies over all `c ∈ C`).
     fn configurations(&self, state: &S) -> Vec<Self::Config>;
+
+    /// The configurations of world state `state` that differ from `config` at most in what
+    /// perceptual actions set (the views of `state` a perceptual cycle could reach from `config`),
+    /// in [`SensoryMotor::configurations`] order. The default is every configuration, right for a
+    /// system whose perceptual actions can set every part of a configuration.
+    fn perceptual_configurations(&self, state: &S, config: &Self::Config) -> Vec<Self::Config> {
+        let _ = config;
+        self.configurations(state)
+    }
 }
