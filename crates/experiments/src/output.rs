@@ -153,6 +153,7 @@ const CODE_SOURCES: &[(&str, &[u8])] = code_sources![
     "crates/learners/src/cycle.rs",
     "crates/learners/src/lib.rs",
     "crates/learners/src/lion.rs",
+    "crates/learners/src/oracle.rs",
     "crates/learners/src/params.rs",
     "crates/learners/src/plain.rs",
     "crates/learners/src/random.rs",

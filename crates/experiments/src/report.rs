@@ -221,14 +221,26 @@ fn pct(e: &Estimate) -> String {
 /// A short description of an experiment's config for the table.
 pub fn describe_config(c: &ExperimentConfig) -> String {
     let learner = match c.learner {
-        LearnerConfig::Lion(p) => format!(
-            "lion α={} α'={} γ={} p={} p'={} n={} non-lion error={:?} restore view={} suppression={:?}",
-            p.alpha, p.alpha_prime, p.gamma, p.p, p.p_prime, p.n_perceptual, p.non_lion_error, p.restore_view, p.suppression
-        ),
+        LearnerConfig::Lion(p) => {
+            let text = format!(
+                "lion α={} α'={} γ={} p={} p'={} n={} non-lion error={:?} restore view={} suppression={:?}",
+                p.alpha, p.alpha_prime, p.gamma, p.p, p.p_prime, p.n_perceptual, p.non_lion_error, p.restore_view, p.suppression
+            );
+            // An oracle lion says so (nothing is added for the default, so reports stay the same).
+            if p.oracle.is_off() {
+                text
+            } else {
+                format!("{text} ORACLE={} (diagnostic)", p.oracle.name())
+            }
+        }
         LearnerConfig::PlainQ(p) => format!("plain Q α={} γ={} p={}", p.alpha, p.gamma, p.p),
         LearnerConfig::VarianceSubtraction(p) => format!(
             "variance subtraction α={} α'={} γ={} k={} {}",
-            p.alpha, p.alpha_prime, p.gamma, p.k, if p.use_std { "std" } else { "variance" }
+            p.alpha,
+            p.alpha_prime,
+            p.gamma,
+            p.k,
+            if p.use_std { "std" } else { "variance" }
         ),
         LearnerConfig::Random => "random".to_string(),
     };

@@ -17,8 +17,8 @@ use deictic_experiments::output::{chain_csv, summary_csv, trials_csv};
 use deictic_experiments::records::summarize;
 use deictic_experiments::runner::{run_blocks, run_chain};
 use deictic_learners::{
-    LionParams, NonLionError, PlainQParams, Suppression, TieBreak, Truncation, ValueOver,
-    VarianceParams,
+    LionParams, NonLionError, OracleMode, PlainQParams, Suppression, TieBreak, Truncation,
+    ValueOver, VarianceParams,
 };
 use deictic_perception::{Figure3Config, ScanOrder, StackReference};
 use rand::seq::IndexedRandom;
@@ -388,6 +388,8 @@ fn random_learner<R: Rng>(rng: &mut R, max_actions: u32) -> LearnerConfig {
             value_over: *[ValueOver::Overt, ValueOver::All].choose(rng).unwrap(),
             restore_view: rng.random(),
             truncation: random_truncation(rng),
+            // An oracle needs labels, which only some tasks have (tests/oracle.rs, bad_input.rs).
+            oracle: OracleMode::Off,
         }),
         1 => LearnerConfig::PlainQ(random_plain_q(rng)),
         2 => LearnerConfig::VarianceSubtraction(VarianceParams {

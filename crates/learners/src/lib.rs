@@ -8,6 +8,9 @@
 //! - [`VarianceSubtraction`]: the same architecture ranking decisions by mean − k·std (Section 4.3).
 //! - [`RandomAgent`]: uniform overt actions, the baseline of Figure 11.
 //!
+//! An oracle lion ([`OracleMode`], [`Oracle`]) is the one exception to "never sees the world": a
+//! diagnostic given the task's exact consistency labels, not a learner of the paper.
+//!
 //! Learners report what they did in a [`TrialReport`] (steps, perceptual actions, one
 //! [`UpdateEvent`] per overt update); experiments attach world-side labels to those events.
 
