@@ -8,11 +8,15 @@
 //! - [`VarianceSubtraction`]: the same architecture ranking decisions by mean − k·std (Section 4.3).
 //! - [`RandomAgent`]: uniform overt actions, the baseline of Figure 11.
 //!
+//! An oracle lion ([`OracleMode`], [`Oracle`]) is the one exception to "never sees the world": a
+//! diagnostic given the task's exact consistency labels, not a learner of the paper.
+//!
 //! Learners report what they did in a [`TrialReport`] (steps, perceptual actions, one
 //! [`UpdateEvent`] per overt update); experiments attach world-side labels to those events.
 
 mod cycle;
 pub mod lion;
+pub mod oracle;
 pub mod params;
 pub mod plain;
 pub mod random;
@@ -21,9 +25,10 @@ pub mod table;
 pub mod variance;
 
 pub use lion::Lion;
+pub use oracle::Oracle;
 pub use params::{
-    Exploration, LionParams, NonLionError, ParamError, PlainQParams, Suppression, TieBreak,
-    Truncation, ValueOver, VarianceParams,
+    Exploration, LionParams, NonLionError, OracleMode, ParamError, PlainQParams, Suppression,
+    TieBreak, Truncation, ValueOver, VarianceParams,
 };
 pub use plain::QLearner;
 pub use random::RandomAgent;
