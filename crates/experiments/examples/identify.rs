@@ -14,6 +14,10 @@
 //!   onsets by class, and C4's failure test and C5's timing test.
 //! - *Re-calibration.* α × α' × γ around the calibrated values for the best admissible variant
 //!   (lowest pooled failure, then steps), at seed 1991.
+//! - *Oracle bound.* The lion with exact-label suppression, with the oracle view, and with both
+//!   (docs/model.md §9.16), on the default and on the best admissible variant, at the three
+//!   seeds: if even the oracles learn much more slowly than the paper, the gap lies in the world
+//!   or the representation, not in how the lion detects inconsistency.
 //! - *Rule.* A variant becomes the default only if it contradicts no statement of the paper or
 //!   the 1997 tables and, at two fresh seeds (31337, 271828), its failure is below the default's
 //!   with the 95 % interval of the difference excluding 0, at both seeds. Otherwise it is a
@@ -30,7 +34,7 @@ use deictic_experiments::consistency::{blocks_analysis, screen, BlocksScreen};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::{summarize, Estimate, TrialRecord, CLASS_NAMES};
 use deictic_experiments::runner::{run_blocks, thread_pool};
-use deictic_learners::LionParams;
+use deictic_learners::{LionParams, OracleMode};
 use deictic_perception::{
     Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
     StartBindings, TableAspects,
@@ -506,6 +510,19 @@ fn main() -> anyhow::Result<()> {
     };
     let adopt = best.admissible && (better_at_all(&best_fresh) || better_at_all(&recal_fresh));
 
+    // Stage 5: the oracle bound, on the default and on the best admissible variant.
+    let mut oracles: Vec<(String, Vec<Learned>)> = Vec::new();
+    for v in [&variants[0], &best] {
+        for mode in [OracleMode::Suppression, OracleMode::View, OracleMode::Both] {
+            let p = LionParams {
+                oracle: mode,
+                ..calibrated
+            };
+            let label = format!("{} + oracle {}", v.label, mode.name());
+            oracles.push((label, run_set(v, p, seeds)));
+        }
+    }
+
     // Write the tables.
     let total = started.elapsed().as_secs_f64();
     let mut md = String::new();
@@ -632,6 +649,12 @@ fn main() -> anyhow::Result<()> {
             s.ci95,
             pct(&m)
         );
+    }
+    md.push_str("\n## Oracle bound (exact consistency labels; diagnostics that read the world)\n\n| variant | admissible | seed | failure | steps | steps / search optimum | most-difficult failure | onsets easy / int. / diff. / most | C4 failure < 5 % | C5 onsets on time |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    for (label, ls) in &oracles {
+        for (l, seed) in ls.iter().zip(seeds) {
+            row(&mut md, label, "oracle", false, seed.to_string(), l);
+        }
     }
     let _ = writeln!(
         md,
