@@ -12,8 +12,9 @@ use std::process::{Command, ExitCode};
 const TASKS: &[(&str, &str)] = &[
     (
         "reproduce-figures [--quick] [--out DIR] [--threads T] [--force]",
-        "every experiment of the paper, then figures and report.md (default DIR: results); \
-         resumes an interrupted reproduction, --force starts over",
+        "every experiment of the paper (those of claims C4–C10 also at two more master seeds), \
+         then figures and report.md (default DIR: results); resumes an interrupted reproduction, \
+         --force starts over",
     ),
     (
         "calibrate [--runs N] [--trials N] [--out DIR]",
@@ -43,6 +44,53 @@ const EXPERIMENTS: &[&str] = &[
     "lion-no-suppression",
     "random",
 ];
+
+/// The master seeds besides each config's own (1991) at which [`SEEDED_EXPERIMENTS`] are run,
+/// into `DIR/seed-S/NAME/`, so that the report's claims C4–C10 pool three seeds.
+const EXTRA_SEEDS: &[u64] = &[777, 4242];
+
+/// The experiments claims C4–C10 need (not `lion-long`, whose table stays at one seed, and not
+/// the chain, whose claims C1–C3 do not depend on the blocks seeds), run at [`EXTRA_SEEDS`] too.
+const SEEDED_EXPERIMENTS: &[&str] = &[
+    "lion",
+    "random",
+    "lion-outliers",
+    "lion-nquit40",
+    "plain-q",
+    "variance-subtraction",
+];
+
+/// One `deictic run` of a reproduction: an experiment, at its config's seed or another.
+struct Job {
+    /// The experiment's name.
+    name: &'static str,
+    /// `Some(S)` to run it at master seed S (into `seed-S/NAME`), `None` for the config's own.
+    seed: Option<u64>,
+}
+
+impl Job {
+    /// Its result folder under `out`: `out/NAME`, or `out/seed-S/NAME` at another seed (where
+    /// `deictic report` looks for the other seeds).
+    fn folder(&self, out: &std::path::Path) -> PathBuf {
+        match self.seed {
+            None => out.join(self.name),
+            Some(s) => out.join(format!("seed-{s}")).join(self.name),
+        }
+    }
+}
+
+/// Every run of a reproduction, in order: each experiment at its own seed, then the
+/// [`SEEDED_EXPERIMENTS`] at each of the [`EXTRA_SEEDS`].
+fn jobs() -> Vec<Job> {
+    let own = EXPERIMENTS.iter().map(|&name| Job { name, seed: None });
+    let seeded = EXTRA_SEEDS.iter().flat_map(|&s| {
+        SEEDED_EXPERIMENTS.iter().map(move |&name| Job {
+            name,
+            seed: Some(s),
+        })
+    });
+    own.chain(seeded).collect()
+}
 
 fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string()))
@@ -163,7 +211,8 @@ fn options(
     Ok(out)
 }
 
-/// `reproduce-figures`: each experiment into `DIR/NAME`. Without `--force`, `deictic run` resumes
+/// `reproduce-figures`: each experiment into `DIR/NAME`, then those of claims C4–C10 at the
+/// other master seeds into `DIR/seed-S/NAME` (see [`jobs`]), then `deictic report DIR`. Without `--force`, `deictic run` resumes
 /// an experiment whose runs are partly saved and leaves a complete one alone, so an interrupted
 /// reproduction started again runs only what is missing; a folder of another scale or config (or
 /// of other code) is refused by `deictic` with exit code 2, which is passed on with a hint.
@@ -192,13 +241,18 @@ fn reproduce(args: &[String]) -> Result<()> {
         "deictic",
     ]);
     run(build)?;
-    for name in EXPERIMENTS {
+    let jobs = jobs();
+    for job in &jobs {
+        let (name, folder) = (job.name, job.folder(&out));
         let mut a = vec![
             "run".to_string(),
             name.to_string(),
             "--out".to_string(),
-            out.join(name).display().to_string(),
+            folder.display().to_string(),
         ];
+        if let Some(s) = job.seed {
+            a.extend(["--seed".to_string(), s.to_string()]);
+        }
         if force {
             a.push("--force".to_string());
         }
@@ -220,13 +274,13 @@ fn reproduce(args: &[String]) -> Result<()> {
             a.extend(["--threads".to_string(), t.clone()]);
         }
         if let Err(e) = run(deictic(&a)) {
-            if exit_code(&e) == 2 && !force && out.join(name).exists() {
+            if exit_code(&e) == 2 && !force && folder.exists() {
                 eprintln!(
                     "xtask: deictic refused {} (see its message above). If it holds results or \
                      saved runs of another scale (with or without --quick), config or build, \
                      add --force to this `cargo xtask reproduce-figures` command to start over \
                      (discarding them), or choose another --out.",
-                    out.join(name).display()
+                    folder.display()
                 );
             }
             return Err(e);
@@ -242,8 +296,16 @@ fn reproduce(args: &[String]) -> Result<()> {
         .ok()
         .and_then(|json| top_level_number(&json, "peak_rss_kib"));
     println!(
-        "reproduction finished in {:.0} s{}: open {}",
+        "reproduction finished in {:.0} s ({} experiment runs: {} at their own seed, {} at each of seeds {}){}: open {}",
         start.elapsed().as_secs_f64(),
+        jobs.len(),
+        EXPERIMENTS.len(),
+        SEEDED_EXPERIMENTS.len(),
+        EXTRA_SEEDS
+            .iter()
+            .map(u64::to_string)
+            .collect::<Vec<_>>()
+            .join(", "),
         peak.map_or(String::new(), |kib| format!(
             ", peak memory {:.0} MiB ({})",
             kib / 1024.0,
@@ -312,7 +374,35 @@ fn task() -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::top_level_number;
+    use super::{jobs, top_level_number, EXPERIMENTS, EXTRA_SEEDS, SEEDED_EXPERIMENTS};
+
+    #[test]
+    fn the_other_seeds_run_the_experiments_of_c4_to_c10_into_seed_folders() {
+        let jobs = jobs();
+        assert_eq!(
+            jobs.len(),
+            EXPERIMENTS.len() + EXTRA_SEEDS.len() * SEEDED_EXPERIMENTS.len()
+        );
+        // The experiments at their own seed come first, each in its own folder, as before.
+        let out = std::path::Path::new("results");
+        for (job, name) in jobs.iter().zip(EXPERIMENTS) {
+            assert_eq!((job.name, job.seed), (*name, None));
+            assert_eq!(job.folder(out), out.join(name));
+        }
+        let seeded = &jobs[EXPERIMENTS.len()..];
+        assert!(seeded
+            .iter()
+            .all(|j| SEEDED_EXPERIMENTS.contains(&j.name) && EXPERIMENTS.contains(&j.name)));
+        assert!(!seeded
+            .iter()
+            .any(|j| j.name == "lion-long" || j.name.starts_with("chain")));
+        assert_eq!(
+            seeded[0].folder(out),
+            out.join("seed-777").join("lion"),
+            "where deictic report looks for other seeds"
+        );
+        assert_eq!(seeded.last().unwrap().seed, Some(4242));
+    }
 
     #[test]
     fn the_top_level_peak_is_read_not_an_experiments_or_the_reports() {

@@ -1,4 +1,4 @@
-//! Measurements behind the report's claims (SPEC §7): per-run aggregates over trial windows with
+//! Measurements behind the report's claims (docs/reproduction.md, "Claims"): per-run aggregates over trial windows with
 //! 95 % CIs across runs, learning onsets by class, and the chain measurements of Figure 6b and §3.
 //! Each claim's test (what counts as reproduced) is written next to it in [`crate::report`] and in
 //! docs/reproduction.md.
@@ -127,6 +127,23 @@ pub fn inconsistency_estimate(
 /// Per run, the ratio of total steps to total optimal steps over `window`; across runs.
 pub fn ratio_to_optimal(records: &[TrialRecord], window: Range<u32>) -> Estimate {
     per_run_ratio(records, window, |r| r.steps, |r| r.optimal_steps)
+}
+
+/// The optimum of a 4-block pile of difficulty class `class` (k blocks above green, k = 0…3) by
+/// the count the paper's "just under 12 steps ≈ 125 % of optimal" implies: 2 + 5k overt steps
+/// (fixate green and pick it up, plus five per block unstacked above it: fixate its top, pick up,
+/// fixate the table, put down, fixate green again; no to-color shortcut). Averaged over k = 0…3
+/// it is 9.5, the mean optimum that "just under 12 steps" at 125 % implies (Section 5,
+/// Figure 11: 11.9 / 1.25 ≈ 9.5); the search optimum of our task
+/// (`optimal_steps`) averages 8.1 (docs/reproduction.md, "Steps relative to optimal").
+pub fn count_optimum(class: u8) -> u32 {
+    2 + 5 * class as u32
+}
+
+/// Per run, the ratio of total steps to the total [`count_optimum`] of the trials' classes over
+/// `window`; across runs. The counterpart of [`ratio_to_optimal`] for the paper's 2 + 5k count.
+pub fn ratio_to_count_optimum(records: &[TrialRecord], window: Range<u32>) -> Estimate {
+    per_run_ratio(records, window, |r| r.steps, |r| count_optimum(r.class))
 }
 
 /// The learning onset of a class: the first trial `t` at which the class's mean steps over trials
@@ -273,6 +290,23 @@ mod tests {
         assert_eq!(q.mean, 3.25);
         // Labelled 4, inconsistent 1 per trial: 1/4 in each run.
         assert_eq!(inconsistency_estimate(&r, 0..2, 0).mean, 0.25);
+    }
+
+    #[test]
+    fn the_count_optimum_is_two_plus_five_per_block_above_green() {
+        assert_eq!(
+            (0..4).map(count_optimum).collect::<Vec<_>>(),
+            [2, 7, 12, 17]
+        );
+        // Averaged over the four classes: 9.5, the paper's "just under 12" steps / 1.25.
+        assert_eq!((0..4).map(count_optimum).sum::<u32>() as f64 / 4.0, 9.5);
+        // Run 0: 9 steps on classes 0 and 1 (count 2 + 7 = 9): ratio 1; run 1: 24 steps on
+        // class 2 (count 12): ratio 2. The search optimum (2 per trial here) is not used.
+        let mut r = vec![rec(0, 0, 0, 4), rec(0, 1, 1, 5), rec(1, 0, 2, 24)];
+        r.push(rec(1, 9, 3, 99)); // outside the window
+        let q = ratio_to_count_optimum(&r, 0..2);
+        assert_eq!((q.mean, q.n), (1.5, 2));
+        assert_eq!(ratio_to_optimal(&r, 0..2).mean, (9.0 / 4.0 + 24.0 / 2.0) / 2.0);
     }
 
     #[test]

@@ -11,5 +11,6 @@ pub mod records;
 pub mod report;
 pub mod run;
 pub mod runner;
+pub mod seeds;
 pub mod trace;
 pub mod view;

@@ -1,17 +1,20 @@
 //! `deictic report`: figures (SVG, laid out like the paper's) and `report.md` for one result
 //! folder, or for a folder of result folders (a reproduction), whose report has the claims table
-//! C1–C10 of SPEC §7: the claim, the measured value with its 95 % CI over runs, reproduced or
-//! not, and the configuration used. Each claim's test is stated in the table itself.
+//! C1–C10 (docs/reproduction.md, "Claims"): the claim, the measured value with its 95 % CI over
+//! runs, reproduced or not, and the configuration used. Each claim's test is stated in the table
+//! itself. Claims C4–C10 are pooled over the master seeds found (`DIR/NAME/` and the seed folders
+//! `DIR/seed-S/NAME/` of [`crate::seeds`]), with each seed's own value and verdict beside them.
 
 use crate::analysis::{
     chain_final_values, chain_policy_instability, final_window, first_window, onset,
-    overestimation_estimate, ratio_to_optimal, window_estimate,
+    overestimation_estimate, ratio_to_count_optimum, ratio_to_optimal, window_estimate,
 };
 use crate::config::{ExperimentConfig, LearnerConfig, TaskConfig};
 use crate::output::{
     read_chain, read_checked, read_manifest, read_trials, write_atomic, Manifest, OutputError,
 };
 use crate::plots;
+use crate::seeds::{check_poolable, pool, seed_folders};
 use crate::records::{summarize, Estimate, SummaryRow, TrialRecord, CLASS_NAMES};
 use deictic_mdp::{solve_bfs, Chain, ChainState};
 use rayon::prelude::*;
@@ -45,6 +48,9 @@ pub struct Loaded {
     pub summary: Vec<SummaryRow>,
     /// Chain records (chain experiments).
     pub chain: Vec<crate::runner::ChainRecord>,
+    /// The master seeds whose runs it holds: the config's seed for a result folder; several, in
+    /// pooling order, for runs pooled across seeds ([`crate::seeds::pool`]).
+    pub seeds: Vec<u64>,
 }
 
 /// Loads a result folder, checking every data file against the manifest's checksums.
@@ -61,6 +67,7 @@ pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
     };
     Ok(Loaded {
         dir: dir.to_path_buf(),
+        seeds: vec![manifest.config.seed],
         manifest,
         trials,
         summary,
@@ -91,7 +98,7 @@ fn learner_gamma(learner: &LearnerConfig) -> Option<f64> {
 }
 
 /// Whether an experiment's learner keeps value estimates: the random agent does not, so it has
-/// no overestimation fraction (Figure 14) and no lions to label (SPEC §7, C6).
+/// no overestimation fraction (Figure 14, claim C6) and no lions to label.
 fn has_value_estimates(learner: &LearnerConfig) -> bool {
     learner_gamma(learner).is_some()
 }
@@ -175,6 +182,15 @@ impl Verdict {
         }
     }
 
+    /// The short wording of a single seed's verdict beside a pooled one.
+    pub fn short(self) -> &'static str {
+        match self {
+            Verdict::Reproduced => "pass",
+            Verdict::NotReproduced => "fail",
+            Verdict::Missing => "missing",
+        }
+    }
+
     /// The table's wording.
     pub fn text(self) -> &'static str {
         match self {
@@ -198,6 +214,50 @@ pub struct ClaimRow {
     pub verdict: Verdict,
     /// The experiment(s) and key parameters used.
     pub config: String,
+    /// The tested quantities in a few words (means only where space is short): what is shown
+    /// for each seed beside a pooled value. Empty for C1–C3.
+    pub headline: String,
+    /// For a row pooled over master seeds (C4–C10 when seed folders are found): each seed's own
+    /// result, in seed order. Empty otherwise.
+    pub per_seed: Vec<SeedClaim>,
+}
+
+/// One master seed's own result for a claim whose row pools several seeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeedClaim {
+    /// The master seed.
+    pub seed: u64,
+    /// The verdict on that seed's runs alone.
+    pub verdict: Verdict,
+    /// Its [`ClaimRow::headline`].
+    pub headline: String,
+}
+
+/// The claims evaluated on the runs of every master seed pooled (C4–C10); C1–C3 (the chain and
+/// its exact solution) are evaluated on the folder's own runs only.
+pub const POOLED_CLAIMS: [&str; 7] = ["C4", "C5", "C6", "C7", "C8", "C9", "C10"];
+
+/// `rows` (claims evaluated on pooled runs) with each seed's own result attached to the rows of
+/// [`POOLED_CLAIMS`]: `per_seed` holds, per master seed in order, the claims evaluated on that
+/// seed's runs alone. With fewer than two seeds nothing is attached (the rows are one seed's).
+pub fn with_per_seed(mut rows: Vec<ClaimRow>, per_seed: &[(u64, Vec<ClaimRow>)]) -> Vec<ClaimRow> {
+    if per_seed.len() < 2 {
+        return rows;
+    }
+    for row in rows.iter_mut().filter(|r| POOLED_CLAIMS.contains(&r.id)) {
+        row.per_seed = per_seed
+            .iter()
+            .map(|(seed, seed_rows)| {
+                let own = seed_rows.iter().find(|r| r.id == row.id);
+                SeedClaim {
+                    seed: *seed,
+                    verdict: own.map_or(Verdict::Missing, |r| r.verdict),
+                    headline: own.map_or_else(|| "not evaluated".to_string(), |r| r.headline.clone()),
+                }
+            })
+            .collect();
+    }
+    rows
 }
 
 fn est(e: &Estimate) -> String {
@@ -220,6 +280,35 @@ fn pct(e: &Estimate) -> String {
 
 /// A short description of an experiment's config for the table.
 pub fn describe_config(c: &ExperimentConfig) -> String {
+    describe_config_runs(c, &format!("{} runs", c.runs), &format!(", seed {}", c.seed))
+}
+
+/// [`describe_config`] of a loaded experiment: for runs pooled over several master seeds, the
+/// seeds and the runs per seed in place of the config's seed.
+pub fn describe_loaded(exp: &Loaded) -> String {
+    let c = &exp.manifest.config;
+    match exp.seeds.as_slice() {
+        [] | [_] => describe_config(c),
+        seeds => describe_config_runs(
+            c,
+            &format!(
+                "{} runs ({} at each of seeds {}, pooled)",
+                c.runs,
+                c.runs / seeds.len() as u32,
+                seeds
+                    .iter()
+                    .map(u64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            "",
+        ),
+    }
+}
+
+/// [`describe_config`] with `runs` (e.g. `200 runs`) in place of the runs and `seed` (e.g.
+/// `, seed 1991`, or empty) after n_quit.
+fn describe_config_runs(c: &ExperimentConfig, runs: &str, seed: &str) -> String {
     let learner = match c.learner {
         LearnerConfig::Lion(p) => format!(
             "lion α={} α'={} γ={} p={} p'={} n={} non-lion error={:?} restore view={} suppression={:?}",
@@ -233,8 +322,8 @@ pub fn describe_config(c: &ExperimentConfig) -> String {
         LearnerConfig::Random => "random".to_string(),
     };
     format!(
-        "`{}`: {} runs × {} trials, n_quit={}, seed {}; {}",
-        c.name, c.runs, c.trials, c.n_quit, c.seed, learner
+        "`{}`: {runs} × {} trials, n_quit={}{seed}; {}",
+        c.name, c.trials, c.n_quit, learner
     )
 }
 
@@ -245,6 +334,8 @@ fn missing(id: &'static str, claim: &str, needs: &str) -> ClaimRow {
         measured: format!("needs `{needs}`"),
         verdict: Verdict::Missing,
         config: String::new(),
+        headline: format!("needs `{needs}`"),
+        per_seed: Vec::new(),
     }
 }
 
@@ -270,7 +361,7 @@ fn final_of(exp: &Loaded) -> Final {
     }
 }
 
-/// The paper's learning onsets by difficulty class (Section 6.2, Figures 12–13; SPEC §7 C5), as
+/// The paper's learning onsets by difficulty class (Section 5, Figures 12–13; claim C5), as
 /// trial windows: easy "at once" (read as within the first 10-trial window, the resolution of
 /// the onset measure), intermediate after 10–20 trials, difficult 50–60, most difficult 70–80.
 const C5_PAPER_ONSETS: [(u32, u32); 4] = [(0, 10), (10, 20), (50, 60), (70, 80)];
@@ -326,7 +417,7 @@ impl Timing {
     }
 }
 
-/// The three parts of C5's test (SPEC §7): learned in class order, at the paper's times (within
+/// The three parts of C5's test: learned in class order, at the paper's times (within
 /// [`C5_ONSET_FACTOR`]), and most difficult failing 5–15 % at the end. All three must hold.
 struct C5Test {
     /// Every class has an onset and they do not decrease from easy to most difficult.
@@ -386,6 +477,8 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
         ),
         verdict: Verdict::of(max_err < 1e-9),
         config: format!("`solve_bfs` on `Chain::paper()`, γ = {PAPER_CHAIN_GAMMA}"),
+        headline: String::new(),
+        per_seed: Vec::new(),
     });
     // C2: V_I(s'2,5) between 2048 and 4000, aberrational maximum at t = 2.
     let c2 = "V_I(s'2,5) between 2048 and 4000; aberrational maximum at t = 2 (Fig. 6b). Test: the 95 % CI of V_I(s'2,5) inside [2048, 4000] and V_I(t=2) > V_I(t=1), V_I(t=3).";
@@ -409,6 +502,8 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                 ),
                 verdict: Verdict::of(ok),
                 config: describe_config(&e.manifest.config),
+                headline: String::new(),
+                per_seed: Vec::new(),
             });
         }
         None => rows.push(missing("C2", c2, "chain-fixed")),
@@ -430,18 +525,21 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                 ),
                 verdict: Verdict::of(ok),
                 config: describe_config(&e.manifest.config),
+                headline: String::new(),
+                per_seed: Vec::new(),
             });
         }
         None => rows.push(missing("C3", c3, "chain-free")),
     }
     // C4: the lion's learning curve.
-    let c4 = "Lion: ≈30 steps at first; steady state just under 12 steps/trial, ≈125 % of optimal; < 5 % failure after 1000 trials; a random agent stays near 30 (Figs. 10, 11). Test: first-10-trial steps ≥ 25; final steps in [10.5, 12.5]; final steps/optimal in [1.15, 1.35]; final failure < 5 %; random ≥ 27 steps.";
+    let c4 = "Lion: ≈30 steps at first; steady state just under 12 steps/trial, ≈125 % of optimal; < 5 % failure after 1000 trials; a random agent stays near 30 (Figs. 10, 11). Test: first-10-trial steps ≥ 25; final steps in [10.5, 12.5]; final steps / search optimum (`optimal_steps`, the shortest solution of each pile by search) in [1.15, 1.35]; final failure < 5 %; random ≥ 27 steps. Shown beside it, not tested: final steps / the 2 + 5k count (k = blocks above green; the optimum the paper's 125 % implies, docs/reproduction.md).";
     match (exps.get("lion"), exps.get("random")) {
         (Some(l), Some(r)) => {
             let n = l.manifest.config.trials;
             let first = window_estimate(&l.trials, first_window(n), None, |r| r.steps as f64);
             let f = final_of(l);
             let ratio = ratio_to_optimal(&l.trials, final_window(n));
+            let count_ratio = ratio_to_count_optimum(&l.trials, final_window(n));
             let random = window_estimate(&r.trials, 0..r.manifest.config.trials, None, |r| {
                 r.steps as f64
             });
@@ -454,11 +552,16 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                 id: "C4",
                 claim: c4.into(),
                 measured: format!(
-                    "first 10 trials {} steps; final {} steps, {} of optimal (×{}); final failure {}; random {} steps",
-                    est(&first), est(&f.steps), pct(&ratio), est(&ratio), pct(&f.failure), est(&random)
+                    "first 10 trials {} steps; final {} steps, {} of the search optimum (×{}; tested), {} of the 2 + 5k count (×{}; shown); final failure {}; random {} steps",
+                    est(&first), est(&f.steps), pct(&ratio), est(&ratio), pct(&count_ratio), est(&count_ratio), pct(&f.failure), est(&random)
                 ),
                 verdict: Verdict::of(ok),
-                config: describe_config(&l.manifest.config),
+                config: describe_loaded(l),
+                headline: format!(
+                    "first 10 {:.1}, final {} steps, ×{:.2} search optimum (×{:.2} 2 + 5k), failure {}, random {:.1}",
+                    first.mean, est(&f.steps), ratio.mean, count_ratio.mean, pct(&f.failure), random.mean
+                ),
+                per_seed: Vec::new(),
             });
         }
         _ => rows.push(missing("C4", c4, "lion and random")),
@@ -496,7 +599,17 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                     yes_no(test.final_ok)
                 ),
                 verdict: Verdict::of(test.passed()),
-                config: describe_config(&l.manifest.config),
+                config: describe_loaded(l),
+                headline: format!(
+                    "onsets {}, most-difficult failure {}",
+                    onsets
+                        .iter()
+                        .map(|o| o.map_or("never".to_string(), |t| t.to_string()))
+                        .collect::<Vec<_>>()
+                        .join(" / "),
+                    pct(&f.class_failure[3])
+                ),
+                per_seed: Vec::new(),
             });
         }
         None => rows.push(missing("C5", &c5, "lion")),
@@ -517,7 +630,12 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                 claim: c6.into(),
                 measured: format!("final overestimation: {}", by_class(&over, pct)),
                 verdict: Verdict::of(ok),
-                config: describe_config(&l.manifest.config),
+                config: describe_loaded(l),
+                headline: format!(
+                    "overestimation {}",
+                    by_class(&over, |e| format!("{:.1} %", 100.0 * e.mean))
+                ),
+                per_seed: Vec::new(),
             });
         }
         None => rows.push(missing("C6", c6, "lion")),
@@ -538,7 +656,12 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                     est(&fo.steps), est(&fl.steps), pct(&fo.failure), pct(&fl.failure), 100.0 * df, pct(&fo.class_failure[3])
                 ),
                 verdict: Verdict::of(ok),
-                config: describe_config(&o.manifest.config),
+                config: describe_loaded(o),
+                headline: format!(
+                    "Δ steps {ds:+.2}, Δ failure {:+.1} points",
+                    100.0 * df
+                ),
+                per_seed: Vec::new(),
             });
         }
         _ => rows.push(missing("C7", c7, "lion-outliers and lion")),
@@ -560,7 +683,13 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                     est(&fl.steps)
                 ),
                 verdict: Verdict::of(ok),
-                config: describe_config(&v.manifest.config),
+                config: describe_loaded(v),
+                headline: format!(
+                    "failure {} (lion {})",
+                    pct(&fv.failure),
+                    pct(&fl.failure)
+                ),
+                per_seed: Vec::new(),
             });
         }
         _ => rows.push(missing("C8", c8, "variance-subtraction and lion")),
@@ -580,7 +709,9 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                     est(&f.steps)
                 ),
                 verdict: Verdict::of(f.failure.mean >= 0.5),
-                config: describe_config(&p.manifest.config),
+                config: describe_loaded(p),
+                headline: format!("failure {}", pct(&f.failure)),
+                per_seed: Vec::new(),
             });
         }
         None => rows.push(missing("C9", c9, "plain-q")),
@@ -599,7 +730,9 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                     pct(&f.failure)
                 ),
                 verdict: Verdict::of(f.class_failure[3].mean <= 0.05),
-                config: describe_config(&e.manifest.config),
+                config: describe_loaded(e),
+                headline: format!("most-difficult failure {}", pct(&f.class_failure[3])),
+                per_seed: Vec::new(),
             });
         }
         None => rows.push(missing("C10", c10, "lion-nquit40")),
@@ -611,13 +744,34 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
 pub fn claims_table(rows: &[ClaimRow]) -> String {
     let mut s = String::from("| id | claim and test | measured (mean ± 95 % CI over runs) | verdict | configuration |\n|---|---|---|---|---|\n");
     for r in rows {
+        let (mut measured, mut verdict) = (r.measured.clone(), r.verdict.text().to_string());
+        if !r.per_seed.is_empty() {
+            let _ = write!(
+                measured,
+                ". **Per seed** (its own runs): {}",
+                r.per_seed
+                    .iter()
+                    .map(|p| format!("{}: {}", p.seed, p.headline))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            );
+            let _ = write!(
+                verdict,
+                " (pooled); per seed: {}",
+                r.per_seed
+                    .iter()
+                    .map(|p| format!("{} {}", p.seed, p.verdict.short()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} |",
             r.id,
             r.claim.replace('|', "\\|"),
-            r.measured.replace('|', "\\|"),
-            r.verdict.text(),
+            measured.replace('|', "\\|"),
+            verdict,
             r.config.replace('|', "\\|")
         );
     }
@@ -702,7 +856,77 @@ fn relative(from: &Path, to: &Path) -> String {
     to.strip_prefix(from).unwrap_or(to).display().to_string()
 }
 
+/// Loads the complete result folders (those holding `manifest.json`) directly under `dir`, in
+/// parallel, by experiment name; an empty map if there are none.
+fn load_folders(dir: &Path) -> Result<BTreeMap<String, Loaded>, ReportError> {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| ReportError::Input(format!("{}: {e}", dir.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("manifest.json").is_file())
+        .collect();
+    entries.sort();
+    // Loading (CSV parsing and checksums) is independent per experiment: in parallel.
+    let loaded: Vec<Result<Loaded, ReportError>> = entries.par_iter().map(|p| load(p)).collect();
+    let mut exps = BTreeMap::new();
+    for exp in loaded {
+        let exp = exp?;
+        if let Some(other) = exps.get(&exp.manifest.name) {
+            let other: &Loaded = other;
+            return Err(ReportError::Input(format!(
+                "{} and {} both hold experiment {:?}; keep one",
+                other.dir.display(),
+                exp.dir.display(),
+                exp.manifest.name
+            )));
+        }
+        exps.insert(exp.manifest.name.clone(), exp);
+    }
+    Ok(exps)
+}
+
+/// The experiments of one seed folder `DIR/seed-S/`, loaded and checked against the folder's own
+/// experiments `base`: each has a counterpart in `base`, its config differs from it in the seed
+/// alone ([`check_poolable`]), and that seed is `S`.
+fn load_seed_folder(
+    seed: u64,
+    folder: &Path,
+    base: &BTreeMap<String, Loaded>,
+) -> Result<BTreeMap<String, Loaded>, ReportError> {
+    let exps = load_folders(folder)?;
+    if exps.is_empty() {
+        return Err(ReportError::Input(format!(
+            "{}: a seed folder with no result folders (each holds manifest.json; `deictic run NAME --seed {seed} --out {}/NAME`)",
+            folder.display(),
+            folder.display()
+        )));
+    }
+    for exp in exps.values() {
+        let Some(own) = base.get(&exp.manifest.name) else {
+            return Err(ReportError::Input(format!(
+                "{}: experiment {:?} has no counterpart at the folder's own seed (the seed folders hold the same experiments as the folder at other seeds)",
+                exp.dir.display(),
+                exp.manifest.name
+            )));
+        };
+        if exp.manifest.config.seed != seed {
+            return Err(ReportError::Input(format!(
+                "{}: its config's seed is {}, not the seed {seed} of the folder it is in",
+                exp.dir.display(),
+                exp.manifest.config.seed
+            )));
+        }
+        check_poolable(own, exp)?;
+    }
+    Ok(exps)
+}
+
 /// Writes figures and `report.md` for `dir`; returns the files written.
+///
+/// For a folder of result folders, claims C4–C10 are evaluated on the runs of every master seed
+/// pooled: the folder's own `DIR/NAME/` and the seed folders `DIR/seed-S/NAME/` (the same
+/// experiment and config at master seed S; see [`crate::seeds`]), with each seed's own value and
+/// verdict beside the pooled ones. Without seed folders the claims rest on the folder's own seed,
+/// and `report.md` says so. Every folder is loaded and checked before anything is written.
 pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     if !dir.is_dir() {
         return Err(ReportError::Input(format!(
@@ -732,25 +956,23 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
         written.push(path);
         return Ok(written);
     }
-    let mut exps = BTreeMap::new();
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| ReportError::Input(format!("{}: {e}", dir.display())))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("manifest.json").is_file())
-        .collect();
-    entries.sort();
-    if entries.is_empty() {
+    let exps = load_folders(dir)?;
+    if exps.is_empty() {
         return Err(ReportError::Input(format!(
             "{}: no result folders here (a result folder holds manifest.json; run `deictic run NAME` first)",
             dir.display()
         )));
     }
-    // Loading (CSV parsing and checksums) and drawing are independent per experiment: in parallel.
-    let loaded: Vec<Result<Loaded, ReportError>> = entries.par_iter().map(|p| load(p)).collect();
-    for exp in loaded {
-        let exp = exp?;
-        exps.insert(exp.manifest.name.clone(), exp);
+    let mut seed_groups: Vec<(u64, BTreeMap<String, Loaded>)> = Vec::new();
+    for (seed, folder) in seed_folders(dir)? {
+        seed_groups.push((seed, load_seed_folder(seed, &folder, &exps)?));
     }
+    // The folder's own seed: that of `lion`, else of any experiment (they share one by default;
+    // a seed folder at the same seed as one of them is refused by `check_poolable`).
+    let own_seed = exps
+        .get("lion")
+        .or_else(|| exps.values().next())
+        .map_or(0, |e| e.manifest.config.seed);
     let all_figures: Vec<Result<Vec<PathBuf>, ReportError>> = exps
         .values()
         .collect::<Vec<_>>()
@@ -761,8 +983,44 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     for (name, figs) in exps.keys().zip(all_figures) {
         figures_of.insert(name.clone(), figs?);
     }
+    let view: BTreeMap<String, &Loaded> = exps.iter().map(|(k, v)| (k.clone(), v)).collect();
+    // Each seed's own claims first (the folder's own seed, then the seed folders by seed), then
+    // the pooled ones: pooling moves the seed folders' runs.
+    let mut per_seed = vec![(own_seed, claims(&view))];
+    for (seed, group) in &seed_groups {
+        let group_view: BTreeMap<String, &Loaded> =
+            group.iter().map(|(k, v)| (k.clone(), v)).collect();
+        per_seed.push((*seed, claims(&group_view)));
+    }
+    let extra: Vec<(String, Manifest)> = seed_groups
+        .iter()
+        .flat_map(|(_, group)| group.values())
+        .map(|e| (relative(dir, &e.dir), e.manifest.clone()))
+        .collect();
+    let mut pooled: BTreeMap<String, Loaded> = BTreeMap::new();
+    for (name, own) in &exps {
+        let others: Vec<Loaded> = seed_groups
+            .iter_mut()
+            .filter_map(|(_, group)| group.remove(name))
+            .collect();
+        if !others.is_empty() && matches!(own.manifest.config.task, TaskConfig::Blocks { .. }) {
+            pooled.insert(name.clone(), pool(own, others)?);
+        }
+    }
+    drop(seed_groups);
+    let mut pooled_view = view.clone();
+    for (name, p) in &pooled {
+        pooled_view.insert(name.clone(), p);
+    }
+    let rows = with_per_seed(claims(&pooled_view), &per_seed);
+    let seeds_list = per_seed
+        .iter()
+        .map(|(s, _)| s.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+
     let consistency_md = consistency_section();
-    let mut md = String::from("# Reproduction of Whitehead & Ballard (1991)\n\nGenerated by `deictic report`. Each claim of the paper (SPEC §7) beside what this toolkit measures. Confidence intervals are 1.96 standard errors over runs; \"final\" means the last 100 trials (or the last tenth of a shorter run)");
+    let mut md = String::from("# Reproduction of Whitehead & Ballard (1991)\n\nGenerated by `deictic report`. Each claim of the paper beside what this toolkit measures (the tests are docs/reproduction.md's). Confidence intervals are 1.96 standard errors over runs; \"final\" means the last 100 trials (or the last tenth of a shorter run)");
     if let Some(l) = exps.get("lion") {
         let w = final_window(l.manifest.config.trials);
         let _ = write!(
@@ -773,9 +1031,21 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
             w.end - 1
         );
     }
-    md.push_str(".\n\n## Claims\n\n");
-    let view: BTreeMap<String, &Loaded> = exps.iter().map(|(k, v)| (k.clone(), v)).collect();
-    let rows = claims(&view);
+    md.push_str(".\n\n");
+    if per_seed.len() > 1 {
+        let _ = write!(
+            md,
+            "Claims C4–C10 are evaluated on the runs of master seeds {seeds_list} pooled (the folders `NAME/` and `{prefix}S/NAME/`): the measured value and the verdict are the pooled ones, and each seed's own value and verdict follow them (\"per seed\"), so that no headline rests on one seed. C1–C3 (the chain) use seed {own_seed} only.\n\n",
+            prefix = crate::seeds::SEED_FOLDER_PREFIX
+        );
+    } else {
+        let _ = write!(
+            md,
+            "Note: no seed folders (`{prefix}S/NAME/`) here, so claims C4–C10 rest on the one master seed {own_seed} of these folders. `cargo xtask reproduce-figures` also runs the experiments of C4–C10 at two more master seeds into such folders, and the report then pools them.\n\n",
+            prefix = crate::seeds::SEED_FOLDER_PREFIX
+        );
+    }
+    md.push_str("## Claims\n\n");
     md.push_str(&claims_table(&rows));
     if let Some(long) = exps.get("lion-long") {
         // The same tests on the lion trained longer than the paper's 1000 trials. When lion-long
@@ -798,10 +1068,12 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
                 .collect();
             let _ = write!(
                 md,
-                "\n### Beyond the paper's budget: the same tests after {long_trials} trials\n\nThe rows below apply the tests of C4–C6 to `lion-long`, the `lion` experiment with more trials per run; \"final\" is its trials {}–{} ({} trials). The paper's numbers are for 1000 trials, so these rows show where our learner ends up, not a reproduction.\n\n",
+                "\n### Beyond the paper's budget: the same tests after {long_trials} trials (seed {} only)\n\nThe rows below apply the tests of C4–C6 to `lion-long`, the `lion` experiment with more trials per run; \"final\" is its trials {}–{} ({} trials). The paper's numbers are for 1000 trials, so these rows show where our learner ends up, not a reproduction. They rest on the one master seed {} (with `random` at that seed for C4): `lion-long` is not run at other seeds.\n\n",
+                long.manifest.config.seed,
                 w.start,
                 w.end - 1,
-                w.len()
+                w.len(),
+                long.manifest.config.seed
             );
             md.push_str(&claims_table(&rows));
         }
@@ -829,11 +1101,31 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
         }
         written.extend(figs);
     }
+    if !extra.is_empty() {
+        let _ = write!(
+            md,
+            "\n### At the other master seeds\n\nThe same experiments and configs as above but the seed, pooled into claims C4–C10 (no figures of their own):\n\n| folder | configuration | wall time | threads | peak memory |\n|---|---|---|---|---|\n"
+        );
+        for (folder, m) in &extra {
+            let _ = writeln!(
+                md,
+                "| `{folder}` | {} | {:.1} s | {} | {} MiB |",
+                describe_config(&m.config).replace('|', "\\|"),
+                m.wall_time_s,
+                m.threads,
+                m.peak_rss_kib / 1024
+            );
+        }
+    }
     let path = dir.join("report.md");
     write_atomic(&path, md.as_bytes())?;
     written.push(path);
     let path = dir.join(RESOURCES_FILE);
-    let resources = Resources::of(exps.values().map(|e| &e.manifest));
+    let resources = Resources::of(
+        exps.values()
+            .map(|e| (relative(dir, &e.dir), &e.manifest))
+            .chain(extra.iter().map(|(folder, m)| (folder.clone(), m))),
+    );
     let json = serde_json::to_vec_pretty(&resources).expect("plain data serializes");
     write_atomic(&path, &json)?;
     written.push(path);
@@ -849,6 +1141,11 @@ pub const RESOURCES_FILE: &str = "resources.json";
 pub struct ExperimentResources {
     /// The experiment.
     pub name: String,
+    /// Its result folder, relative to the reproduction's folder (`NAME`, or `seed-S/NAME` for
+    /// the runs at another master seed).
+    pub folder: String,
+    /// Its master seed.
+    pub seed: u64,
     /// Wall time of its run in seconds.
     pub wall_time_s: f64,
     /// Worker threads of its run.
@@ -863,7 +1160,7 @@ pub struct ExperimentResources {
 /// reproduction is the largest of them.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Resources {
-    /// Per experiment, in folder order.
+    /// Per experiment: the folder's own in folder order, then those of the seed folders.
     pub experiments: Vec<ExperimentResources>,
     /// Sum of the experiments' wall times, in seconds.
     pub experiments_wall_time_s: f64,
@@ -874,11 +1171,14 @@ pub struct Resources {
 }
 
 impl Resources {
-    /// The resources of the experiments with these manifests, and of this (report) process now.
-    fn of<'a>(manifests: impl Iterator<Item = &'a Manifest>) -> Self {
+    /// The resources of the experiments with these folders and manifests, and of this (report)
+    /// process now.
+    fn of<'a>(manifests: impl Iterator<Item = (String, &'a Manifest)>) -> Self {
         let experiments: Vec<ExperimentResources> = manifests
-            .map(|m| ExperimentResources {
+            .map(|(folder, m)| ExperimentResources {
                 name: m.name.clone(),
+                folder,
+                seed: m.config.seed,
                 wall_time_s: m.wall_time_s,
                 threads: m.threads,
                 peak_rss_kib: m.peak_rss_kib,
