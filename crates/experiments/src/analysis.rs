@@ -306,7 +306,10 @@ mod tests {
         r.push(rec(1, 9, 3, 99)); // outside the window
         let q = ratio_to_count_optimum(&r, 0..2);
         assert_eq!((q.mean, q.n), (1.5, 2));
-        assert_eq!(ratio_to_optimal(&r, 0..2).mean, (9.0 / 4.0 + 24.0 / 2.0) / 2.0);
+        assert_eq!(
+            ratio_to_optimal(&r, 0..2).mean,
+            (9.0 / 4.0 + 24.0 / 2.0) / 2.0
+        );
     }
 
     #[test]

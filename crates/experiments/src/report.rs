@@ -14,8 +14,8 @@ use crate::output::{
     read_chain, read_checked, read_manifest, read_trials, write_atomic, Manifest, OutputError,
 };
 use crate::plots;
-use crate::seeds::{check_poolable, pool, seed_folders};
 use crate::records::{summarize, Estimate, SummaryRow, TrialRecord, CLASS_NAMES};
+use crate::seeds::{check_poolable, pool, seed_folders};
 use deictic_mdp::{solve_bfs, Chain, ChainState};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -252,7 +252,8 @@ pub fn with_per_seed(mut rows: Vec<ClaimRow>, per_seed: &[(u64, Vec<ClaimRow>)])
                 SeedClaim {
                     seed: *seed,
                     verdict: own.map_or(Verdict::Missing, |r| r.verdict),
-                    headline: own.map_or_else(|| "not evaluated".to_string(), |r| r.headline.clone()),
+                    headline: own
+                        .map_or_else(|| "not evaluated".to_string(), |r| r.headline.clone()),
                 }
             })
             .collect();
@@ -280,7 +281,11 @@ fn pct(e: &Estimate) -> String {
 
 /// A short description of an experiment's config for the table.
 pub fn describe_config(c: &ExperimentConfig) -> String {
-    describe_config_runs(c, &format!("{} runs", c.runs), &format!(", seed {}", c.seed))
+    describe_config_runs(
+        c,
+        &format!("{} runs", c.runs),
+        &format!(", seed {}", c.seed),
+    )
 }
 
 /// [`describe_config`] of a loaded experiment: for runs pooled over several master seeds, the
@@ -684,11 +689,7 @@ pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
                 ),
                 verdict: Verdict::of(ok),
                 config: describe_loaded(v),
-                headline: format!(
-                    "failure {} (lion {})",
-                    pct(&fv.failure),
-                    pct(&fl.failure)
-                ),
+                headline: format!("failure {} (lion {})", pct(&fv.failure), pct(&fl.failure)),
                 per_seed: Vec::new(),
             });
         }
@@ -1229,6 +1230,164 @@ mod tests {
         let never = C5Test::of(&[Some(4), Some(15), Some(55), None], 0.1);
         assert!(!never.ordered && never.timing[3].2 == Timing::Never && !never.passed());
         assert!(!C5Test::of(&[Some(1), Some(15), Some(55), Some(75)], 0.30).passed());
+    }
+
+    /// A blocks experiment `name` at master seed `seed` held in memory: `runs` runs of `trials`
+    /// trials, trial t of run r of class t % 4 (search optimum 8) with `steps_solved(r, t)`.
+    fn fake(
+        name: &str,
+        seed: u64,
+        runs: u32,
+        trials: u32,
+        steps_solved: impl Fn(u32, u32) -> (u32, bool),
+    ) -> Loaded {
+        let mut config = crate::config::named(name).unwrap();
+        config.seed = seed;
+        config.runs = runs;
+        config.trials = trials;
+        let trials_v: Vec<TrialRecord> = (0..runs)
+            .flat_map(|run| (0..trials).map(move |trial| (run, trial)))
+            .map(|(run, trial)| {
+                let (steps, solved) = steps_solved(run, trial);
+                TrialRecord {
+                    run,
+                    trial,
+                    class: (trial % 4) as u8,
+                    steps,
+                    solved,
+                    optimal_steps: 8,
+                    perceptual_actions: 0,
+                    updates: [1; 4],
+                    overestimates: [0; 4],
+                    suppressions: [0; 4],
+                    labelled: [0; 4],
+                    inconsistent: [0; 4],
+                }
+            })
+            .collect();
+        let summary = summarize(&trials_v, trials);
+        Loaded {
+            dir: PathBuf::from(format!("seed-{seed}/{name}")),
+            manifest: Manifest {
+                name: name.to_string(),
+                config,
+                seed_derivation: String::new(),
+                crate_version: String::new(),
+                code_fingerprint: String::new(),
+                git_revision: String::new(),
+                wall_time_s: 0.0,
+                threads: 1,
+                peak_rss_kib: 0,
+                internal_actions: 0,
+                files: BTreeMap::new(),
+            },
+            trials: trials_v,
+            summary,
+            chain: Vec::new(),
+            seeds: vec![seed],
+        }
+    }
+
+    fn row<'a>(rows: &'a [ClaimRow], id: &str) -> &'a ClaimRow {
+        rows.iter().find(|r| r.id == id).unwrap()
+    }
+
+    #[test]
+    fn claims_pool_the_runs_of_two_seeds_and_show_each_seeds_own_result() {
+        // Seed 1: runs of 10 and 12 steps, all solved; seed 2: 14 and 16 steps. Plain Q fails
+        // every trial at seed 1 and none at seed 2: pooled, half of them (C9 needs ≥ 50 %).
+        let lion = |seed, base| fake("lion", seed, 2, 20, move |r, _| (base + 2 * r, true));
+        let random = |seed| fake("random", seed, 2, 20, |_, _| (29, false));
+        let plain = |seed, solved| fake("plain-q", seed, 2, 20, move |_, _| (20, solved));
+        let a = [lion(1, 10), random(1), plain(1, false)];
+        let b = [lion(2, 14), random(2), plain(2, true)];
+        fn view(exps: &[Loaded]) -> BTreeMap<String, &Loaded> {
+            exps.iter().map(|e| (e.manifest.name.clone(), e)).collect()
+        }
+        let per_seed = vec![(1, claims(&view(&a))), (2, claims(&view(&b)))];
+        for (i, e) in a.iter().enumerate() {
+            check_poolable(e, &b[i]).unwrap();
+        }
+        let pooled: Vec<Loaded> = a
+            .iter()
+            .zip(b)
+            .map(|(own, other)| pool(own, vec![other]).unwrap())
+            .collect();
+        // The pooled lion: four runs, numbered 0..4, the second seed's after the first's.
+        let l = &pooled[0];
+        assert_eq!(l.manifest.config.runs, 4);
+        assert_eq!(l.seeds, [1, 2]);
+        assert_eq!(l.trials.len(), 80);
+        assert_eq!(
+            l.trials.iter().map(|r| r.run).max(),
+            Some(3),
+            "runs 0, 1 of seed 2 became 2, 3"
+        );
+        assert!(l.summary.iter().all(|s| s.n == 4 || s.group != "all"));
+        let f = final_of(l);
+        assert_eq!((f.steps.mean, f.steps.n), (13.0, 4));
+        assert!(describe_loaded(l).contains("4 runs (2 at each of seeds 1, 2, pooled)"));
+        let rows = with_per_seed(claims(&view(&pooled)), &per_seed);
+        // C4 on the pooled runs: final 13 steps, 13 / 8 of the search optimum; the 2 + 5k count
+        // of the final window's classes (trials 18, 19: classes 2, 3, count 12 and 17) beside it.
+        let c4 = row(&rows, "C4");
+        assert!(c4.measured.contains("final 13.00 ± "), "{}", c4.measured);
+        assert!(c4.measured.contains("162.5 % ± "), "{}", c4.measured);
+        let count = 100.0 * 13.0 / 14.5;
+        assert!(
+            c4.measured.contains(&format!("{count:.1} % ± ")),
+            "{}",
+            c4.measured
+        );
+        assert!(c4.claim.contains("search optimum") && c4.claim.contains("not tested"));
+        assert_eq!(
+            c4.per_seed
+                .iter()
+                .map(|p| (p.seed, p.verdict))
+                .collect::<Vec<_>>(),
+            [(1, Verdict::NotReproduced), (2, Verdict::NotReproduced)]
+        );
+        assert!(c4.per_seed[0].headline.contains("final 11.00 ± 1.96 steps"));
+        assert!(c4.per_seed[1].headline.contains("final 15.00 ± 1.96 steps"));
+        // C9: seed 1 alone passes, seed 2 alone fails, pooled passes (50 % ≥ 50 %).
+        let c9 = row(&rows, "C9");
+        assert_eq!(c9.verdict, Verdict::Reproduced);
+        assert!(c9.measured.contains("final failure 50.0 %"));
+        let table = claims_table(&rows);
+        let line = table.lines().find(|l| l.starts_with("| C9 |")).unwrap();
+        assert!(
+            line.contains("| reproduced (pooled); per seed: 1 pass, 2 fail |"),
+            "{line}"
+        );
+        assert!(
+            line.contains(
+                "**Per seed** (its own runs): 1: failure 100.0 % ± 0.0; 2: failure 0.0 % ± 0.0"
+            ),
+            "{line}"
+        );
+        // C7 and C8 need experiments no seed has: missing, pooled and per seed.
+        let c8 = table.lines().find(|l| l.starts_with("| C8 |")).unwrap();
+        assert!(c8.contains("per seed: 1 missing, 2 missing"), "{c8}");
+        // C1–C3 are not pooled: no per-seed part.
+        assert!(row(&rows, "C1").per_seed.is_empty());
+        // With one seed nothing is attached: the table is the single seed's.
+        let single = with_per_seed(claims(&view(&a)), &per_seed[..1]);
+        assert!(single.iter().all(|r| r.per_seed.is_empty()));
+        assert!(!claims_table(&single).contains("per seed"));
+    }
+
+    #[test]
+    fn runs_of_another_config_or_the_same_seed_are_not_pooled() {
+        let a = fake("lion", 1, 2, 20, |_, _| (10, true));
+        let more_trials = fake("lion", 2, 2, 30, |_, _| (10, true));
+        let e = check_poolable(&a, &more_trials).unwrap_err().to_string();
+        assert!(
+            e.contains("seed-2/lion") && e.contains("trials (20 vs 30)"),
+            "{e}"
+        );
+        let same_seed = fake("lion", 1, 2, 20, |_, _| (10, true));
+        let e = check_poolable(&a, &same_seed).unwrap_err().to_string();
+        assert!(e.contains("twice"), "{e}");
     }
 
     #[test]

@@ -39,8 +39,8 @@ pub fn seed_of_folder_name(name: &str) -> Result<Option<u64>, String> {
 /// that is not a seed, and two names for the same seed (`seed-7`, `seed-07`), are refused.
 pub fn seed_folders(dir: &Path) -> Result<Vec<(u64, PathBuf)>, ReportError> {
     let mut found: BTreeMap<u64, PathBuf> = BTreeMap::new();
-    let entries =
-        std::fs::read_dir(dir).map_err(|e| ReportError::Input(format!("{}: {e}", dir.display())))?;
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| ReportError::Input(format!("{}: {e}", dir.display())))?;
     for entry in entries.filter_map(Result::ok) {
         let path = entry.path();
         if !path.is_dir() {

@@ -623,6 +623,86 @@ fn report_refuses_folders_without_results_and_damaged_results() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// A small finished result folder of experiment `name` (2 runs × `trials` trials at `seed`).
+fn small_run(dir: &Path, name: &str, trials: &str, seed: &str) {
+    ok(&[
+        "run",
+        name,
+        "--runs",
+        "2",
+        "--trials",
+        trials,
+        "--seed",
+        seed,
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+        path_str(dir),
+    ]);
+}
+
+#[test]
+fn report_refuses_seed_folders_that_cannot_be_pooled() {
+    let d = temp_dir("report-seeds");
+    let res = d.join("res");
+    small_run(&res.join("lion"), "lion", "3", "1991");
+    let seed_dir = res.join("seed-777");
+    let cases: [(&str, &str, &str, &str, &[&str]); 4] = [
+        // The config's seed is not the folder's.
+        (
+            "seed-777",
+            "lion",
+            "3",
+            "4242",
+            &["seed-777", "4242", "not the seed 777"],
+        ),
+        // Another config than the folder's own (trials).
+        (
+            "seed-777",
+            "lion",
+            "4",
+            "777",
+            &["seed-777", "trials (3 vs 4)", "--seed"],
+        ),
+        // An experiment the folder does not have at its own seed.
+        (
+            "seed-777",
+            "random",
+            "3",
+            "777",
+            &["seed-777", "random", "no counterpart"],
+        ),
+        // Runs at the folder's own seed would be counted twice.
+        ("seed-1991", "lion", "3", "1991", &["seed-1991", "twice"]),
+    ];
+    for (folder, name, trials, seed, needles) in cases {
+        let folder = res.join(folder);
+        small_run(&folder.join(name), name, trials, seed);
+        refused(&d, &["report", path_str(&res)], 2, needles);
+        assert!(!res.join("report.md").exists() && !res.join("lion/fig10.svg").exists());
+        std::fs::remove_dir_all(&folder).unwrap();
+    }
+    let _ = std::fs::remove_dir_all(&seed_dir);
+    std::fs::create_dir_all(&seed_dir).unwrap();
+    refused(
+        &d,
+        &["report", path_str(&res)],
+        2,
+        &["seed-777", "no result folders"],
+    );
+    std::fs::remove_dir_all(&seed_dir).unwrap();
+    std::fs::create_dir_all(res.join("seed-x7")).unwrap();
+    refused(&d, &["report", path_str(&res)], 2, &["seed-x7", "seed-S"]);
+    std::fs::remove_dir_all(res.join("seed-x7")).unwrap();
+    // The same experiment and config at seed 777: pooled.
+    small_run(&seed_dir.join("lion"), "lion", "3", "777");
+    ok(&["report", path_str(&res)]);
+    let report = std::fs::read_to_string(res.join("report.md")).unwrap();
+    assert!(report.contains("per seed: 1991 "), "{report}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 #[test]
 fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
     let d = temp_dir("merge");

@@ -1,5 +1,6 @@
 //! End-to-end tests of the experiments layer: the chain claims C1–C3 hold, runs are bit-identical
-//! for a seed whatever the thread count, and a quick reproduction's report has all ten claim rows.
+//! for a seed whatever the thread count, and a quick reproduction's report has all ten claim rows,
+//! with C4–C10 pooled over the seed folders when they are there and one seed's when not.
 
 use deictic_experiments::analysis::{chain_final_values, chain_policy_instability};
 use deictic_experiments::config::{named, named_experiments};
@@ -85,8 +86,41 @@ fn a_quick_reproduction_reports_all_ten_claims() {
         c.trials = if c.name.starts_with("chain") { 300 } else { 60 };
         run_and_write(&c, &dir.join(&c.name), 2, false).unwrap();
     }
+    // Without seed folders: the claims rest on the one seed, and the report says so.
+    report_dir(&dir).unwrap();
+    let single = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(single.contains("Note: no seed folders"), "{single}");
+    assert!(!single.contains("per seed"));
+    // The experiments of C4–C10 at two more seeds, where `cargo xtask reproduce-figures` puts them.
+    let seeded = [
+        "lion",
+        "random",
+        "lion-outliers",
+        "lion-nquit40",
+        "plain-q",
+        "variance-subtraction",
+    ];
+    for seed in [777, 4242] {
+        for name in seeded {
+            let mut c = named(name).unwrap();
+            c.runs = 4;
+            c.trials = 60;
+            c.seed = seed;
+            let out = dir.join(format!("seed-{seed}")).join(name);
+            run_and_write(&c, &out, 2, false).unwrap();
+        }
+    }
     let written = report_dir(&dir).unwrap();
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(!report.contains("Note: no seed folders"));
+    assert!(report.contains("master seeds 1991, 777, 4242 pooled"));
+    // The seed-1991 rows of the single-seed report are the per-seed 1991 values of the pooled one.
+    let c9_single = single.lines().find(|l| l.starts_with("| C9 |")).unwrap();
+    let own_failure = c9_single
+        .split("| final failure ")
+        .nth(1)
+        .and_then(|t| t.split(';').next())
+        .unwrap();
     for id in 1..=10 {
         let row = report
             .lines()
@@ -94,7 +128,28 @@ fn a_quick_reproduction_reports_all_ten_claims() {
             .unwrap_or_else(|| panic!("row C{id} missing"));
         assert!(row.contains("reproduced"), "C{id} has no verdict: {row}");
         assert!(!row.contains("missing"), "C{id}: {row}");
+        if id >= 4 {
+            assert!(
+                row.contains("(pooled); per seed: 1991 ")
+                    && row.contains(", 777 ")
+                    && row.contains(", 4242 "),
+                "C{id}: {row}"
+            );
+            assert!(
+                row.contains("12 runs (4 at each of seeds 1991, 777, 4242, pooled)"),
+                "C{id}: {row}"
+            );
+        } else {
+            assert!(!row.contains("per seed"), "C{id}: {row}");
+        }
     }
+    let c9 = report.lines().find(|l| l.starts_with("| C9 |")).unwrap();
+    assert!(
+        c9.contains(&format!("1991: failure {own_failure}")),
+        "{c9} vs {own_failure}"
+    );
+    let c4 = report.lines().find(|l| l.starts_with("| C4 |")).unwrap();
+    assert!(c4.contains("of the search optimum") && c4.contains("of the 2 + 5k count"));
     for fig in [
         "chain-fixed/fig6.svg",
         "lion/fig10.svg",
@@ -111,7 +166,14 @@ fn a_quick_reproduction_reports_all_ten_claims() {
     // The resources of the whole reproduction, one entry per experiment, peak memory measured.
     let resources: deictic_experiments::report::Resources =
         serde_json::from_slice(&std::fs::read(dir.join("resources.json")).unwrap()).unwrap();
-    assert_eq!(resources.experiments.len(), named_experiments().len());
+    assert_eq!(
+        resources.experiments.len(),
+        named_experiments().len() + 2 * seeded.len()
+    );
+    assert!(resources
+        .experiments
+        .iter()
+        .any(|e| e.folder == "seed-4242/lion" && e.seed == 4242 && e.name == "lion"));
     assert!(
         resources.peak_rss_kib > 0,
         "peak memory is measured on Linux"

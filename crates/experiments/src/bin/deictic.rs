@@ -61,7 +61,8 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Write figures (SVG) and report.md for a result folder, or for a folder of result folders.
+    /// Write figures (SVG) and report.md for a result folder, or for a folder of result folders
+    /// (claims C4–C10 then pooled with the same experiments at other seeds in its `seed-S/NAME/`).
     Report {
         /// A result folder (with manifest.json), or a folder holding several.
         dir: PathBuf,
