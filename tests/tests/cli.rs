@@ -177,12 +177,14 @@ fn show_binds_markers_by_stack_and_height() {
 
 #[test]
 fn solve_prints_the_plan_and_ends_with_optimal_steps() {
+    // g0 r1 | b2 with both markers starting on r1 (the leftmost stack's top block): grasp,
+    // a move off r1, place, to-green, grasp.
     let run = deictic(&["solve", "gr b"]);
     assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
     let lines: Vec<&str> = run.stdout.lines().collect();
-    assert_eq!(lines.last(), Some(&"optimal_steps=6"), "{}", run.stdout);
+    assert_eq!(lines.last(), Some(&"optimal_steps=5"), "{}", run.stdout);
     let steps = lines.iter().filter(|l| l.starts_with("step ")).count();
-    assert_eq!(steps, 6, "{}", run.stdout);
+    assert_eq!(steps, 5, "{}", run.stdout);
     // The last step picks up green.
     let last_step = lines.iter().rev().find(|l| l.starts_with("step ")).unwrap();
     assert!(last_step.contains("grasp"), "{last_step}");

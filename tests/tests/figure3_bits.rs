@@ -17,7 +17,7 @@
 use deictic_blocks::{BlockId, BlocksTask, Color, Object, Scene};
 use deictic_perception::{
     Bindings, Embodied, Environment, Figure3, Figure3Action, Figure3Config, InternalState,
-    MarkerAspects, Observation, SensoryMotor,
+    MarkerAspects, Observation, SensoryMotor, StartBindings,
 };
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -185,9 +185,20 @@ fn both_markers_on_the_table_at_the_start_of_a_trial() {
         horizontally_aligned: false,
     };
     assert_observation("gr r", Bindings::default(), want, 3);
-    let sm = Figure3::default();
     let scene: Scene = "gr r".parse().unwrap();
-    assert_eq!(sm.initial_config(&scene), Bindings::default());
+    let table = Figure3::new(Figure3Config {
+        start: StartBindings::Table,
+        ..Figure3Config::default()
+    });
+    assert_eq!(table.initial_config(&scene), Bindings::default());
+    // The default start: both markers on the leftmost stack's top block (r1 of "gr").
+    assert_eq!(
+        Figure3::default().initial_config(&scene),
+        Bindings {
+            action: Object::Block(BlockId(1)),
+            attention: Object::Block(BlockId(1)),
+        }
+    );
 }
 
 #[test]

@@ -13,6 +13,7 @@ use deictic_mdp::World;
 use deictic_perception::{
     Bindings, Embodied, Environment, Figure3, Figure3Action, Figure3Config, InternalAction,
     InternalState, MarkerAspects, Observation, ScanOrder, SensoryMotor, StackReference,
+    StartBindings,
 };
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
@@ -71,24 +72,27 @@ fn source() -> impl Strategy<Value = Source> {
 }
 
 fn figure3_config() -> impl Strategy<Value = Figure3Config> {
-    (any::<bool>(), any::<bool>(), any::<bool>()).prop_map(|(bottom_up, held, action_stack)| {
-        Figure3Config {
-            scan_order: if bottom_up {
-                ScanOrder::LeftToRightBottomUp
-            } else {
-                ScanOrder::LeftToRightTopDown
-            },
-            held_block_findable: held,
-            attention_stack: if action_stack {
-                StackReference::ActionMarkerStack
-            } else {
-                StackReference::OwnStack
-            },
-            // The bit-level readings stay at their defaults here: these properties compare with
-            // `Figure3::observe`, the default reading (the others are tested in figure3.rs).
-            ..Figure3Config::default()
-        }
-    })
+    (any::<bool>(), any::<bool>(), any::<bool>(), 0..4usize).prop_map(
+        |(bottom_up, held, action_stack, start)| {
+            Figure3Config {
+                scan_order: if bottom_up {
+                    ScanOrder::LeftToRightBottomUp
+                } else {
+                    ScanOrder::LeftToRightTopDown
+                },
+                held_block_findable: held,
+                attention_stack: if action_stack {
+                    StackReference::ActionMarkerStack
+                } else {
+                    StackReference::OwnStack
+                },
+                start: StartBindings::ALL[start],
+                // The bit-level readings stay at their defaults here: these properties compare with
+                // `Figure3::observe`, the default reading (the others are tested in figure3.rs).
+                ..Figure3Config::default()
+            }
+        },
+    )
 }
 
 /// The colors of the blocks where they are (stacks and hand), sorted: the multiset of colors.
@@ -319,8 +323,20 @@ proptest! {
         check_scene(&start, n_blocks, &colors)?;
         let sm = Figure3::new(config);
         let task = BlocksTask::default();
-        let mut env = Embodied::new(task, sm, start);
-        prop_assert_eq!(*env.config(), Bindings::default());
+        let mut env = Embodied::new(task, sm, start.clone());
+        // Both markers start on the table, or (some or both) on the leftmost stack's top block.
+        let top = start
+            .stacks()
+            .first()
+            .and_then(|s| s.last())
+            .map_or(Object::Table, |&b| Object::Block(b));
+        let (action, attention) = match config.start {
+            StartBindings::Table => (Object::Table, Object::Table),
+            StartBindings::LeftmostTop => (top, top),
+            StartBindings::AttentionLeftmostTop => (Object::Table, top),
+            StartBindings::ActionLeftmostTop => (top, Object::Table),
+        };
+        prop_assert_eq!(*env.config(), Bindings { action, attention });
         let mut rng = Pcg64Mcg::seed_from_u64(0);
         for &index in &actions {
             let action = InternalAction(index);

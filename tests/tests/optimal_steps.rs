@@ -1,5 +1,5 @@
-//! Known-answer tests of the optimal steps of hand-built piles (SPEC §5: the shortest sequence of
-//! overt actions, by search over pile, hand and action-marker binding), each derived by hand
+//! Known-answer tests of the optimal steps of hand-built piles (docs/model.md §7: the shortest
+//! sequence of overt actions, by search over pile, hand and action-marker binding), each derived by hand
 //! beside the case, and a property that brackets the optimum of generated piles.
 //!
 //! The hand derivations use the Figure 3 semantics: to-color binds the first block of that color
@@ -7,7 +7,11 @@
 //! stack-bottom move along the marker's own stack and fail on the table; grasp needs an empty
 //! hand and a clear block, and the marker stays on the block it grasped; place needs a clear
 //! target other than the held block, and on the table makes a new stack at the right end; place
-//! does not move the marker. The action marker starts on the table; the goal is holding green.
+//! does not move the marker. In the hand-built cases and the bracketing property the action
+//! marker starts on the table (`start = "table"`, the reconstruction's choice before the
+//! identification study); the goal is holding green. The default start, both markers on the
+//! leftmost stack's top block, has its own known answers and the exact relation
+//! `optimum(leftmost top) ≤ optimum(table) ≤ optimum(leftmost top) + 1` (last tests).
 //!
 //! Two facts bound every plan from an empty hand with k blocks on green. Removing one covering
 //! block X costs at least 4 steps: a move onto X, grasp, a move off X (place on the held block
@@ -21,12 +25,20 @@ use deictic_blocks::{BlocksTask, DifficultyClass, PileGenerator, Scene};
 use deictic_mdp::World;
 use deictic_perception::{
     optimal_plan, Embodied, Environment, Figure3, Figure3Action, Figure3Config, ScanOrder,
-    SensoryMotor,
+    SensoryMotor, StartBindings,
 };
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
+
+/// The Figure 3 system with its default choices except that both markers start on the table.
+fn table_start() -> Figure3 {
+    Figure3::new(Figure3Config {
+        start: StartBindings::Table,
+        ..Figure3Config::default()
+    })
+}
 
 /// Search limit: far more than a pile of six blocks needs.
 const LIMIT: usize = 2_000_000;
@@ -227,7 +239,7 @@ fn replay(scene: &Scene, sm: Figure3, plan: &[deictic_perception::InternalAction
 #[test]
 fn optimal_steps_of_hand_built_piles() {
     let task = BlocksTask::default();
-    let sm = Figure3::default();
+    let sm = table_start();
     let mut classes_seen = [false; 4];
     for case in cases() {
         let scene: Scene = case.pile.parse().unwrap();
@@ -267,6 +279,7 @@ fn the_scan_order_choice_changes_the_optimum() {
     // the default top-down scan's 6.
     let bottom_up = Figure3::new(Figure3Config {
         scan_order: ScanOrder::LeftToRightBottomUp,
+        start: StartBindings::Table,
         ..Figure3Config::default()
     });
     let scene: Scene = "bgb".parse().unwrap();
@@ -282,7 +295,7 @@ fn the_scan_order_choice_changes_the_optimum() {
 #[test]
 fn the_solver_is_deterministic() {
     let task = BlocksTask::default();
-    let sm = Figure3::default();
+    let sm = table_start();
     let scene: Scene = "b grbr".parse().unwrap();
     let first = optimal_plan(&task, &sm, &scene, LIMIT).unwrap();
     let second = optimal_plan(&task, &sm, &scene, LIMIT).unwrap();
@@ -293,7 +306,7 @@ fn the_solver_is_deterministic() {
 fn a_tiny_search_limit_is_reported_not_panicked() {
     let task = BlocksTask::default();
     let scene: Scene = "grbr".parse().unwrap();
-    let err = optimal_plan(&task, &Figure3::default(), &scene, 10).unwrap_err();
+    let err = optimal_plan(&task, &table_start(), &scene, 10).unwrap_err();
     assert_eq!(err, deictic_perception::PlanError::TooLarge(10));
 }
 
@@ -330,7 +343,7 @@ proptest! {
         let green = scene.green_block().unwrap();
         let (green_stack, height) = scene.position(green).unwrap();
         let k = scene.blocks_above(green);
-        let plan = optimal_plan(&task, &Figure3::default(), &scene, LIMIT).unwrap();
+        let plan = optimal_plan(&task, &table_start(), &scene, LIMIT).unwrap();
         prop_assert!(plan.steps() >= 4 * k + 2, "{scene}: {} < 4k+2", plan.steps());
         prop_assert!(plan.steps() <= 5 * k + 2, "{scene}: {} > 5k+2", plan.steps());
         let left_colors: Vec<_> = scene.stacks()[..green_stack]
@@ -344,5 +357,56 @@ proptest! {
         if unshadowed {
             prop_assert_eq!(plan.steps(), 4 * k + 2, "{}", scene);
         }
+    }
+}
+
+#[test]
+fn optimal_steps_with_the_default_start_on_the_leftmost_top_block() {
+    let task = BlocksTask::default();
+    let sm = Figure3::default();
+    assert_eq!(sm.config.start, StartBindings::LeftmostTop);
+    for (pile, steps, why) in [
+        // The markers start on g0, which is clear: grasp.
+        ("g r", 1, "grasp"),
+        // They start on r0: to-green, grasp.
+        ("r g", 2, "to-green, grasp"),
+        // g0 r1 | b2: they start on r1, the block on green: grasp, to-table, place, to-green,
+        // grasp (one step less than from the table, which needs to-red first).
+        ("gr b", 5, "grasp, to-table, place, to-green, grasp"),
+        // b0 | g1 r2: they start on b0; to-red finds r2 (top-down): to-red, grasp, to-table,
+        // place, to-green, grasp, as from the table.
+        ("b gr", 6, "to-red, grasp, to-table, place, to-green, grasp"),
+        // g0 b1 r2: they start on r2: grasp, to-table, place, to-blue (b1, now clear), grasp,
+        // to-table, place, to-green, grasp.
+        ("gbr", 9, "r2 then b1 removed from the start on r2"),
+    ] {
+        let scene: Scene = pile.parse().unwrap();
+        let plan = optimal_plan(&task, &sm, &scene, LIMIT).unwrap();
+        assert_eq!(plan.steps(), steps, "{pile}: by hand {steps} ({why})");
+        replay(&scene, sm, &plan.actions);
+    }
+}
+
+proptest! {
+    #![proptest_config(proptest_config())]
+
+    /// With the default scan, starting on the leftmost top block never costs a step and saves at
+    /// most one: every optimal plan from the table starts with a to-color move, which lands where
+    /// it would from anywhere; and from the table, to-color of the leftmost top block's color
+    /// lands on it (it is the first block of the scan).
+    #[test]
+    fn the_leftmost_top_start_saves_at_most_one_step(
+        seed in any::<u64>(),
+        n_blocks in 1u16..=5,
+    ) {
+        let task = BlocksTask {
+            generator: PileGenerator::ClassUniform { n_blocks },
+            ..BlocksTask::default()
+        };
+        let scene = task.reset(&mut Pcg64Mcg::seed_from_u64(seed));
+        let from_top = optimal_plan(&task, &Figure3::default(), &scene, LIMIT).unwrap().steps();
+        let from_table = optimal_plan(&task, &table_start(), &scene, LIMIT).unwrap().steps();
+        prop_assert!(from_top <= from_table, "{scene}: {from_top} > {from_table}");
+        prop_assert!(from_table <= from_top + 1, "{scene}: {from_table} > {from_top} + 1");
     }
 }

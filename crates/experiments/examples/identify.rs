@@ -15,11 +15,14 @@
 //! - *Re-calibration.* α × α' × γ around the calibrated values for the best admissible variant
 //!   (lowest pooled failure, then steps), at seed 1991.
 //! - *Oracle bound.* The lion with exact-label suppression, with the oracle view, and with both
-//!   (docs/model.md §9.16), on the default and on the best admissible variant, at the three
+//!   (docs/model.md §9.16), on the baseline and on the best admissible variant, at the three
 //!   seeds: if even the oracles learn much more slowly than the paper, the gap lies in the world
 //!   or the representation, not in how the lion detects inconsistency.
+//! - *Baseline.* The reconstruction's choices before this study, with both markers starting on
+//!   the table ([`baseline`]); fixed here, so the study gives the same tables whatever the
+//!   library default is (the study's outcome changed it, docs/model.md §2.3).
 //! - *Rule.* A variant becomes the default only if it contradicts no statement of the paper or
-//!   the 1997 tables and, at two fresh seeds (31337, 271828), its failure is below the default's
+//!   the 1997 tables and, at two fresh seeds (31337, 271828), its failure is below the baseline's
 //!   with the 95 % interval of the difference excluding 0, at both seeds. Otherwise it is a
 //!   sensitivity result. The rule never looks at the paper's numbers.
 //!
@@ -76,10 +79,25 @@ fn variant(label: &str, stage: &'static str, perception: Figure3Config, ok: bool
     }
 }
 
-/// The default and every single-choice variant, each with its admissibility.
+/// The reconstruction's choices before this study (both markers start on the table): the
+/// baseline every variant changes one field of, fixed here so that the study reproduces whatever
+/// the library default is.
+fn baseline() -> Figure3Config {
+    Figure3Config {
+        start: StartBindings::Table,
+        ..Figure3Config::default()
+    }
+}
+
+/// The baseline and every single-choice variant, each with its admissibility.
 fn single_choices() -> Vec<Variant> {
-    let d = Figure3Config::default();
-    let mut v = vec![variant("default", "default", d, true)];
+    let d = baseline();
+    let mut v = vec![variant(
+        "baseline (markers start on the table)",
+        "default",
+        d,
+        true,
+    )];
     let mut add = |label: &str, c: Figure3Config, ok: bool| v.push(variant(label, "single", c, ok));
     for (label, scan_order) in [
         (
@@ -147,17 +165,28 @@ fn single_choices() -> Vec<Variant> {
         ..d
     };
     add("relational: same object aligned", rel, true);
-    let start = Figure3Config {
-        start: StartBindings::LeftmostTop,
-        ..d
-    };
-    add("markers start on the leftmost top block", start, true);
+    for (label, start) in [
+        (
+            "markers start on the leftmost top block",
+            StartBindings::LeftmostTop,
+        ),
+        (
+            "attention marker starts on the leftmost top block",
+            StartBindings::AttentionLeftmostTop,
+        ),
+        (
+            "action marker starts on the leftmost top block",
+            StartBindings::ActionLeftmostTop,
+        ),
+    ] {
+        add(label, Figure3Config { start, ..d }, true);
+    }
     v
 }
 
 /// The pile generator alternative and the aspect ablations (diagnostics).
 fn other_variants() -> Vec<Variant> {
-    let d = Figure3Config::default();
+    let d = baseline();
     let mut v = vec![Variant {
         generator: PileGenerator::Unbiased { n_blocks: 4 },
         ..variant("generator: unbiased piles", "generator", d, true)
@@ -205,7 +234,7 @@ fn admissible_product() -> Vec<Figure3Config> {
                             for relational in
                                 [RelationalRule::PlacedOnly, RelationalRule::SameObject]
                             {
-                                for start in [StartBindings::Table, StartBindings::LeftmostTop] {
+                                for start in StartBindings::ALL {
                                     out.push(Figure3Config {
                                         scan_order,
                                         color_choice,
@@ -215,7 +244,7 @@ fn admissible_product() -> Vec<Figure3Config> {
                                         table_aspects,
                                         relational,
                                         start,
-                                        ..Figure3Config::default()
+                                        ..baseline()
                                     });
                                 }
                             }
@@ -400,7 +429,7 @@ fn main() -> anyhow::Result<()> {
     let default_failure = pooled_failure(&results[0].1);
     // Combination A: the admissible single choices (Figure 3 only) that lowered the pooled
     // failure, the best one per field.
-    let mut combined = Figure3Config::default();
+    let mut combined = baseline();
     let mut improving: Vec<(f64, &Variant)> = results
         .iter()
         .filter(|(v, _)| {
@@ -436,11 +465,13 @@ fn main() -> anyhow::Result<()> {
             a.0.cmp(&b.0)
                 .then(b.1.consistent_share().total_cmp(&a.1.consistent_share()))
         });
-        for (n, _, c) in ranked
+        // Configurations with the same screen numbers (e.g. differing only in the relational
+        // rule, which cannot change what the agent tells apart) count once.
+        let mut seen = std::collections::HashSet::new();
+        let distinct = ranked
             .iter()
-            .filter(|r| r.2 != Figure3Config::default())
-            .take(3)
-        {
+            .filter(|r| r.2 != baseline() && seen.insert(r.1.csv_row()));
+        for (n, _, c) in distinct.take(3) {
             combos.push(variant(
                 &format!("screen: {n} unrepresentable, {}", short(c)),
                 "combination",
@@ -510,7 +541,7 @@ fn main() -> anyhow::Result<()> {
     };
     let adopt = best.admissible && (better_at_all(&best_fresh) || better_at_all(&recal_fresh));
 
-    // Stage 5: the oracle bound, on the default and on the best admissible variant.
+    // Stage 5: the oracle bound, on the baseline and on the best admissible variant.
     let mut oracles: Vec<(String, Vec<Learned>)> = Vec::new();
     for v in [&variants[0], &best] {
         for mode in [OracleMode::Suppression, OracleMode::View, OracleMode::Both] {
@@ -681,7 +712,7 @@ fn main() -> anyhow::Result<()> {
         best.label, recal.alpha, recal.alpha_prime, recal.gamma
     );
     for (label, ls) in [
-        ("default".to_string(), &default_fresh),
+        (variants[0].label.clone(), &default_fresh),
         (best.label.clone(), &best_fresh),
         (recal_label, &recal_fresh),
     ] {
@@ -695,7 +726,7 @@ fn main() -> anyhow::Result<()> {
         if adopt {
             format!("`{}` learns clearly better at both fresh seeds and contradicts no text: it qualifies as the new default", best.label)
         } else {
-            format!("no variant qualifies: the best admissible variant (`{}`) does not learn clearly better than the default at both fresh seeds; every variant is a sensitivity result", best.label)
+            format!("no variant qualifies: the best admissible variant (`{}`) does not learn clearly better than the baseline at both fresh seeds; every variant is a sensitivity result", best.label)
         }
     );
     write_atomic(&out.join("identify.md"), md.as_bytes())?;
@@ -707,9 +738,9 @@ fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `a` with every field in which `b` differs from the default taken from `b`.
+/// `a` with every field in which `b` differs from the baseline taken from `b`.
 fn merge(a: Figure3Config, b: Figure3Config) -> Figure3Config {
-    let d = Figure3Config::default();
+    let d = baseline();
     Figure3Config {
         scan_order: if b.scan_order != d.scan_order {
             b.scan_order
@@ -752,8 +783,18 @@ fn merge(a: Figure3Config, b: Figure3Config) -> Figure3Config {
     }
 }
 
-/// The non-default choices of a configuration, compactly.
+/// The choices of a configuration that differ from the baseline, compactly.
 fn short(c: &Figure3Config) -> String {
-    let s = deictic_experiments::consistency::describe_choices(c);
-    s.replace('"', "")
+    let all = toml::Table::try_from(c).expect("a Figure 3 config serializes");
+    let base = toml::Table::try_from(baseline()).expect("serializes");
+    let changed: Vec<String> = all
+        .iter()
+        .filter(|(k, v)| base.get(*k) != Some(v))
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect();
+    if changed.is_empty() {
+        "baseline".to_string()
+    } else {
+        changed.join(", ").replace('"', "")
+    }
 }

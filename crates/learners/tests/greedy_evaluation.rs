@@ -72,7 +72,12 @@ fn check<L: Learner>(mut learner: L, name: &str) -> (usize, usize, usize) {
                 .any(|e| matches!(e, TraceEvent::Update(_))),
             "{name}"
         );
-        assert!(report.steps >= 1 && report.steps <= LIMITS.n_quit, "{name}");
+        // Plain Q mixes perceptual actions into its one cycle, so a greedy trial can spend its
+        // whole max_actions on them and take no overt step; it still ran.
+        assert!(
+            report.steps + report.perceptual_actions >= 1 && report.steps <= LIMITS.n_quit,
+            "{name}"
+        );
         greedy_random += random_decisions(&report);
         solved += report.solved as usize;
     }

@@ -124,16 +124,33 @@ pub enum RelationalRule {
     SameObject,
 }
 
-/// Where the markers are when a new pile arrives (docs/model.md §2.3). The paper is silent.
+/// Where the markers are when a new pile arrives (docs/model.md §2.3). The paper is silent; the
+/// default was chosen by the identification study (docs/reproduction.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StartBindings {
-    /// Both markers on the table (the default).
-    #[default]
+    /// Both markers on the table (the reconstruction's choice before the identification study).
     Table,
     /// Both markers on the top block of the leftmost stack, where a left-to-right look at the
-    /// arriving pile first lands.
+    /// arriving pile first lands (the default).
+    #[default]
     LeftmostTop,
+    /// The action marker on the table, the attention marker on the leftmost stack's top block (a
+    /// diagnostic: which marker's start matters).
+    AttentionLeftmostTop,
+    /// The action marker on the leftmost stack's top block, the attention marker on the table (a
+    /// diagnostic: which marker's start matters).
+    ActionLeftmostTop,
+}
+
+impl StartBindings {
+    /// Every start rule.
+    pub const ALL: [StartBindings; 4] = [
+        StartBindings::Table,
+        StartBindings::LeftmostTop,
+        StartBindings::AttentionLeftmostTop,
+        StartBindings::ActionLeftmostTop,
+    ];
 }
 
 /// A group of input bits forced to 0: a diagnostic of what each aspect group is worth, not a
@@ -207,8 +224,8 @@ pub struct Figure3Config {
     /// The relational bits off placed blocks.
     #[serde(skip_serializing_if = "is_default")]
     pub relational: RelationalRule,
-    /// The markers' bindings when a pile arrives.
-    #[serde(skip_serializing_if = "is_default")]
+    /// The markers' bindings when a pile arrives. Always written: its default changed (from
+    /// `"table"` to `"leftmost-top"`), so a written config says which one it ran.
     pub start: StartBindings,
     /// A bit group forced to 0 (a diagnostic).
     #[serde(skip_serializing_if = "is_default")]
@@ -771,19 +788,21 @@ impl SensoryMotor<Scene> for Figure3 {
         Figure3Action::from_internal(action).map_or("unknown", Figure3Action::name)
     }
 
-    /// Both markers on the table, or on the leftmost stack's top block ([`StartBindings`]).
+    /// Both markers on the table, or one or both on the leftmost stack's top block
+    /// ([`StartBindings`]).
     fn initial_config(&self, state: &Scene) -> Bindings {
         match self.config.start {
             StartBindings::Table => Bindings::default(),
-            StartBindings::LeftmostTop => {
+            start => {
                 let top = state
                     .stacks()
                     .first()
                     .and_then(|s| s.last())
                     .map_or(Object::Table, |&b| Object::Block(b));
+                let on = |yes: bool| if yes { top } else { Object::Table };
                 Bindings {
-                    action: top,
-                    attention: top,
+                    action: on(start != StartBindings::AttentionLeftmostTop),
+                    attention: on(start != StartBindings::ActionLeftmostTop),
                 }
             }
         }
@@ -1110,15 +1129,31 @@ mod tests {
     #[test]
     fn start_bindings_are_the_table_or_the_leftmost_top_block() {
         let scene: Scene = "rg b".parse().unwrap();
+        // The default: both markers on the leftmost stack's top block (g, block 1).
+        assert_eq!(Figure3::default().initial_config(&scene), on(B(1), B(1)));
+        // With no stack at all (everything in the hand is impossible with several blocks, so
+        // this only happens for an empty table), the table.
+        let empty = Scene::new(vec![Color::Green], vec![], Some(BlockId(0))).unwrap();
         assert_eq!(
-            Figure3::default().initial_config(&scene),
+            Figure3::default().initial_config(&empty),
             Bindings::default()
         );
-        let sm = system(Figure3Config {
-            start: StartBindings::LeftmostTop,
-            ..Figure3Config::default()
-        });
-        assert_eq!(sm.initial_config(&scene), on(B(1), B(1)));
+        let only = |start| {
+            system(Figure3Config {
+                start,
+                ..Figure3Config::default()
+            })
+            .initial_config(&scene)
+        };
+        assert_eq!(
+            only(StartBindings::AttentionLeftmostTop),
+            on(Object::Table, B(1))
+        );
+        assert_eq!(
+            only(StartBindings::ActionLeftmostTop),
+            on(B(1), Object::Table)
+        );
+        assert_eq!(only(StartBindings::Table), Bindings::default());
     }
 
     #[test]
@@ -1149,7 +1184,7 @@ mod tests {
         let text = toml::to_string(&Figure3Config::default()).unwrap();
         assert_eq!(
             text,
-            "scan_order = \"left-to-right-top-down\"\nheld_block_findable = false\nattention_stack = \"own-stack\"\n"
+            "scan_order = \"left-to-right-top-down\"\nheld_block_findable = false\nattention_stack = \"own-stack\"\nstart = \"leftmost-top\"\n"
         );
         let back: Figure3Config = toml::from_str("").unwrap();
         assert_eq!(back, Figure3Config::default());
