@@ -11,7 +11,8 @@
 //!   promising combinations (the admissible single choices that lowered the pooled failure,
 //!   combined; and the three admissible screen configurations with the fewest unrepresentable
 //!   world states), at master seeds 1991, 777 and 4242: failure over trials 900–999, steps,
-//!   onsets by class, and C4's failure test and C5's timing test.
+//!   onsets by class, and C4's failure test and C5's timing test. Two start diagnostics (one
+//!   marker each), added after the first complete run, are reported and are never candidates.
 //! - *Re-calibration.* α × α' × γ around the calibrated values for the best admissible variant
 //!   (lowest pooled failure, then steps), at seed 1991.
 //! - *Oracle bound.* The lion with exact-label suppression, with the oracle view, and with both
@@ -165,21 +166,29 @@ fn single_choices() -> Vec<Variant> {
         ..d
     };
     add("relational: same object aligned", rel, true);
+    let start = Figure3Config {
+        start: StartBindings::LeftmostTop,
+        ..d
+    };
+    add("markers start on the leftmost top block", start, true);
+    // Diagnostics, added after the study's first complete run to find which marker's start
+    // matters: reported, never candidates for the default.
     for (label, start) in [
         (
-            "markers start on the leftmost top block",
-            StartBindings::LeftmostTop,
-        ),
-        (
-            "attention marker starts on the leftmost top block",
+            "diagnostic: only the attention marker starts on the leftmost top block",
             StartBindings::AttentionLeftmostTop,
         ),
         (
-            "action marker starts on the leftmost top block",
+            "diagnostic: only the action marker starts on the leftmost top block",
             StartBindings::ActionLeftmostTop,
         ),
     ] {
-        add(label, Figure3Config { start, ..d }, true);
+        v.push(variant(
+            label,
+            "diagnostic",
+            Figure3Config { start, ..d },
+            true,
+        ));
     }
     v
 }
@@ -488,8 +497,9 @@ fn main() -> anyhow::Result<()> {
     let best = results
         .iter()
         .skip(1)
-        // A generator variant draws an easier mix of piles: its failure is not comparable.
-        .filter(|(v, _)| v.admissible && v.stage != "generator")
+        // Candidates only: a generator variant draws an easier mix of piles (its failure is not
+        // comparable), and diagnostics and ablations are never candidates.
+        .filter(|(v, _)| v.admissible && matches!(v.stage, "single" | "combination"))
         .min_by(|a, b| {
             let (fa, fb) = (pooled_failure(&a.1).mean, pooled_failure(&b.1).mean);
             fa.total_cmp(&fb)
