@@ -254,19 +254,45 @@ pub enum AnalysisError {
     /// The config's task is not the blocks task.
     #[error("task.kind: the exact blocks analysis needs a `blocks` task, got a chain task (use `deictic consistency chain`)")]
     NotBlocks,
-    /// The generator adds outlying blocks, which the enumeration does not cover.
-    #[error("task.generator.kind: the exact analysis needs piles of a fixed size (`class-uniform` or `unbiased`), got `outliers`")]
-    Outliers,
+    /// The generator adds a random number of outlying blocks and no count was chosen.
+    #[error("task.generator.kind = \"outliers\": the exact analysis needs piles of one size; choose the number of outliers with --outliers K ({min} to {max}, with n_blocks + K at most {MAX_BLOCKS})")]
+    OutliersNeedCount {
+        /// The generator's smallest outlier count.
+        min: u32,
+        /// The generator's largest outlier count.
+        max: u32,
+    },
+    /// An outlier count outside the generator's range.
+    #[error("--outliers {got}: allowed are {min} to {max} (the generator's min_outliers to max_outliers)")]
+    OutliersOutOfRange {
+        /// The count asked for.
+        got: u32,
+        /// The generator's smallest outlier count.
+        min: u32,
+        /// The generator's largest outlier count.
+        max: u32,
+    },
+    /// An outlier count for a generator without outliers.
+    #[error(
+        "--outliers applies to an `outliers` generator only; this config's generator has none"
+    )]
+    NoOutliers,
     /// Too many blocks to enumerate.
     #[error(
-        "task.generator.n_blocks: the exact analysis allows 1 to {MAX_BLOCKS} blocks, got {0}"
+        "task.generator.n_blocks: the exact analysis allows 1 to {MAX_BLOCKS} blocks in a pile, got {0}"
     )]
     TooManyBlocks(u32),
 }
 
-/// The blocks count and Figure 3 choices of an experiment config whose task can be analysed
-/// exactly (a blocks task whose piles have 1 to [`MAX_BLOCKS`] blocks and no outliers).
-pub fn analysable(config: &ExperimentConfig) -> Result<(u16, Figure3Config), AnalysisError> {
+/// The pile size and Figure 3 choices of an experiment config whose task can be analysed exactly:
+/// a blocks task whose piles have 1 to [`MAX_BLOCKS`] blocks. For an `outliers` generator,
+/// `outliers` = K chooses piles of `n_blocks + K` blocks; the analysis then covers every pile of
+/// that size, a superset of the generator's piles with K outlying blocks (those have the outliers
+/// as single-block stacks).
+pub fn analysable(
+    config: &ExperimentConfig,
+    outliers: Option<u32>,
+) -> Result<(u16, Figure3Config), AnalysisError> {
     let TaskConfig::Blocks {
         generator,
         perception,
@@ -275,22 +301,54 @@ pub fn analysable(config: &ExperimentConfig) -> Result<(u16, Figure3Config), Ana
     else {
         return Err(AnalysisError::NotBlocks);
     };
-    let n = match generator {
-        PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks } => n_blocks,
-        PileGenerator::Outliers { .. } => return Err(AnalysisError::Outliers),
+    let n = match (generator, outliers) {
+        (PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks }, None) => {
+            u32::from(n_blocks)
+        }
+        (PileGenerator::ClassUniform { .. } | PileGenerator::Unbiased { .. }, Some(_)) => {
+            return Err(AnalysisError::NoOutliers)
+        }
+        (
+            PileGenerator::Outliers {
+                min_outliers: min,
+                max_outliers: max,
+                ..
+            },
+            None,
+        ) => {
+            return Err(AnalysisError::OutliersNeedCount {
+                min: min.into(),
+                max: max.into(),
+            })
+        }
+        (
+            PileGenerator::Outliers {
+                n_blocks,
+                min_outliers: min,
+                max_outliers: max,
+            },
+            Some(k),
+        ) => {
+            let (min, max) = (u32::from(min), u32::from(max));
+            if !(min..=max).contains(&k) {
+                return Err(AnalysisError::OutliersOutOfRange { got: k, min, max });
+            }
+            u32::from(n_blocks) + k
+        }
     };
-    if !(1..=MAX_BLOCKS).contains(&n) {
-        return Err(AnalysisError::TooManyBlocks(n as u32));
+    if !(1..=MAX_BLOCKS as u32).contains(&n) {
+        return Err(AnalysisError::TooManyBlocks(n));
     }
-    Ok((n, perception))
+    Ok((n as u16, perception))
 }
 
 /// The exact analysis of an experiment config's blocks task (the library form of
-/// `deictic consistency blocks --config FILE`).
+/// `deictic consistency blocks --config FILE [--outliers K]`).
 pub fn config_analysis(
     config: &ExperimentConfig,
+    outliers: Option<u32>,
 ) -> Result<(MarkedBlocks, ConsistencyAnalysis<MarkedScene>), AnalysisError> {
-    let (n, perception) = analysable(config)?;
+    let (n, perception) = analysable(config, outliers)?;
     Ok(blocks_analysis(n, perception))
 }
 

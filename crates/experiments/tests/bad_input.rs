@@ -614,8 +614,42 @@ fn bad_consistency_arguments_are_refused() {
             "lion-outliers",
             "task.generator.kind",
             "outliers",
-            "class-uniform",
+            "--outliers K",
+            "0 to 20",
         ],
+    );
+    // 4 blocks + 3 outliers = 7 blocks, more than the analysis enumerates.
+    refused(
+        &d,
+        &[
+            "consistency",
+            "blocks",
+            "--config",
+            "lion-outliers",
+            "--outliers",
+            "3",
+        ],
+        2,
+        &["task.generator.n_blocks", "1 to 6", "7"],
+    );
+    refused(
+        &d,
+        &[
+            "consistency",
+            "blocks",
+            "--config",
+            "lion",
+            "--outliers",
+            "1",
+        ],
+        2,
+        &["--outliers", "outliers", "generator"],
+    );
+    refused(
+        &d,
+        &["consistency", "blocks", "--outliers", "1"],
+        2,
+        &["--outliers", "--config"],
     );
     refused(
         &d,
@@ -694,6 +728,30 @@ fn consistency_analyses_every_blocks_experiment_config() {
         analysed += 1;
     }
     assert!(analysed >= 6, "only {analysed} blocks experiments analysed");
+    // The outliers experiment, with a chosen number of outliers: piles of 4 + 1 blocks.
+    let out = deictic()
+        .args([
+            "consistency",
+            "blocks",
+            "--config",
+            "lion-outliers",
+            "--outliers",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("task: blocks, 5 blocks"), "{text}");
+    let five = deictic()
+        .args(["consistency", "blocks", "--blocks", "5"])
+        .output()
+        .unwrap();
+    assert_eq!(text, String::from_utf8(five.stdout).unwrap());
     // A config with other choices gives other numbers: leaving the held block out of the
     // peripheral bits splits internal states (more of them), and the text names the choice.
     let d = temp_dir("consistency-config");

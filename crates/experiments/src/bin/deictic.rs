@@ -86,6 +86,10 @@ enum Command {
         /// default choices.
         #[arg(long, conflicts_with = "blocks")]
         config: Option<String>,
+        /// With `--config` and an `outliers` generator: analyse piles of n_blocks + K blocks (every
+        /// pile of that size, a superset of the generator's piles with K outliers).
+        #[arg(long, requires = "config", allow_negative_numbers = true, value_parser = parse_outliers)]
+        outliers: Option<u32>,
     },
     /// Run one trial step by step and print the views, decisions, lions and suppressions.
     Trace {
@@ -168,6 +172,10 @@ fn parse_threads(text: &str) -> Result<usize, String> {
 
 fn parse_blocks(text: &str) -> Result<u16, String> {
     parse_in(text, 1, consistency::MAX_BLOCKS as u64).map(|n| n as u16)
+}
+
+fn parse_outliers(text: &str) -> Result<u32, String> {
+    parse_in(text, 0, consistency::MAX_BLOCKS as u64).map(|n| n as u32)
 }
 
 /// Writes to stdout; a closed pipe (e.g. `deictic ... | head`) ends the program quietly.
@@ -329,6 +337,7 @@ fn run(cli: Cli) -> Result<()> {
             blocks,
             format,
             config,
+            outliers,
         } => {
             let format = match format.as_str() {
                 "text" => consistency::Format::Text,
@@ -353,7 +362,7 @@ fn run(cli: Cli) -> Result<()> {
                 "blocks" if config.is_some() => {
                     let name = config.as_deref().expect("checked");
                     let c = load_config(name)?;
-                    let (n, perception) = consistency::analysable(&c)
+                    let (n, perception) = consistency::analysable(&c, outliers)
                         .map_err(|e| BadInput(format!("cannot analyse {name:?}: {e}")))?;
                     consistency::blocks_with(format, n, perception)
                 }
