@@ -54,6 +54,28 @@ impl Lion {
         self
     }
 
+    /// The oracle view: if no view of `views` is a consistent internal state and the current world
+    /// state has one, adds it. Out of line, so that the perceptual cycle stays inlined in the
+    /// normal lion's `perceive`.
+    #[inline(never)]
+    fn offer_consistent_view<E: Environment>(
+        &self,
+        env: &E,
+        views: &mut Vec<View<E::Snapshot>>,
+        keep_snapshots: bool,
+    ) {
+        let oracle = self.oracle();
+        if !views.iter().any(|v| oracle.state_consistent(v.state)) {
+            // No random number is drawn here, and no perceptual action is counted.
+            if let Some((state, snapshot)) = env.consistent_view(&|s| oracle.state_consistent(s)) {
+                views.push(View {
+                    state,
+                    snapshot: keep_snapshots.then_some(snapshot),
+                });
+            }
+        }
+    }
+
     fn oracle(&self) -> &dyn Oracle {
         self.oracle
             .as_deref()
@@ -134,18 +156,7 @@ impl OvertCycle for Lion {
             views,
         );
         if self.params.oracle.view() {
-            let oracle = self.oracle();
-            if !views.iter().any(|v| oracle.state_consistent(v.state)) {
-                // No random number is drawn here, and no perceptual action is counted.
-                if let Some((state, snapshot)) =
-                    env.consistent_view(&|s| oracle.state_consistent(s))
-                {
-                    views.push(View {
-                        state,
-                        snapshot: settings.keep_snapshots.then_some(snapshot),
-                    });
-                }
-            }
+            self.offer_consistent_view(env, views, settings.keep_snapshots);
         }
     }
 
