@@ -1,4 +1,4 @@
-//! Tests of the `deictic` command line (SPEC §9) that spawn the real binary: `show` and `solve`
+//! Tests of the `deictic` command line (README, "The CLI") that spawn the real binary: `show` and `solve`
 //! on a good pile, and exit code 2 with a message naming the problem for bad piles and bad
 //! marker arguments.
 //!

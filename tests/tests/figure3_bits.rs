@@ -1,4 +1,4 @@
-//! Known-answer tests of the Figure 3 input vector (SPEC §5): on hand-built scenes with
+//! Known-answer tests of the Figure 3 input vector (docs/model.md section 3.1): on hand-built scenes with
 //! hand-set marker bindings, every field of `Observation` (both markers' `MarkerAspects`
 //! included) and the packed 20-bit value, worked out by hand from the bit layout:
 //!

@@ -1,4 +1,4 @@
-//! Known-answer tests of pile notation (SPEC §9) beyond the round-trip properties in
+//! Known-answer tests of pile notation (README, "Examples") beyond the round-trip properties in
 //! `invariants.rs`: the block ids a pile string gives (reading order: stack by stack, bottom to
 //! top, the held block last), and that oversized piles are refused with an error, not a panic.
 

@@ -1,5 +1,5 @@
-//! `cargo xtask calibrate-figure3`: the calibration study of the Figure 3 choice points (SPEC §5,
-//! docs/reproduction.md "The Figure 3 choice points").
+//! `cargo xtask calibrate-figure3`: the calibration study of the Figure 3 choice points
+//! (docs/model.md sections 4.2 and 4.4; docs/reproduction.md "The Figure 3 choice points").
 //!
 //! The Figure 3 image is missing from the paper, so three of its readings are open
 //! (`Figure3Config` in `crates/perception/src/figure3.rs`, the `[task.perception]` table of an
@@ -20,8 +20,9 @@ use anyhow::{bail, Context, Result};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// One open choice of the Figure 3 system (SPEC §5): its key under `[task.perception]`, the
-/// default value (as TOML), the alternative (as TOML) and a label for the alternative.
+/// One open choice of the Figure 3 system (docs/model.md sections 4.2 and 4.4): its key under
+/// `[task.perception]`, the default value (as TOML), the alternative (as TOML) and a label for the
+/// alternative.
 struct Choice {
     key: &'static str,
     default: &'static str,
@@ -266,7 +267,7 @@ pub fn figure3(args: &[String]) -> Result<()> {
 
     let start = std::time::Instant::now();
     let mut md = format!(
-        "Figure 3 choice points (SPEC §5) with the calibrated lion (the `lion` experiment's learner) on the 4-block task: {runs} runs × {trials} trials per variant, seed {seed} for every variant; final window = trials {}–{}; mean ± 95 % CI over runs.\n\n| variant | steps (final) | failure (final) | most-difficult failure (final) |\n|---|---|---|---|\n",
+        "Figure 3 choice points (docs/model.md sections 4.2 and 4.4) with the calibrated lion (the `lion` experiment's learner) on the 4-block task: {runs} runs × {trials} trials per variant, seed {seed} for every variant; final window = trials {}–{}; mean ± 95 % CI over runs.\n\n| variant | steps (final) | failure (final) | most-difficult failure (final) |\n|---|---|---|---|\n",
         final_window(trials).start,
         final_window(trials).end - 1
     );

@@ -22,7 +22,8 @@ const TASKS: &[(&str, &str)] = &[
     ),
     (
         "calibrate-figure3 [--runs N] [--trials N] [--seed S] [--out DIR] [--threads T]",
-        "the Figure 3 choice points (SPEC §5) with the calibrated lion (docs/reproduction.md)",
+        "the Figure 3 choice points (docs/model.md sections 4.2, 4.4) with the calibrated lion \
+         (docs/reproduction.md)",
     ),
     (
         "identify [--quick] [--out DIR] [--threads T]",

@@ -1,4 +1,4 @@
-//! Pile generators (SPEC §5): the class-uniform default, the unbiased generator, and outliers
+//! Pile generators (docs/model.md section 5): the class-uniform default, the unbiased generator, and outliers
 //! (Figure 15). Each draws a [`Scene`] with exactly one green block, from a seeded generator.
 //!
 //! The paper says only "a randomly configured pile of 4 blocks, with the pile always containing

@@ -1,4 +1,4 @@
-//! The calibration study (docs/reproduction.md): the lion's open readings of Figure 7 (SPEC §6)
+//! The calibration study (docs/reproduction.md): the lion's open readings of Figure 7 (docs/model.md section 9)
 //! and its unpublished parameters (α, α', γ), each varied from the literal reading, on the 4-block
 //! task. The criterion is the task's own performance (final failure, then steps), never closeness
 //! to the paper's numbers. Writes `calibration.csv` and `calibration.md` to `--out`

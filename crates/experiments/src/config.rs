@@ -1,4 +1,4 @@
-//! Experiment configurations: the named experiments of SPEC §9 and TOML files with the same
+//! Experiment configurations: the named experiments (README, "The CLI") and TOML files with the same
 //! fields. A config is checked once, at the boundary ([`ExperimentConfig::check`]); each bad value
 //! gets a [`ConfigError`] naming the field, the value and the allowed range. TOML that does not
 //! deserialize (wrong type, out-of-range integer, unknown field or variant) is also reported by the
@@ -199,7 +199,7 @@ fn base(
     }
 }
 
-/// Every named experiment of SPEC §9, in report order.
+/// Every named experiment (README, "The CLI"), in report order.
 pub fn named_experiments() -> Vec<ExperimentConfig> {
     let four = PileGenerator::ClassUniform { n_blocks: 4 };
     let chain = |fixed| TaskConfig::Chain {

@@ -1,4 +1,4 @@
-//! Result folders (SPEC §8): `config.toml`, `trials.csv` (blocks) or `chain.csv` (chain),
+//! Result folders: `config.toml`, `trials.csv` (blocks) or `chain.csv` (chain),
 //! `summary.csv`, `manifest.json`. Every file is written to a temporary name and renamed into
 //! place, so no reader sees a half-written file. The manifest records the full config, the seed
 //! derivation, crate version, code fingerprint, git revision, wall time, thread count, peak memory

@@ -1,4 +1,4 @@
-//! SVG figures in the layout of the paper (Figures 6 and 10–15 of SPEC §8), drawn with `plotters`.
+//! SVG figures in the layout of the paper (Figures 6 and 10–15), drawn with `plotters`.
 //!
 //! Text is emitted as SVG `<text>` elements with `font-family="sans-serif"`; the viewer chooses the
 //! face. Without a font feature, `plotters` estimates label widths crudely (its "naive" font), which

@@ -211,7 +211,7 @@ pub(crate) struct OvertSettings {
 }
 
 /// Whether a trial of the overt cycle learns (the paper's trials) or is a greedy evaluation trial
-/// (SPEC §6's option: p = p' = 1, no value changed).
+/// (our option beside the paper's exploration rule: p = p' = 1, no value changed).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum TrialMode {
     /// Explore with p and p', update every decision.

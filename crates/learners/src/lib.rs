@@ -4,7 +4,7 @@
 //!
 //! - [`QLearner`]: plain 1-step Q-learning over all internal actions in one cycle (Figure 2).
 //! - [`Lion`]: the overt cycle with its perceptual subcycle, the lion and suppression (Figure 7);
-//!   with suppression turned off it is the ablation of SPEC §6.
+//!   with suppression turned off it is our ablation (docs/model.md section 9.10).
 //! - [`VarianceSubtraction`]: the same architecture ranking decisions by mean − k·std (Section 4.3).
 //! - [`RandomAgent`]: uniform overt actions, the baseline of Figure 11.
 //!
@@ -52,9 +52,9 @@ pub trait Learner {
         report: &mut TrialReport,
     );
 
-    /// Runs one greedy evaluation trial (SPEC §6's option beside the paper's exploration rule):
-    /// the policy is followed with p = 1 (and p' = 1 in a perceptual cycle), ties are still
-    /// broken as configured, and no action value is changed (no row is added either). `report`
+    /// Runs one greedy evaluation trial (our option beside the paper's exploration rule,
+    /// docs/model.md section 9.2): the policy is followed with p = 1 (and p' = 1 in a perceptual
+    /// cycle), ties are still broken as configured, and no action value is changed (no row is added either). `report`
     /// is cleared and filled with the steps and the outcome; `updates` stays empty. The learner's
     /// state after the trial is the one before it.
     fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(

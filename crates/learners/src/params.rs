@@ -2,7 +2,7 @@
 //! here is the unchecked form with public fields; `Lion::new`, `QLearner::new` and
 //! `VarianceSubtraction::new` reject a bad value with a [`ParamError`] naming the field and range.
 //!
-//! The readings of Figure 7 that the paper leaves open (SPEC §6) are enums here, each default the
+//! The readings of Figure 7 that the paper leaves open (docs/model.md section 9) are enums here, each default the
 //! literal reading; docs/model.md and docs/reproduction.md say why each default is what it is.
 
 use serde::{Deserialize, Serialize};
@@ -48,7 +48,7 @@ pub enum ParamError {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TieBreak {
-    /// Uniformly at random among the maxima (the default, SPEC §6).
+    /// Uniformly at random among the maxima (the default, our choice: the paper is silent).
     #[default]
     Random,
     /// The first maximum in index order.

@@ -1,5 +1,5 @@
 //! Tabular action values over (internal state, internal action), rows created on first visit
-//! with the initial value (SPEC §6: 0 by default), and the greedy choices over a range of
+//! with the initial value (0 by default, our choice: docs/model.md section 9.4), and the greedy choices over a range of
 //! actions with ties broken at random or by order.
 
 use crate::params::TieBreak;

@@ -142,7 +142,7 @@ mod tests {
     use super::*;
     use crate::solve::{solve_bfs, value_iteration};
 
-    /// Known answer of SPEC §4 / paper Section 3: V*(s) = 5000·0.8^(d(s)−1).
+    /// Known answer of the paper's Section 3 (Figure 6a): V*(s) = 5000·0.8^(d(s)−1).
     const V_STAR: [f64; 7] = [1310.72, 1638.4, 2048.0, 2560.0, 3200.0, 4000.0, 5000.0];
 
     #[test]

@@ -1,4 +1,4 @@
-//! Optimal overt-action plans (SPEC §5, "optimal steps of an instance"): breadth-first search over
+//! Optimal overt-action plans (docs/model.md section 7, "Optimal steps"): breadth-first search over
 //! (world state, configuration) using overt internal actions only, from a trial's start. For the
 //! Figure 3 system this is a search over (pile, hand, action-marker binding), since overt actions
 //! never move the attention marker.

@@ -1,4 +1,4 @@
-//! The `deictic` command-line program: glue over the library crates (SPEC §9). Exit codes:
+//! The `deictic` command-line program: glue over the library crates (README, "The CLI"). Exit codes:
 //! 0 success, 2 bad input (with a message naming the argument and what is allowed), 1 otherwise.
 //!
 //! "Bad input" is what the user fixes by changing the command line or the config file: a value out
@@ -412,7 +412,7 @@ fn load_config(experiment: &str) -> Result<config::ExperimentConfig> {
     }
 }
 
-/// Files a result folder holds (SPEC §8), besides `manifest.json` and `runs/`.
+/// Files a result folder holds, besides `manifest.json` and `runs/`.
 const RESULT_FILES: [&str; 4] = ["config.toml", "trials.csv", "chain.csv", "summary.csv"];
 
 /// Refuses (exit code 2) an `--out` folder that results of `config` must not be written to without
