@@ -1,5 +1,5 @@
-//! Tests of the `deictic` command line (README, "The CLI") that spawn the real binary: `show` and `solve`
-//! on a good pile, and exit code 2 with a message naming the problem for bad piles and bad
+//! Tests of the `deictic` command line (README, "The CLI") that spawn the real binary: `show` and
+//! `solve` on a good pile, and exit code 2 with a message naming the problem for bad piles and bad
 //! marker arguments.
 //!
 //! **How the binary is found.** `env!("CARGO_BIN_EXE_deictic")` is set only for tests of the

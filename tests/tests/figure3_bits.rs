@@ -1,6 +1,6 @@
-//! Known-answer tests of the Figure 3 input vector (docs/model.md section 3.1): on hand-built scenes with
-//! hand-set marker bindings, every field of `Observation` (both markers' `MarkerAspects`
-//! included) and the packed 20-bit value, worked out by hand from the bit layout:
+//! Known-answer tests of the Figure 3 input vector (docs/model.md section 3.1): on hand-built
+//! scenes with hand-set marker bindings, every field of `Observation` (both markers'
+//! `MarkerAspects` included) and the packed 20-bit value, worked out by hand from the bit layout:
 //!
 //! ```text
 //! bit  0 red in scene       bit  4-5  action color (0 none, 1 red, 2 green, 3 blue)

@@ -1,5 +1,6 @@
-//! Pile generators (docs/model.md section 5): the class-uniform default, the unbiased generator, and outliers
-//! (Figure 15). Each draws a [`Scene`] with exactly one green block, from a seeded generator.
+//! Pile generators (docs/model.md section 5): the class-uniform default, the unbiased generator,
+//! and outliers (Figure 15). Each draws a [`Scene`] with exactly one green block, from a seeded
+//! generator.
 //!
 //! The paper says only "a randomly configured pile of 4 blocks, with the pile always containing
 //! exactly one green block" (Section 5). The class-uniform default is inferred in docs/model.md.

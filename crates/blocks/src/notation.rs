@@ -1,7 +1,7 @@
-//! Pile notation (README, "Examples"): stacks separated by spaces, each written bottom to top in the letters
-//! `r`, `g`, `b`. `"gr b"` is a green block with a red one on it, and a blue block alone.
-//! A held block may be written as a last token `hand:x`, so that every [`Scene`] prints and parses
-//! back the same.
+//! Pile notation (README, "Examples"): stacks separated by spaces, each written bottom to top in
+//! the letters `r`, `g`, `b`. `"gr b"` is a green block with a red one on it, and a blue block
+//! alone. A held block may be written as a last token `hand:x`, so that every [`Scene`] prints and
+//! parses back the same.
 
 use crate::scene::{BlockId, Color, Scene};
 use std::str::FromStr;

@@ -1,8 +1,9 @@
-//! The calibration study (docs/reproduction.md): the lion's open readings of Figure 7 (docs/model.md section 9)
-//! and its unpublished parameters (α, α', γ), each varied from the literal reading, on the 4-block
-//! task. The criterion is the task's own performance (final failure, then steps), never closeness
-//! to the paper's numbers. Writes `calibration.csv` and `calibration.md` to `--out`
-//! (default `results/calibration`). Run it with `cargo xtask calibrate`.
+//! The calibration study (docs/reproduction.md): the lion's open readings of Figure 7
+//! (docs/model.md section 9) and its unpublished parameters (α, α', γ), each varied from the
+//! literal reading, on the 4-block task. The criterion is the task's own performance (final
+//! failure, then steps), never closeness to the paper's numbers. Writes `calibration.csv` and
+//! `calibration.md` to `--out` (default `results/calibration`). Run it with `cargo xtask
+//! calibrate`.
 
 use deictic_experiments::analysis::{final_window, ratio_to_optimal, window_estimate};
 use deictic_experiments::config::{literal_lion, named, LearnerConfig};

@@ -1,9 +1,10 @@
-//! Experiment configurations: the named experiments (README, "The CLI") and TOML files with the same
-//! fields. A config is checked once, at the boundary ([`ExperimentConfig::check`]); each bad value
-//! gets a [`ConfigError`] naming the field, the value and the allowed range. TOML that does not
-//! deserialize (wrong type, out-of-range integer, unknown field or variant) is also reported by the
-//! field's full path, e.g. `task.generator.n_blocks`, and a field the config would silently ignore
-//! (a parameter under `kind = "random"`) is refused. docs/reliability.md tabulates every range.
+//! Experiment configurations: the named experiments (README, "The CLI") and TOML files with the
+//! same fields. A config is checked once, at the boundary ([`ExperimentConfig::check`]); each bad
+//! value gets a [`ConfigError`] naming the field, the value and the allowed range. TOML that does
+//! not deserialize (wrong type, out-of-range integer, unknown field or variant) is also reported by
+//! the field's full path, e.g. `task.generator.n_blocks`, and a field the config would silently
+//! ignore (a parameter under `kind = "random"`) is refused. docs/reliability.md tabulates every
+//! range.
 //!
 //! This module does not run anything and does no file IO.
 

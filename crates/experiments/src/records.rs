@@ -1,6 +1,6 @@
-//! The tidy per-trial records (one row per run and trial) and their summaries across runs (mean and 95 % CI per
-//! trial, overall and by difficulty class). These rows are what the CSV files hold, what the
-//! figures are drawn from, and what the claims of the report are checked against.
+//! The tidy per-trial records (one row per run and trial) and their summaries across runs (mean and
+//! 95 % CI per trial, overall and by difficulty class). These rows are what the CSV files hold,
+//! what the figures are drawn from, and what the claims of the report are checked against.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,8 +1,9 @@
 //! Bad input to the real `deictic` binary (spawned): every refused value gives exit code 2 (or 1
-//! where the fault is not in the command: a result or shard folder damaged after it was written),
-//! a message on stderr naming the field or argument, the value and what is allowed, nothing on
+//! where the fault is not in the command: a result or shard folder damaged after it was written), a
+//! message on stderr naming the field or argument, the value and what is allowed, nothing on
 //! stdout, and no file created or changed (each test snapshots the files and bytes of its folder
-//! before and after). README, "The CLI", states the exit codes; docs/reliability.md lists the rules these tests check.
+//! before and after). README, "The CLI", states the exit codes; docs/reliability.md lists the rules
+//! these tests check.
 //!
 //! Configs are written from `deictic run NAME --dump-config` with one value changed, so the tests
 //! follow the dumped format. The good path (results, resume, shards) is tested in

@@ -54,9 +54,9 @@ pub trait Learner {
 
     /// Runs one greedy evaluation trial (our option beside the paper's exploration rule,
     /// docs/model.md section 9.2): the policy is followed with p = 1 (and p' = 1 in a perceptual
-    /// cycle), ties are still broken as configured, and no action value is changed (no row is added either). `report`
-    /// is cleared and filled with the steps and the outcome; `updates` stays empty. The learner's
-    /// state after the trial is the one before it.
+    /// cycle), ties are still broken as configured, and no action value is changed (no row is
+    /// added either). `report` is cleared and filled with the steps and the outcome; `updates`
+    /// stays empty. The learner's state after the trial is the one before it.
     fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,

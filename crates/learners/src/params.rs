@@ -1,9 +1,10 @@
-//! Learner parameters, checked once at construction (the linfa pattern of STYLE.md): each struct
-//! here is the unchecked form with public fields; `Lion::new`, `QLearner::new` and
+//! Learner parameters, checked once at construction (the pattern of the `linfa` crates): each
+//! struct here is the unchecked form with public fields; `Lion::new`, `QLearner::new` and
 //! `VarianceSubtraction::new` reject a bad value with a [`ParamError`] naming the field and range.
 //!
-//! The readings of Figure 7 that the paper leaves open (docs/model.md section 9) are enums here, each default the
-//! literal reading; docs/model.md and docs/reproduction.md say why each default is what it is.
+//! The readings of Figure 7 that the paper leaves open (docs/model.md section 9) are enums here,
+//! each default the literal reading; docs/model.md and docs/reproduction.md say why each default is
+//! what it is.
 
 use serde::{Deserialize, Serialize};
 

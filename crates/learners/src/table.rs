@@ -1,6 +1,6 @@
-//! Tabular action values over (internal state, internal action), rows created on first visit
-//! with the initial value (0 by default, our choice: docs/model.md section 9.4), and the greedy choices over a range of
-//! actions with ties broken at random or by order.
+//! Tabular action values over (internal state, internal action), rows created on first visit with
+//! the initial value (0 by default, our choice: docs/model.md section 9.4), and the greedy choices
+//! over a range of actions with ties broken at random or by order.
 
 use crate::params::TieBreak;
 use deictic_perception::{InternalAction, InternalState};

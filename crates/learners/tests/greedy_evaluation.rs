@@ -1,6 +1,6 @@
-//! The greedy evaluation mode of every learner (our option beside the paper's exploration
-//! rule, docs/model.md section 9.2): a greedy trial follows the policy (no random overt action, p = p' = 1), changes no
-//! action value and adds no row, on the 4-block task with the Figure 3 system.
+//! The greedy evaluation mode of every learner (our option beside the paper's exploration rule,
+//! docs/model.md section 9.2): a greedy trial follows the policy (no random overt action, p = p' =
+//! 1), changes no action value and adds no row, on the 4-block task with the Figure 3 system.
 
 use deictic_blocks::{BlocksTask, PileGenerator};
 use deictic_learners::{

@@ -1,8 +1,9 @@
 //! A conformance checker for embodied tasks, in the manner of Gymnasium's `check_env`: given any
 //! world joined to any sensory-motor system ([`Embodied`]), [`check_embodied`] verifies the
-//! contracts the learners and the exact analyses rely on (docs/model.md sections 1 and 2.1): seeded resets and steps are
-//! deterministic, `P`, `I` and `M` are pure, perceptual actions never change the world, the action
-//! indices are well formed, and every configuration reached is one that `configurations` lists.
+//! contracts the learners and the exact analyses rely on (docs/model.md sections 1 and 2.1): seeded
+//! resets and steps are deterministic, `P`, `I` and `M` are pure, perceptual actions never change
+//! the world, the action indices are well formed, and every configuration reached is one that
+//! `configurations` lists.
 //!
 //! It reports the first violation as a [`ConformanceError`] instead of panicking. It samples
 //! states by seeded random walks, so a pass is evidence, not proof; it checks nothing about

@@ -1,5 +1,6 @@
-//! The `deictic` command-line program: glue over the library crates (README, "The CLI"). Exit codes:
-//! 0 success, 2 bad input (with a message naming the argument and what is allowed), 1 otherwise.
+//! The `deictic` command-line program: glue over the library crates (README, "The CLI"). Exit
+//! codes: 0 success, 2 bad input (with a message naming the argument and what is allowed), 1
+//! otherwise.
 //!
 //! "Bad input" is what the user fixes by changing the command line or the config file: a value out
 //! of range, an unknown name, a pile that is not a pile, a folder of the wrong kind (not a result
