@@ -1,9 +1,10 @@
-//! Experiment configurations: the named experiments of SPEC §9 and TOML files with the same
-//! fields. A config is checked once, at the boundary ([`ExperimentConfig::check`]); each bad value
-//! gets a [`ConfigError`] naming the field, the value and the allowed range. TOML that does not
-//! deserialize (wrong type, out-of-range integer, unknown field or variant) is also reported by the
-//! field's full path, e.g. `task.generator.n_blocks`, and a field the config would silently ignore
-//! (a parameter under `kind = "random"`) is refused. docs/reliability.md tabulates every range.
+//! Experiment configurations: the named experiments (README, "The CLI") and TOML files with the
+//! same fields. A config is checked once, at the boundary ([`ExperimentConfig::check`]); each bad
+//! value gets a [`ConfigError`] naming the field, the value and the allowed range. TOML that does
+//! not deserialize (wrong type, out-of-range integer, unknown field or variant) is also reported by
+//! the field's full path, e.g. `task.generator.n_blocks`, and a field the config would silently
+//! ignore (a parameter under `kind = "random"`) is refused. docs/reliability.md tabulates every
+//! range.
 //!
 //! This module does not run anything and does no file IO.
 
@@ -199,7 +200,7 @@ fn base(
     }
 }
 
-/// Every named experiment of SPEC §9, in report order.
+/// Every named experiment (README, "The CLI"), in report order.
 pub fn named_experiments() -> Vec<ExperimentConfig> {
     let four = PileGenerator::ClassUniform { n_blocks: 4 };
     let chain = |fixed| TaskConfig::Chain {
