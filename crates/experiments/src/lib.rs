@@ -5,6 +5,7 @@
 pub mod analysis;
 pub mod config;
 pub mod consistency;
+pub mod fingerprint;
 pub mod output;
 pub mod plots;
 pub mod records;

@@ -117,78 +117,24 @@ pub fn write_atomic_creating(path: &Path, bytes: &[u8]) -> io::Result<()> {
     })
 }
 
-/// The source files (paths from the workspace root) whose text decides the records a run
-/// produces: every source file of deictic-mdp, deictic-blocks, deictic-perception and
-/// deictic-learners, the modules of this crate that configure, run, record and save runs, and
-/// `Cargo.lock` (the versions of `rand` and `rand_pcg`). Embedded at build time; a unit test
-/// checks that no source file of those crates is missing.
-macro_rules! code_sources {
-    ($($path:literal),* $(,)?) => {
-        &[$(($path, include_bytes!(concat!("../../../", $path)) as &[u8])),*]
-    };
+/// A fingerprint of the code that produces a run's records, computed at build time by the build
+/// script with [`crate::fingerprint`] (so it is the code this program was built from, not the
+/// working directory's): 16 hex digits of FNV-1a 64 over `Cargo.lock` and the comment-free,
+/// whitespace-normalized tokens of every source file of deictic-mdp, -blocks, -perception and
+/// -learners and of this crate's modules that configure, run, label, record and save runs. An
+/// edit of a token in those files changes it; a comment-only or formatting-only edit does not,
+/// and nor do edits of the report, the figures or the command line
+/// ([`crate::fingerprint::NOT_RECORD_CODE`]). Built from a packaged crate, it covers that
+/// package's sources only and ends in [`crate::fingerprint::PACKAGE_ONLY_SUFFIX`].
+pub fn code_fingerprint() -> &'static str {
+    env!("DEICTIC_CODE_FINGERPRINT")
 }
 
-/// See [`code_sources!`].
-const CODE_SOURCES: &[(&str, &[u8])] = code_sources![
-    "Cargo.lock",
-    "crates/mdp/src/chain.rs",
-    "crates/mdp/src/lib.rs",
-    "crates/mdp/src/solve.rs",
-    "crates/mdp/src/trial.rs",
-    "crates/mdp/src/world.rs",
-    "crates/blocks/src/generate.rs",
-    "crates/blocks/src/lib.rs",
-    "crates/blocks/src/notation.rs",
-    "crates/blocks/src/scene.rs",
-    "crates/blocks/src/task.rs",
-    "crates/perception/src/chain.rs",
-    "crates/perception/src/conformance.rs",
-    "crates/perception/src/consistency.rs",
-    "crates/perception/src/env.rs",
-    "crates/perception/src/figure3.rs",
-    "crates/perception/src/internal.rs",
-    "crates/perception/src/lib.rs",
-    "crates/perception/src/marked.rs",
-    "crates/perception/src/plan.rs",
-    "crates/learners/src/cycle.rs",
-    "crates/learners/src/lib.rs",
-    "crates/learners/src/lion.rs",
-    "crates/learners/src/oracle.rs",
-    "crates/learners/src/params.rs",
-    "crates/learners/src/plain.rs",
-    "crates/learners/src/random.rs",
-    "crates/learners/src/report.rs",
-    "crates/learners/src/table.rs",
-    "crates/learners/src/variance.rs",
-    "crates/experiments/src/config.rs",
-    "crates/experiments/src/output.rs",
-    "crates/experiments/src/records.rs",
-    "crates/experiments/src/run.rs",
-    "crates/experiments/src/runner.rs",
-];
-
-/// A fingerprint of the code that produces a run's records: 16 hex digits of FNV-1a 64 over the
-/// path, length and bytes of each source file that decides them (embedded at build time, so it
-/// is the code this program was built from, not the working directory's). Any edit to those
-/// files, comments included, changes it; edits elsewhere (the report, the figures, the command
-/// line) do not.
-pub fn code_fingerprint() -> &'static str {
-    static FINGERPRINT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    FINGERPRINT.get_or_init(|| {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        let mut eat = |bytes: &[u8]| {
-            for &b in bytes {
-                h ^= b as u64;
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
-        };
-        for (path, bytes) in CODE_SOURCES {
-            eat(path.as_bytes());
-            eat(&(bytes.len() as u64).to_le_bytes());
-            eat(bytes);
-        }
-        format!("{h:016x}")
-    })
+/// The names (paths from the workspace root) of the files [`code_fingerprint`] hashed, in order.
+pub fn code_fingerprint_files() -> impl Iterator<Item = &'static str> {
+    env!("DEICTIC_CODE_FINGERPRINT_FILES")
+        .split(',')
+        .filter(|n| !n.is_empty())
 }
 
 /// The git revision of the current directory, or `unknown`.
@@ -570,33 +516,5 @@ mod tests {
         let truncated = &bytes[..bytes.len() - 5];
         assert!(read_trials_as_written(truncated).is_none());
         assert!(read_trials_bytes(truncated, path).is_err());
-    }
-
-    /// Every source file of the crates whose code decides the records is in the fingerprint, so a
-    /// new file cannot change results without changing [`code_fingerprint`].
-    #[test]
-    fn the_code_fingerprint_covers_every_source_file_of_the_simulation_crates() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-        let listed: Vec<&str> = CODE_SOURCES.iter().map(|(p, _)| *p).collect();
-        for krate in ["mdp", "blocks", "perception", "learners"] {
-            let mut stack = vec![root.join("crates").join(krate).join("src")];
-            while let Some(dir) = stack.pop() {
-                for entry in fs::read_dir(&dir).unwrap() {
-                    let path = entry.unwrap().path();
-                    if path.is_dir() {
-                        stack.push(path);
-                    } else if path.extension().is_some_and(|e| e == "rs") {
-                        let rel = path.strip_prefix(&root).unwrap().to_str().unwrap();
-                        let rel = rel.replace('\\', "/");
-                        assert!(
-                            listed.contains(&rel.as_str()),
-                            "{rel} is not in CODE_SOURCES of output.rs"
-                        );
-                    }
-                }
-            }
-        }
-        assert_eq!(code_fingerprint().len(), 16);
-        assert_eq!(code_fingerprint(), code_fingerprint());
     }
 }
