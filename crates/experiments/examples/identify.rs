@@ -22,6 +22,9 @@
 //! - *Baseline.* The reconstruction's choices before this study, with both markers starting on
 //!   the table ([`baseline`]); fixed here, so the study gives the same tables whatever the
 //!   library default is (the study's outcome changed it, docs/model.md §2.3).
+//! - *Full-state comparison.* Plain Q-learning on the true world state (no aliasing, no
+//!   perceptual actions) with the lion's α, γ and p, on the same piles: how fast a tabular learner
+//!   with a perfect but ungeneralised representation learns from the same experience.
 //! - *Rule.* A variant becomes the default only if it contradicts no statement of the paper or
 //!   the 1997 tables and, at two fresh seeds (31337, 271828), its failure is below the baseline's
 //!   with the 95 % interval of the difference excluding 0, at both seeds. Otherwise it is a
@@ -31,17 +34,18 @@
 //! `results/identify`). `--quick` screens only the single-choice variants and runs 8 runs × 300
 //! trials at one seed (a smoke test; its numbers mean nothing).
 
+use deictic_blocks::Object;
 use deictic_blocks::PileGenerator;
 use deictic_experiments::analysis::{final_window, first_window, onset, ratio_to_optimal};
 use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::consistency::{blocks_analysis, screen, BlocksScreen};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::{summarize, Estimate, TrialRecord, CLASS_NAMES};
-use deictic_experiments::runner::{run_blocks, thread_pool};
-use deictic_learners::{LionParams, OracleMode};
+use deictic_experiments::runner::{optimal_steps, run_blocks, thread_pool, BlocksEnv, BlocksRun};
+use deictic_learners::{Learner, LionParams, OracleMode, PlainQParams, QLearner, TrialReport};
 use deictic_perception::{
-    Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
-    StartBindings, TableAspects,
+    Ablation, ColorChoice, Environment, Feedback, Figure3Config, HeightAspect, InternalAction,
+    InternalState, RelationalRule, ScanOrder, StackReference, StartBindings, TableAspects,
 };
 use rayon::prelude::*;
 use std::fmt::Write;
@@ -314,20 +318,164 @@ fn learn(
     };
     c.check().expect("study configs are valid");
     let recs = run_blocks(&c, 0..c.runs, threads, &AtomicU64::new(0));
-    let w = final_window(c.trials);
-    let rows = summarize(&recs, c.trials);
+    measure(&recs, c.trials)
+}
+
+/// The study's measures of a run set's records.
+fn measure(recs: &[TrialRecord], trials: u32) -> Learned {
+    let w = final_window(trials);
+    let rows = summarize(recs, trials);
     let failure = |r: &TrialRecord| (!r.solved) as u8 as f64;
     Learned {
-        failure: per_run(&recs, &w, None, failure),
-        steps: per_run(&recs, &w, None, |r| r.steps as f64),
-        md_failure: per_run(&recs, &w, Some(3), failure),
-        ratio: ratio_to_optimal(&recs, w.clone()),
-        first_steps: Estimate::of(per_run(&recs, &first_window(c.trials), None, |r| {
+        failure: per_run(recs, &w, None, failure),
+        steps: per_run(recs, &w, None, |r| r.steps as f64),
+        md_failure: per_run(recs, &w, Some(3), failure),
+        ratio: ratio_to_optimal(recs, w.clone()),
+        first_steps: Estimate::of(per_run(recs, &first_window(trials), None, |r| {
             r.steps as f64
         })),
         onsets: std::array::from_fn(|k| onset(&rows, CLASS_NAMES[k], 2.0)),
         optimum: recs.iter().map(|r| r.optimal_steps as f64).sum::<f64>() / recs.len() as f64,
     }
+}
+
+/// The blocks task seen through its true state: the internal state is a number for (pile, hand,
+/// action-marker position), so no two world states look alike, and only the 8 overt actions
+/// exist. A comparison, not a bound: a tabular learner here has a perfect representation but no
+/// generalisation across piles.
+struct FullState<'a> {
+    env: &'a mut BlocksEnv,
+    ids: &'a std::cell::RefCell<std::collections::HashMap<u64, u32>>,
+}
+
+/// A key for (pile, hand, action-marker position) of a scene of at most 8 blocks: each stack's
+/// colors bottom to top (2 bits each, 0 between stacks), the held block's color, the marker.
+fn state_key(env: &BlocksEnv) -> u64 {
+    let scene = env.state();
+    assert!(
+        scene.n_blocks() <= 8,
+        "the full-state key holds at most 8 blocks"
+    );
+    let code = |b| 1 + scene.color(b) as u64;
+    let mut key = 0u64;
+    for stack in scene.stacks() {
+        for &b in stack {
+            key = key << 2 | code(b);
+        }
+        key <<= 2;
+    }
+    key = key << 2 | scene.held().map_or(0, code);
+    let marker = match env.config().action {
+        Object::Table => 0xff,
+        Object::Block(b) => match scene.position(b) {
+            Some((stack, height)) => (stack as u64) << 4 | height as u64,
+            None => 0xfe,
+        },
+    };
+    key << 8 | marker
+}
+
+impl Environment for FullState<'_> {
+    type Snapshot = ();
+
+    fn n_overt(&self) -> usize {
+        8
+    }
+
+    fn n_perceptual(&self) -> usize {
+        0
+    }
+
+    fn observe(&self) -> InternalState {
+        let key = state_key(self.env);
+        let mut ids = self.ids.borrow_mut();
+        let next = ids.len() as u32;
+        InternalState(*ids.entry(key).or_insert(next))
+    }
+
+    fn act<R: rand::Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
+        self.env.act(action, rng)
+    }
+
+    fn snapshot(&self) {}
+
+    fn restore(&mut self, _: &()) {}
+}
+
+/// Plain 1-step Q-learning on the true state ([`FullState`]) with the lion's α, γ and p, on the
+/// piles of `base` (with `perception`) at master seed `seed`.
+fn learn_full_state(
+    base: &ExperimentConfig,
+    perception: Figure3Config,
+    seed: u64,
+    threads: usize,
+) -> Learned {
+    let mut c = base.clone();
+    c.seed = seed;
+    c.task = TaskConfig::Blocks {
+        generator: PileGenerator::ClassUniform { n_blocks: 4 },
+        perception,
+        goal_reward: 5000.0,
+    };
+    let LearnerConfig::Lion(lion) = base.learner else {
+        unreachable!("the lion experiment runs the lion")
+    };
+    let params = PlainQParams {
+        alpha: lion.alpha,
+        gamma: lion.gamma,
+        p: lion.p,
+        ..PlainQParams::default()
+    };
+    let pool = thread_pool(threads).expect("a thread pool");
+    let per_run: Vec<Vec<TrialRecord>> = pool.install(|| {
+        (0..c.runs)
+            .into_par_iter()
+            .map(|run| {
+                let BlocksRun {
+                    mut rng,
+                    task,
+                    sm,
+                    mut env,
+                    limits,
+                    ..
+                } = BlocksRun::new(&c, run).expect("a blocks task");
+                let mut learner = QLearner::new(params, 8, 0).expect("valid parameters");
+                let ids = std::cell::RefCell::new(std::collections::HashMap::new());
+                let mut report = TrialReport::default();
+                (0..c.trials)
+                    .map(|trial| {
+                        env.reset(&mut rng);
+                        let class = env
+                            .state()
+                            .difficulty_class()
+                            .map_or(3, |k| k.index() as u8);
+                        let optimal_steps = optimal_steps(&task, &sm, env.state());
+                        let mut full = FullState {
+                            env: &mut env,
+                            ids: &ids,
+                        };
+                        learner.run_trial(&mut full, limits, &mut rng, &mut report);
+                        TrialRecord {
+                            run,
+                            trial,
+                            class,
+                            steps: report.steps,
+                            solved: report.solved,
+                            optimal_steps,
+                            perceptual_actions: 0,
+                            updates: [0; 4],
+                            overestimates: [0; 4],
+                            suppressions: [0; 4],
+                            labelled: [0; 4],
+                            inconsistent: [0; 4],
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    });
+    let recs: Vec<TrialRecord> = per_run.into_iter().flatten().collect();
+    measure(&recs, c.trials)
 }
 
 fn pct(e: &Estimate) -> String {
@@ -564,6 +712,18 @@ fn main() -> anyhow::Result<()> {
         }
     }
 
+    // Stage 6: the full-state comparison (no aliasing at all), with the baseline's and the best
+    // candidate's dynamics.
+    let mut full_state: Vec<(String, Vec<Learned>)> = Vec::new();
+    for v in [&variants[0], &best] {
+        eprintln!("  full state: {}", v.label);
+        let ls = seeds
+            .iter()
+            .map(|&s| learn_full_state(&base, v.perception, s, threads))
+            .collect();
+        full_state.push((format!("true state, Q-learning ({})", v.label), ls));
+    }
+
     // Write the tables.
     let total = started.elapsed().as_secs_f64();
     let mut md = String::new();
@@ -695,6 +855,12 @@ fn main() -> anyhow::Result<()> {
     for (label, ls) in &oracles {
         for (l, seed) in ls.iter().zip(seeds) {
             row(&mut md, label, "oracle", false, seed.to_string(), l);
+        }
+    }
+    md.push_str("\n## Full-state comparison (plain Q-learning on the true state, the lion's α, γ and p; no aliasing, no generalisation)\n\n| variant | admissible | seed | failure | steps | steps / search optimum | most-difficult failure | onsets easy / int. / diff. / most | C4 failure < 5 % | C5 onsets on time |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    for (label, ls) in &full_state {
+        for (l, seed) in ls.iter().zip(seeds) {
+            row(&mut md, label, "full-state", false, seed.to_string(), l);
         }
     }
     let _ = writeln!(
