@@ -41,6 +41,15 @@ pub enum PileParseError {
 }
 
 /// Parses pile notation into a scene (any colors, any number of green blocks).
+///
+/// ```
+/// use deictic_blocks::{parse_pile, Color};
+///
+/// let scene = parse_pile("gr b").unwrap();
+/// assert_eq!(scene.colors(), [Color::Green, Color::Red, Color::Blue]);
+/// assert_eq!(scene.stacks().len(), 2);
+/// assert!(parse_pile("gx").is_err());
+/// ```
 pub fn parse_pile(text: &str) -> Result<Scene, PileParseError> {
     let mut colors = Vec::new();
     let mut stacks = Vec::new();

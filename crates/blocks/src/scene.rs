@@ -110,6 +110,25 @@ impl DifficultyClass {
 /// one place (one stack position or the hand); no stack is empty. Stacks are listed left to right,
 /// each bottom to top. The colors never change, so they are shared between clones; each block's
 /// position is cached so that [`Scene::position`] is O(1).
+///
+/// # Example
+///
+/// Scenes are usually written in the pile notation ([`crate::parse_pile`]): `"gr b"` is a green
+/// block with a red one on it, and a blue block alone.
+///
+/// ```
+/// use deictic_blocks::{BlockId, Color, DifficultyClass, Object, Scene};
+///
+/// let mut scene: Scene = "gr b".parse().unwrap();
+/// assert_eq!(scene.n_blocks(), 3);
+/// assert_eq!(scene.color(BlockId(1)), Color::Red);
+/// let green = scene.green_block().unwrap();
+/// assert_eq!(scene.blocks_above(green), 1);
+/// assert_eq!(scene.difficulty_class(), Some(DifficultyClass::from_blocks_above(1)));
+/// assert!(!scene.grasp(Object::Block(green)), "the red block is on it");
+/// assert!(scene.grasp(Object::Block(BlockId(1))));
+/// assert_eq!(scene.to_string(), "g b hand:r");
+/// ```
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Scene {
     colors: Arc<[Color]>,

@@ -19,6 +19,33 @@ use rand::Rng;
 use std::sync::Arc;
 
 /// The lion learner.
+///
+/// # Example
+///
+/// On the transparent chain (Figure 5a, no aliasing, no perceptual actions), 200 trials teach
+/// the lion the 7-step path.
+///
+/// ```
+/// use deictic_learners::{Lion, LionParams};
+/// use deictic_learners::{Learner, TrialLimits, TrialReport};
+/// use deictic_mdp::{Chain, ChainState};
+/// use deictic_perception::{AliasedChain, Embodied, Environment};
+/// use rand::SeedableRng;
+///
+/// let mut env = Embodied::new(Chain::paper(), AliasedChain::identity(7), ChainState(0));
+/// let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+/// let limits = TrialLimits { n_quit: 100, max_actions: 100 };
+/// let mut report = TrialReport::default();
+/// let mut lion = Lion::new(LionParams::default(), env.n_overt(), env.n_perceptual()).unwrap();
+/// for _ in 0..200 {
+///     env.reset(&mut rng);
+///     lion.run_trial(&mut env, limits, &mut rng, &mut report);
+/// }
+/// env.reset(&mut rng);
+/// lion.run_greedy_trial(&mut env, limits, &mut rng, &mut report);
+/// assert!(report.solved);
+/// assert_eq!(report.steps, 7);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Lion {
     params: LionParams,

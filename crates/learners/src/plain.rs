@@ -13,6 +13,32 @@ use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
 
 /// The plain Q-learner.
+///
+/// # Example
+///
+/// On the transparent chain (Figure 5a), 200 trials of plain Q-learning find the 7-step path.
+///
+/// ```
+/// use deictic_learners::{PlainQParams, QLearner};
+/// use deictic_learners::{Learner, TrialLimits, TrialReport};
+/// use deictic_mdp::{Chain, ChainState};
+/// use deictic_perception::{AliasedChain, Embodied, Environment};
+/// use rand::SeedableRng;
+///
+/// let mut env = Embodied::new(Chain::paper(), AliasedChain::identity(7), ChainState(0));
+/// let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+/// let limits = TrialLimits { n_quit: 100, max_actions: 100 };
+/// let mut report = TrialReport::default();
+/// let mut q = QLearner::new(PlainQParams::default(), env.n_overt(), env.n_perceptual()).unwrap();
+/// for _ in 0..200 {
+///     env.reset(&mut rng);
+///     q.run_trial(&mut env, limits, &mut rng, &mut report);
+/// }
+/// env.reset(&mut rng);
+/// q.run_greedy_trial(&mut env, limits, &mut rng, &mut report);
+/// assert!(report.solved);
+/// assert_eq!(report.steps, 7);
+/// ```
 #[derive(Clone, Debug)]
 pub struct QLearner {
     params: PlainQParams,

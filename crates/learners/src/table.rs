@@ -43,6 +43,22 @@ const PAGE_MASK: usize = (1 << PAGE_BITS) - 1;
 const DIRECTORY: usize = (DENSE_STATES >> PAGE_BITS) as usize;
 
 /// Action values `Q(s, a)` for every internal state seen, `n_actions` per state.
+///
+/// # Example
+///
+/// ```
+/// use deictic_learners::QTable;
+/// use deictic_perception::{InternalAction, InternalState};
+///
+/// let mut q = QTable::new(3, 0.0);
+/// let s = InternalState(5);
+/// assert_eq!(q.row(s), None, "a state not seen has no row");
+/// assert_eq!(q.get(s, InternalAction(1)), 0.0, "and reads as the initial value");
+/// q.set(s, InternalAction(1), 4.5);
+/// assert_eq!(q.row(s), Some(&[0.0, 4.5, 0.0][..]));
+/// assert_eq!(q.max_over(s, 0..3), 4.5);
+/// assert_eq!(q.n_states(), 1);
+/// ```
 #[derive(Clone, Debug)]
 pub struct QTable {
     n_actions: usize,

@@ -111,6 +111,20 @@ fn check_gamma(gamma: f64) -> Result<(), SolveError> {
 /// reward `R(g)` on every goal. Then `V*(s) = R(g)·γ^(d(s)−1)` (paper Section 3) where `d(s)` is the
 /// distance to the goal, and `Q*(s, a) = R(s')` if `s'` is a goal, else `γ·V*(s')`.
 /// States that cannot reach a goal get value 0.
+///
+/// # Example
+///
+/// On the chain of Figure 5a, s0 is 7 steps from the goal, so `V*(s0) = 5000·γ⁶`.
+///
+/// ```
+/// use deictic_mdp::{solve_bfs, Chain, ChainAction, ChainState};
+///
+/// let solution = solve_bfs(&Chain::paper(), 0.9).unwrap();
+/// let v0 = solution.value(&ChainState(0)).unwrap();
+/// assert!((v0 - 5000.0 * 0.9f64.powi(6)).abs() < 1e-9);
+/// assert_eq!(solution.distance(&ChainState(0)), Some(Some(7)));
+/// assert_eq!(solution.optimal_actions(&ChainState(3), 1e-9), [ChainAction::Right]);
+/// ```
 pub fn solve_bfs<M: FiniteMdp>(
     mdp: &M,
     gamma: f64,

@@ -12,6 +12,25 @@ use std::hash::Hash;
 ///
 /// Deterministic worlds ignore the generator in [`World::step`]; stochastic ones (the Section 6.1
 /// variants) draw from it. Either way, the same state, action and generator state give the same result.
+///
+/// # Example
+///
+/// The chain of Figure 5a: seven steps right from s0 enter the goal, which pays 5000.
+///
+/// ```
+/// use deictic_mdp::{Chain, ChainAction, World};
+/// use rand::SeedableRng;
+///
+/// let chain = Chain::paper();
+/// let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+/// let mut s = chain.reset(&mut rng);
+/// for _ in 0..7 {
+///     assert!(!chain.is_goal(&s));
+///     s = chain.step(&s, ChainAction::Right, &mut rng);
+/// }
+/// assert!(chain.is_goal(&s));
+/// assert_eq!(chain.reward(&s), 5000.0);
+/// ```
 pub trait World {
     /// A world state `s ∈ S_E`.
     type State: Clone + Eq + Hash + Debug;

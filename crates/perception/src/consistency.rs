@@ -166,6 +166,24 @@ pub fn solve<M: FiniteMdp>(
 }
 
 /// Runs the exact analysis of `sensory_motor` on `mdp` with discount `gamma`.
+///
+/// # Example
+///
+/// The aliased chain of Figure 5b: s2 and s5 are both seen as s'2,5 (internal state 2), where
+/// a_l and a_r have different values, so that state is inconsistent and neither world state has a
+/// consistent representation.
+///
+/// ```
+/// use deictic_mdp::{Chain, ChainState};
+/// use deictic_perception::consistency::analyze;
+/// use deictic_perception::{AliasedChain, InternalState};
+///
+/// let analysis = analyze(&Chain::paper(), &AliasedChain::paper(), 0.9).unwrap();
+/// assert!(!analysis.internal_state(InternalState(2)).unwrap().consistent);
+/// assert!(analysis.internal_state(InternalState(3)).unwrap().consistent);
+/// let lost: Vec<_> = analysis.unrepresentable().iter().map(|&i| analysis.world_states[i]).collect();
+/// assert_eq!(lost, [ChainState(2), ChainState(5)]);
+/// ```
 pub fn analyze<M, SM>(
     mdp: &M,
     sensory_motor: &SM,

@@ -57,6 +57,24 @@ pub trait Environment {
 }
 
 /// A world and a sensory-motor system joined: the world state and configuration live here.
+///
+/// # Example
+///
+/// The blocks task seen through Figure 3: on the pile `"g"`, moving the action marker to green
+/// (perceptual) and grasping (overt) enters the goal.
+///
+/// ```
+/// use deictic_blocks::BlocksTask;
+/// use deictic_perception::{Embodied, Environment, Figure3, Figure3Action};
+/// use rand::SeedableRng;
+///
+/// let mut env = Embodied::new(BlocksTask::default(), Figure3::default(), "g".parse().unwrap());
+/// let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+/// let to_green = env.act(Figure3Action::ActionToGreen.internal(), &mut rng);
+/// assert_eq!((to_green.reward, to_green.goal), (0.0, false));
+/// let grasp = env.act(Figure3Action::Grasp.internal(), &mut rng);
+/// assert_eq!((grasp.reward, grasp.goal), (5000.0, true));
+/// ```
 #[derive(Clone, Debug)]
 pub struct Embodied<W: World, SM: SensoryMotor<W::State>> {
     world: W,

@@ -511,6 +511,28 @@ impl Observation {
 }
 
 /// The Figure 3 sensory-motor system for the blocks world.
+///
+/// # Example
+///
+/// Moving the attention marker to the green block of `"gr b"` shows, in the 20 bits of the input
+/// vector, a green block with one block on it.
+///
+/// ```
+/// use deictic_blocks::{Color, Scene};
+/// use deictic_perception::{Figure3, Figure3Action, Observation, SensoryMotor};
+///
+/// let sm = Figure3::default();
+/// assert_eq!((sm.n_overt(), sm.n_perceptual()), (8, 6));
+/// let scene: Scene = "gr b".parse().unwrap();
+/// let start = sm.initial_config(&scene);
+/// let looked = sm.configure(&scene, Figure3Action::AttentionToGreen.internal(), &start);
+/// let state = sm.perceive(&scene, &looked);
+/// assert!(state.0 < 1 << Observation::BITS);
+/// let seen = Observation::decode(state);
+/// assert_eq!(seen.attention.color, Some(Color::Green));
+/// assert_eq!(seen.attention.blocks_above, 1);
+/// assert!(seen.green_in_scene && seen.red_in_scene && seen.blue_in_scene);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Figure3 {
     /// The open choices.
