@@ -19,7 +19,8 @@ pub struct Bindings {
 }
 
 impl Default for Bindings {
-    /// Both markers on the table, as at the start of every trial.
+    /// Both markers on the table (the start of a trial with `start = "table"`; the default start
+    /// binds them to the leftmost stack's top block, [`StartBindings`]).
     fn default() -> Self {
         Self {
             action: Object::Table,

@@ -57,7 +57,8 @@ pub struct MarkedBlocks {
 impl MarkedBlocks {
     /// Enumerates every state reachable by overt actions from any pile of `n_blocks` blocks
     /// (one green, the others red or blue, hand empty) with the action marker where the system's
-    /// `initial_config` puts it at the start of a trial (the table by default). `n_blocks` should be small (the count grows quickly: see `deictic consistency`).
+    /// `initial_config` puts it at the start of a trial (by default the leftmost stack's top block).
+    /// `n_blocks` should be small (the count grows quickly: see `deictic consistency`).
     pub fn new(n_blocks: u16, config: Figure3Config, goal_reward: f64) -> Self {
         let system = Figure3::new(config);
         let mut this = Self {
