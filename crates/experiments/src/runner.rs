@@ -397,16 +397,47 @@ pub fn run_blocks_run_until(
     progress: &AtomicU64,
     stop: &AtomicBool,
 ) -> Option<Vec<TrialRecord>> {
+    let start = BlocksRun::new(config, run)
+        .expect("run_blocks_run needs a blocks task")
+        .with_labels(labels);
+    let learner = start.learner.clone();
+    run_trials(config, run, start, learner, labels, progress, stop)
+}
+
+/// [`run_blocks_run_until`] with a learner of the caller's own instead of `config.learner`: the
+/// public entry point for learners written outside this toolkit (any [`Learner`]). The run's
+/// generator, piles, limits and records are those `config` gives; `learner` should be untrained.
+/// Returns `None` if `config` is not a blocks task, or if `stop` was set.
+pub fn run_blocks_run_with<L: Learner>(
+    config: &ExperimentConfig,
+    run: u32,
+    labels: Option<&DecisionLabels>,
+    learner: L,
+    progress: &AtomicU64,
+    stop: &AtomicBool,
+) -> Option<Vec<TrialRecord>> {
+    let start = BlocksRun::new(config, run)?;
+    run_trials(config, run, start, learner, labels, progress, stop)
+}
+
+/// The trials of one blocks run with `learner` (the run's own learner in `start` is not used).
+fn run_trials<L: Learner>(
+    config: &ExperimentConfig,
+    run: u32,
+    start: BlocksRun,
+    mut learner: L,
+    labels: Option<&DecisionLabels>,
+    progress: &AtomicU64,
+    stop: &AtomicBool,
+) -> Option<Vec<TrialRecord>> {
     let BlocksRun {
         mut rng,
         task,
         sm,
         mut env,
-        mut learner,
         limits,
-    } = BlocksRun::new(config, run)
-        .expect("run_blocks_run needs a blocks task")
-        .with_labels(labels);
+        ..
+    } = start;
     let mut report = TrialReport::default();
     let mut records = Vec::with_capacity(config.trials as usize);
     for trial in 0..config.trials {
@@ -469,6 +500,36 @@ pub fn run_blocks(
     let labels = DecisionLabels::for_task(&config.task);
     runs_in_parallel(runs, threads, |run| {
         run_blocks_run(config, run, labels.as_ref(), progress)
+    })
+}
+
+/// [`run_blocks`] with learners of the caller's own: `make(run)` builds run `run`'s untrained
+/// learner; everything else (piles, limits, labels, records, run order) is as in [`run_blocks`].
+///
+/// # Panics
+/// If `config` is not a blocks task.
+pub fn run_blocks_with<L, F>(
+    config: &ExperimentConfig,
+    runs: std::ops::Range<u32>,
+    threads: usize,
+    make: F,
+    progress: &AtomicU64,
+) -> Vec<TrialRecord>
+where
+    L: Learner,
+    F: Fn(u32) -> L + Sync,
+{
+    let labels = DecisionLabels::for_task(&config.task);
+    runs_in_parallel(runs, threads, |run| {
+        run_blocks_run_with(
+            config,
+            run,
+            labels.as_ref(),
+            make(run),
+            progress,
+            &AtomicBool::new(false),
+        )
+        .expect("run_blocks_with needs a blocks task")
     })
 }
 
