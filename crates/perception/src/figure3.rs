@@ -235,22 +235,25 @@ pub struct Figure3Config {
 
 impl Default for Figure3Config {
     fn default() -> Self {
-        Self {
-            scan_order: ScanOrder::default(),
-            held_block_findable: false,
-            attention_stack: StackReference::default(),
-            color_choice: ColorChoice::default(),
-            held_in_scene: true,
-            height: HeightAspect::default(),
-            table_aspects: TableAspects::default(),
-            relational: RelationalRule::default(),
-            start: StartBindings::default(),
-            ablate: Ablation::default(),
-        }
+        Self::DEFAULT
     }
 }
 
 impl Figure3Config {
+    /// Every default choice (what `Default` gives), as a constant.
+    pub const DEFAULT: Figure3Config = Figure3Config {
+        scan_order: ScanOrder::LeftToRightTopDown,
+        held_block_findable: false,
+        attention_stack: StackReference::OwnStack,
+        color_choice: ColorChoice::First,
+        held_in_scene: true,
+        height: HeightAspect::BlocksAbove,
+        table_aspects: TableAspects::Blank,
+        relational: RelationalRule::PlacedOnly,
+        start: StartBindings::LeftmostTop,
+        ablate: Ablation::None,
+    };
+
     /// Whether the input bits are computed as with every default reading (the fast path of
     /// [`Figure3::packed`]); the action-side choices (scan order, color choice, stacks, start)
     /// do not change how bits are computed.
@@ -548,7 +551,7 @@ impl Figure3 {
 
     /// The local aspects of the object a marker is bound to, with every default reading.
     pub fn aspects(scene: &Scene, object: Object) -> MarkerAspects {
-        MarkerAspects::decode(marker_bits(scene, object).0)
+        MarkerAspects::decode(marker_bits(scene, object, &Figure3Config::DEFAULT).0)
     }
 
     /// The full observation (before packing) of a scene under bindings, with every default
@@ -562,23 +565,8 @@ impl Figure3 {
     /// the hot path of every learner. [`Figure3::bits`] gives the bits under other readings.
     #[inline]
     pub fn packed(scene: &Scene, bindings: &Bindings) -> InternalState {
-        let (action, pa) = marker_bits(scene, bindings.action);
-        let (attention, pt) = marker_bits(scene, bindings.attention);
-        let (vertical, horizontal) = match (pa, pt) {
-            (Some(Some((sa, ha))), Some(Some((st, ht)))) => (sa == st, ha == ht),
-            (Some(None), Some(None)) => (true, false),
-            _ => (false, false),
-        };
-        InternalState(
-            scene.has_color(Color::Red) as u32
-                | (scene.has_color(Color::Green) as u32) << 1
-                | (scene.has_color(Color::Blue) as u32) << 2
-                | (scene.held().is_some() as u32) << 3
-                | action << 4
-                | attention << 11
-                | (vertical as u32) << 18
-                | (horizontal as u32) << 19,
-        )
+        // The one bit computation with the defaults as constants, so that their branches fold away.
+        bits_with(scene, bindings, &Figure3Config::DEFAULT)
     }
 
     /// `P(s, c)` with this system's choices: [`Figure3::packed`] when every bit-level choice is
@@ -588,87 +576,13 @@ impl Figure3 {
         if self.config.default_bits() {
             Self::packed(scene, bindings)
         } else {
-            self.general_bits(scene, bindings)
+            bits_with(scene, bindings, &self.config)
         }
     }
 
     /// The observation (fields named) with this system's choices.
     pub fn observation(&self, scene: &Scene, bindings: &Bindings) -> Observation {
         Observation::decode(self.bits(scene, bindings))
-    }
-
-    /// The 20 bits for any choice of the bit-level readings (the slow path of [`Figure3::bits`]).
-    fn general_bits(&self, scene: &Scene, bindings: &Bindings) -> InternalState {
-        let c = &self.config;
-        let (action, pa) = self.configured_marker_bits(scene, bindings.action);
-        let (attention, pt) = self.configured_marker_bits(scene, bindings.attention);
-        let same_object = c.relational == RelationalRule::SameObject;
-        let (vertical, horizontal) = match (pa, pt) {
-            (Some(Some((sa, ha))), Some(Some((st, ht)))) => (sa == st, ha == ht),
-            (Some(None), Some(None)) => (true, same_object),
-            (None, None) if same_object => (true, true),
-            _ => (false, false),
-        };
-        let in_scene = |color: Color| {
-            if c.held_in_scene {
-                scene.has_color(color)
-            } else {
-                scene
-                    .stacks()
-                    .iter()
-                    .flatten()
-                    .any(|&b| scene.color(b) == color)
-            }
-        };
-        let bits = in_scene(Color::Red) as u32
-            | (in_scene(Color::Green) as u32) << 1
-            | (in_scene(Color::Blue) as u32) << 2
-            | (scene.held().is_some() as u32) << 3
-            | action << 4
-            | attention << 11
-            | (vertical as u32) << 18
-            | (horizontal as u32) << 19;
-        InternalState(bits & c.ablate.mask())
-    }
-
-    /// [`marker_bits`] with the configured height aspect and table aspects.
-    fn configured_marker_bits(
-        &self,
-        scene: &Scene,
-        object: Object,
-    ) -> (u32, Option<Option<(usize, usize)>>) {
-        match object {
-            Object::Table => {
-                let n = match self.config.table_aspects {
-                    TableAspects::Blank => 0,
-                    TableAspects::StacksOnIt => scene.stacks().len(),
-                    TableAspects::BlocksOnIt => scene.stacks().iter().map(Vec::len).sum(),
-                };
-                ((n.min(3) as u32) << 3, None)
-            }
-            Object::Block(b) => {
-                let position = scene.position(b);
-                let (height, on_table) = match position {
-                    Some((i, h)) => {
-                        let len = scene.stacks()[i].len();
-                        let height = match self.config.height {
-                            HeightAspect::BlocksAbove => len - h - 1,
-                            HeightAspect::BlocksBelow => h,
-                            HeightAspect::StackSize => len - 1,
-                        };
-                        (height.min(3), h == 0)
-                    }
-                    None => (0, false),
-                };
-                let held = position.is_none() && scene.held() == Some(b);
-                let bits = color_code(Some(scene.color(b)))
-                    | 1 << 2
-                    | (height as u32) << 3
-                    | (on_table as u32) << 5
-                    | (held as u32) << 6;
-                (bits, Some(position))
-            }
-        }
     }
 
     /// The first block of `color` in scan order, if any (the held block last, if findable).
@@ -790,22 +704,78 @@ impl Figure3 {
     }
 }
 
-/// The 7 local-aspect bits of a marker on `object` (as [`MarkerAspects::encode`]) and, for a
-/// block, its position (`None` inside if held).
-#[inline]
-fn marker_bits(scene: &Scene, object: Object) -> (u32, Option<Option<(usize, usize)>>) {
+/// The 20 bits of Figure 3 for a scene under bindings with the bit-level readings of `c`
+/// (peripheral bits and the held block, height aspect, table aspects, relational rule, ablation;
+/// docs/model.md §3). Inlined everywhere, so that [`Figure3::packed`], which passes the defaults
+/// as constants, keeps none of their branches.
+#[inline(always)]
+fn bits_with(scene: &Scene, bindings: &Bindings, c: &Figure3Config) -> InternalState {
+    let (action, pa) = marker_bits(scene, bindings.action, c);
+    let (attention, pt) = marker_bits(scene, bindings.attention, c);
+    let same_object = c.relational == RelationalRule::SameObject;
+    let (vertical, horizontal) = match (pa, pt) {
+        (Some(Some((sa, ha))), Some(Some((st, ht)))) => (sa == st, ha == ht),
+        (Some(None), Some(None)) => (true, same_object),
+        (None, None) if same_object => (true, true),
+        _ => (false, false),
+    };
+    let in_scene = |color: Color| {
+        if c.held_in_scene {
+            scene.has_color(color)
+        } else {
+            scene
+                .stacks()
+                .iter()
+                .flatten()
+                .any(|&b| scene.color(b) == color)
+        }
+    };
+    let bits = in_scene(Color::Red) as u32
+        | (in_scene(Color::Green) as u32) << 1
+        | (in_scene(Color::Blue) as u32) << 2
+        | (scene.held().is_some() as u32) << 3
+        | action << 4
+        | attention << 11
+        | (vertical as u32) << 18
+        | (horizontal as u32) << 19;
+    InternalState(bits & c.ablate.mask())
+}
+
+/// The 7 local-aspect bits of a marker on `object` (as [`MarkerAspects::encode`]) under the height
+/// and table readings of `c`, and, for a block, its position (`None` inside if held).
+#[inline(always)]
+fn marker_bits(
+    scene: &Scene,
+    object: Object,
+    c: &Figure3Config,
+) -> (u32, Option<Option<(usize, usize)>>) {
     match object {
-        Object::Table => (0, None),
+        Object::Table => {
+            let n = match c.table_aspects {
+                TableAspects::Blank => 0,
+                TableAspects::StacksOnIt => scene.stacks().len(),
+                TableAspects::BlocksOnIt => scene.stacks().iter().map(Vec::len).sum(),
+            };
+            ((n.min(3) as u32) << 3, None)
+        }
         Object::Block(b) => {
             let position = scene.position(b);
-            let (above, on_table) = match position {
-                Some((i, h)) => ((scene.stacks()[i].len() - h - 1).min(3), h == 0),
+            let (height, on_table) = match position {
+                Some((i, h)) => {
+                    let len = scene.stacks()[i].len();
+                    let height = match c.height {
+                        HeightAspect::BlocksAbove => len - h - 1,
+                        HeightAspect::BlocksBelow => h,
+                        HeightAspect::StackSize => len - 1,
+                    };
+                    (height.min(3), h == 0)
+                }
                 None => (0, false),
             };
             let held = position.is_none() && scene.held() == Some(b);
             let bits = color_code(Some(scene.color(b)))
                 | 1 << 2
-                | (above as u32) << 3
+                | (height as u32) << 3
                 | (on_table as u32) << 5
                 | (held as u32) << 6;
             (bits, Some(position))
@@ -1005,13 +975,55 @@ mod tests {
     const B: fn(u16) -> Object = |i| Object::Block(BlockId(i));
 
     #[test]
-    fn default_bit_choices_take_the_fast_path_and_agree_with_the_general_one() {
-        let sm = Figure3::default();
-        assert!(sm.config.default_bits());
-        let mut scene: Scene = "rgb gr b".parse().unwrap();
-        assert!(scene.grasp(B(5)));
-        for c in sm.configurations(&scene) {
-            assert_eq!(sm.general_bits(&scene, &c), Figure3::packed(&scene, &c));
+    fn only_the_bit_level_choices_leave_the_fast_path() {
+        let d = Figure3Config::default();
+        assert_eq!(d, Figure3Config::DEFAULT);
+        assert!(d.default_bits());
+        // Choices of where markers go do not change how bits are computed.
+        for c in [Figure3Config {
+            scan_order: ScanOrder::RightToLeftBottomUp,
+            color_choice: ColorChoice::Nearest,
+            held_block_findable: true,
+            attention_stack: StackReference::ActionMarkerStack,
+            start: StartBindings::Table,
+            ..d
+        }] {
+            assert!(c.default_bits(), "{c:?}");
+        }
+        // Every bit-level choice does, and then gives other bits somewhere: "rgr b" with the
+        // only blue block held.
+        let mut scene: Scene = "rgr b".parse().unwrap();
+        assert!(scene.grasp(B(3)));
+        for c in [
+            Figure3Config {
+                held_in_scene: false,
+                ..d
+            },
+            Figure3Config {
+                height: HeightAspect::StackSize,
+                ..d
+            },
+            Figure3Config {
+                table_aspects: TableAspects::StacksOnIt,
+                ..d
+            },
+            Figure3Config {
+                relational: RelationalRule::SameObject,
+                ..d
+            },
+            Figure3Config {
+                ablate: Ablation::Relational,
+                ..d
+            },
+        ] {
+            assert!(!c.default_bits(), "{c:?}");
+            let sm = Figure3::new(c);
+            assert!(
+                sm.configurations(&scene)
+                    .iter()
+                    .any(|b| sm.perceive(&scene, b) != Figure3::packed(&scene, b)),
+                "{c:?} changes no bit"
+            );
         }
     }
 
