@@ -980,16 +980,15 @@ mod tests {
         assert_eq!(d, Figure3Config::DEFAULT);
         assert!(d.default_bits());
         // Choices of where markers go do not change how bits are computed.
-        for c in [Figure3Config {
+        let moves = Figure3Config {
             scan_order: ScanOrder::RightToLeftBottomUp,
             color_choice: ColorChoice::Nearest,
             held_block_findable: true,
             attention_stack: StackReference::ActionMarkerStack,
             start: StartBindings::Table,
             ..d
-        }] {
-            assert!(c.default_bits(), "{c:?}");
-        }
+        };
+        assert!(moves.default_bits(), "{moves:?}");
         // Every bit-level choice does, and then gives other bits somewhere: "rgr b" with the
         // only blue block held.
         let mut scene: Scene = "rgr b".parse().unwrap();
