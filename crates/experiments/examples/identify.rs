@@ -41,7 +41,7 @@ use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskCo
 use deictic_experiments::consistency::{blocks_analysis, screen, BlocksScreen};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::{summarize, Estimate, TrialRecord, CLASS_NAMES};
-use deictic_experiments::runner::{optimal_steps, run_blocks, thread_pool, BlocksEnv, BlocksRun};
+use deictic_experiments::runner::{run_blocks, thread_pool, BlocksEnv, BlocksRun};
 use deictic_learners::{Learner, LionParams, OracleMode, PlainQParams, QLearner, TrialReport};
 use deictic_perception::{
     Ablation, ColorChoice, Environment, Feedback, Figure3Config, HeightAspect, InternalAction,
@@ -431,30 +431,24 @@ fn learn_full_state(
         (0..c.runs)
             .into_par_iter()
             .map(|run| {
-                let BlocksRun {
-                    mut rng,
-                    task,
-                    sm,
-                    mut env,
-                    limits,
-                    ..
-                } = BlocksRun::new(&c, run).expect("a blocks task");
-                let mut learner = QLearner::new(params, 8, 0).expect("valid parameters");
+                let mut start = BlocksRun::new(&c, run)
+                    .expect("a blocks task")
+                    .with_learner(QLearner::new(params, 8, 0).expect("valid parameters"));
                 let ids = std::cell::RefCell::new(std::collections::HashMap::new());
                 let mut report = TrialReport::default();
                 (0..c.trials)
                     .map(|trial| {
-                        env.reset(&mut rng);
-                        let class = env
-                            .state()
-                            .difficulty_class()
-                            .map_or(3, |k| k.index() as u8);
-                        let optimal_steps = optimal_steps(&task, &sm, env.state());
+                        let (class, optimal_steps) = start.next_trial();
                         let mut full = FullState {
-                            env: &mut env,
+                            env: &mut start.env,
                             ids: &ids,
                         };
-                        learner.run_trial(&mut full, limits, &mut rng, &mut report);
+                        start.learner.run_trial(
+                            &mut full,
+                            start.limits,
+                            &mut start.rng,
+                            &mut report,
+                        );
                         TrialRecord {
                             run,
                             trial,

@@ -232,8 +232,9 @@ pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
 }
 
 /// Everything one run of a blocks experiment starts from: its generator, the task, the Figure 3
-/// system, the environment on the run's first pile, a fresh learner and the trial limits.
-pub struct BlocksRun {
+/// system, the environment on the run's first pile, a fresh learner (the config's, or one of the
+/// caller's own, [`BlocksRun::with_learner`]) and the trial limits.
+pub struct BlocksRun<L = AnyLearner> {
     /// The run's generator (`run_rng(seed, run)`), already used for the first pile.
     pub rng: Pcg64Mcg,
     /// The task.
@@ -243,7 +244,7 @@ pub struct BlocksRun {
     /// The environment.
     pub env: BlocksEnv,
     /// The learner, untrained.
-    pub learner: AnyLearner,
+    pub learner: L,
     /// n_quit and max_actions.
     pub limits: TrialLimits,
 }
@@ -294,6 +295,33 @@ impl BlocksRun {
             }
         }
         self
+    }
+}
+
+impl<L> BlocksRun<L> {
+    /// The same run with another (untrained) learner.
+    pub fn with_learner<M>(self, learner: M) -> BlocksRun<M> {
+        BlocksRun {
+            rng: self.rng,
+            task: self.task,
+            sm: self.sm,
+            env: self.env,
+            learner,
+            limits: self.limits,
+        }
+    }
+
+    /// Starts the next trial: a new pile from the run's generator, markers at their start
+    /// bindings. Returns the pile's difficulty class index (most difficult if it has none) and its
+    /// optimal steps ([`optimal_steps`]).
+    pub fn next_trial(&mut self) -> (u8, u32) {
+        self.env.reset(&mut self.rng);
+        let class = self
+            .env
+            .state()
+            .difficulty_class()
+            .map_or(3, |c| c.index() as u8);
+        (class, optimal_steps(&self.task, &self.sm, self.env.state()))
     }
 }
 
@@ -400,8 +428,7 @@ pub fn run_blocks_run_until(
     let start = BlocksRun::new(config, run)
         .expect("run_blocks_run needs a blocks task")
         .with_labels(labels);
-    let learner = start.learner.clone();
-    run_trials(config, run, start, learner, labels, progress, stop)
+    run_trials(config, run, start, labels, progress, stop)
 }
 
 /// [`run_blocks_run_until`] with a learner of the caller's own instead of `config.learner`: the
@@ -416,42 +443,30 @@ pub fn run_blocks_run_with<L: Learner>(
     progress: &AtomicU64,
     stop: &AtomicBool,
 ) -> Option<Vec<TrialRecord>> {
-    let start = BlocksRun::new(config, run)?;
-    run_trials(config, run, start, learner, labels, progress, stop)
+    let start = BlocksRun::new(config, run)?.with_learner(learner);
+    run_trials(config, run, start, labels, progress, stop)
 }
 
-/// The trials of one blocks run with `learner` (the run's own learner in `start` is not used).
+/// The trials of one blocks run.
 fn run_trials<L: Learner>(
     config: &ExperimentConfig,
     run: u32,
-    start: BlocksRun,
-    mut learner: L,
+    mut start: BlocksRun<L>,
     labels: Option<&DecisionLabels>,
     progress: &AtomicU64,
     stop: &AtomicBool,
 ) -> Option<Vec<TrialRecord>> {
-    let BlocksRun {
-        mut rng,
-        task,
-        sm,
-        mut env,
-        limits,
-        ..
-    } = start;
     let mut report = TrialReport::default();
     let mut records = Vec::with_capacity(config.trials as usize);
     for trial in 0..config.trials {
         if stop.load(Ordering::Relaxed) {
             return None;
         }
-        env.reset(&mut rng);
-        let class = env
-            .state()
-            .difficulty_class()
-            .map_or(3, |c| c.index() as u8);
-        let optimal_steps = optimal_steps(&task, &sm, env.state());
-        let mut log = ClassLog::new(&mut env, false);
-        learner.run_trial(&mut log, limits, &mut rng, &mut report);
+        let (class, optimal_steps) = start.next_trial();
+        let mut log = ClassLog::new(&mut start.env, false);
+        start
+            .learner
+            .run_trial(&mut log, start.limits, &mut start.rng, &mut report);
         let mut rec = TrialRecord {
             run,
             trial,
