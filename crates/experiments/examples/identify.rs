@@ -36,11 +36,14 @@
 
 use deictic_blocks::Object;
 use deictic_blocks::PileGenerator;
-use deictic_experiments::analysis::{final_window, first_window, onset, ratio_to_optimal};
+use deictic_experiments::analysis::{
+    final_window, first_window, onset, per_run_means, ratio_to_optimal,
+};
 use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskConfig};
-use deictic_experiments::consistency::{blocks_analysis, screen, BlocksScreen};
+use deictic_experiments::consistency::{blocks_analysis, choices_changed, screen, BlocksScreen};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::{summarize, Estimate, TrialRecord, CLASS_NAMES};
+use deictic_experiments::report::{c5_onsets_on_time, C5_ONSET_DROP};
 use deictic_experiments::runner::{run_blocks, thread_pool, BlocksEnv, BlocksRun};
 use deictic_learners::{Learner, LionParams, OracleMode, PlainQParams, QLearner, TrialReport};
 use deictic_perception::{
@@ -57,11 +60,6 @@ use std::time::Instant;
 const SEEDS: [u64; 3] = [1991, 777, 4242];
 /// The fresh seeds of the decision rule (never used before the decision).
 const FRESH: [u64; 2] = [31337, 271828];
-
-/// The paper's onset windows by class (Section 5, Figure 12b) and C5's tolerance factor, as in
-/// the report's C5 test (`crates/experiments/src/report.rs`).
-const C5_WINDOWS: [(u32, u32); 4] = [(0, 10), (10, 20), (50, 60), (70, 80)];
-const C5_FACTOR: u32 = 2;
 
 /// One configuration of the study.
 #[derive(Clone)]
@@ -282,25 +280,6 @@ struct Learned {
     optimum: f64,
 }
 
-/// Per run, the mean of `f` over the trials of `window` (and `class`, if any) that it has.
-fn per_run(
-    records: &[TrialRecord],
-    window: &std::ops::Range<u32>,
-    class: Option<u8>,
-    f: impl Fn(&TrialRecord) -> f64,
-) -> Vec<f64> {
-    let mut sums: std::collections::BTreeMap<u32, (f64, u32)> = Default::default();
-    for r in records
-        .iter()
-        .filter(|r| window.contains(&r.trial) && class.is_none_or(|c| r.class == c))
-    {
-        let e = sums.entry(r.run).or_insert((0.0, 0));
-        e.0 += f(r);
-        e.1 += 1;
-    }
-    sums.values().map(|&(s, n)| s / n as f64).collect()
-}
-
 fn learn(
     base: &ExperimentConfig,
     v: &Variant,
@@ -327,14 +306,14 @@ fn measure(recs: &[TrialRecord], trials: u32) -> Learned {
     let rows = summarize(recs, trials);
     let failure = |r: &TrialRecord| (!r.solved) as u8 as f64;
     Learned {
-        failure: per_run(recs, &w, None, failure),
-        steps: per_run(recs, &w, None, |r| r.steps as f64),
-        md_failure: per_run(recs, &w, Some(3), failure),
+        failure: per_run_means(recs, w.clone(), None, failure),
+        steps: per_run_means(recs, w.clone(), None, |r| r.steps as f64),
+        md_failure: per_run_means(recs, w.clone(), Some(3), failure),
         ratio: ratio_to_optimal(recs, w.clone()),
-        first_steps: Estimate::of(per_run(recs, &first_window(trials), None, |r| {
+        first_steps: Estimate::of(per_run_means(recs, first_window(trials), None, |r| {
             r.steps as f64
         })),
-        onsets: std::array::from_fn(|k| onset(&rows, CLASS_NAMES[k], 2.0)),
+        onsets: std::array::from_fn(|k| onset(&rows, CLASS_NAMES[k], C5_ONSET_DROP)),
         optimum: recs.iter().map(|r| r.optimal_steps as f64).sum::<f64>() / recs.len() as f64,
     }
 }
@@ -481,12 +460,6 @@ fn onsets_text(o: &[Option<u32>; 4]) -> String {
         .map(|x| x.map_or("never".to_string(), |t| t.to_string()))
         .collect::<Vec<_>>()
         .join(" / ")
-}
-
-fn c5_on_time(o: &[Option<u32>; 4]) -> bool {
-    o.iter()
-        .zip(C5_WINDOWS)
-        .all(|(x, (lo, hi))| x.is_some_and(|t| t >= lo / C5_FACTOR && t <= hi * C5_FACTOR))
 }
 
 /// Pools several seeds' per-run values into one estimate.
@@ -802,7 +775,7 @@ fn main() -> anyhow::Result<()> {
             pct(&m),
             onsets_text(&l.onsets),
             if f.mean < 0.05 { "pass" } else { "fail" },
-            if c5_on_time(&l.onsets) { "pass" } else { "fail" }
+            if c5_onsets_on_time(&l.onsets) { "pass" } else { "fail" }
         );
         let on = |k: usize| l.onsets[k].map_or(String::new(), |t| t.to_string());
         let _ = writeln!(
@@ -955,13 +928,7 @@ fn merge(a: Figure3Config, b: Figure3Config) -> Figure3Config {
 
 /// The choices of a configuration that differ from the baseline, compactly.
 fn short(c: &Figure3Config) -> String {
-    let all = toml::Table::try_from(c).expect("a Figure 3 config serializes");
-    let base = toml::Table::try_from(baseline()).expect("serializes");
-    let changed: Vec<String> = all
-        .iter()
-        .filter(|(k, v)| base.get(*k) != Some(v))
-        .map(|(k, v)| format!("{k} = {v}"))
-        .collect();
+    let changed = choices_changed(c, &baseline());
     if changed.is_empty() {
         "baseline".to_string()
     } else {

@@ -64,15 +64,29 @@ pub fn window_estimate(
     class: Option<u8>,
     f: impl Fn(&TrialRecord) -> f64,
 ) -> Estimate {
-    let per_run = by_run(records, &window).into_iter().filter_map(|recs| {
-        let sel: Vec<f64> = recs
-            .iter()
-            .filter(|r| class.is_none_or(|c| r.class == c))
-            .map(|r| f(r))
-            .collect();
-        (!sel.is_empty()).then(|| sel.iter().sum::<f64>() / sel.len() as f64)
-    });
-    Estimate::of(per_run.collect::<Vec<_>>())
+    Estimate::of(per_run_means(records, window, class, f))
+}
+
+/// The per-run means behind [`window_estimate`], in run order: per run, the mean of `f` over its
+/// trials in `window` (and of class `class`, if given); runs with no such trial are left out.
+/// Several seeds' values can be pooled into one estimate.
+pub fn per_run_means(
+    records: &[TrialRecord],
+    window: Range<u32>,
+    class: Option<u8>,
+    f: impl Fn(&TrialRecord) -> f64,
+) -> Vec<f64> {
+    by_run(records, &window)
+        .into_iter()
+        .filter_map(|recs| {
+            let sel: Vec<f64> = recs
+                .iter()
+                .filter(|r| class.is_none_or(|c| r.class == c))
+                .map(|r| f(r))
+                .collect();
+            (!sel.is_empty()).then(|| sel.iter().sum::<f64>() / sel.len() as f64)
+        })
+        .collect()
 }
 
 /// Per run, `Σ numerator / Σ denominator` over the run's trials in `window` (runs whose

@@ -354,18 +354,22 @@ pub fn config_analysis(
 
 /// The non-default Figure 3 choices, as `key = value` TOML pairs ("default choices" if none).
 pub fn describe_choices(config: &Figure3Config) -> String {
-    let all = toml::Table::try_from(config).expect("a Figure 3 config serializes");
-    let default = toml::Table::try_from(Figure3Config::default()).expect("serializes");
-    let changed: Vec<String> = all
-        .iter()
-        .filter(|(k, v)| default.get(*k) != Some(v))
-        .map(|(k, v)| format!("{k} = {v}"))
-        .collect();
+    let changed = choices_changed(config, &Figure3Config::default());
     if changed.is_empty() {
         "default choices".to_string()
     } else {
         changed.join(", ")
     }
+}
+
+/// The choices of `config` that differ from `base`, as `key = value` TOML pairs, in field order.
+pub fn choices_changed(config: &Figure3Config, base: &Figure3Config) -> Vec<String> {
+    let all = toml::Table::try_from(config).expect("a Figure 3 config serializes");
+    let base = toml::Table::try_from(base).expect("a Figure 3 config serializes");
+    all.iter()
+        .filter(|(k, v)| base.get(*k) != Some(v))
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect()
 }
 
 fn describe(s: &MarkedScene) -> String {

@@ -389,7 +389,7 @@ const C5_ONSET_FACTOR: u32 = 2;
 
 /// The drop in a class's 10-trial mean steps, below its first-10-trial mean, that marks its
 /// learning onset ([`onset`]).
-const C5_ONSET_DROP: f64 = 2.0;
+pub const C5_ONSET_DROP: f64 = 2.0;
 
 /// The range of onsets C5 accepts for a paper window (see [`C5_ONSET_FACTOR`]).
 fn c5_accepted((lo, hi): (u32, u32)) -> String {
@@ -472,6 +472,12 @@ impl C5Test {
     fn passed(&self) -> bool {
         self.ordered && self.on_time() && self.final_ok
     }
+}
+
+/// Whether every class's learning onset (one per class, easy first) is within C5's tolerance of
+/// the paper's window (the timing part of C5's test).
+pub fn c5_onsets_on_time(onsets: &[Option<u32>]) -> bool {
+    C5Test::of(onsets, 0.0).on_time()
 }
 
 /// Evaluates the claims C1–C10 on the experiments found (by name).
