@@ -659,7 +659,7 @@ fn bad_consistency_arguments_are_refused() {
         &["task.kind", "blocks"],
     );
     let big = d.join("big.toml");
-    let text = dump_config("lion").replace("n_blocks = 4", "n_blocks = 7");
+    let text = dump("lion").replace("n_blocks = 4", "n_blocks = 7");
     std::fs::write(&big, text).unwrap();
     refused(
         &d,
@@ -668,7 +668,7 @@ fn bad_consistency_arguments_are_refused() {
         &["task.generator.n_blocks", "1 to 6", "7"],
     );
     let bad = d.join("bad.toml");
-    let text = dump_config("lion").replace(
+    let text = dump("lion").replace(
         "attention_stack = \"own-stack\"",
         "attention_stack = \"own-stack\"\nheight = \"tallest\"",
     );
@@ -682,92 +682,50 @@ fn bad_consistency_arguments_are_refused() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// The config of a named experiment as `deictic run NAME --dump-config` writes it.
-fn dump_config(name: &str) -> String {
-    let out = deictic()
-        .args(["run", name, "--dump-config"])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    String::from_utf8(out.stdout).unwrap()
-}
-
 #[test]
 fn consistency_analyses_every_blocks_experiment_config() {
-    let names = deictic().arg("list").output().unwrap();
-    let names = String::from_utf8(names.stdout).unwrap();
-    let default = deictic()
-        .args(["consistency", "blocks", "--format", "summary"])
-        .output()
-        .unwrap();
-    assert!(default.status.success());
-    let default = String::from_utf8(default.stdout).unwrap();
+    let names = ok(&["list"]);
+    let default = ok(&["consistency", "blocks", "--format", "summary"]);
     let mut analysed = 0;
     for name in names.lines().filter_map(|l| l.split_whitespace().next()) {
-        let text = dump_config(name);
+        let text = dump(name);
         if !text.contains("kind = \"blocks\"") || text.contains("kind = \"outliers\"") {
             continue;
         }
-        let out = deictic()
-            .args([
-                "consistency",
-                "blocks",
-                "--config",
-                name,
-                "--format",
-                "summary",
-            ])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let summary = ok(&[
+            "consistency",
+            "blocks",
+            "--config",
+            name,
+            "--format",
+            "summary",
+        ]);
         // Every named blocks experiment uses 4 blocks and the default Figure 3 system.
-        assert_eq!(String::from_utf8(out.stdout).unwrap(), default, "{name}");
+        assert_eq!(summary, default, "{name}");
         analysed += 1;
     }
     assert!(analysed >= 6, "only {analysed} blocks experiments analysed");
     // The outliers experiment, with a chosen number of outliers: piles of 4 + 1 blocks.
-    let out = deictic()
-        .args([
-            "consistency",
-            "blocks",
-            "--config",
-            "lion-outliers",
-            "--outliers",
-            "1",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = ok(&[
+        "consistency",
+        "blocks",
+        "--config",
+        "lion-outliers",
+        "--outliers",
+        "1",
+    ]);
     assert!(text.starts_with("task: blocks, 5 blocks"), "{text}");
-    let five = deictic()
-        .args(["consistency", "blocks", "--blocks", "5"])
-        .output()
-        .unwrap();
-    assert_eq!(text, String::from_utf8(five.stdout).unwrap());
+    assert_eq!(text, ok(&["consistency", "blocks", "--blocks", "5"]));
     // A config with other choices gives other numbers: leaving the held block out of the
     // peripheral bits splits internal states (more of them), and the text names the choice.
     let d = temp_dir("consistency-config");
     let path = d.join("held.toml");
-    let text = dump_config("lion").replace(
+    let text = dump("lion").replace(
         "attention_stack = \"own-stack\"",
         "attention_stack = \"own-stack\"\nheld_in_scene = false",
     );
     std::fs::write(&path, text).unwrap();
-    let out = deictic()
-        .args(["consistency", "blocks", "--config", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let out = String::from_utf8(out.stdout).unwrap();
+    let out = ok(&["consistency", "blocks", "--config", path.to_str().unwrap()]);
     assert!(out.contains("held_in_scene = false"), "{out}");
     assert!(out.contains("world states (non-terminal): 1582"), "{out}");
     assert!(!out.contains("internal states: 960,"), "{out}");
