@@ -83,7 +83,7 @@ impl Estimate {
     }
 }
 
-/// The final window of `crates/experiments/src/analysis.rs` (`final_window`): the last 100
+/// The final window of `crates/report/src/analysis.rs` (`final_window`): the last 100
 /// trials, or the last tenth of a run shorter than 1000 trials.
 fn final_window(trials: u32) -> std::ops::Range<u32> {
     let width = if trials >= 1000 {
@@ -252,7 +252,7 @@ pub fn figure3(args: &[String]) -> Result<()> {
         "--release",
         "-q",
         "-p",
-        "deictic-experiments",
+        "deictic-cli",
         "--bin",
         "deictic",
     ]);

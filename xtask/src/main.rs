@@ -242,7 +242,7 @@ fn reproduce(args: &[String]) -> Result<()> {
         "--release",
         "-q",
         "-p",
-        "deictic-experiments",
+        "deictic-cli",
         "--bin",
         "deictic",
     ]);
@@ -363,7 +363,7 @@ fn task() -> Result<()> {
                 "--release",
                 "-q",
                 "-p",
-                "deictic-experiments",
+                "deictic-report",
                 "--example",
                 task,
                 "--",

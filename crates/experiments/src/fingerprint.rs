@@ -6,7 +6,9 @@
 //!
 //! In the workspace the fingerprint covers `Cargo.lock` (the versions of `rand` and `rand_pcg`),
 //! every `.rs` file under `src/` of the crates in [`RECORD_CRATES`], and every `.rs` file under
-//! `src/` of deictic-experiments except [`NOT_RECORD_CODE`]. Built from a packaged crate (the
+//! `src/` of deictic-experiments (all of it configures, runs, labels, records or saves runs: the
+//! report and the command line live in deictic-report and deictic-cli, which cannot change a
+//! record). Built from a packaged crate (the
 //! sibling crates absent), it covers this package's own sources only and says so: its value ends
 //! in [`PACKAGE_ONLY_SUFFIX`].
 
@@ -17,23 +19,6 @@ use std::path::{Path, PathBuf};
 /// The workspace crates (folders under `crates/`) other than deictic-experiments whose every
 /// source file is in the fingerprint: all of them decide what a run does.
 pub const RECORD_CRATES: &[&str] = &["mdp", "blocks", "perception", "learners"];
-
-/// The files and folders under `src/` of deictic-experiments that are not in the fingerprint
-/// because they cannot change a record. The report side (`analysis`, `report`, `plots`, `seeds`)
-/// only reads finished result folders and writes `report.md`, figures and `resources.json`; the
-/// command line (`bin/`, `trace`, `view`) parses arguments, prints, and hands an
-/// `ExperimentConfig` to `run::run_and_write_with`. That config is saved with the runs and
-/// compared by itself, so a change in how the command line builds it is caught without the
-/// fingerprint. None of the modules in the fingerprint uses these modules (a test checks it).
-pub const NOT_RECORD_CODE: &[&str] = &[
-    "analysis.rs",
-    "bin",
-    "plots.rs",
-    "report.rs",
-    "seeds.rs",
-    "trace.rs",
-    "view.rs",
-];
 
 /// What the fingerprint of a packaged build (no sibling crates next to this one) ends with.
 pub const PACKAGE_ONLY_SUFFIX: &str = "-package-only";
@@ -55,8 +40,7 @@ pub struct RecordSources {
 /// The files that decide the records, for the package whose manifest folder is `manifest_dir`
 /// (`CARGO_MANIFEST_DIR` of deictic-experiments). In the workspace (`manifest_dir/../..` holds
 /// `Cargo.lock` and the [`RECORD_CRATES`], and its `crates/experiments` is `manifest_dir`):
-/// `Cargo.lock`, all `.rs` files under `src/` of those crates, and those of this crate except
-/// [`NOT_RECORD_CODE`]. Otherwise the latter alone (and this package's `Cargo.lock`, if any).
+/// `Cargo.lock`, all `.rs` files under `src/` of those crates, and those of this crate. Otherwise the latter alone (and this package's `Cargo.lock`, if any).
 pub fn record_sources(manifest_dir: &Path) -> io::Result<RecordSources> {
     let root = manifest_dir.join("../..");
     let in_workspace = root.join("Cargo.lock").is_file()
@@ -87,9 +71,7 @@ pub fn record_sources(manifest_dir: &Path) -> io::Result<RecordSources> {
         "src"
     };
     for (rel, path) in rs_files(&own_src)? {
-        if !is_not_record_code(&rel) {
-            files.push((format!("{own_prefix}/{rel}"), path));
-        }
+        files.push((format!("{own_prefix}/{rel}"), path));
     }
     watch.push(own_src);
     files.sort();
@@ -98,14 +80,6 @@ pub fn record_sources(manifest_dir: &Path) -> io::Result<RecordSources> {
         package_only: !in_workspace,
         watch,
     })
-}
-
-/// Whether `rel` (a path under `src/` of deictic-experiments, `/`-separated) is in
-/// [`NOT_RECORD_CODE`] or under a folder listed there.
-pub fn is_not_record_code(rel: &str) -> bool {
-    NOT_RECORD_CODE
-        .iter()
-        .any(|n| rel == *n || rel.strip_prefix(n).is_some_and(|r| r.starts_with('/')))
 }
 
 /// The fingerprint of `sources`: 16 hex digits of FNV-1a 64 over the name, length and content of
@@ -378,8 +352,7 @@ mod tests {
 
     /// The crates that feed the records are this crate's workspace dependencies and theirs, and
     /// every source file under `src/` of each is in the fingerprint (a new file too: the build
-    /// script lists the folders, it has no list of files), as is every source file of this crate
-    /// but the report and command-line files of [`NOT_RECORD_CODE`].
+    /// script lists the folders, it has no list of files), as is every source file of this crate.
     #[test]
     fn every_source_file_that_feeds_the_records_is_in_the_fingerprint() {
         let mut feeding = BTreeSet::new();
@@ -405,10 +378,7 @@ mod tests {
         let mut own = Vec::new();
         walk(&root.join("crates/experiments/src"), "", &mut own);
         for rel in own {
-            let rel = rel.trim_start_matches('/');
-            if !is_not_record_code(rel) {
-                expected.push(format!("crates/experiments/src/{rel}"));
-            }
+            expected.push(format!("crates/experiments/src{rel}"));
         }
         for name in &expected {
             assert!(
@@ -425,6 +395,7 @@ mod tests {
         for name in [
             "crates/experiments/src/config.rs",
             "crates/experiments/src/consistency.rs",
+            "crates/experiments/src/labels.rs",
             "crates/experiments/src/output.rs",
             "crates/experiments/src/records.rs",
             "crates/experiments/src/run.rs",
@@ -441,35 +412,6 @@ mod tests {
             fp.len() == 16 && fp.chars().all(|c| c.is_ascii_hexdigit()),
             "a workspace build has a full fingerprint, not {fp}"
         );
-    }
-
-    /// The files left out cannot reach the records through the library: no module in the
-    /// fingerprint refers to one of them.
-    #[test]
-    fn the_modules_in_the_fingerprint_use_none_left_out() {
-        let sources = record_sources(Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap();
-        let left_out: Vec<&str> = NOT_RECORD_CODE
-            .iter()
-            .filter_map(|n| n.strip_suffix(".rs"))
-            .collect();
-        for (name, path) in &sources.files {
-            if !name.starts_with("crates/experiments/") {
-                continue;
-            }
-            let code = normalize_rust(&fs::read_to_string(path).unwrap());
-            for m in &left_out {
-                for via in ["crate::", "super::", "deictic_experiments::"] {
-                    assert!(!code.contains(&format!("{via}{m}")), "{name} uses {via}{m}");
-                }
-            }
-            for group in code.split("crate::{").skip(1) {
-                let group = &group[..group.find('}').unwrap_or(group.len())];
-                for item in group.split(',') {
-                    let module = item.split("::").next().unwrap_or("");
-                    assert!(!left_out.contains(&module), "{name} uses crate::{module}");
-                }
-            }
-        }
     }
 
     /// The fingerprint the build embedded is the one the same code computes now.
@@ -623,7 +565,15 @@ use std::fmt;
         let sources = record_sources(&pkg).unwrap();
         assert!(sources.package_only);
         let names: Vec<&str> = sources.files.iter().map(|(n, _)| n.as_str()).collect();
-        assert_eq!(names, ["src/lib.rs", "src/runner.rs"]);
+        assert_eq!(
+            names,
+            [
+                "src/bin/deictic.rs",
+                "src/lib.rs",
+                "src/report.rs",
+                "src/runner.rs"
+            ]
+        );
         let fp = fingerprint(&sources).unwrap();
         assert!(fp.ends_with(PACKAGE_ONLY_SUFFIX) && fp.len() == 16 + PACKAGE_ONLY_SUFFIX.len());
         fs::remove_dir_all(&pkg).unwrap();

@@ -1,17 +1,18 @@
-//! deictic-experiments: the top library layer. Text views of scenes for the command line
-//! ([`view`]), and (as the toolkit grows) experiment configs, the runner, metrics and reports.
-//! This is the only library crate that may do file IO.
+//! deictic-experiments: experiments as data and their records. An experiment config
+//! ([`config`], TOML) names a task, a sensory-motor system and a learner; the [`runner`] plays its
+//! runs × trials from seeded generators (the same bytes for any thread count or sharding), the
+//! [`labels`] from the exact analysis ([`consistency`]) mark each lion decision consistent or not,
+//! [`records`] are the per-trial rows, and [`run`] and [`output`] save them resumably, in shards,
+//! as a result folder (`trials.csv` or `chain.csv`, `summary.csv`, `config.toml`,
+//! `manifest.json`). Reading result folders back into claims, figures and `report.md` is
+//! deictic-report's job; the command line is deictic-cli's. This crate depends on neither, nor on
+//! any argument-parsing, plotting or progress-bar crate.
 
-pub mod analysis;
 pub mod config;
 pub mod consistency;
 pub mod fingerprint;
+pub mod labels;
 pub mod output;
-pub mod plots;
 pub mod records;
-pub mod report;
 pub mod run;
 pub mod runner;
-pub mod seeds;
-pub mod trace;
-pub mod view;

@@ -121,10 +121,10 @@ pub fn write_atomic_creating(path: &Path, bytes: &[u8]) -> io::Result<()> {
 /// script with [`crate::fingerprint`] (so it is the code this program was built from, not the
 /// working directory's): 16 hex digits of FNV-1a 64 over `Cargo.lock` and the comment-free,
 /// whitespace-normalized tokens of every source file of deictic-mdp, -blocks, -perception and
-/// -learners and of this crate's modules that configure, run, label, record and save runs. An
+/// -learners and of this crate (which configures, runs, labels, records and saves runs). An
 /// edit of a token in those files changes it; a comment-only or formatting-only edit does not,
-/// and nor do edits of the report, the figures or the command line
-/// ([`crate::fingerprint::NOT_RECORD_CODE`]). Built from a packaged crate, it covers that
+/// and nor do edits of the report, the figures or the command line (deictic-report and
+/// deictic-cli, outside the fingerprint). Built from a packaged crate, it covers that
 /// package's sources only and ends in [`crate::fingerprint::PACKAGE_ONLY_SUFFIX`].
 pub fn code_fingerprint() -> &'static str {
     env!("DEICTIC_CODE_FINGERPRINT")

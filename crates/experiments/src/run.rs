@@ -17,12 +17,11 @@ use crate::output::{
     write_atomic_with, write_results, Manifest, OutputError, RunData,
 };
 use crate::runner::{run_blocks_run_until, run_chain_run_until, thread_pool, DecisionLabels};
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// A shard `index/count` of an experiment's runs: the runs `r` with `r % count == index`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -245,25 +244,32 @@ fn join(parts: Vec<RunData>, config: &ExperimentConfig) -> RunData {
     }
 }
 
+/// How far a [`run_and_write_with`] call has got, for a progress display on another thread: the
+/// caller polls it (the runner only counts, it draws nothing). Counts are of trials.
+#[derive(Debug, Default)]
+pub struct Progress {
+    /// Trials finished, including those of runs saved before this call.
+    pub done: AtomicU64,
+    /// Trials wanted (set before the first run starts).
+    pub total: AtomicU64,
+    /// Set when the runs are over (finished, failed or interrupted).
+    pub finished: AtomicBool,
+}
+
 /// How to run.
-#[derive(Clone, Copy, Debug)]
-pub struct RunOptions {
-    /// Worker threads (results do not depend on it).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RunOptions<'a> {
+    /// Worker threads (results do not depend on it; 0 counts as 1).
     pub threads: usize,
-    /// Show a progress bar on stderr.
-    pub progress_bar: bool,
     /// Run only this shard.
     pub shard: Option<Shard>,
     /// Discard saved runs of a different config or other code instead of refusing.
     pub force: bool,
-}
-
-/// The interrupt flag set by Ctrl-C (SIGINT) once [`install_interrupt_handler`] has run.
-pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// Makes Ctrl-C stop the run after the runs in progress are abandoned and the saved ones kept.
-pub fn install_interrupt_handler() {
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    /// Counters for a progress display, if any.
+    pub progress: Option<&'a Progress>,
+    /// A flag that, once set (e.g. by a Ctrl-C handler), stops the runs: those in progress are
+    /// abandoned at their next trial, the saved ones kept, and [`RunError::Interrupted`] returned.
+    pub interrupt: Option<&'a AtomicBool>,
 }
 
 /// Runs the runs of `config` not yet saved in `out/runs/`, saving each as it finishes; then (for a
@@ -272,7 +278,7 @@ pub fn install_interrupt_handler() {
 pub fn run_and_write_with(
     config: &ExperimentConfig,
     out: &Path,
-    options: RunOptions,
+    options: RunOptions<'_>,
 ) -> Result<Option<Manifest>, RunError> {
     let start = Instant::now();
     let wanted: Vec<u32> = match options.shard {
@@ -303,58 +309,43 @@ pub fn run_and_write_with(
         .copied()
         .filter(|&r| read_chunk(out, config, r).is_none())
         .collect();
-    let done_trials = AtomicU64::new((wanted.len() - todo.len()) as u64 * config.trials as u64);
-    let finished = AtomicBool::new(false);
-    let total = wanted.len() as u64 * config.trials as u64;
+    let own_progress = Progress::default();
+    let progress = options.progress.unwrap_or(&own_progress);
+    let never = AtomicBool::new(false);
+    let interrupted = options.interrupt.unwrap_or(&never);
+    let done_trials = &progress.done;
+    done_trials.store(
+        (wanted.len() - todo.len()) as u64 * config.trials as u64,
+        Ordering::Relaxed,
+    );
+    progress.total.store(
+        wanted.len() as u64 * config.trials as u64,
+        Ordering::Relaxed,
+    );
     let labels = match config.task {
         TaskConfig::Blocks { .. } => DecisionLabels::for_task(&config.task),
         TaskConfig::Chain { .. } => None,
     };
     let pool = thread_pool(options.threads).expect("a thread pool");
     let fresh: std::sync::Mutex<std::collections::BTreeMap<u32, RunData>> = Default::default();
-    let result: Result<(), OutputError> = std::thread::scope(|scope| {
-        if options.progress_bar {
-            let (done, finished) = (&done_trials, &finished);
-            let name = config.name.clone();
-            scope.spawn(move || {
-                let bar = ProgressBar::new(total);
-                bar.set_style(
-                    ProgressStyle::with_template(
-                        "{prefix:>20} [{bar:40}] {pos}/{len} trials ({eta} left)",
-                    )
-                    .expect("a valid template")
-                    .progress_chars("=> "),
-                );
-                bar.set_prefix(name);
-                while !finished.load(Ordering::Relaxed) {
-                    bar.set_position(done.load(Ordering::Relaxed));
-                    std::thread::sleep(Duration::from_millis(100));
-                }
-                bar.set_position(done.load(Ordering::Relaxed));
-                bar.finish();
-            });
-        }
+    let result: Result<(), OutputError> = {
         let r = pool.install(|| {
             todo.par_iter().try_for_each(|&run| {
-                if INTERRUPTED.load(Ordering::SeqCst) {
+                if interrupted.load(Ordering::SeqCst) {
                     return Ok(());
                 }
                 // Checked before every trial: Ctrl-C does not wait for the rest of a long run.
                 let data = match config.task {
-                    TaskConfig::Blocks { .. } => run_blocks_run_until(
-                        config,
-                        run,
-                        labels.as_ref(),
-                        &done_trials,
-                        &INTERRUPTED,
-                    )
-                    .map(RunData::Blocks),
+                    TaskConfig::Blocks { .. } => {
+                        run_blocks_run_until(config, run, labels.as_ref(), done_trials, interrupted)
+                            .map(RunData::Blocks)
+                    }
                     TaskConfig::Chain { .. } => {
-                        run_chain_run_until(config, run, &done_trials, &INTERRUPTED)
+                        run_chain_run_until(config, run, done_trials, interrupted)
                             .map(RunData::Chain)
                     }
                 };
-                let Some(data) = data.filter(|_| !INTERRUPTED.load(Ordering::SeqCst)) else {
+                let Some(data) = data.filter(|_| !interrupted.load(Ordering::SeqCst)) else {
                     return Ok(()); // abandoned (stopped part-way, or just as it ended): rerun it
                 };
                 write_atomic_with(&chunk_path(out, run), &chunk_bytes(&data), false)?;
@@ -365,16 +356,16 @@ pub fn run_and_write_with(
                 Ok(())
             })
         });
-        finished.store(true, Ordering::Relaxed);
+        progress.finished.store(true, Ordering::Relaxed);
         r
-    });
+    };
     result?;
     let saved: Vec<u32> = wanted
         .iter()
         .copied()
         .filter(|&r| chunk_path(out, r).is_file())
         .collect();
-    if INTERRUPTED.load(Ordering::SeqCst) || saved.len() < wanted.len() {
+    if interrupted.load(Ordering::SeqCst) || saved.len() < wanted.len() {
         return Err(RunError::Interrupted {
             done: saved.len(),
             total: wanted.len(),
@@ -417,13 +408,10 @@ pub fn run_and_write(
     config: &ExperimentConfig,
     out: &Path,
     threads: usize,
-    progress_bar: bool,
 ) -> Result<Manifest, RunError> {
     let options = RunOptions {
         threads,
-        progress_bar,
-        shard: None,
-        force: false,
+        ..RunOptions::default()
     };
     Ok(run_and_write_with(config, out, options)?.expect("a whole run assembles its folder"))
 }

@@ -17,6 +17,7 @@ pub mod figure3;
 pub mod internal;
 pub mod marked;
 pub mod plan;
+pub mod view;
 
 pub use chain::AliasedChain;
 pub use conformance::{check_embodied, CheckOptions, ConformanceError, ConformanceReport};

@@ -5,11 +5,11 @@
 //!
 //! Run with `cargo run --release --manifest-path examples/consumer/Cargo.toml`.
 
-use deictic_experiments::analysis::{final_window, window_estimate};
 use deictic_experiments::config::named;
 use deictic_experiments::runner::{run_blocks, run_blocks_with};
 use deictic_learners::{Learner, QTable, TrialLimits, TrialReport};
 use deictic_perception::{Environment, InternalAction, InternalState};
+use deictic_report::analysis::{final_window, window_estimate};
 use rand::Rng;
 use std::collections::HashMap;
 use std::sync::atomic::AtomicU64;

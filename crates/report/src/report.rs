@@ -9,13 +9,13 @@ use crate::analysis::{
     chain_final_values, chain_policy_instability, final_window, first_window, onset,
     overestimation_estimate, ratio_to_count_optimum, ratio_to_optimal, window_estimate,
 };
-use crate::config::{ExperimentConfig, LearnerConfig, TaskConfig};
-use crate::output::{
+use crate::plots;
+use crate::seeds::{check_poolable, pool, seed_folders};
+use deictic_experiments::config::{ExperimentConfig, LearnerConfig, TaskConfig};
+use deictic_experiments::output::{
     read_chain, read_checked, read_manifest, read_trials, write_atomic, Manifest, OutputError,
 };
-use crate::plots;
-use crate::records::{summarize, Estimate, SummaryRow, TrialRecord, CLASS_NAMES};
-use crate::seeds::{check_poolable, pool, seed_folders};
+use deictic_experiments::records::{summarize, Estimate, SummaryRow, TrialRecord, CLASS_NAMES};
 use deictic_mdp::{solve_bfs, Chain, ChainState};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -47,7 +47,7 @@ pub struct Loaded {
     /// Summary rows (blocks experiments).
     pub summary: Vec<SummaryRow>,
     /// Chain records (chain experiments).
-    pub chain: Vec<crate::runner::ChainRecord>,
+    pub chain: Vec<deictic_experiments::runner::ChainRecord>,
     /// The master seeds whose runs it holds: the config's seed for a result folder; several, in
     /// pooling order, for runs pooled across seeds ([`crate::seeds::pool`]).
     pub seeds: Vec<u64>,
@@ -833,8 +833,10 @@ fn experiment_table(exp: &Loaded) -> String {
 
 /// The report's section on the exact consistency analysis of the 4-block task (Section 3).
 fn consistency_section() -> String {
-    let (_, a) =
-        crate::consistency::blocks_analysis(4, deictic_perception::Figure3Config::default());
+    let (_, a) = deictic_experiments::consistency::blocks_analysis(
+        4,
+        deictic_perception::Figure3Config::default(),
+    );
     let (n_dec, n_dec_ok) = a.n_decisions();
     let bad = a.unrepresentable();
     let mut s = format!(
@@ -1203,7 +1205,7 @@ impl Resources {
                 peak_rss_kib: m.peak_rss_kib,
             })
             .collect();
-        let report_peak_rss_kib = crate::output::peak_rss_kib();
+        let report_peak_rss_kib = deictic_experiments::output::peak_rss_kib();
         Self {
             experiments_wall_time_s: experiments.iter().map(|e| e.wall_time_s).sum(),
             peak_rss_kib: experiments
@@ -1259,7 +1261,7 @@ mod tests {
         trials: u32,
         steps_solved: impl Fn(u32, u32) -> (u32, bool),
     ) -> Loaded {
-        let mut config = crate::config::named(name).unwrap();
+        let mut config = deictic_experiments::config::named(name).unwrap();
         config.seed = seed;
         config.runs = runs;
         config.trials = trials;

@@ -7,24 +7,15 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn deictic() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_deictic"))
-}
+mod support;
+use support::{deictic, ok};
 
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("deictic-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    support::temp_dir("shards", name)
 }
 
 fn run_ok(args: &[&str]) {
-    let out = deictic().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "deictic {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    ok(args);
 }
 
 fn read(p: &Path) -> Vec<u8> {

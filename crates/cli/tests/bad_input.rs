@@ -11,18 +11,13 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn deictic() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_deictic"))
-}
+mod support;
+use support::{deictic, ok};
 
 /// A fresh, empty folder for one test.
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("deictic-bad-input-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    support::temp_dir("bad-input", name)
 }
 
 /// Every file under `dir` with its bytes (empty when `dir` does not exist); folders are listed
@@ -87,17 +82,6 @@ fn refused(watch: &Path, args: &[&str], code: i32, needles: &[&str]) -> Refusal 
         after.keys().collect::<Vec<_>>()
     );
     Refusal { stderr }
-}
-
-/// Runs `deictic args` and asserts success.
-fn ok(args: &[&str]) -> String {
-    let out = deictic().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "deictic {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
 }
 
 fn dump(name: &str) -> String {

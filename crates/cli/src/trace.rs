@@ -3,9 +3,9 @@
 //! `S_t`, the policy decision and the lion, and each update with its error and whether it was
 //! suppressed. World states are shown beside the decisions for the reader (the learner never saw them).
 
-use crate::config::{ExperimentConfig, LearnerConfig};
-use crate::runner::{BlocksRun, ClassLog, DecisionLabels};
 use deictic_blocks::Color;
+use deictic_experiments::config::{ExperimentConfig, LearnerConfig};
+use deictic_experiments::runner::{BlocksRun, ClassLog, DecisionLabels};
 use deictic_learners::{Learner, TraceEvent, TrialReport};
 use deictic_perception::{InternalState, MarkerAspects, Observation, SensoryMotor};
 use std::fmt::Write;

@@ -5,12 +5,12 @@
 //! `calibration.md` to `--out` (default `results/calibration`). Run it with `cargo xtask
 //! calibrate`.
 
-use deictic_experiments::analysis::{final_window, ratio_to_optimal, window_estimate};
 use deictic_experiments::config::{literal_lion, named, LearnerConfig};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::Estimate;
 use deictic_experiments::runner::run_blocks;
 use deictic_learners::{LionParams, NonLionError, Suppression, TieBreak, Truncation, ValueOver};
+use deictic_report::analysis::{final_window, ratio_to_optimal, window_estimate};
 use std::fmt::Write;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicU64;

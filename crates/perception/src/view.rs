@@ -1,8 +1,9 @@
-//! Text views for the command line: a pile drawn with its markers (`+` action, `*` attention), the
-//! 20 bits of Figure 3 decoded, and a plan step by step.
+//! Text views of a marked scene (for `deictic show`, traces and text renders): a pile drawn with
+//! its markers (`+` action, `*` attention), the 20 bits of Figure 3 decoded, and a plan step by
+//! step.
 
+use crate::{Bindings, Figure3, MarkerAspects, Observation};
 use deictic_blocks::{Color, Object, Scene};
-use deictic_perception::{Bindings, Figure3, MarkerAspects, Observation};
 use std::fmt::Write;
 
 fn marks(bindings: &Bindings, object: Object) -> String {

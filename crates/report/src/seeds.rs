@@ -3,9 +3,9 @@
 //! folder's own `DIR/NAME/` (same config but the seed), and the pooling itself (the runs of every
 //! seed in one sample, run numbers offset per seed).
 
-use crate::config::ExperimentConfig;
-use crate::records::summarize;
 use crate::report::{Loaded, ReportError};
+use deictic_experiments::config::ExperimentConfig;
+use deictic_experiments::records::summarize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -154,7 +154,7 @@ pub fn pool(base: &Loaded, others: Vec<Loaded>) -> Result<Loaded, ReportError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::named;
+    use deictic_experiments::config::named;
 
     #[test]
     fn seed_folder_names_round_trip_and_others_are_not_seed_folders() {

@@ -36,20 +36,20 @@
 
 use deictic_blocks::Object;
 use deictic_blocks::PileGenerator;
-use deictic_experiments::analysis::{
-    final_window, first_window, onset, per_run_means, ratio_to_optimal,
-};
 use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::consistency::{blocks_analysis, choices_changed, screen, BlocksScreen};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::{summarize, Estimate, TrialRecord, CLASS_NAMES};
-use deictic_experiments::report::{c5_onsets_on_time, C5_ONSET_DROP};
 use deictic_experiments::runner::{run_blocks, thread_pool, BlocksEnv, BlocksRun};
 use deictic_learners::{Learner, LionParams, OracleMode, PlainQParams, QLearner, TrialReport};
 use deictic_perception::{
     Ablation, ColorChoice, Environment, Feedback, Figure3Config, HeightAspect, InternalAction,
     InternalState, RelationalRule, ScanOrder, StackReference, StartBindings, TableAspects,
 };
+use deictic_report::analysis::{
+    final_window, first_window, onset, per_run_means, ratio_to_optimal,
+};
+use deictic_report::report::{c5_onsets_on_time, C5_ONSET_DROP};
 use rayon::prelude::*;
 use std::fmt::Write;
 use std::path::PathBuf;

@@ -12,7 +12,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::records::{Estimate, SummaryRow, CLASS_NAMES};
+use deictic_experiments::records::{Estimate, SummaryRow, CLASS_NAMES};
 
 /// Series with more points than this are drawn as a centred moving average (Figures 11–15).
 pub const SMOOTH_ABOVE: usize = 300;
@@ -73,9 +73,9 @@ fn to_io<E: std::fmt::Display>(e: E) -> io::Error {
 }
 
 /// Writes `bytes` to `path` + ".tmp", syncs it and renames it to `path` (creating the parent
-/// directory): the one atomic write of the crate, [`crate::output::write_atomic_creating`].
+/// directory): the one atomic write of the crate, [`deictic_experiments::output::write_atomic_creating`].
 fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    crate::output::write_atomic_creating(path, bytes)
+    deictic_experiments::output::write_atomic_creating(path, bytes)
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;

@@ -3,26 +3,12 @@
 //! (whose config.toml has no `oracle` key, as before the field existed).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+
+mod support;
+use support::ok as deictic;
 
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("deictic-oracle-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn deictic(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_deictic"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "deictic {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
+    support::temp_dir("oracle", name)
 }
 
 /// Runs `lion` with 4 runs × 100 trials from `config` into `out`; its trials.csv.

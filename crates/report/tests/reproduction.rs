@@ -2,12 +2,12 @@
 //! for a seed whatever the thread count, and a quick reproduction's report has all ten claim rows,
 //! with C4–C10 pooled over the seed folders when they are there and one seed's when not.
 
-use deictic_experiments::analysis::{chain_final_values, chain_policy_instability};
 use deictic_experiments::config::{named, named_experiments};
 use deictic_experiments::output::{chain_csv, trials_csv};
-use deictic_experiments::report::report_dir;
 use deictic_experiments::run::run_and_write;
 use deictic_experiments::runner::{run_blocks, run_chain};
+use deictic_report::analysis::{chain_final_values, chain_policy_instability};
+use deictic_report::report::report_dir;
 use std::sync::atomic::AtomicU64;
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
@@ -84,7 +84,7 @@ fn a_quick_reproduction_reports_all_ten_claims() {
     for mut c in named_experiments() {
         c.runs = 4;
         c.trials = if c.name.starts_with("chain") { 300 } else { 60 };
-        run_and_write(&c, &dir.join(&c.name), 2, false).unwrap();
+        run_and_write(&c, &dir.join(&c.name), 2).unwrap();
     }
     // Without seed folders: the claims rest on the one seed, and the report says so.
     report_dir(&dir).unwrap();
@@ -107,7 +107,7 @@ fn a_quick_reproduction_reports_all_ten_claims() {
             c.trials = 60;
             c.seed = seed;
             let out = dir.join(format!("seed-{seed}")).join(name);
-            run_and_write(&c, &out, 2, false).unwrap();
+            run_and_write(&c, &out, 2).unwrap();
         }
     }
     let written = report_dir(&dir).unwrap();
@@ -164,7 +164,7 @@ fn a_quick_reproduction_reports_all_ten_claims() {
         assert!(std::fs::read_to_string(&p).unwrap().starts_with("<svg"));
     }
     // The resources of the whole reproduction, one entry per experiment, peak memory measured.
-    let resources: deictic_experiments::report::Resources =
+    let resources: deictic_report::report::Resources =
         serde_json::from_slice(&std::fs::read(dir.join("resources.json")).unwrap()).unwrap();
     assert_eq!(
         resources.experiments.len(),

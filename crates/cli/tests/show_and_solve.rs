@@ -1,101 +1,9 @@
 //! Tests of the `deictic` command line (README, "The CLI") that spawn the real binary: `show` and
 //! `solve` on a good pile, and exit code 2 with a message naming the problem for bad piles and bad
 //! marker arguments.
-//!
-//! **How the binary is found.** `env!("CARGO_BIN_EXE_deictic")` is set only for tests of the
-//! package that owns the binary (`deictic-experiments`), not for this crate. So, once per test
-//! process, these tests ask the cargo that runs them (`$CARGO`) to build it:
-//! `cargo build -p deictic-experiments --bin deictic --message-format=json`, with the profile
-//! the tests themselves were built with (read from the test executable's folder: `debug` means
-//! `--profile test`, which shares the artifacts already built for the tests; `release` means
-//! `--release`), and take the binary's path from cargo's `compiler-artifact` message. That
-//! follows `CARGO_TARGET_DIR`, `build.target-dir` and target triples without guessing paths.
-//! Cargo releases the build-directory lock before it runs tests, so the nested build does not
-//! wait on the outer one. To test a prebuilt binary instead, set `DEICTIC_BIN` to its path.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::OnceLock;
-
-/// The profile arguments matching the build of this test executable.
-fn profile_args() -> Vec<String> {
-    let exe = std::env::current_exe().expect("the test executable has a path");
-    // <target dir>/<profile dir>/deps/<test executable>
-    let profile_dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .and_then(Path::file_name)
-        .and_then(|n| n.to_str())
-        .unwrap_or("debug");
-    match profile_dir {
-        "debug" => vec!["--profile".into(), "test".into()],
-        "release" => vec!["--release".into()],
-        other => vec!["--profile".into(), other.into()],
-    }
-}
-
-/// The value of the first `"key":"..."` string field in one line of cargo's JSON output.
-fn json_string_field(line: &str, key: &str) -> Option<String> {
-    let start = line.find(&format!("\"{key}\":\""))? + key.len() + 4;
-    let mut out = String::new();
-    let mut chars = line[start..].chars();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' => return Some(out),
-            '\\' => match chars.next()? {
-                'n' => out.push('\n'),
-                't' => out.push('\t'),
-                other => out.push(other),
-            },
-            c => out.push(c),
-        }
-    }
-    None
-}
-
-fn build_binary() -> PathBuf {
-    if let Some(path) = std::env::var_os("DEICTIC_BIN") {
-        return PathBuf::from(path);
-    }
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| env!("CARGO").into());
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("the tests crate sits in the workspace root");
-    let output = Command::new(cargo)
-        .current_dir(workspace)
-        .args([
-            "build",
-            "--quiet",
-            "--package",
-            "deictic-experiments",
-            "--bin",
-            "deictic",
-            "--message-format=json",
-        ])
-        .args(profile_args())
-        .arg("--manifest-path")
-        .arg(workspace.join("Cargo.toml"))
-        .output()
-        .expect("cargo runs");
-    assert!(
-        output.status.success(),
-        "building the deictic binary failed:\n{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let path = stdout
-        .lines()
-        .filter(|l| l.contains("\"reason\":\"compiler-artifact\""))
-        .filter(|l| l.contains("\"kind\":[\"bin\"]") && l.contains("\"name\":\"deictic\""))
-        .find_map(|l| json_string_field(l, "executable"))
-        .unwrap_or_else(|| panic!("cargo named no deictic executable:\n{stdout}"));
-    PathBuf::from(path)
-}
-
-fn binary() -> &'static Path {
-    static BINARY: OnceLock<PathBuf> = OnceLock::new();
-    BINARY.get_or_init(build_binary)
-}
+mod support;
+use std::process::Output;
 
 /// What one run of the program gave.
 struct Run {
@@ -109,7 +17,7 @@ fn deictic(args: &[&str]) -> Run {
         status,
         stdout,
         stderr,
-    } = Command::new(binary())
+    } = support::deictic()
         .args(args)
         .output()
         .expect("the deictic binary runs");

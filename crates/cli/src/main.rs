@@ -14,8 +14,15 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Object, Scene};
 use deictic_experiments::config::{MAX_RUNS, MAX_SEED, MAX_TRIALS};
-use deictic_experiments::{config, consistency, output, report, run, runner, trace, view};
-use deictic_perception::{green_task_plan, Bindings, Embodied, Environment, Figure3, SensoryMotor};
+use deictic_experiments::{config, output, run, runner};
+use deictic_perception::{
+    green_task_plan, view, Bindings, Embodied, Environment, Figure3, SensoryMotor,
+};
+use deictic_report::report;
+
+mod consistency;
+mod progress;
+mod trace;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -525,17 +532,17 @@ fn run_experiment(args: RunArgs) -> Result<()> {
             std::fs::remove_file(&probe)
         })
         .map_err(|e| BadInput(format!("--out {}: cannot write there: {e}", out.display())))?;
-    run::install_interrupt_handler();
     let options = run::RunOptions {
         threads,
-        progress_bar: !args.quiet,
         shard,
         force: args.force,
+        ..run::RunOptions::default()
     };
-    let result = run::run_and_write_with(&config, &out, options).map_err(|e| match e {
-        run::RunError::OtherConfig(_) => anyhow::Error::from(BadInput(e.to_string())),
-        other => anyhow::Error::from(other),
-    })?;
+    let result =
+        progress::run_with_bar(&config, &out, options, !args.quiet).map_err(|e| match e {
+            run::RunError::OtherConfig(_) => anyhow::Error::from(BadInput(e.to_string())),
+            other => anyhow::Error::from(other),
+        })?;
     match result {
         Some(manifest) => {
             eprintln!(

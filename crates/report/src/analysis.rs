@@ -3,8 +3,8 @@
 //! Each claim's test (what counts as reproduced) is written next to it in [`crate::report`] and in
 //! docs/reproduction.md.
 
-use crate::records::{Estimate, SummaryRow, TrialRecord};
-use crate::runner::ChainRecord;
+use deictic_experiments::records::{Estimate, SummaryRow, TrialRecord};
+use deictic_experiments::runner::ChainRecord;
 use std::collections::BTreeMap;
 use std::ops::Range;
 

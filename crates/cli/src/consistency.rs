@@ -1,0 +1,211 @@
+//! `deictic consistency TASK`: the exact analysis of Section 3 run on the chain or on the blocks
+//! task (with the default Figure 3 system or the task of any experiment config), printed as text,
+//! as CSV (one row per internal state) or as one summary row (`BlocksScreen`, what
+//! `cargo xtask identify` tabulates).
+
+use deictic_blocks::{DifficultyClass, Object};
+pub use deictic_experiments::consistency::{analysable, MAX_BLOCKS};
+use deictic_experiments::consistency::{blocks_analysis, describe_choices, screen, BlocksScreen};
+use deictic_mdp::Chain;
+use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
+use deictic_perception::marked::MarkedScene;
+use deictic_perception::{AliasedChain, Figure3, Figure3Config, InternalAction, SensoryMotor};
+use std::fmt::Write;
+
+/// Output format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// A readable summary.
+    Text,
+    /// One row per internal state.
+    Csv,
+    /// One row of [`BlocksScreen`] numbers, with a header (blocks task only).
+    Summary,
+}
+
+fn csv_rows<S>(
+    a: &ConsistencyAnalysis<S>,
+    action_name: impl Fn(InternalAction) -> &'static str,
+) -> String {
+    let mut out = String::from(
+        "internal_state,n_world_states,n_pairs,consistent,n_consistent_decisions,consistent_optimal_actions,ideal_value\n",
+    );
+    for i in &a.internal {
+        let optimal: Vec<&str> = i
+            .optimal_consistent_actions()
+            .into_iter()
+            .map(&action_name)
+            .collect();
+        let ideal = i.decisions.iter().map(|d| d.ideal).fold(0.0, f64::max);
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{}",
+            i.state.0,
+            i.world_states.len(),
+            i.n_pairs,
+            i.consistent,
+            i.decisions.iter().filter(|d| d.consistent).count(),
+            optimal.join(" "),
+            ideal
+        );
+    }
+    out
+}
+
+fn summary<S>(a: &ConsistencyAnalysis<S>) -> String {
+    let (n_dec, n_dec_ok) = a.n_decisions();
+    let n_int = a.internal.len();
+    let n_ok = a.n_consistent_states();
+    format!(
+        "world states (non-terminal): {}\n(world state, configuration) pairs: {}\ninternal states: {n_int}, consistent: {n_ok} ({:.1} %)\novert internal decisions: {n_dec}, consistent: {n_dec_ok} ({:.1} %)\nworld states with no consistent representation: {}\n",
+        a.world_states.len(),
+        a.n_pairs(),
+        100.0 * n_ok as f64 / n_int.max(1) as f64,
+        100.0 * n_dec_ok as f64 / n_dec.max(1) as f64,
+        a.unrepresentable().len()
+    )
+}
+
+/// The chain of Figure 5 through the aliased perception (`aliased = false`: transparent).
+pub fn chain(format: Format, aliased: bool) -> String {
+    let perception = if aliased {
+        AliasedChain::paper()
+    } else {
+        AliasedChain::identity(7)
+    };
+    let a = analyze(&Chain::paper(), &perception, 0.8).expect("the chain solves");
+    match format {
+        Format::Csv => csv_rows(&a, |x| perception.action_name(x)),
+        Format::Summary => summary(&a),
+        Format::Text => {
+            let mut out = format!(
+                "task: chain of Figure 5, {} perception, gamma 0.8\n",
+                if aliased {
+                    "aliased (s2 and s5 seen as s'2,5)"
+                } else {
+                    "transparent"
+                }
+            );
+            out.push_str(&summary(&a));
+            for i in a.unrepresentable() {
+                let _ = writeln!(out, "  s{}", a.world_states[i].0);
+            }
+            for i in &a.internal {
+                let _ = writeln!(
+                    out,
+                    "internal state {}: represents {} world state(s): {}",
+                    i.state.0,
+                    i.world_states.len(),
+                    if i.consistent {
+                        "consistent"
+                    } else {
+                        "INCONSISTENT"
+                    }
+                );
+                for d in &i.decisions {
+                    let _ = writeln!(
+                        out,
+                        "    ({}, {}): Q*_E in [{:.2}, {:.2}] {}",
+                        i.state.0,
+                        perception.action_name(d.action),
+                        d.q_min,
+                        d.q_max,
+                        if d.consistent {
+                            "consistent"
+                        } else {
+                            "inconsistent"
+                        }
+                    );
+                }
+            }
+            out
+        }
+    }
+}
+
+fn describe(s: &MarkedScene) -> String {
+    let marker = match s.action {
+        Object::Table => "table".to_string(),
+        Object::Block(b) => match s.scene.position(b) {
+            Some((st, h)) => format!("{st}:{h}"),
+            None => "held".to_string(),
+        },
+    };
+    format!("{} (action marker {marker})", s.scene)
+}
+
+/// The blocks task with `n_blocks` blocks and the default Figure 3 system.
+pub fn blocks(format: Format, n_blocks: u16) -> String {
+    blocks_with(format, n_blocks, Figure3Config::default())
+}
+
+/// The blocks task with `n_blocks` blocks and the Figure 3 choices `config`.
+pub fn blocks_with(format: Format, n_blocks: u16, config: Figure3Config) -> String {
+    let (mdp, a) = blocks_analysis(n_blocks, config);
+    let sm = Figure3::new(config);
+    match format {
+        Format::Csv => csv_rows(&a, |x| sm.action_name(x)),
+        Format::Summary => format!(
+            "{}\n{}\n",
+            BlocksScreen::CSV_HEADER,
+            screen(&mdp, &a).csv_row()
+        ),
+        Format::Text => {
+            let mut out = format!(
+                "task: blocks, {n_blocks} blocks (one green), Figure 3 system with {}, gamma 0.9\n\
+                 world state = (pile, hand, action-marker binding); configuration = attention-marker binding\n\
+                 piles (pile and hand): {}\n",
+                describe_choices(&config),
+                mdp.n_piles()
+            );
+            out.push_str(&summary(&a));
+            out.push_str("\nby difficulty class (blocks above green):\n  class            world states  with a consistent view  consistent views / views\n");
+            for class in DifficultyClass::ALL {
+                let idx: Vec<usize> = (0..a.world_states.len())
+                    .filter(|&i| a.world_states[i].scene.difficulty_class() == Some(class))
+                    .collect();
+                let with = idx
+                    .iter()
+                    .filter(|&&i| a.world[i].n_consistent_views > 0)
+                    .count();
+                let views: usize = idx.iter().map(|&i| a.world[i].n_views).sum();
+                let ok: usize = idx.iter().map(|&i| a.world[i].n_consistent_views).sum();
+                let _ = writeln!(
+                    out,
+                    "  {:<16} {:>12}  {:>22}  {:>7} / {}",
+                    class.name(),
+                    idx.len(),
+                    with,
+                    ok,
+                    views
+                );
+            }
+            let sc = screen(&mdp, &a);
+            let _ = writeln!(
+                out,
+                "\nmean optimal steps of the start piles (each distinct pile once): {:.2}; by class: {}",
+                sc.start_optimum,
+                sc.start_optimum_by_class
+                    .iter()
+                    .zip(DifficultyClass::ALL)
+                    .map(|(m, c)| format!("{} {m:.2}", c.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            let bad = a.unrepresentable();
+            if bad.is_empty() {
+                out.push_str("\nevery world state has at least one consistent representation (the paper's assumption 1, Section 4, holds)\n");
+            } else {
+                let _ = writeln!(
+                    out,
+                    "\n{} world states have no consistent representation (assumption 1 of Section 4 fails for them); the first 20:",
+                    bad.len()
+                );
+                for &i in bad.iter().take(20) {
+                    let _ = writeln!(out, "  {}", describe(&a.world_states[i]));
+                }
+            }
+            out
+        }
+    }
+}

@@ -1,0 +1,72 @@
+//! The command line's side of a long run: a progress bar drawn from the runner's counters
+//! (`deictic_experiments::run::Progress`), and Ctrl-C turned into the runner's interrupt flag.
+
+use deictic_experiments::config::ExperimentConfig;
+use deictic_experiments::output::Manifest;
+use deictic_experiments::run::{self, Progress, RunError, RunOptions};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Set by Ctrl-C (SIGINT) once [`install_interrupt_handler`] has run.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Makes Ctrl-C stop the run: the runs in progress are abandoned, the saved ones kept.
+pub fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+}
+
+/// [`run::run_and_write_with`] with Ctrl-C wired to [`INTERRUPTED`] and, if `bar`, a progress bar
+/// on stderr redrawn every 100 ms from the runner's counters (from the moment the runner has
+/// counted the trials to do, so a refusal before that draws none).
+pub fn run_with_bar(
+    config: &ExperimentConfig,
+    out: &Path,
+    options: RunOptions<'_>,
+    bar: bool,
+) -> Result<Option<Manifest>, RunError> {
+    install_interrupt_handler();
+    let progress = Progress::default();
+    let options = RunOptions {
+        progress: Some(&progress),
+        interrupt: Some(&INTERRUPTED),
+        ..options
+    };
+    std::thread::scope(|scope| {
+        if bar {
+            let (progress, name) = (&progress, config.name.clone());
+            scope.spawn(move || draw(progress, name));
+        }
+        let result = run::run_and_write_with(config, out, options);
+        // The runner sets `finished` itself; set it here too in case it returned early.
+        progress.finished.store(true, Ordering::Relaxed);
+        result
+    })
+}
+
+fn draw(progress: &Progress, name: String) {
+    while progress.total.load(Ordering::Relaxed) == 0 {
+        if progress.finished.load(Ordering::Relaxed) {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let bar = ProgressBar::new(0);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>20} [{bar:40}] {pos}/{len} trials ({eta} left)")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(name);
+    let update = |bar: &ProgressBar| {
+        bar.set_length(progress.total.load(Ordering::Relaxed));
+        bar.set_position(progress.done.load(Ordering::Relaxed));
+    };
+    while !progress.finished.load(Ordering::Relaxed) {
+        update(&bar);
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    update(&bar);
+    bar.finish();
+}
