@@ -12,14 +12,14 @@ use deictic_perception::marked::MarkedScene;
 use deictic_perception::{AliasedChain, Figure3, Figure3Config, InternalAction, SensoryMotor};
 use std::fmt::Write;
 
-/// Output format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Output format of `deictic consistency --format`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     /// A readable summary.
     Text,
     /// One row per internal state.
     Csv,
-    /// One row of [`BlocksScreen`] numbers, with a header (blocks task only).
+    /// One row of counts, with a header (blocks task only).
     Summary,
 }
 

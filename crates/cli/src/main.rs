@@ -11,7 +11,7 @@
 //! list. This program holds no experiment logic.
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Object, Scene};
 use deictic_experiments::config::{MAX_RUNS, MAX_SEED, MAX_TRIALS};
 use deictic_experiments::{config, output, run, runner};
@@ -80,15 +80,15 @@ enum Command {
     },
     /// The exact consistency analysis of Section 3 for a task: `chain` or `blocks`.
     Consistency {
-        /// `chain` (Figure 5, aliased), `chain-transparent`, or `blocks`.
-        task: String,
+        /// The task to analyse.
+        #[arg(value_enum)]
+        task: AnalysedTask,
         /// Blocks in the pile (blocks task only), 1 to 6.
         #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = parse_blocks)]
         blocks: u16,
-        /// `text`, `csv` (one row per internal state) or `summary` (one row of counts, blocks
-        /// only).
-        #[arg(long, default_value = "text")]
-        format: String,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = consistency::Format::Text)]
+        format: consistency::Format,
         /// Analyse the task and Figure 3 choices of this experiment (a named experiment or a TOML
         /// config with a blocks task of 1 to 6 blocks, no outliers) instead of `--blocks` with the
         /// default choices.
@@ -111,6 +111,17 @@ enum Command {
         #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = parse_trial)]
         trial: u32,
     },
+}
+
+/// The tasks `deictic consistency` analyses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum AnalysedTask {
+    /// The chain of Figure 5 through the aliased perception (s2 and s5 seen alike).
+    Chain,
+    /// The same chain, every state seen as itself.
+    ChainTransparent,
+    /// The blocks task of Section 5 with the Figure 3 system.
+    Blocks,
 }
 
 #[derive(clap::Args)]
@@ -347,49 +358,33 @@ fn run(cli: Cli) -> Result<()> {
             config,
             outliers,
         } => {
-            let format = match format.as_str() {
-                "text" => consistency::Format::Text,
-                "csv" => consistency::Format::Csv,
-                "summary" if task == "blocks" => consistency::Format::Summary,
-                other => {
-                    return Err(BadInput(format!(
-                        "invalid --format {other:?}: allowed are `text`, `csv` and (blocks only) `summary`"
-                    ))
-                    .into())
-                }
-            };
-            if config.is_some() && task != "blocks" {
+            if format == consistency::Format::Summary && task != AnalysedTask::Blocks {
+                return Err(BadInput(
+                    "invalid --format \"summary\": one row of counts, blocks only; \
+                     allowed here are `text` and `csv`"
+                        .to_string(),
+                )
+                .into());
+            }
+            if config.is_some() && task != AnalysedTask::Blocks {
                 return Err(BadInput(format!(
-                    "--config applies to the blocks task only, not to {task:?}"
+                    "--config applies to the blocks task only, not to \"{}\"",
+                    task.to_possible_value()
+                        .expect("no skipped variants")
+                        .get_name()
                 ))
                 .into());
             }
-            let text = match task.as_str() {
-                "chain" => consistency::chain(format, true),
-                "chain-transparent" => consistency::chain(format, false),
-                "blocks" if config.is_some() => {
-                    let name = config.as_deref().expect("checked");
-                    let c = load_config(name)?;
+            let text = match (task, config) {
+                (AnalysedTask::Chain, _) => consistency::chain(format, true),
+                (AnalysedTask::ChainTransparent, _) => consistency::chain(format, false),
+                (AnalysedTask::Blocks, Some(name)) => {
+                    let c = load_config(&name)?;
                     let (n, perception) = consistency::analysable(&c, outliers)
                         .map_err(|e| BadInput(format!("cannot analyse {name:?}: {e}")))?;
                     consistency::blocks_with(format, n, perception)
                 }
-                "blocks" => {
-                    if !(1..=consistency::MAX_BLOCKS).contains(&blocks) {
-                        return Err(BadInput(format!(
-                            "invalid --blocks {blocks}: allowed are 1 to {}",
-                            consistency::MAX_BLOCKS
-                        ))
-                        .into());
-                    }
-                    consistency::blocks(format, blocks)
-                }
-                other => {
-                    return Err(BadInput(format!(
-                    "unknown task {other:?}: allowed are `chain`, `chain-transparent` and `blocks`"
-                ))
-                    .into())
-                }
+                (AnalysedTask::Blocks, None) => consistency::blocks(format, blocks),
             };
             say_raw!("{text}");
         }
@@ -400,7 +395,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let mut config = load_config(&experiment)?;
             config.seed = seed;
-            config
+            let config = config
                 .check()
                 .map_err(|e| BadInput(format!("invalid option: {e}")))?;
             if trial >= config.trials {
@@ -499,7 +494,7 @@ fn run_experiment(args: RunArgs) -> Result<()> {
     if let Some(s) = args.seed {
         config.seed = s;
     }
-    config
+    let config = config
         .check()
         .map_err(|e| BadInput(format!("invalid option: {e}")))?;
     if args.dump_config {

@@ -1,7 +1,7 @@
 //! The command line's side of a long run: a progress bar drawn from the runner's counters
 //! (`deictic_experiments::run::Progress`), and Ctrl-C turned into the runner's interrupt flag.
 
-use deictic_experiments::config::ExperimentConfig;
+use deictic_experiments::config::Experiment;
 use deictic_experiments::output::Manifest;
 use deictic_experiments::run::{self, Progress, RunError, RunOptions};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -21,7 +21,7 @@ pub fn install_interrupt_handler() {
 /// on stderr redrawn every 100 ms from the runner's counters (from the moment the runner has
 /// counted the trials to do, so a refusal before that draws none).
 pub fn run_with_bar(
-    config: &ExperimentConfig,
+    config: &Experiment,
     out: &Path,
     options: RunOptions<'_>,
     bar: bool,

@@ -4,7 +4,7 @@
 //! suppressed. World states are shown beside the decisions for the reader (the learner never saw them).
 
 use deictic_blocks::Color;
-use deictic_experiments::config::{ExperimentConfig, LearnerConfig};
+use deictic_experiments::config::{Experiment, LearnerConfig};
 use deictic_experiments::runner::{BlocksRun, ClassLog, DecisionLabels};
 use deictic_learners::{Learner, TraceEvent, TrialReport};
 use deictic_perception::{InternalState, MarkerAspects, Observation, SensoryMotor};
@@ -61,7 +61,7 @@ pub fn describe_state(state: InternalState) -> String {
 }
 
 /// Runs the trace; an error message if the config cannot be traced.
-pub fn trace(config: &ExperimentConfig, trial: u32) -> Result<String, String> {
+pub fn trace(config: &Experiment, trial: u32) -> Result<String, String> {
     let Some(BlocksRun {
         mut rng,
         sm,
@@ -69,7 +69,7 @@ pub fn trace(config: &ExperimentConfig, trial: u32) -> Result<String, String> {
         mut learner,
         limits,
         ..
-    }) = BlocksRun::new(config, 0).map(|r| {
+    }) = BlocksRun::new(config, 0).ok().map(|r| {
         let oracle = matches!(config.learner, LearnerConfig::Lion(p) if !p.oracle.is_off());
         r.with_labels(
             oracle

@@ -563,7 +563,7 @@ fn bad_consistency_arguments_are_refused() {
         &d,
         &["consistency", "maze"],
         2,
-        &["\"maze\"", "chain", "blocks"],
+        &["'maze'", "chain", "chain-transparent", "blocks"],
     );
     for blocks in ["0", "7"] {
         refused(
@@ -577,7 +577,7 @@ fn bad_consistency_arguments_are_refused() {
         &d,
         &["consistency", "chain", "--format", "xml"],
         2,
-        &["--format", "\"xml\"", "text", "csv"],
+        &["--format", "'xml'", "text", "csv", "summary"],
     );
     refused(
         &d,

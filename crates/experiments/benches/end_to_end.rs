@@ -19,6 +19,7 @@ const TRIALS: u32 = 1000;
 fn lion_runs(c: &mut Criterion) {
     let mut config = named("lion").expect("the lion experiment exists");
     config.trials = TRIALS;
+    let config = config.check().expect("a valid config");
     let labels = DecisionLabels::for_task(&config.task);
     let progress = AtomicU64::new(0);
     let mut group = c.benchmark_group("end-to-end");
@@ -28,7 +29,8 @@ fn lion_runs(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(8));
     for run in [0u32, 1] {
         // The same run gives the same records every time, so its internal actions are counted once.
-        let records = run_blocks_run(&config, run, labels.as_ref(), &progress);
+        let records =
+            run_blocks_run(&config, run, labels.as_ref(), &progress).expect("a blocks task");
         let actions: u64 = records
             .iter()
             .map(|r| (r.steps + r.perceptual_actions) as u64)

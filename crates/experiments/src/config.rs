@@ -318,7 +318,7 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
         ),
     ];
     for c in &mut out {
-        debug_assert!(c.check().is_ok(), "{} is valid", c.name);
+        debug_assert!(c.validate().is_ok(), "{} is valid", c.name);
     }
     out.shrink_to_fit();
     out
@@ -344,13 +344,11 @@ fn num(v: f64) -> String {
 }
 
 fn learner_error(e: ParamError) -> ConfigError {
-    // ParamError messages start with the field name; prefix the path.
-    let text = e.to_string();
-    let (name, rest) = text.split_once(" = ").unwrap_or(("learner", &text));
-    let (value, allowed) = rest.split_once(": ").unwrap_or((rest, ""));
-    let value = value.parse::<f64>().map_or(value.to_string(), num);
-    let name = name.replace("suppression ", "suppression.");
-    field(&format!("learner.{name}"), value, allowed)
+    field(
+        &format!("learner.{}", e.field()),
+        num(e.value()),
+        &e.allowed(),
+    )
 }
 
 /// The paths of a TOML table's values (tables listed, then descended into), each with its value, in
@@ -587,7 +585,7 @@ impl ExperimentConfig {
         if let Some(e) = ignored_field(&doc, &config) {
             return Err(e);
         }
-        config.check()?;
+        config.validate()?;
         Ok(config)
     }
 
@@ -596,8 +594,17 @@ impl ExperimentConfig {
         toml::to_string(self).expect("checked configs serialize (seed <= i64::MAX)")
     }
 
-    /// Checks every field against its documented range (docs/reliability.md has the table).
-    pub fn check(&self) -> Result<(), ConfigError> {
+    /// Checks the config and, if every field is in range, makes it an [`Experiment`], the only
+    /// thing the runner runs. The error names the first bad field, its value and what is allowed
+    /// ([`ExperimentConfig::validate`]).
+    pub fn check(self) -> Result<Experiment, ConfigError> {
+        self.validate()?;
+        Ok(Experiment(self))
+    }
+
+    /// Checks every field against its documented range (docs/reliability.md has the table),
+    /// without making an [`Experiment`].
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if self.name.is_empty()
             || self.name.chars().count() > MAX_NAME_LEN
             || !self
@@ -787,6 +794,33 @@ impl ExperimentConfig {
     }
 }
 
+/// An experiment config that passed [`ExperimentConfig::check`]: every field in its range, the
+/// learner fitting the task. The runner (`crate::runner`, `crate::run`) takes only this type, so
+/// an unchecked config cannot reach it. It reads as its config (`Deref`); to change a field, take
+/// the config back ([`Experiment::into_config`]), change it and check it again.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Experiment(ExperimentConfig);
+
+impl Experiment {
+    /// The checked config.
+    pub fn config(&self) -> &ExperimentConfig {
+        &self.0
+    }
+
+    /// The config, to change and check again.
+    pub fn into_config(self) -> ExperimentConfig {
+        self.0
+    }
+}
+
+impl std::ops::Deref for Experiment {
+    type Target = ExperimentConfig;
+
+    fn deref(&self) -> &ExperimentConfig {
+        &self.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -796,7 +830,7 @@ mod tests {
         let all = named_experiments();
         assert_eq!(all.len(), 11);
         for c in all {
-            c.check().unwrap();
+            c.validate().unwrap();
             let back = ExperimentConfig::from_toml(&c.to_toml()).unwrap();
             assert_eq!(back, c);
         }
@@ -806,13 +840,18 @@ mod tests {
     fn bad_values_name_their_field() {
         let mut c = named("lion").unwrap();
         c.runs = 0;
-        assert!(c.check().unwrap_err().to_string().starts_with("runs = 0"));
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .starts_with("runs = 0"));
         let mut c = named("lion").unwrap();
         if let LearnerConfig::Lion(p) = &mut c.learner {
             p.alpha_prime = 0.9;
         }
-        let e = c.check().unwrap_err().to_string();
+        let e = c.clone().check().unwrap_err().to_string();
         assert!(e.starts_with("learner.alpha_prime = 0.9"), "{e}");
+        assert_eq!(c.validate().unwrap_err().to_string(), e);
         let text = named("lion")
             .unwrap()
             .to_toml()

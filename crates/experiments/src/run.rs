@@ -11,7 +11,7 @@
 //! them ([`CodeStamp`]: crate version and [`code_fingerprint`]); a resume with another config or
 //! other code is refused, so records of two programs are never mixed.
 
-use crate::config::{ExperimentConfig, TaskConfig};
+use crate::config::{Experiment, ExperimentConfig, TaskConfig};
 use crate::output::{
     chain_csv, code_fingerprint, read_chain_bytes, read_trials_bytes, trials_csv, write_atomic,
     write_atomic_with, write_results, Manifest, OutputError, RunData,
@@ -276,7 +276,7 @@ pub struct RunOptions<'a> {
 /// whole experiment) assembles the result folder, or (for a shard) writes `shard.json`.
 /// Returns the manifest of the assembled folder, or `None` for a shard.
 pub fn run_and_write_with(
-    config: &ExperimentConfig,
+    config: &Experiment,
     out: &Path,
     options: RunOptions<'_>,
 ) -> Result<Option<Manifest>, RunError> {
@@ -338,13 +338,14 @@ pub fn run_and_write_with(
                 let data = match config.task {
                     TaskConfig::Blocks { .. } => {
                         run_blocks_run_until(config, run, labels.as_ref(), done_trials, interrupted)
-                            .map(RunData::Blocks)
+                            .map(|r| r.map(RunData::Blocks))
                     }
                     TaskConfig::Chain { .. } => {
                         run_chain_run_until(config, run, done_trials, interrupted)
-                            .map(RunData::Chain)
+                            .map(|r| r.map(RunData::Chain))
                     }
-                };
+                }
+                .expect("dispatched on the task kind");
                 let Some(data) = data.filter(|_| !interrupted.load(Ordering::SeqCst)) else {
                     return Ok(()); // abandoned (stopped part-way, or just as it ended): rerun it
                 };
@@ -374,7 +375,7 @@ pub fn run_and_write_with(
     }
     if let Some(shard) = options.shard {
         let manifest = ShardManifest {
-            config: config.clone(),
+            config: config.config().clone(),
             shard,
             runs: wanted,
         };
@@ -405,7 +406,7 @@ pub fn run_and_write_with(
 
 /// Runs `config` whole (no shard) and writes its result folder to `out`.
 pub fn run_and_write(
-    config: &ExperimentConfig,
+    config: &Experiment,
     out: &Path,
     threads: usize,
 ) -> Result<Manifest, RunError> {

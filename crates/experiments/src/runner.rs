@@ -5,7 +5,7 @@
 //! The learner sees only `Environment`; the runner wraps it in [`ClassLog`] to label each overt
 //! step with the difficulty class of the world state, which the learner never sees.
 
-use crate::config::{ExperimentConfig, LearnerConfig, TaskConfig};
+use crate::config::{Experiment, LearnerConfig, TaskConfig};
 pub use crate::labels::{has_labels, DecisionLabels, MAX_LABELLED_BLOCKS};
 use crate::records::TrialRecord;
 use deictic_blocks::{BlocksTask, Scene};
@@ -25,6 +25,32 @@ use std::collections::HashMap;
 use std::hash::BuildHasherDefault;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock, RwLock};
+
+/// A runner function for one task kind was given an experiment of the other kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("task.kind: {function} runs a {wanted} task, but this experiment's task is a {got} task")]
+pub struct WrongTask {
+    /// The function called.
+    pub function: &'static str,
+    /// The task kind it runs (`blocks` or `chain`).
+    pub wanted: &'static str,
+    /// The experiment's task kind.
+    pub got: &'static str,
+}
+
+impl WrongTask {
+    fn new(function: &'static str, wanted: &'static str, task: &TaskConfig) -> Self {
+        let got = match task {
+            TaskConfig::Blocks { .. } => "blocks",
+            TaskConfig::Chain { .. } => "chain",
+        };
+        Self {
+            function,
+            wanted,
+            got,
+        }
+    }
+}
 
 /// The generator of run `run` under master seed `seed` (SplitMix64 of both, then PCG).
 pub fn run_rng(seed: u64, run: u32) -> Pcg64Mcg {
@@ -250,15 +276,15 @@ pub struct BlocksRun<L = AnyLearner> {
 }
 
 impl BlocksRun {
-    /// The start of run `run` of a (checked) blocks experiment; `None` for a chain task.
-    pub fn new(config: &ExperimentConfig, run: u32) -> Option<Self> {
+    /// The start of run `run` of a blocks experiment.
+    pub fn new(config: &Experiment, run: u32) -> Result<Self, WrongTask> {
         let TaskConfig::Blocks {
             generator,
             perception,
             goal_reward,
         } = config.task
         else {
-            return None;
+            return Err(WrongTask::new("BlocksRun::new", "blocks", &config.task));
         };
         let mut rng = run_rng(config.seed, run);
         let task = BlocksTask {
@@ -267,7 +293,7 @@ impl BlocksRun {
         };
         let sm = Figure3::new(perception);
         let first = task.generator.generate(&mut rng);
-        Some(Self {
+        Ok(Self {
             rng,
             task,
             sm,
@@ -328,49 +354,48 @@ impl<L> BlocksRun<L> {
 /// Runs one blocks run: `config.trials` trials with one learner; lion decisions are labelled with
 /// `labels` when given. `progress` is bumped per trial.
 pub fn run_blocks_run(
-    config: &ExperimentConfig,
+    config: &Experiment,
     run: u32,
     labels: Option<&DecisionLabels>,
     progress: &AtomicU64,
-) -> Vec<TrialRecord> {
-    run_blocks_run_until(config, run, labels, progress, &AtomicBool::new(false))
-        .expect("never stopped")
+) -> Result<Vec<TrialRecord>, WrongTask> {
+    let never = AtomicBool::new(false);
+    let records = run_blocks_run_until(config, run, labels, progress, &never)?;
+    Ok(records.unwrap_or_default()) // `never` is never set, so the records are all there
 }
 
-/// [`run_blocks_run`] that checks `stop` before each trial and gives up (`None`) once it is set,
-/// so an interrupt does not wait for the rest of a long run.
+/// [`run_blocks_run`] that checks `stop` before each trial and gives up (`Ok(None)`) once it is
+/// set, so an interrupt does not wait for the rest of a long run.
 pub fn run_blocks_run_until(
-    config: &ExperimentConfig,
+    config: &Experiment,
     run: u32,
     labels: Option<&DecisionLabels>,
     progress: &AtomicU64,
     stop: &AtomicBool,
-) -> Option<Vec<TrialRecord>> {
-    let start = BlocksRun::new(config, run)
-        .expect("run_blocks_run needs a blocks task")
-        .with_labels(labels);
-    run_trials(config, run, start, labels, progress, stop)
+) -> Result<Option<Vec<TrialRecord>>, WrongTask> {
+    let start = BlocksRun::new(config, run)?.with_labels(labels);
+    Ok(run_trials(config, run, start, labels, progress, stop))
 }
 
 /// [`run_blocks_run_until`] with a learner of the caller's own instead of `config.learner`: the
 /// public entry point for learners written outside this toolkit (any [`Learner`]). The run's
 /// generator, piles, limits and records are those `config` gives; `learner` should be untrained.
-/// Returns `None` if `config` is not a blocks task, or if `stop` was set.
+/// Returns `Ok(None)` if `stop` was set.
 pub fn run_blocks_run_with<L: Learner>(
-    config: &ExperimentConfig,
+    config: &Experiment,
     run: u32,
     labels: Option<&DecisionLabels>,
     learner: L,
     progress: &AtomicU64,
     stop: &AtomicBool,
-) -> Option<Vec<TrialRecord>> {
+) -> Result<Option<Vec<TrialRecord>>, WrongTask> {
     let start = BlocksRun::new(config, run)?.with_learner(learner);
-    run_trials(config, run, start, labels, progress, stop)
+    Ok(run_trials(config, run, start, labels, progress, stop))
 }
 
 /// The trials of one blocks run.
 fn run_trials<L: Learner>(
-    config: &ExperimentConfig,
+    config: &Experiment,
     run: u32,
     mut start: BlocksRun<L>,
     labels: Option<&DecisionLabels>,
@@ -428,11 +453,14 @@ fn run_trials<L: Learner>(
 
 /// Runs the given runs of a blocks experiment on a pool of `threads` threads; records in run order.
 pub fn run_blocks(
-    config: &ExperimentConfig,
+    config: &Experiment,
     runs: std::ops::Range<u32>,
     threads: usize,
     progress: &AtomicU64,
-) -> Vec<TrialRecord> {
+) -> Result<Vec<TrialRecord>, WrongTask> {
+    if !matches!(config.task, TaskConfig::Blocks { .. }) {
+        return Err(WrongTask::new("run_blocks", "blocks", &config.task));
+    }
     let labels = DecisionLabels::for_task(&config.task);
     runs_in_parallel(runs, threads, |run| {
         run_blocks_run(config, run, labels.as_ref(), progress)
@@ -441,31 +469,26 @@ pub fn run_blocks(
 
 /// [`run_blocks`] with learners of the caller's own: `make(run)` builds run `run`'s untrained
 /// learner; everything else (piles, limits, labels, records, run order) is as in [`run_blocks`].
-///
-/// # Panics
-/// If `config` is not a blocks task.
 pub fn run_blocks_with<L, F>(
-    config: &ExperimentConfig,
+    config: &Experiment,
     runs: std::ops::Range<u32>,
     threads: usize,
     make: F,
     progress: &AtomicU64,
-) -> Vec<TrialRecord>
+) -> Result<Vec<TrialRecord>, WrongTask>
 where
     L: Learner,
     F: Fn(u32) -> L + Sync,
 {
+    if !matches!(config.task, TaskConfig::Blocks { .. }) {
+        return Err(WrongTask::new("run_blocks_with", "blocks", &config.task));
+    }
     let labels = DecisionLabels::for_task(&config.task);
+    let never = AtomicBool::new(false);
     runs_in_parallel(runs, threads, |run| {
-        run_blocks_run_with(
-            config,
-            run,
-            labels.as_ref(),
-            make(run),
-            progress,
-            &AtomicBool::new(false),
-        )
-        .expect("run_blocks_with needs a blocks task")
+        let records =
+            run_blocks_run_with(config, run, labels.as_ref(), make(run), progress, &never)?;
+        Ok(records.unwrap_or_default()) // `never` is never set
     })
 }
 
@@ -481,11 +504,11 @@ pub fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, rayon::ThreadPoo
 fn runs_in_parallel<T: Send>(
     runs: std::ops::Range<u32>,
     threads: usize,
-    run: impl Fn(u32) -> Vec<T> + Sync,
-) -> Vec<T> {
+    run: impl Fn(u32) -> Result<Vec<T>, WrongTask> + Sync,
+) -> Result<Vec<T>, WrongTask> {
     thread_pool(threads).expect("a thread pool").install(|| {
-        let per_run: Vec<Vec<T>> = runs.into_par_iter().map(&run).collect();
-        per_run.into_iter().flatten().collect()
+        let per_run: Vec<Vec<T>> = runs.into_par_iter().map(&run).collect::<Result<_, _>>()?;
+        Ok(per_run.into_iter().flatten().collect())
     })
 }
 
@@ -506,20 +529,22 @@ pub struct ChainRecord {
 
 /// Runs one run of a chain experiment: one record per trial.
 pub fn run_chain_run(
-    config: &ExperimentConfig,
+    config: &Experiment,
     run: u32,
     progress: &AtomicU64,
-) -> Vec<ChainRecord> {
-    run_chain_run_until(config, run, progress, &AtomicBool::new(false)).expect("never stopped")
+) -> Result<Vec<ChainRecord>, WrongTask> {
+    let never = AtomicBool::new(false);
+    Ok(run_chain_run_until(config, run, progress, &never)?.unwrap_or_default())
 }
 
-/// [`run_chain_run`] that checks `stop` before each trial and gives up (`None`) once it is set.
+/// [`run_chain_run`] that checks `stop` before each trial and gives up (`Ok(None)`) once it is
+/// set.
 pub fn run_chain_run_until(
-    config: &ExperimentConfig,
+    config: &Experiment,
     run: u32,
     progress: &AtomicU64,
     stop: &AtomicBool,
-) -> Option<Vec<ChainRecord>> {
+) -> Result<Option<Vec<ChainRecord>>, WrongTask> {
     let TaskConfig::Chain {
         length,
         aliased,
@@ -527,10 +552,10 @@ pub fn run_chain_run_until(
         fixed_policy,
     } = config.task
     else {
-        panic!("run_chain_run needs a chain task");
+        return Err(WrongTask::new("run_chain_run", "chain", &config.task));
     };
     let LearnerConfig::PlainQ(params) = config.learner else {
-        panic!("the chain experiments use plain Q (checked in the config)");
+        unreachable!("ExperimentConfig::check gives a chain task only plain Q");
     };
     let limits = TrialLimits {
         n_quit: config.n_quit,
@@ -558,7 +583,7 @@ pub fn run_chain_run_until(
         .collect();
     for trial in 0..config.trials {
         if stop.load(Ordering::Relaxed) {
-            return None;
+            return Ok(None);
         }
         env.reset(&mut rng);
         learner.run_trial(&mut env, limits, &mut rng, &mut report);
@@ -577,15 +602,18 @@ pub fn run_chain_run_until(
         });
         progress.fetch_add(1, Ordering::Relaxed);
     }
-    Some(out)
+    Ok(Some(out))
 }
 
 /// Runs the given runs of a chain experiment on `threads` threads; records in run order.
 pub fn run_chain(
-    config: &ExperimentConfig,
+    config: &Experiment,
     runs: std::ops::Range<u32>,
     threads: usize,
     progress: &AtomicU64,
-) -> Vec<ChainRecord> {
+) -> Result<Vec<ChainRecord>, WrongTask> {
+    if !matches!(config.task, TaskConfig::Chain { .. }) {
+        return Err(WrongTask::new("run_chain", "chain", &config.task));
+    }
     runs_in_parallel(runs, threads, |run| run_chain_run(config, run, progress))
 }

@@ -196,7 +196,7 @@ fn from_toml_holds(what: &str, case: u64, text: &str) -> bool {
     let parsed = no_panic(what, case, text, || ExperimentConfig::from_toml(text));
     match parsed {
         Ok(config) => {
-            assert_eq!(config.check(), Ok(()), "{what} case {case}: {text:?}");
+            assert_eq!(config.validate(), Ok(()), "{what} case {case}: {text:?}");
             let back = no_panic(what, case, text, || config.to_toml());
             assert_eq!(
                 ExperimentConfig::from_toml(&back).as_ref(),
@@ -533,7 +533,7 @@ fn any_valid_config_runs_without_panics_or_non_finite_csv_values() {
         let config = random_valid_config(&mut rng);
         let toml = config.to_toml();
         assert_eq!(
-            config.check(),
+            config.validate(),
             Ok(()),
             "case {case}: the generator stays in range:\n{toml}"
         );
@@ -543,12 +543,14 @@ fn any_valid_config_runs_without_panics_or_non_finite_csv_values() {
             "case {case}: TOML round trip"
         );
         let progress = AtomicU64::new(0);
+        let config = config.check().expect("validated above");
         match config.task {
             TaskConfig::Blocks { .. } => {
                 blocks += 1;
                 let records = no_panic("run_blocks", case, &toml, || {
                     run_blocks(&config, 0..config.runs, 1, &progress)
-                });
+                })
+                .expect("a blocks task");
                 assert_eq!(
                     records.len(),
                     (config.runs * config.trials) as usize,
@@ -572,7 +574,8 @@ fn any_valid_config_runs_without_panics_or_non_finite_csv_values() {
                 chains += 1;
                 let records = no_panic("run_chain", case, &toml, || {
                     run_chain(&config, 0..config.runs, 1, &progress)
-                });
+                })
+                .expect("a chain task");
                 assert_eq!(
                     records.len(),
                     (config.runs * config.trials) as usize,
@@ -620,7 +623,7 @@ fn pile_generators_at_the_edges_of_their_checked_ranges_never_panic() {
         if let TaskConfig::Blocks { generator: g, .. } = &mut config.task {
             *g = generator;
         }
-        assert_eq!(config.check(), Ok(()), "{generator:?} is in range");
+        assert_eq!(config.validate(), Ok(()), "{generator:?} is in range");
         let mut rng = case_rng("generator-edges", case as u64);
         for _ in 0..20 {
             let scene = no_panic("generate", case as u64, &format!("{generator:?}"), || {
@@ -643,5 +646,5 @@ fn pile_generators_at_the_edges_of_their_checked_ranges_never_panic() {
             max_outliers: 5_001,
         };
     }
-    assert!(config.check().is_err());
+    assert!(config.validate().is_err());
 }

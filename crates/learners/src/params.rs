@@ -45,6 +45,50 @@ pub enum ParamError {
     K(f64),
 }
 
+impl ParamError {
+    /// The field's path within the learner's TOML table (`alpha`, `suppression.threshold`, …).
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::Gamma(_) => "gamma",
+            Self::Alpha(_) => "alpha",
+            Self::AlphaPrime { .. } => "alpha_prime",
+            Self::P(_) => "p",
+            Self::PPrime(_) => "p_prime",
+            Self::InitialValue(_) => "initial_value",
+            Self::Threshold(_) => "suppression.threshold",
+            Self::Fraction(_) => "suppression.fraction",
+            Self::K(_) => "k",
+        }
+    }
+
+    /// The value given.
+    pub fn value(&self) -> f64 {
+        match *self {
+            Self::Gamma(v)
+            | Self::Alpha(v)
+            | Self::P(v)
+            | Self::PPrime(v)
+            | Self::InitialValue(v)
+            | Self::Threshold(v)
+            | Self::Fraction(v)
+            | Self::K(v) => v,
+            Self::AlphaPrime { value, .. } => value,
+        }
+    }
+
+    /// What is allowed, as the message says it (e.g. `must be in [0, 1)`).
+    pub fn allowed(&self) -> String {
+        match self {
+            Self::Gamma(_) => "must be in [0, 1)".to_string(),
+            Self::Alpha(_) => "must be in (0, 1]".to_string(),
+            Self::AlphaPrime { alpha, .. } => format!("must be in [0, alpha] = [0, {alpha}]"),
+            Self::P(_) | Self::PPrime(_) | Self::Fraction(_) => "must be in [0, 1]".to_string(),
+            Self::InitialValue(_) => "must be finite".to_string(),
+            Self::Threshold(_) | Self::K(_) => "must be finite and >= 0".to_string(),
+        }
+    }
+}
+
 /// How ties among equal action values are broken.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -373,5 +417,42 @@ impl VarianceParams {
             return Err(ParamError::K(self.k));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The field, value and range as data say what the message says.
+    #[test]
+    fn param_errors_expose_field_value_and_range_as_in_their_message() {
+        let all = [
+            ParamError::Gamma(1.0),
+            ParamError::Alpha(0.0),
+            ParamError::AlphaPrime {
+                value: 0.9,
+                alpha: 0.5,
+            },
+            ParamError::P(1.5),
+            ParamError::PPrime(-0.1),
+            ParamError::InitialValue(f64::INFINITY),
+            ParamError::Threshold(-1.0),
+            ParamError::Fraction(2.0),
+            ParamError::K(f64::NAN),
+        ];
+        for e in all {
+            let text = e.to_string().replacen("suppression ", "suppression.", 1);
+            let expected = format!("{} = {}: {}", e.field(), e.value(), e.allowed());
+            assert_eq!(text, expected);
+        }
+        assert_eq!(
+            ParamError::AlphaPrime {
+                value: 0.9,
+                alpha: 0.5
+            }
+            .allowed(),
+            "must be in [0, alpha] = [0, 0.5]"
+        );
     }
 }

@@ -50,8 +50,9 @@ fn main() -> anyhow::Result<()> {
             c.runs = runs;
             c.trials = trials;
             c.learner = LearnerConfig::Lion(p);
-            c.check().expect("calibration configs are valid");
-            let recs = run_blocks(&c, 0..runs, threads, &AtomicU64::new(0));
+            let exp = c.clone().check().expect("calibration configs are valid");
+            let recs =
+                run_blocks(&exp, 0..runs, threads, &AtomicU64::new(0)).expect("a blocks task");
             let w = final_window(trials);
             let row = Row {
                 stage,

@@ -295,8 +295,8 @@ fn learn(
         perception: v.perception,
         goal_reward: 5000.0,
     };
-    c.check().expect("study configs are valid");
-    let recs = run_blocks(&c, 0..c.runs, threads, &AtomicU64::new(0));
+    let c = c.check().expect("study configs are valid");
+    let recs = run_blocks(&c, 0..c.runs, threads, &AtomicU64::new(0)).expect("a blocks task");
     measure(&recs, c.trials)
 }
 
@@ -396,6 +396,7 @@ fn learn_full_state(
         perception,
         goal_reward: 5000.0,
     };
+    let c = c.check().expect("study configs are valid");
     let LearnerConfig::Lion(lion) = base.learner else {
         unreachable!("the lion experiment runs the lion")
     };

@@ -2,13 +2,18 @@
 //! for a seed whatever the thread count, and a quick reproduction's report has all ten claim rows,
 //! with C4–C10 pooled over the seed folders when they are there and one seed's when not.
 
-use deictic_experiments::config::{named, named_experiments};
+use deictic_experiments::config::{named, named_experiments, Experiment, ExperimentConfig};
 use deictic_experiments::output::{chain_csv, trials_csv};
 use deictic_experiments::run::run_and_write;
 use deictic_experiments::runner::{run_blocks, run_chain};
 use deictic_report::analysis::{chain_final_values, chain_policy_instability};
 use deictic_report::report::report_dir;
 use std::sync::atomic::AtomicU64;
+
+/// `config` checked, for the runner.
+fn checked(config: &ExperimentConfig) -> Experiment {
+    config.clone().check().unwrap()
+}
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("deictic-test-{name}-{}", std::process::id()));
@@ -21,7 +26,7 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 fn c2_aberrational_maximum_on_the_aliased_chain_with_the_policy_held() {
     let mut c = named("chain-fixed").unwrap();
     c.runs = 20;
-    let recs = run_chain(&c, 0..c.runs, 2, &AtomicU64::new(0));
+    let recs = run_chain(&checked(&c), 0..c.runs, 2, &AtomicU64::new(0)).unwrap();
     let v = chain_final_values(&recs);
     // V_I(s'2,5) lies between V*(s2) = 2048 and V*(s5) = 4000 (Equation 13) ...
     assert!(v[2].low() >= 2048.0 && v[2].high() <= 4000.0, "{:?}", v[2]);
@@ -36,7 +41,7 @@ fn c2_aberrational_maximum_on_the_aliased_chain_with_the_policy_held() {
 fn c3_the_free_policy_at_s3_is_unstable() {
     let mut c = named("chain-free").unwrap();
     c.runs = 20;
-    let recs = run_chain(&c, 0..c.runs, 2, &AtomicU64::new(0));
+    let recs = run_chain(&checked(&c), 0..c.runs, 2, &AtomicU64::new(0)).unwrap();
     let (left, switches, ever) = chain_policy_instability(&recs, 3);
     assert!(ever.mean >= 0.5, "a_l greedy at s'3 in {:?} of runs", ever);
     assert!(switches.mean >= 2.0, "{switches:?}");
@@ -46,7 +51,13 @@ fn c3_the_free_policy_at_s3_is_unstable() {
     if let deictic_experiments::config::TaskConfig::Chain { aliased, .. } = &mut transparent.task {
         *aliased = false;
     }
-    let recs = run_chain(&transparent, 0..transparent.runs, 2, &AtomicU64::new(0));
+    let recs = run_chain(
+        &checked(&transparent),
+        0..transparent.runs,
+        2,
+        &AtomicU64::new(0),
+    )
+    .unwrap();
     let (left, _, _) = chain_policy_instability(&recs, 3);
     assert!(left.mean < 0.01, "{left:?}");
 }
@@ -57,13 +68,15 @@ fn the_same_seed_gives_the_same_bytes_for_any_thread_count() {
         let mut c = named(name).unwrap();
         c.runs = 6;
         c.trials = 40;
-        let one = trials_csv(&run_blocks(&c, 0..c.runs, 1, &AtomicU64::new(0)));
-        let two = trials_csv(&run_blocks(&c, 0..c.runs, 2, &AtomicU64::new(0)));
-        let again = trials_csv(&run_blocks(&c, 0..c.runs, 3, &AtomicU64::new(0)));
+        let one = trials_csv(&run_blocks(&checked(&c), 0..c.runs, 1, &AtomicU64::new(0)).unwrap());
+        let two = trials_csv(&run_blocks(&checked(&c), 0..c.runs, 2, &AtomicU64::new(0)).unwrap());
+        let again =
+            trials_csv(&run_blocks(&checked(&c), 0..c.runs, 3, &AtomicU64::new(0)).unwrap());
         assert_eq!(one, two, "{name}");
         assert_eq!(one, again, "{name}");
         c.seed += 1;
-        let other = trials_csv(&run_blocks(&c, 0..c.runs, 2, &AtomicU64::new(0)));
+        let other =
+            trials_csv(&run_blocks(&checked(&c), 0..c.runs, 2, &AtomicU64::new(0)).unwrap());
         assert_ne!(
             one, other,
             "{name}: a different seed gives different trials"
@@ -73,8 +86,8 @@ fn the_same_seed_gives_the_same_bytes_for_any_thread_count() {
     c.runs = 5;
     c.trials = 50;
     assert_eq!(
-        chain_csv(&run_chain(&c, 0..5, 1, &AtomicU64::new(0))),
-        chain_csv(&run_chain(&c, 0..5, 2, &AtomicU64::new(0)))
+        chain_csv(&run_chain(&checked(&c), 0..5, 1, &AtomicU64::new(0)).unwrap()),
+        chain_csv(&run_chain(&checked(&c), 0..5, 2, &AtomicU64::new(0)).unwrap())
     );
 }
 
@@ -84,7 +97,7 @@ fn a_quick_reproduction_reports_all_ten_claims() {
     for mut c in named_experiments() {
         c.runs = 4;
         c.trials = if c.name.starts_with("chain") { 300 } else { 60 };
-        run_and_write(&c, &dir.join(&c.name), 2).unwrap();
+        run_and_write(&checked(&c), &dir.join(&c.name), 2).unwrap();
     }
     // Without seed folders: the claims rest on the one seed, and the report says so.
     report_dir(&dir).unwrap();
@@ -107,7 +120,7 @@ fn a_quick_reproduction_reports_all_ten_claims() {
             c.trials = 60;
             c.seed = seed;
             let out = dir.join(format!("seed-{seed}")).join(name);
-            run_and_write(&c, &out, 2).unwrap();
+            run_and_write(&checked(&c), &out, 2).unwrap();
         }
     }
     let written = report_dir(&dir).unwrap();

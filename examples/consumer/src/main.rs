@@ -100,7 +100,7 @@ impl Learner for OvertQ {
 fn main() {
     let mut config = named("lion").expect("lion is a named experiment");
     config.runs = 40;
-    config.check().expect("a valid config");
+    let config = config.check().expect("a valid config"); // the runner takes checked configs only
     let progress = AtomicU64::new(0);
     let ours = run_blocks_with(
         &config,
@@ -113,8 +113,9 @@ fn main() {
             p: 0.9,
         },
         &progress,
-    );
-    let lion = run_blocks(&config, 0..config.runs, 2, &progress);
+    )
+    .expect("a blocks task");
+    let lion = run_blocks(&config, 0..config.runs, 2, &progress).expect("a blocks task");
     let w = final_window(config.trials);
     let failure = |recs: &[_]| window_estimate(recs, w.clone(), None, |r| (!r.solved) as u8 as f64);
     let (a, b) = (failure(&ours), failure(&lion));

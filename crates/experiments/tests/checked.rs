@@ -1,0 +1,90 @@
+//! The runner takes only checked configs (`Experiment`), so bad input stops at
+//! `ExperimentConfig::check` with an error naming the field; and every public runner function
+//! given an experiment of the other task kind returns `WrongTask` instead of panicking.
+
+use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskConfig};
+use deictic_experiments::run::{run_and_write_with, RunOptions};
+use deictic_experiments::runner::{
+    run_blocks, run_blocks_run, run_blocks_run_until, run_blocks_run_with, run_blocks_with,
+    run_chain, run_chain_run, run_chain_run_until, BlocksRun, WrongTask,
+};
+use deictic_learners::RandomAgent;
+use std::sync::atomic::{AtomicBool, AtomicU64};
+
+/// One way to spoil a good config.
+type Spoil = Box<dyn Fn(&mut ExperimentConfig)>;
+
+#[test]
+fn bad_configs_are_refused_by_check_naming_the_field() {
+    let cases: Vec<(&str, Spoil)> = vec![
+        ("runs = 0", Box::new(|c| c.runs = 0)),
+        ("trials = 0", Box::new(|c| c.trials = 0)),
+        ("n_quit = 0", Box::new(|c| c.n_quit = 0)),
+        (
+            "learner.alpha = -1",
+            Box::new(|c| {
+                if let LearnerConfig::Lion(p) = &mut c.learner {
+                    p.alpha = -1.0;
+                }
+            }),
+        ),
+        (
+            "task.goal_reward",
+            Box::new(|c| {
+                if let TaskConfig::Blocks { goal_reward, .. } = &mut c.task {
+                    *goal_reward = f64::NAN;
+                }
+            }),
+        ),
+    ];
+    for (field, spoil) in cases {
+        let mut c = named("lion").unwrap();
+        spoil(&mut c);
+        let e = c.check().expect_err(field).to_string();
+        assert!(e.starts_with(field), "{field}: {e}");
+    }
+}
+
+#[test]
+fn runner_functions_given_the_other_task_kind_return_an_error() {
+    let progress = AtomicU64::new(0);
+    let stop = AtomicBool::new(false);
+    let shrink = |name: &str| {
+        let mut c = named(name).unwrap();
+        c.runs = 1;
+        c.trials = 2;
+        c.check().unwrap()
+    };
+    let (chain, blocks) = (shrink("chain-free"), shrink("lion"));
+    let blocks_wanted = |e: WrongTask| {
+        assert_eq!((e.wanted, e.got), ("blocks", "chain"), "{e}");
+        assert!(e.to_string().starts_with("task.kind: "), "{e}");
+    };
+    blocks_wanted(BlocksRun::new(&chain, 0).err().unwrap());
+    blocks_wanted(run_blocks(&chain, 0..1, 1, &progress).unwrap_err());
+    blocks_wanted(run_blocks_run(&chain, 0, None, &progress).unwrap_err());
+    blocks_wanted(run_blocks_run_until(&chain, 0, None, &progress, &stop).unwrap_err());
+    let random = |_| RandomAgent;
+    blocks_wanted(run_blocks_with(&chain, 0..1, 1, random, &progress).unwrap_err());
+    blocks_wanted(run_blocks_run_with(&chain, 0, None, RandomAgent, &progress, &stop).unwrap_err());
+    let chain_wanted = |e: WrongTask| assert_eq!((e.wanted, e.got), ("chain", "blocks"), "{e}");
+    chain_wanted(run_chain(&blocks, 0..1, 1, &progress).unwrap_err());
+    chain_wanted(run_chain_run(&blocks, 0, &progress).unwrap_err());
+    chain_wanted(run_chain_run_until(&blocks, 0, &progress, &stop).unwrap_err());
+    // Each kind through its own functions, and both through the result-folder runner.
+    assert_eq!(run_blocks(&blocks, 0..1, 1, &progress).unwrap().len(), 2);
+    assert_eq!(run_chain(&chain, 0..1, 1, &progress).unwrap().len(), 2);
+    for exp in [&blocks, &chain] {
+        let out = std::env::temp_dir().join(format!(
+            "deictic-checked-{}-{}",
+            exp.name,
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&out);
+        let manifest = run_and_write_with(exp, &out, RunOptions::default())
+            .unwrap()
+            .unwrap();
+        assert_eq!(manifest.config, *exp.config());
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+}
