@@ -1,0 +1,81 @@
+"""Keyword arguments of the environments and of `deictic.run`, turned into the dotted TOML paths of
+the experiment config (docs/model.md, README "Your own experiment"), so the Rust side checks them
+exactly as `deictic run` checks a config file."""
+
+from __future__ import annotations
+
+from typing import Any
+
+#: Keyword arguments of `deictic/Blocks-v0` that set the task, with their TOML paths.
+BLOCKS_TASK_KWARGS = {
+    "generator": "task.generator",
+    "perception": "task.perception",
+    "goal_reward": "task.goal_reward",
+    "n_quit": "n_quit",
+    "max_actions": "max_actions",
+}
+
+#: Keyword arguments of `deictic/Chain-v0` that set the task, with their TOML paths.
+CHAIN_TASK_KWARGS = {
+    "length": "task.length",
+    "aliased": "task.aliased",
+    "goal_reward": "task.goal_reward",
+    "n_quit": "n_quit",
+    "max_actions": "max_actions",
+}
+
+
+def check_config_source(config: Any) -> str | None:
+    """`config` as the Rust side takes it: None, or a string (a named experiment, a TOML file's
+    path or TOML text); a `pathlib.Path` is accepted too."""
+    if config is None:
+        return None
+    if hasattr(config, "__fspath__"):
+        return str(config.__fspath__())
+    if isinstance(config, str):
+        return config
+    raise ValueError(
+        f"config = {config!r}: must be None, a named experiment (deictic.experiments()), "
+        "a TOML file's path or TOML text"
+    )
+
+
+def overrides(kwargs: dict[str, Any], table: dict[str, str], n_blocks: Any = None) -> dict:
+    """The TOML-path overrides of the task keyword arguments `kwargs` (None values are left out).
+    `n_blocks` is a shorthand for `generator={"n_blocks": ...}` keeping the generator's kind."""
+    out: dict[str, Any] = {}
+    for name, value in kwargs.items():
+        if value is None:
+            continue
+        path = table[name]
+        if name == "generator":
+            if not isinstance(value, dict):
+                raise ValueError(
+                    f"generator = {value!r}: must be a dict like the [task.generator] table, "
+                    "e.g. {'kind': 'class-uniform', 'n_blocks': 4}; kinds: class-uniform, "
+                    "unbiased, outliers"
+                )
+            if "kind" not in value:
+                # Fields of the config's own generator kind, changed one by one.
+                for key, v in value.items():
+                    out[f"{path}.{key}"] = v
+                continue
+        if name == "perception" and not isinstance(value, dict):
+            raise ValueError(
+                f"perception = {value!r}: must be a dict like the [task.perception] table, "
+                "e.g. {'start': 'table'}"
+            )
+        out[path] = value
+    if n_blocks is not None:
+        if "task.generator" in out:
+            raise ValueError("n_blocks: give it inside generator={...}, not both")
+        out["task.generator.n_blocks"] = n_blocks
+    return out
+
+
+def unknown(kwargs: dict[str, Any], allowed: list[str], where: str) -> None:
+    """Raises ValueError naming the first unknown keyword argument and the allowed ones."""
+    for name in kwargs:
+        raise ValueError(
+            f"{where}: unknown keyword argument {name!r}; allowed: {', '.join(sorted(allowed))}"
+        )

@@ -1,0 +1,129 @@
+//! Experiment configs from Python: a named experiment, a TOML file or TOML text, with keyword
+//! overrides merged into the TOML table and checked by `ExperimentConfig::from_toml`, so a bad
+//! value raises `ValueError` with the same field, value and allowed range as `deictic run`.
+
+use deictic_experiments::config::{named, named_experiments, ConfigError, ExperimentConfig};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+/// A Python value as a TOML value; `path` names it in the error.
+fn to_toml(value: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
+    if value.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(value.extract()?));
+    }
+    if value.is_instance_of::<PyInt>() {
+        return value.extract::<i64>().map(toml::Value::Integer).map_err(|_| {
+            PyValueError::new_err(format!(
+                "{path} = {value}: must fit in a signed 64-bit integer"
+            ))
+        });
+    }
+    if value.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(value.extract()?));
+    }
+    if value.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(value.extract()?));
+    }
+    if let Ok(dict) = value.downcast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (k, v) in dict.iter() {
+            let key: String = k.extract().map_err(|_| {
+                PyValueError::new_err(format!("{path}: keys must be strings, found {k}"))
+            })?;
+            let sub = format!("{path}.{key}");
+            table.insert(key, to_toml(&v, &sub)?);
+        }
+        return Ok(toml::Value::Table(table));
+    }
+    if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = value.extract()?;
+        return items
+            .iter()
+            .enumerate()
+            .map(|(i, v)| to_toml(v, &format!("{path}[{i}]")))
+            .collect::<PyResult<Vec<_>>>()
+            .map(toml::Value::Array);
+    }
+    Err(PyValueError::new_err(format!(
+        "{path} = {value}: must be a bool, int, float, str or dict, found {}",
+        value.get_type().name()?
+    )))
+}
+
+/// The names of the named experiments, comma-separated.
+fn known_names() -> String {
+    named_experiments()
+        .iter()
+        .map(|c| c.name.clone())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A config error as Python's `ValueError`, with the message `deictic run` prints (the field's
+/// TOML path, e.g. `task.generator.n_blocks`, its value and what is allowed).
+pub fn value_error(e: ConfigError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The base config named by `source`: a named experiment, a TOML file's path, or TOML text (any
+/// text with a newline or an `=`).
+pub fn base_config(source: &str) -> PyResult<ExperimentConfig> {
+    if let Ok(c) = named(source) {
+        return Ok(c);
+    }
+    let path = std::path::Path::new(source);
+    if !source.contains('\n') && path.is_file() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| PyValueError::new_err(format!("config {source}: {e}")))?;
+        return ExperimentConfig::from_toml(&text)
+            .map_err(|e| PyValueError::new_err(format!("config {source}: {e}")));
+    }
+    if source.contains('\n') || source.contains('=') {
+        return ExperimentConfig::from_toml(source).map_err(value_error);
+    }
+    Err(PyValueError::new_err(format!(
+        "config = {source:?}: must be a named experiment ({}), a TOML file's path or TOML text",
+        known_names()
+    )))
+}
+
+/// `base` with the entries of `overrides` merged in: each key is a dotted TOML path
+/// (`task.generator`, `n_quit`, ...); a table value replaces the table at that path when
+/// `replace` lists the path, and is merged key by key otherwise. The result is checked.
+pub fn with_overrides(
+    base: &ExperimentConfig,
+    overrides: &Bound<'_, PyDict>,
+    replace: &[&str],
+) -> PyResult<ExperimentConfig> {
+    let mut doc: toml::Table = toml::from_str(&base.to_toml()).expect("a checked config reparses");
+    for (k, v) in overrides.iter() {
+        if v.is_none() {
+            continue;
+        }
+        let key: String = k.extract()?;
+        let value = to_toml(&v, &key)?;
+        let mut parts: Vec<&str> = key.split('.').collect();
+        let last = parts.pop().expect("split gives one part at least");
+        let mut table = &mut doc;
+        for p in parts {
+            table = table
+                .entry(p)
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .ok_or_else(|| PyValueError::new_err(format!("{key}: {p} is not a table")))?;
+        }
+        match (table.get_mut(last), value) {
+            (Some(toml::Value::Table(old)), toml::Value::Table(new))
+                if !replace.contains(&key.as_str()) =>
+            {
+                old.extend(new);
+            }
+            (_, value) => {
+                table.insert(last.to_string(), value);
+            }
+        }
+    }
+    let text = toml::to_string(&doc).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    ExperimentConfig::from_toml(&text).map_err(value_error)
+}
