@@ -125,5 +125,11 @@ pub fn with_overrides(
         }
     }
     let text = toml::to_string(&doc).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    ExperimentConfig::from_toml(&text).map_err(value_error)
+    // The message's first line names the field; the rest would quote the generated TOML text,
+    // which the caller never wrote.
+    ExperimentConfig::from_toml(&text).map_err(|e| {
+        let message = e.to_string();
+        let first = message.split("\nTOML parse error").next().unwrap_or(&message);
+        PyValueError::new_err(first.to_string())
+    })
 }

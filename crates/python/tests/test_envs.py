@@ -1,0 +1,273 @@
+"""The Gymnasium environments: Gymnasium's checker for every environment and observation mode,
+seeded resets against the Rust runner's piles, the trial rules (terminated at the goal, truncated
+after n_quit overt actions, perceptual actions not counted), the observation modes, rendering and
+bad keyword arguments."""
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import deictic
+from deictic import _deictic
+
+MODES = [("deictic/Blocks-v0", m) for m in ("bits", "aspects", "full")] + [
+    ("deictic/Chain-v0", m) for m in ("internal", "full")
+]
+
+
+@pytest.mark.parametrize("env_id,obs_mode", MODES)
+def test_gymnasium_env_checker_passes_without_warnings(env_id, obs_mode):
+    env = gym.make(env_id, obs_mode=obs_mode, render_mode="ansi")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+    obs, _ = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    for _ in range(50):
+        obs, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+
+
+def test_outlier_piles_fit_the_full_observation():
+    env = deictic.BlocksEnv("lion-outliers", obs_mode="full")
+    assert env.observation_space["pile"].shape == (24, 24)
+    for seed in range(20):
+        obs, info = env.reset(seed=seed)
+        assert env.observation_space.contains(obs)
+        stacks = info["pile"].split(" ")
+        assert (obs["pile"] > 0).sum() == sum(len(s) for s in stacks)
+
+
+def test_seeded_resets_give_the_runners_piles_in_order():
+    env = gym.make("deictic/Blocks-v0")
+    for run in range(4):
+        expected = _deictic.runner_piles("lion", run, 25)
+        got = []
+        for trial in range(25):
+            if trial == 0:
+                _, info = env.reset(seed=1991, options={"run": run})
+            else:
+                _, info = env.reset()
+            got.append((info["pile"], info["class"], env.unwrapped.optimal_steps()))
+        assert got == expected
+        assert len({p for p, _, _ in got}) > 10, "the piles differ from trial to trial"
+    # Another seed gives other piles; the same seed and run the same again.
+    _, a = env.reset(seed=1992, options={"run": 0})
+    _, b = env.reset(seed=1992, options={"run": 0})
+    assert a["pile"] == b["pile"]
+    assert [a["pile"]] + [env.reset()[1]["pile"] for _ in range(9)] != [
+        p for p, _, _ in _deictic.runner_piles("lion", 0, 10)
+    ]
+
+
+def test_the_first_trial_is_the_runners_first_trial_for_every_run():
+    # The runner's records (lion learner included): trial 0 of each run has the class and
+    # optimal steps of the env's first pile for that run.
+    records = deictic.run("lion", runs=6, trials=1, seed=77)
+    env = deictic.BlocksEnv()
+    for run in range(6):
+        _, info = env.reset(seed=77, options={"run": run})
+        assert info["class"] == records["class"][run]
+        assert env.optimal_steps() == records["optimal_steps"][run]
+
+
+def test_the_run_kwarg_and_the_run_option_agree():
+    a = deictic.BlocksEnv(run=5)
+    b = deictic.BlocksEnv()
+    assert a.reset(seed=9)[1]["pile"] == b.reset(seed=9, options={"run": 5})[1]["pile"]
+    assert [a.reset()[1]["pile"] for _ in range(5)] == [b.reset()[1]["pile"] for _ in range(5)]
+
+
+def easy_env(**kwargs):
+    """An env reset on a pile whose green block is clear (class easy)."""
+    env = deictic.BlocksEnv(**kwargs)
+    for seed in range(200):
+        _, info = env.reset(seed=seed)
+        if info["class"] == 0:
+            return env, info
+    raise AssertionError("no easy pile in 200 seeds")
+
+
+def test_terminated_when_the_green_block_is_grasped_even_on_the_last_allowed_step():
+    env, info = easy_env(n_quit=2)
+    obs, reward, terminated, truncated, info = env.step(3)  # action-to-green
+    assert (reward, terminated, truncated, info["overt"], info["overt_steps"]) == (
+        0.0, False, False, True, 1,
+    )
+    assert decode(obs)["action_color"] == 2
+    obs, reward, terminated, truncated, info = env.step(0)  # grasp
+    assert (reward, terminated, truncated, info["overt_steps"]) == (5000.0, True, False, 2)
+    assert decode(obs)["object_in_hand"] == 1
+    assert env.pile().endswith("hand:g")
+
+
+def decode(obs):
+    return deictic.decode_aspects(int(sum(int(b) << i for i, b in enumerate(obs))))
+
+
+def test_truncated_after_n_quit_overt_actions_and_perceptual_actions_do_not_count():
+    env, _ = easy_env(n_quit=3, max_actions=100)
+    for k in range(20):
+        _, reward, terminated, truncated, info = env.step(8 + k % 6)
+        assert (reward, terminated, truncated, info["overt"]) == (0.0, False, False, False)
+        assert info["overt_steps"] == 0 and info["actions"] == k + 1
+    for k in range(3):
+        _, reward, terminated, truncated, info = env.step(5)  # action-to-table: never the goal
+        assert (reward, terminated, info["overt"], info["overt_steps"]) == (0.0, False, True, k + 1)
+        assert truncated == (k == 2)
+
+
+def test_truncated_at_max_actions_counting_perceptual_ones():
+    env, _ = easy_env(n_quit=3, max_actions=5)
+    flags = [env.step(10)[2:4] for _ in range(5)]
+    assert flags == [(False, False)] * 4 + [(False, True)]
+
+
+def test_the_chain_terminates_at_g_and_truncates_at_n_quit():
+    env = gym.make("deictic/Chain-v0", obs_mode="full")
+    obs, _ = env.reset(seed=0)
+    assert obs == 0
+    seen = []
+    for k in range(7):
+        obs, reward, terminated, truncated, _ = env.step(1)
+        seen.append((obs, reward, terminated, truncated))
+    assert seen == [(k, 0.0, False, False) for k in range(1, 7)] + [(7, 5000.0, True, False)]
+    internal = deictic.ChainEnv()
+    internal.reset()
+    assert [internal.step(1)[0] for _ in range(7)] == [1, 2, 3, 4, 2, 6, 7]  # s5 seen as s'2,5
+    short = deictic.ChainEnv(n_quit=3, max_actions=3)
+    short.reset()
+    assert [short.step(0)[2:4] for _ in range(3)] == [(False, False)] * 2 + [(False, True)]
+    assert deictic.ChainEnv(aliased=False).reset()[0] == 0
+
+
+def test_observation_modes_describe_the_same_state():
+    bits = deictic.BlocksEnv(obs_mode="bits")
+    aspects = deictic.BlocksEnv(obs_mode="aspects")
+    full = deictic.BlocksEnv(obs_mode="full")
+    rng = np.random.default_rng(0)
+    for env in (bits, aspects, full):
+        env.reset(seed=11)
+    for _ in range(300):
+        a = int(rng.integers(14))
+        ob, ra, ta, tra, ia = bits.step(a)
+        oa, rb, tb, trb, ib = aspects.step(a)
+        of, rc, tc, trc, ic = full.step(a)
+        assert decode(ob) == oa
+        assert ra == rb == rc and ta == tb == tc and tra == trb == trc
+        assert (ia["action_mask"] == ib["action_mask"]).all()
+        # The full state: the pile grid matches the pile notation; the hand its color.
+        pile = full.pile()
+        stacks = [s for s in pile.split(" ") if not s.startswith("hand:")]
+        for i, s in enumerate(stacks):
+            assert "".join(".rgb"[c] for c in of["pile"][i][: len(s)]) == s
+        assert of["hand"] == ("rgb".index(pile[-1]) + 1 if "hand:" in pile else 0)
+        # The action marker on a block in a stack: its color there is the aspect's color.
+        kind, h = of["action_marker"]
+        if kind >= 2:
+            assert oa["action_color"] == of["pile"][kind - 2][h]
+        elif kind == 0:
+            assert oa["action_is_block"] == 0
+        if ta or tra:
+            for env in (bits, aspects, full):
+                env.reset()
+
+
+def test_the_action_mask_marks_the_actions_that_change_something():
+    env = deictic.BlocksEnv()
+    rng = np.random.default_rng(1)
+    obs, info = env.reset(seed=5)
+    for _ in range(400):
+        mask = info["action_mask"]
+        a = int(rng.integers(14))
+        before = (env.pile(), info["internal_state"], env.unwrapped._core.full()[2:])
+        obs, _, terminated, truncated, info = env.step(a)
+        after = (env.pile(), info["internal_state"], env.unwrapped._core.full()[2:])
+        if not mask[a]:
+            assert before == after, (a, before)
+        if mask[a] and a in (0, 1):
+            assert before[0] != after[0]
+        if terminated or truncated:
+            obs, info = env.reset()
+    assert deictic.OVERT_MASK.tolist() == [1] * 8 + [0] * 6
+    assert deictic.ACTION_NAMES[0] == "grasp" and len(deictic.ACTION_NAMES) == 14
+
+
+def test_ansi_render_draws_the_pile_with_its_markers():
+    env = gym.make("deictic/Blocks-v0", render_mode="ansi")
+    _, info = env.reset(seed=1991)
+    text = env.render()
+    assert info["pile"] == "grrr"
+    assert text.startswith("hand: (empty)\nr+*\nr\nr\ng\n==== table\n")
+    env.unwrapped.step(5)  # action-to-table
+    assert "==== table+" in env.render()
+    chain = gym.make("deictic/Chain-v0", render_mode="ansi")
+    chain.reset()
+    chain.step(1)
+    assert chain.render().startswith("s0 [s1] s2 s3 s4 s5 s6 g\n")
+    assert gym.make("deictic/Blocks-v0").unwrapped.render_mode is None
+
+
+def test_task_keyword_arguments_reach_the_task():
+    env = deictic.BlocksEnv(n_blocks=6, goal_reward=10.0)
+    _, info = env.reset(seed=1)
+    assert sum(len(s) for s in info["pile"].split(" ")) == 6
+    assert 'goal_reward = 10.0' in env.config_toml
+    table = deictic.BlocksEnv(perception={"start": "table"}, obs_mode="aspects")
+    obs, _ = table.reset(seed=1)
+    assert obs["action_is_block"] == 0 and obs["attention_is_block"] == 0
+    unbiased = deictic.BlocksEnv(generator={"kind": "unbiased", "n_blocks": 3})
+    assert 'kind = "unbiased"' in unbiased.config_toml
+    assert "\nn_quit = 40\n" in deictic.BlocksEnv("lion-nquit40").config_toml
+
+
+BAD = [
+    (dict(n_blocks=0), ["task.generator.n_blocks", "1..=10000"]),
+    (dict(n_quit=0), ["n_quit = 0", "1..=1000000"]),
+    (dict(max_actions=2), ["max_actions = 2", "n_quit"]),
+    (dict(goal_reward=-1.0), ["task.goal_reward"]),
+    (dict(goal_reward="x"), ["task.goal_reward", "expected f64"]),
+    (dict(perception={"scan_order": "zigzag"}), ["task.perception.scan_order", "left-to-right-top-down"]),
+    (dict(perception={"bogus": 1}), ["task.perception.bogus", "held_in_scene"]),
+    (dict(perception="table"), ["perception", "dict"]),
+    (dict(generator={"kind": "foo"}), ["task.generator.kind", "class-uniform"]),
+    (dict(generator=4), ["generator", "dict"]),
+    (dict(obs_mode="pixels"), ["obs_mode", "'bits'", "'aspects'", "'full'"]),
+    (dict(render_mode="human"), ["render_mode", "'ansi'"]),
+    (dict(run=-1), ["run = -1"]),
+    (dict(config="nope"), ["config", "lion-outliers"]),
+    (dict(config="chain-fixed"), ["config", "blocks task"]),
+    (dict(colour="red"), ["colour", "allowed", "n_quit"]),
+    (dict(n_blocks=2**70), ["task.generator.n_blocks"]),
+]
+
+
+@pytest.mark.filterwarnings("ignore:.*render_mode='human'")
+@pytest.mark.parametrize("kwargs,words", BAD)
+def test_bad_keyword_arguments_raise_value_error_naming_them(kwargs, words):
+    with pytest.raises(ValueError) as e:
+        gym.make("deictic/Blocks-v0", **kwargs)
+    for w in words:
+        assert w in str(e.value), (w, str(e.value))
+    assert "TOML parse error" not in str(e.value)
+
+
+def test_bad_chain_arguments_and_actions_raise_value_error():
+    with pytest.raises(ValueError, match="task.length = 3: must be in 6..=255"):
+        deictic.ChainEnv(length=3)
+    with pytest.raises(ValueError, match="obs_mode = 'bits'"):
+        deictic.ChainEnv(obs_mode="bits")
+    env = deictic.BlocksEnv()
+    env.reset(seed=0)
+    for bad in (14, -1, 2.5, "grasp", True, np.array([1, 2])):
+        with pytest.raises(ValueError, match="action"):
+            env.step(bad)
+    with pytest.raises(ValueError, match="reset options: unknown keyword argument 'runs'"):
+        env.reset(options={"runs": 1})
+    with pytest.raises(ValueError, match=r"action = 2: must be an integer in 0..2"):
+        deictic.ChainEnv().step(2)

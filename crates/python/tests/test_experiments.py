@@ -1,0 +1,108 @@
+"""`deictic.run` against the `deictic` binary's trials.csv, and `deictic.consistency` against the
+counts docs/model.md (section 8a) gives."""
+
+import csv
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import deictic
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+
+
+def deictic_binary():
+    """The `deictic` binary: $DEICTIC_BIN, else one the workspace built."""
+    if os.environ.get("DEICTIC_BIN"):
+        return os.environ["DEICTIC_BIN"]
+    for profile in ("release", "debug"):
+        path = ROOT / "target" / profile / "deictic"
+        if path.is_file():
+            return str(path)
+    return None
+
+
+@pytest.mark.skipif(deictic_binary() is None, reason="no deictic binary built (set DEICTIC_BIN)")
+def test_run_gives_the_records_of_deictic_run(tmp_path):
+    subprocess.run(
+        [deictic_binary(), "run", "lion", "--runs", "3", "--trials", "40", "--seed", "5",
+         "--out", str(tmp_path / "lion"), "--quiet"],
+        check=True,
+    )
+    with open(tmp_path / "lion" / "trials.csv") as f:
+        rows = list(csv.DictReader(f))
+    records = deictic.run("lion", runs=3, trials=40, seed=5, threads=2)
+    assert len(rows) == 120 and len(records["run"]) == 120
+    for name in rows[0]:
+        assert records[name].tolist() == [int(r[name]) for r in rows], name
+
+
+def test_run_columns_and_thread_count_independence():
+    a = deictic.run("lion", runs=4, trials=30, threads=1)
+    b = deictic.run("lion", runs=4, trials=30, threads=3)
+    assert a["config"] == b["config"]
+    for name, column in a.items():
+        if name != "config":
+            assert (column == b[name]).all(), name
+    assert a["run"].tolist() == [r for r in range(4) for _ in range(30)]
+    assert a["solved"].dtype == np.bool_ and a["steps"].dtype == np.dtype("<u4")
+    assert ((a["steps"] <= 30) & (a["steps"] >= a["optimal_steps"] * a["solved"])).all()
+    assert "runs = 4" in a["config"] and "trials = 30" in a["config"]
+    q = deictic.run("plain-q", runs=1, trials=5, overrides={"learner.alpha": 0.25})
+    assert "alpha = 0.25" in q["config"]
+
+
+def test_run_of_a_chain_experiment_and_a_toml_text():
+    toml = deictic.config_toml("chain-fixed").replace("trials = 2000", "trials = 50")
+    r = deictic.run(toml, runs=2)
+    assert r["values"].shape == (100, 7) and r["greedy"].shape == (100, 7)
+    assert (r["greedy"] == 1).all(), "the policy is held at a_r"
+    # V_I of s6 approaches R(g) = 5000 from below.
+    assert 0 < r["values"][-1, 6] <= 5000
+
+
+def test_run_refuses_bad_input_with_value_error():
+    for kwargs, message in [
+        (dict(runs=0), "runs = 0: must be in 1..=1000000"),
+        (dict(trials=2.5), "trials = 2.5: must be an integer"),
+        (dict(threads=0), "threads = 0"),
+        (dict(overrides={"learner.alpha": 2}), r"learner.alpha = 2: must be in \(0, 1\]"),
+        (dict(overrides={"learner.beta": 2}), "learner.beta"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            deictic.run("lion", **kwargs)
+    with pytest.raises(ValueError, match="known|named experiment"):
+        deictic.run("lion-typo")
+
+
+def test_consistency_of_the_blocks_task_gives_the_documented_counts():
+    a = deictic.consistency("blocks")
+    assert (a["n_internal"], a["n_consistent"]) == (960, 542)
+    assert (a["n_decisions"], a["n_consistent_decisions"]) == (7680, 4098)
+    assert len(a["world_states"]) == 1582 and a["n_unrepresentable"] == 268
+    assert a["internal"]["n_pairs"].sum() == 7910
+    assert a["action_names"][0] == "grasp" and len(a["action_names"]) == 8
+    table = deictic.consistency("blocks", perception={"start": "table"})
+    assert table["n_consistent"] == 542, "both start bindings reach the same states"
+
+
+def test_consistency_of_the_aliased_chain():
+    a = deictic.consistency("chain")
+    assert a["n_unrepresentable"] == 2
+    lost = [w for w, ok in zip(a["world_states"], a["representable"]) if not ok]
+    assert lost == ["s2", "s5"]
+    d = a["decisions"]
+    at_25 = d["state"] == 2
+    assert d["q_min"][at_25].tolist() == pytest.approx([1310.72, 2048.0])
+    assert d["q_max"][at_25].tolist() == pytest.approx([2560.0, 4000.0])
+    assert not d["consistent"][at_25].any() and d["consistent"][~at_25].all()
+    assert deictic.consistency("chain-transparent")["n_consistent"] == 7
+    with pytest.raises(ValueError, match='task = "maze"'):
+        deictic.consistency("maze")
+    with pytest.raises(ValueError, match="n_blocks = 7"):
+        deictic.consistency("blocks", n_blocks=7)
+    with pytest.raises(ValueError, match="task.perception.scan_order"):
+        deictic.consistency("blocks", perception={"scan_order": "zigzag"})
