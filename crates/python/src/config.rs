@@ -13,11 +13,14 @@ fn to_toml(value: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
         return Ok(toml::Value::Boolean(value.extract()?));
     }
     if value.is_instance_of::<PyInt>() {
-        return value.extract::<i64>().map(toml::Value::Integer).map_err(|_| {
-            PyValueError::new_err(format!(
-                "{path} = {value}: must fit in a signed 64-bit integer"
-            ))
-        });
+        return value
+            .extract::<i64>()
+            .map(toml::Value::Integer)
+            .map_err(|_| {
+                PyValueError::new_err(format!(
+                    "{path} = {value}: must fit in a signed 64-bit integer"
+                ))
+            });
     }
     if value.is_instance_of::<PyFloat>() {
         return Ok(toml::Value::Float(value.extract()?));
@@ -129,7 +132,10 @@ pub fn with_overrides(
     // which the caller never wrote.
     ExperimentConfig::from_toml(&text).map_err(|e| {
         let message = e.to_string();
-        let first = message.split("\nTOML parse error").next().unwrap_or(&message);
+        let first = message
+            .split("\nTOML parse error")
+            .next()
+            .unwrap_or(&message);
         PyValueError::new_err(first.to_string())
     })
 }

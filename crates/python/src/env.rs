@@ -107,10 +107,7 @@ impl BlocksCore {
 
     /// Executes internal action `action` (checked: `< 14`).
     pub fn step(&mut self, action: u8) -> Step {
-        let fb = self
-            .run
-            .env
-            .act(InternalAction(action), &mut self.run.rng);
+        let fb = self.run.env.act(InternalAction(action), &mut self.run.rng);
         let overt = (action as usize) < BLOCKS_OVERT;
         self.overt_steps += overt as u32;
         self.actions += 1;

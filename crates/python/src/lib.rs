@@ -12,7 +12,7 @@ use crate::env::{
     draw, marker_place, notation, write_bits, BlocksCore, ChainCore, Core, Step, BITS,
 };
 use deictic_experiments::config::{ExperimentConfig, TaskConfig};
-use deictic_experiments::records::TRIAL_HEADER;
+use deictic_experiments::records::{TrialRecord, TRIAL_HEADER};
 use deictic_experiments::runner::{
     optimal_steps as runner_optimal_steps, run_blocks, run_chain, BlocksRun,
 };
@@ -471,6 +471,12 @@ fn runner_piles(
         .collect())
 }
 
+/// One column of records: `(name, NumPy dtype, shape, little-endian bytes)`.
+type Column<B> = (String, String, Vec<usize>, B);
+
+/// A field of a trial record.
+type Field = fn(&TrialRecord) -> u32;
+
 /// Little-endian bytes of a column of u32.
 fn column_u32(values: impl Iterator<Item = u32>) -> Vec<u8> {
     values.flat_map(u32::to_le_bytes).collect()
@@ -485,7 +491,7 @@ fn run_experiment<'py>(
     config: &str,
     overrides: &Bound<'py, PyDict>,
     threads: Option<usize>,
-) -> PyResult<(String, Vec<(String, String, Vec<usize>, Bound<'py, PyBytes>)>)> {
+) -> PyResult<(String, Vec<Column<Bound<'py, PyBytes>>>)> {
     let config = with_overrides(&base_config(config)?, overrides, &["task.generator"])?;
     let threads = match threads {
         Some(0) => {
@@ -497,13 +503,13 @@ fn run_experiment<'py>(
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let progress = AtomicU64::new(0);
-    let mut cols: Vec<(String, String, Vec<usize>, Vec<u8>)> = Vec::new();
+    let mut cols: Vec<Column<Vec<u8>>> = Vec::new();
     match config.task {
         TaskConfig::Blocks { .. } => {
             let records =
                 py.allow_threads(|| run_blocks(&config, 0..config.runs, threads, &progress));
             let n = records.len();
-            let heads: [(&str, fn(&deictic_experiments::records::TrialRecord) -> u32); 7] = [
+            let heads: [(&str, Field); 7] = [
                 ("run", |r| r.run),
                 ("trial", |r| r.trial),
                 ("class", |r| r.class as u32),
@@ -525,7 +531,7 @@ fn run_experiment<'py>(
                 cols.push((name.into(), dtype.into(), vec![n], bytes));
             }
             // The counts by class, in TRIAL_HEADER's order (columns 7..27).
-            let arrays: [fn(&deictic_experiments::records::TrialRecord) -> [u32; 4]; 5] = [
+            let arrays: [fn(&TrialRecord) -> [u32; 4]; 5] = [
                 |r| r.updates,
                 |r| r.overestimates,
                 |r| r.suppressions,
