@@ -106,3 +106,20 @@ def test_consistency_of_the_aliased_chain():
         deictic.consistency("blocks", n_blocks=7)
     with pytest.raises(ValueError, match="task.perception.scan_order"):
         deictic.consistency("blocks", perception={"scan_order": "zigzag"})
+
+
+def test_run_and_consistency_release_the_gil():
+    import threading
+
+    for work in (
+        lambda: deictic.run("lion", runs=2, trials=20000, threads=1),
+        lambda: [deictic.consistency("blocks", n_blocks=5) for _ in range(2)],
+    ):
+        thread = threading.Thread(target=work)
+        count = 0
+        thread.start()
+        while thread.is_alive():
+            count += 1
+        thread.join()
+        # Holding the GIL, the call would leave this loop a handful of turns at most.
+        assert count > 10_000, count

@@ -173,7 +173,7 @@ class _DeicticEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() without render_mode; make the env with render_mode='ansi'")
             return None
-        overt, actions = self._core.counts()
+        overt, _ = self._core.counts()
         return self._core.render() + f"internal state {self._state}, overt steps {overt}\n"
 
     def pile(self) -> str:
