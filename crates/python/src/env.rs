@@ -74,7 +74,9 @@ pub enum Core {
 impl BlocksCore {
     /// The environment of a checked blocks config, at the start of run 0 (before any reset).
     pub fn new(config: ExperimentConfig) -> Option<Self> {
-        let run = BlocksRun::new(&config, 0)?.with_learner(());
+        let run = BlocksRun::new(&config.clone().check().ok()?, 0)
+            .ok()?
+            .with_learner(());
         let TaskConfig::Blocks { generator, .. } = config.task else {
             return None;
         };
@@ -94,6 +96,9 @@ impl BlocksCore {
         if let Some((seed, run)) = seed {
             let mut config = self.config.clone();
             config.seed = seed;
+            let config = config
+                .check()
+                .expect("a checked config with a seed of at most MAX_SEED (checked by the caller)");
             self.run = BlocksRun::new(&config, run)
                 .expect("a blocks config")
                 .with_learner(());
@@ -322,5 +327,5 @@ pub fn marker_place(scene: &Scene, object: Object) -> [u16; 2] {
 
 /// The drawing of `deictic show` (the one place that names the view module).
 pub fn draw(scene: &Scene, bindings: &Bindings) -> String {
-    deictic_experiments::view::draw_scene(scene, bindings)
+    deictic_perception::view::draw_scene(scene, bindings)
 }

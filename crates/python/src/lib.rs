@@ -121,8 +121,9 @@ impl Env {
     /// Starts a trial; with `seed`, as run `run` of master seed `seed` (see the Python docs).
     /// Returns the internal state.
     #[pyo3(signature = (seed=None, run=0))]
-    fn reset(&mut self, seed: Option<u64>, run: u32) -> u32 {
-        self.core.reset(seed.map(|s| (s, run)))
+    fn reset(&mut self, seed: Option<u64>, run: u32) -> PyResult<u32> {
+        let seed = seed.map(check_seed).transpose()?;
+        Ok(self.core.reset(seed.map(|s| (s, run))))
     }
 
     /// Executes an internal action: `(state, reward, terminated, truncated, overt)`.
@@ -363,6 +364,9 @@ impl VecEnv {
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.cores.len();
         if let Some(s) = &seeds {
+            for &seed in s {
+                check_seed(seed)?;
+            }
             if s.len() != n {
                 return Err(PyValueError::new_err(format!(
                     "seed: a list of {} seeds for {n} environments; give one seed or {n}",
@@ -459,10 +463,13 @@ fn runner_piles(
 ) -> PyResult<Vec<(String, u8, u32)>> {
     let mut config = base_config(config)?;
     if let Some(seed) = seed {
-        config.seed = seed;
+        config.seed = check_seed(seed)?;
     }
+    let config = config
+        .check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let mut start = BlocksRun::new(&config, run)
-        .ok_or_else(|| PyValueError::new_err("config: runner_piles needs a blocks task"))?;
+        .map_err(|_| PyValueError::new_err("config: runner_piles needs a blocks task"))?;
     Ok((0..trials)
         .map(|_| {
             let (class, optimal) = start.next_trial();
@@ -492,7 +499,9 @@ fn run_experiment<'py>(
     overrides: &Bound<'py, PyDict>,
     threads: Option<usize>,
 ) -> PyResult<(String, Vec<Column<Bound<'py, PyBytes>>>)> {
-    let config = with_overrides(&base_config(config)?, overrides, &["task.generator"])?;
+    let config = with_overrides(&base_config(config)?, overrides, &["task.generator"])?
+        .check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let threads = match threads {
         Some(0) => {
             return Err(PyValueError::new_err(
@@ -506,8 +515,9 @@ fn run_experiment<'py>(
     let mut cols: Vec<Column<Vec<u8>>> = Vec::new();
     match config.task {
         TaskConfig::Blocks { .. } => {
-            let records =
-                py.allow_threads(|| run_blocks(&config, 0..config.runs, threads, &progress));
+            let records = py
+                .allow_threads(|| run_blocks(&config, 0..config.runs, threads, &progress))
+                .expect("a blocks task");
             let n = records.len();
             let heads: [(&str, Field); 7] = [
                 ("run", |r| r.run),
@@ -551,8 +561,9 @@ fn run_experiment<'py>(
             }
         }
         TaskConfig::Chain { length, .. } => {
-            let records =
-                py.allow_threads(|| run_chain(&config, 0..config.runs, threads, &progress));
+            let records = py
+                .allow_threads(|| run_chain(&config, 0..config.runs, threads, &progress))
+                .expect("a chain task");
             let n = records.len();
             let l = length as usize;
             cols.push((
@@ -767,4 +778,16 @@ fn _deictic(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(config_toml, m)?)?;
     m.add_function(wrap_pyfunction!(action_names, m)?)?;
     Ok(())
+}
+
+/// A master seed as the configs allow it (at most `MAX_SEED` = 2^63 − 1, so that it is written to
+/// TOML as an integer), or a `ValueError` naming the field.
+fn check_seed(seed: u64) -> PyResult<u64> {
+    if seed > deictic_experiments::config::MAX_SEED {
+        return Err(PyValueError::new_err(format!(
+            "seed = {seed}: must be at most {} (2^63 - 1)",
+            deictic_experiments::config::MAX_SEED
+        )));
+    }
+    Ok(seed)
 }
