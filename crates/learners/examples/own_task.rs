@@ -18,28 +18,31 @@ use deictic_perception::{
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
+// The items are `pub(crate)` so that the property test of this user's system
+// (`tests/own_task_consistency.rs`, which includes this file as a module) can use them.
+
 /// Cells 0..JUNCTION are corridor; the doors are at cell JUNCTION; EXIT is the goal.
-const JUNCTION: u8 = 3;
-const EXIT: u8 = JUNCTION + 1;
-const GOAL_REWARD: f64 = 5000.0;
+pub(crate) const JUNCTION: u8 = 3;
+pub(crate) const EXIT: u8 = JUNCTION + 1;
+pub(crate) const GOAL_REWARD: f64 = 5000.0;
 
 /// A door (and the side the sign's arrow points to).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum Door {
+pub(crate) enum Door {
     Left,
     Right,
 }
 
 /// A world state: where the agent is, and which door is the way out (drawn at each reset).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-struct Hall {
-    cell: u8,
-    exit: Door,
+pub(crate) struct Hall {
+    pub(crate) cell: u8,
+    pub(crate) exit: Door,
 }
 
 /// The physical actions. `Open` in the corridor does nothing; the wrong door leads back to cell 0.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum Move {
+pub(crate) enum Move {
     Forward,
     Open(Door),
     Wait,
@@ -47,9 +50,9 @@ enum Move {
 
 /// The world: deterministic, so `step` ignores the generator.
 #[derive(Clone, Copy, Debug)]
-struct Corridor;
+pub(crate) struct Corridor;
 
-fn next(s: Hall, a: Move) -> Hall {
+pub(crate) fn next(s: Hall, a: Move) -> Hall {
     match a {
         Move::Forward if s.cell < JUNCTION => Hall {
             cell: s.cell + 1,
@@ -123,23 +126,25 @@ impl FiniteMdp for Corridor {
 
 /// Where the agent looks: the configuration `c` of its sensory-motor system.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum Gaze {
+pub(crate) enum Gaze {
     Ahead,
     Sign,
 }
 
-/// The agent's perception: it always senses its cell; looking ahead it sees two identical doors,
-/// looking at the sign it sees the arrow (if `readable`; a blank sign otherwise).
+/// The agent's perception: it senses the bits `cell_mask` of its cell number (all of them, 7, in
+/// this example; `tests/own_task_consistency.rs` blurs it); looking ahead it sees two identical
+/// doors, looking at the sign it sees the arrow (if `readable`; a blank sign otherwise).
 /// Internal actions: 0 forward, 1 open left, 2 open right (overt); 3 look ahead, 4 look at the
 /// sign (perceptual, paper Section 2.3).
 #[derive(Clone, Copy, Debug)]
-struct Eyes {
-    readable: bool,
+pub(crate) struct Eyes {
+    pub(crate) readable: bool,
+    pub(crate) cell_mask: u8,
 }
 
 impl Eyes {
     /// What an internal state of [`Eyes::perceive`] shows, in words.
-    fn describe(&self, s: InternalState) -> String {
+    pub(crate) fn describe(&self, s: InternalState) -> String {
         let sees = match (s.0 & 8 != 0, s.0 & 16 != 0) {
             (false, _) => "two alike doors ahead",
             (true, _) if !self.readable => "a blank sign",
@@ -174,7 +179,8 @@ impl SensoryMotor<Hall> for Eyes {
     /// Bits 0–2: the cell; bit 3: looking at the sign; bit 4: the arrow points right.
     fn perceive(&self, s: &Hall, c: &Gaze) -> InternalState {
         let arrow = *c == Gaze::Sign && self.readable && s.exit == Door::Right;
-        InternalState(u32::from(s.cell) | u32::from(*c == Gaze::Sign) << 3 | u32::from(arrow) << 4)
+        let cell = u32::from(s.cell & self.cell_mask);
+        InternalState(cell | u32::from(*c == Gaze::Sign) << 3 | u32::from(arrow) << 4)
     }
     fn configure(&self, _s: &Hall, a: InternalAction, c: &Gaze) -> Gaze {
         match a.0 {
@@ -198,7 +204,11 @@ impl SensoryMotor<Hall> for Eyes {
 
 fn main() {
     let gamma = 0.95;
-    for eyes in [Eyes { readable: true }, Eyes { readable: false }] {
+    for readable in [true, false] {
+        let eyes = Eyes {
+            readable,
+            cell_mask: 7,
+        };
         let env = Embodied::new(
             Corridor,
             eyes,
@@ -264,7 +274,11 @@ fn learn<L: Learner>(new: impl Fn(usize, usize) -> L) -> f64 {
     let mut report = TrialReport::default();
     let mut total = 0u64;
     for _ in 0..20 {
-        let mut env = Embodied::new(Corridor, Eyes { readable: true }, Corridor.reset(&mut rng));
+        let eyes = Eyes {
+            readable: true,
+            cell_mask: 7,
+        };
+        let mut env = Embodied::new(Corridor, eyes, Corridor.reset(&mut rng));
         let mut learner = new(env.n_overt(), env.n_perceptual());
         for trial in 0..300 {
             env.reset(&mut rng);
