@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
 # One shard of a deictic experiment per Slurm array task; a dependent job merges them.
 #
-#   EXPERIMENT=lion SHARDS=20 sbatch --array=0-19 docs/cluster/slurm-array.sh
-#   sbatch --dependency=afterok:<array job id> --export=ALL,EXPERIMENT=lion,SHARDS=20 \
-#          docs/cluster/slurm-merge.sh
+#   jid=$(EXPERIMENT=lion SHARDS=20 sbatch --parsable --array=0-19 docs/cluster/slurm-array.sh)
+#   EXPERIMENT=lion SHARDS=20 sbatch --dependency=afterok:$jid docs/cluster/slurm-merge.sh
 #
+# (from the repository's root on a shared filesystem: the paths below are relative to it.)
 # Each task runs the runs r with r % SHARDS == SLURM_ARRAY_TASK_ID into shards/NAME/I. A task that
-# is preempted or killed can simply be requeued: it resumes from the runs it already saved.
+# is preempted or killed can simply be requeued: it resumes from the runs it already saved, and its
+# log (slurm-JOB_TASK.out) keeps what each attempt wrote.
 #SBATCH --job-name=deictic-shard
 #SBATCH --cpus-per-task=2
 #SBATCH --mem=2G
 #SBATCH --time=01:00:00
 #SBATCH --requeue
+#SBATCH --open-mode=append
 set -euo pipefail
 : "${EXPERIMENT:?set EXPERIMENT to a name from 'deictic list' or a config file}"
 : "${SHARDS:?set SHARDS to the number of array tasks}"
@@ -20,5 +22,6 @@ DEICTIC="${DEICTIC:-target/release/deictic}"
 NAME="$(basename "$EXPERIMENT" .toml)"
 OUT="${OUT:-shards}/$NAME/$SLURM_ARRAY_TASK_ID"
 mkdir -p "$(dirname "$OUT")"
+# shellcheck disable=SC2086 # EXTRA_ARGS is split into words on purpose
 "$DEICTIC" run "$EXPERIMENT" --shard "$SLURM_ARRAY_TASK_ID/$SHARDS" \
   --threads "${SLURM_CPUS_PER_TASK:-1}" --quiet --out "$OUT" ${EXTRA_ARGS:-}
