@@ -42,7 +42,7 @@ cd "$REPO"
 export PATH="$PATH:/usr/sbin:/sbin"
 START=$SECONDS
 CHECKS=()
-say() { printf 'slurm-test: %s\n' "$*"; }
+say() { printf 'slurm-test [%3d s]: %s\n' "$((SECONDS - START))" "$*"; }
 ok() { CHECKS+=("ok   $*"); say "ok: $*"; }
 fail() { CHECKS+=("FAIL $*"); say "FAIL: $*" >&2; exit 1; }
 
@@ -182,8 +182,6 @@ SwitchType=switch/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 SchedulerType=sched/builtin
-# A merge whose array failed is cancelled instead of pending forever.
-SchedulerParameters=kill_invalid_depend
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
@@ -330,13 +328,15 @@ phase() {
   if ((requeue)); then requeue_one "$jid"; fi
   deadline=$((SECONDS + TIMEOUT))
   while [ -n "$(squeue -h -j "$jid,$mjid" -o %i 2>/dev/null)" ]; do
+    # A failed array task leaves the merge pending for ever (DependencyNeverSatisfied): stop there.
+    [ "$(squeue -h -j "$mjid" -o %r 2>/dev/null)" = DependencyNeverSatisfied ] && break
     ((SECONDS < deadline)) || fail "$name: jobs $jid and $mjid not done after $TIMEOUT s"
     sleep 0.5
   done
   records="$(scontrol -o show job "$jid")"
   lines="$(grep -c "JobState=COMPLETED .*ExitCode=0:0" <<<"$records" || true)"
   ((lines == SHARDS)) || fail "$name: $lines of $SHARDS array tasks completed with exit code 0:
-$(grep -o 'JobId=[^ ]*\|ArrayTaskId=[^ ]*\|JobState=[^ ]*\|ExitCode=[^ ]*' <<<"$records" | paste -sd' ')"
+$(sed -E 's/.* ArrayTaskId=([^ ]*) .* JobState=([^ ]*) .* ExitCode=([^ ]*) .*/task \1 \2 exit \3/' <<<"$records" | paste -sd';')"
   scontrol -o show job "$mjid" | grep -q "JobState=COMPLETED .*ExitCode=0:0" \
     || fail "$name: merge job $mjid did not complete: $(scontrol -o show job "$mjid" | grep -o 'JobState=[^ ]*\|Reason=[^ ]*' | paste -sd' ')"
   ok "$name: $SHARDS array tasks and the merge job completed with exit code 0"

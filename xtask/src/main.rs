@@ -34,6 +34,12 @@ const TASKS: &[(&str, &str)] = &[
         "check",
         "cargo fmt --check, cargo clippy -D warnings, cargo test --workspace",
     ),
+    (
+        "slurm-test [--runs N] [--trials N] [--shards K]",
+        "the cluster path on a one-node Slurm started in a temporary folder (as root; installs \
+         slurm and munge with apt-get when missing): docs/cluster.md's sbatch lines, a requeue \
+         mid-run, merged files byte-identical to an unsharded run (docs/cluster/slurm-test.sh)",
+    ),
 ];
 
 /// The experiments of the paper, in report order.
@@ -217,6 +223,20 @@ fn options(
     Ok(out)
 }
 
+/// `slurm-test`: runs `docs/cluster/slurm-test.sh` with the given options (checked here first, so
+/// a typo is refused with exit code 2 before anything is installed or started).
+fn slurm_test(args: &[String]) -> Result<()> {
+    options(args, &["--runs", "--trials", "--shards"], &[])?;
+    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("docs")
+        .join("cluster")
+        .join("slurm-test.sh");
+    let mut cmd = Command::new("bash");
+    cmd.arg(script).args(args);
+    run(cmd)
+}
+
 /// `reproduce-figures`: each experiment into `DIR/NAME`, then those of claims C4–C10 at the
 /// other master seeds into `DIR/seed-S/NAME` (see [`jobs`]), then `deictic report DIR`. Without `--force`, `deictic run` resumes
 /// an experiment whose runs are partly saved and leaves a complete one alone, so an interrupted
@@ -356,6 +376,7 @@ fn task() -> Result<()> {
         Some("reproduce-figures") => reproduce(&args[1..]),
         Some("calibrate-figure3") => calibrate::figure3(&args[1..]),
         Some("check") => check(),
+        Some("slurm-test") => slurm_test(&args[1..]),
         Some(task @ ("calibrate" | "identify")) => {
             let mut cmd = cargo();
             cmd.args([
