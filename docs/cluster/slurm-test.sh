@@ -157,6 +157,7 @@ ok "munged answers on its own socket"
 # --- slurm.conf for one node, this host, on random ports ---
 NODE="$(hostname -s)"
 PORT=$((20000 + RANDOM % 20000))
+CRED_EXPIRE=5
 cat >"$SLURM_CONF" <<EOF
 # One-node Slurm for docs/cluster/slurm-test.sh: no systemd, no cgroups, no accounting.
 ClusterName=deictictest
@@ -165,7 +166,8 @@ SlurmctldPort=$PORT
 SlurmdPort=$((PORT + 1))
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$SOCKET
+# cred_expire: how long a requeued job waits before it starts again (120 s by default).
+AuthInfo=socket=$SOCKET,cred_expire=$CRED_EXPIRE
 SlurmUser=root
 SlurmdUser=root
 StateSaveLocation=$T/state
@@ -252,8 +254,8 @@ stopped() {
 # Name, inode and mtime of each saved run of shard folder $1.
 chunk_stats() { (cd "$1/runs" && find . -maxdepth 1 -name 'run-*.csv' -printf '%f %i %T@\n' | sort); }
 
-# Pauses one array task of job $1 once it has saved some but not all of its runs, requeues it, and
-# makes it eligible at once (Slurm otherwise delays a requeued job by about two minutes).
+# Pauses one array task of job $1 once it has saved some but not all of its runs, and requeues it.
+# Slurm starts it again after cred_expire seconds (CRED_EXPIRE in slurm.conf).
 requeue_one() {
   local jid=$1 deadline=$((SECONDS + TIMEOUT)) i dir pid n want chunks finished
   shopt -s nullglob
@@ -282,14 +284,6 @@ requeue_one() {
       REQUEUED=$i
       say "task ${jid}_$i paused (pid $pid) with $n of its $want runs saved; scontrol requeue ${jid}_$i"
       scontrol requeue "${jid}_$i" || fail "scontrol requeue ${jid}_$i"
-      for ((n = 0; ; n++)); do
-        if [ "$(squeue -h -j "${jid}_$i" -o %T 2>/dev/null)" = PENDING ] \
-          && scontrol update JobId="${jid}_$i" StartTime=now 2>/dev/null; then
-          break
-        fi
-        ((n < 100)) || fail "requeued task ${jid}_$i did not come back to PENDING"
-        sleep 0.2
-      done
       shopt -u nullglob
       return 0
     done
