@@ -12,6 +12,7 @@
 #   2. lion with EXTRA_ARGS="--runs 100K --trials 200", where one array task is paused (SIGSTOP) once it
 #      has saved some of its runs and then requeued with `scontrol requeue`; the task must run again and
 #      finish its shard while leaving the runs saved before the requeue untouched (same inode and mtime).
+#      (slurm.conf says JobRequeue=0, so only a job that asks for --requeue can be requeued.)
 # Every daemon it started is stopped by process id on exit, and the temporary folder is removed
 # (kept if SLURM_TEST_KEEP=1). DEICTIC names a deictic binary to use instead of building one.
 set -euo pipefail
@@ -184,10 +185,15 @@ SwitchType=switch/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 SchedulerType=sched/builtin
+# Look at pending jobs every second, not every minute: a requeued task is eligible again after
+# cred_expire, with no event to wake the scheduler.
+SchedulerParameters=sched_interval=1
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
 ReturnToService=2
+# Batch jobs are not requeueable unless they ask (slurm-array.sh does, with --requeue).
+JobRequeue=0
 KillWait=2
 MinJobAge=600
 # The scripts ask for 2 CPUs and up to 4G; the node says it has them whatever this machine has.
@@ -247,7 +253,7 @@ task_pid() {
 # Whether process $1 is stopped.
 stopped() {
   local line
-  while read -r line; do [[ $line == State:*T* ]] && return 0; done <"/proc/$1/status" 2>/dev/null
+  while read -r line; do [[ $line == State:*T* ]] && return 0; done 2>/dev/null <"/proc/$1/status"
   return 1
 }
 
@@ -283,7 +289,7 @@ requeue_one() {
       chunk_stats "$dir" >"$T/requeued-before"
       REQUEUED=$i
       say "task ${jid}_$i paused (pid $pid) with $n of its $want runs saved; scontrol requeue ${jid}_$i"
-      scontrol requeue "${jid}_$i" || fail "scontrol requeue ${jid}_$i"
+      scontrol requeue "${jid}_$i" || fail "scontrol requeue ${jid}_$i refused (does slurm-array.sh ask for --requeue?)"
       shopt -u nullglob
       return 0
     done
@@ -352,15 +358,14 @@ check_resume() {
   local jid=$1 i=$REQUEUED dir record before after log rewritten
   dir="$WORK/shards/lion/$i"
   record="$(scontrol -o show job "${jid}_$i")"
-  [[ $record == *" Restarts=1 "* ]] || fail "requeue: task ${jid}_$i was not restarted once: $(grep -o 'Restarts=[^ ]*' <<<"$record")"
+  [[ $record == *" Requeue=1 Restarts=1 "* ]] || fail "requeue: task ${jid}_$i was not restarted once: $(grep -o 'Requeue=[^ ]* Restarts=[^ ]*' <<<"$record")"
   log="$WORK/slurm-${jid}_$i.out"
-  if ! grep -q "DUE TO JOB REQUEUE" "$log" || ! grep -q "shard $i/$SHARDS saved" "$log"; then
-    fail "requeue: $log does not show the requeue and then the shard saved"
-  fi
+  awk -v saved="shard $i/$SHARDS saved" '/DUE TO JOB REQUEUE/ { r = 1 } r && index($0, saved) { ok = 1 }
+    END { exit !ok }' "$log" || fail "requeue: $log does not show the requeue and then the shard saved"
   chunk_stats "$dir" >"$T/requeued-after"
   before=$(wc -l <"$T/requeued-before")
   after=$(wc -l <"$T/requeued-after")
-  ((after == $(shard_runs "$i") && before < after)) || fail "requeue: shard $i has $after runs saved (had $before)"
+  ((after == $(shard_runs "$i") && before >= 1 && before < after)) || fail "requeue: shard $i has $after runs saved (had $before)"
   rewritten="$(comm -23 "$T/requeued-before" "$T/requeued-after")"
   [ -z "$rewritten" ] || fail "requeue: runs saved before the requeue were written again: $(head -3 <<<"$rewritten" | paste -sd' ')"
   ok "requeue: task ${jid}_$i restarted once; it kept the $before runs saved before the requeue (same inode and mtime) and saved the other $((after - before))"

@@ -2,6 +2,7 @@
 //! lists its tasks. It calls cargo through `$CARGO` and the `deictic` program through `cargo run`,
 //! so it needs nothing but the Rust toolchain. A program it runs that fails makes it fail with
 //! that program's exit code (2 for bad input), so scripts can tell bad input from a failure.
+//! `slurm-test` is the exception: it runs a bash script that needs root and apt-get.
 
 mod calibrate;
 
