@@ -120,7 +120,7 @@ missing=()
 command -v slurmctld >/dev/null || missing+=(slurmctld)
 command -v slurmd >/dev/null || missing+=(slurmd)
 command -v sbatch >/dev/null || missing+=(slurm-client)
-{ command -v munged && command -v mungekey; } >/dev/null || missing+=(munge)
+command -v munged >/dev/null || missing+=(munge)
 if ((${#missing[@]})); then
   say "installing ${missing[*]} with apt-get"
   export DEBIAN_FRONTEND=noninteractive
@@ -144,7 +144,11 @@ mkdir -m 700 "$T/munge-key"
 chmod 755 "$T/munge"
 KEY="$T/munge-key/munge.key"
 SOCKET="$T/munge/munged.socket"
-mungekey --create --keyfile="$KEY" 2>"$T/log/mungekey.out" || fail "mungekey --create"
+if command -v mungekey >/dev/null; then
+  mungekey --create --keyfile="$KEY" 2>"$T/log/mungekey.out" || fail "mungekey --create"
+else # munge before 0.5.14
+  (umask 077 && dd if=/dev/urandom of="$KEY" bs=1024 count=1 2>/dev/null) || fail "no munge key"
+fi
 munged -F --force --socket="$SOCKET" --key-file="$KEY" --pid-file="$T/munge/munged.pid" \
   --log-file="$T/log/munged.log" --seed-file="$T/munge/munged.seed" >"$T/log/munged.out" 2>&1 &
 DAEMONS+=("munged $!")
@@ -205,7 +209,7 @@ EOF
 slurmctld -D -f "$SLURM_CONF" >"$T/log/slurmctld.out" 2>&1 &
 CTLD_PID=$!
 DAEMONS+=("slurmctld $CTLD_PID")
-slurmd -D -f "$SLURM_CONF" >"$T/log/slurmd.out" 2>&1 &
+slurmd -D -N "$NODE" -f "$SLURM_CONF" >"$T/log/slurmd.out" 2>&1 &
 DAEMONS+=("slurmd $!")
 for ((i = 0; ; i++)); do
   state="$(sinfo -h -n "$NODE" -o %T 2>/dev/null || true)"
