@@ -160,7 +160,8 @@ done
 ok "munged answers on its own socket"
 
 # --- slurm.conf for one node, this host, on random ports ---
-NODE="$(hostname -s)"
+NODE="$(uname -n)"
+NODE="${NODE%%.*}" # the short host name
 PORT=$((20000 + RANDOM % 20000))
 CRED_EXPIRE=5
 cat >"$SLURM_CONF" <<EOF
