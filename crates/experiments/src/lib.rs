@@ -16,3 +16,8 @@ pub mod output;
 pub mod records;
 pub mod run;
 pub mod runner;
+
+/// The code blocks of this crate's README.md, compiled and run as doctests so that they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

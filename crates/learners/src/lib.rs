@@ -68,3 +68,8 @@ pub trait Learner {
     /// The learner's action-value table, if it has one.
     fn table(&self) -> Option<&QTable>;
 }
+
+/// The code blocks of this crate's README.md, compiled and run as doctests so that they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

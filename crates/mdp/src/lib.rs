@@ -13,3 +13,8 @@ pub use chain::{Chain, ChainAction, ChainState};
 pub use solve::{solve_bfs, value_iteration, Solution, SolveError};
 pub use trial::{TrialClock, TrialEnd};
 pub use world::{FiniteMdp, World};
+
+/// The code blocks of this crate's README.md, compiled and run as doctests so that they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

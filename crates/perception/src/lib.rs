@@ -31,3 +31,8 @@ pub use internal::{InternalAction, InternalState, SensoryMotor};
 pub use plan::{
     green_task_lower_bound, green_task_plan, optimal_plan, optimal_plan_astar, Plan, PlanError,
 };
+
+/// The code blocks of this crate's README.md, compiled and run as doctests so that they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -8,3 +8,8 @@ pub mod analysis;
 pub mod plots;
 pub mod report;
 pub mod seeds;
+
+/// The code blocks of this crate's README.md, compiled and run as doctests so that they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
