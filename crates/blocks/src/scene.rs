@@ -93,6 +93,11 @@ impl DifficultyClass {
         self as usize
     }
 
+    /// The class of index `index` (the inverse of [`DifficultyClass::index`]); `None` above 3.
+    pub fn from_index(index: usize) -> Option<Self> {
+        Self::ALL.get(index).copied()
+    }
+
     /// A short lowercase name: `easy`, `intermediate`, `difficult`, `most_difficult`.
     pub fn name(self) -> &'static str {
         match self {

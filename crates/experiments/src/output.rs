@@ -486,7 +486,7 @@ mod tests {
             .map(|i| TrialRecord {
                 run: i,
                 trial: 1000 * i,
-                class: (i % 4) as u8,
+                class: deictic_blocks::DifficultyClass::ALL[i as usize % 4],
                 steps: 30 - i,
                 solved: i % 2 == 0,
                 optimal_steps: 9,

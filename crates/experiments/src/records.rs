@@ -2,6 +2,7 @@
 //! 95 % CI per trial, overall and by difficulty class). These rows are what the CSV files hold,
 //! what the figures are drawn from, and what the claims of the report are checked against.
 
+use deictic_blocks::DifficultyClass;
 use serde::{Deserialize, Serialize};
 
 /// Names of the four difficulty classes, easiest first, as used in column names and figures.
@@ -14,8 +15,10 @@ pub struct TrialRecord {
     pub run: u32,
     /// Trial index within the run (0-based).
     pub trial: u32,
-    /// Difficulty class of the instance (0 easy … 3 most difficult; blocks above green at the start).
-    pub class: u8,
+    /// Difficulty class of the instance (blocks above green at the start), written as its index
+    /// 0 (easy) … 3 (most difficult).
+    #[serde(with = "class_index")]
+    pub class: DifficultyClass,
     /// Overt actions taken.
     pub steps: u32,
     /// Whether the goal was reached within n_quit.
@@ -83,13 +86,29 @@ pub const TRIAL_HEADER: [&str; 27] = [
     "inconsistent_most_difficult",
 ];
 
+/// A difficulty class (de)serialized as its index, as in `trials.csv`.
+mod class_index {
+    use deictic_blocks::DifficultyClass;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(class: &DifficultyClass, s: S) -> Result<S::Ok, S::Error> {
+        (class.index() as u8).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DifficultyClass, D::Error> {
+        let index = u8::deserialize(d)?;
+        DifficultyClass::from_index(index.into())
+            .ok_or_else(|| serde::de::Error::custom(format!("class {index} is not 0..=3")))
+    }
+}
+
 impl TrialRecord {
     /// The CSV fields in [`TRIAL_HEADER`] order.
     pub fn fields(&self) -> Vec<String> {
         let mut f = vec![
             self.run.to_string(),
             self.trial.to_string(),
-            self.class.to_string(),
+            self.class.index().to_string(),
             self.steps.to_string(),
             (self.solved as u8).to_string(),
             self.optimal_steps.to_string(),
@@ -114,7 +133,7 @@ impl TrialRecord {
         let head = [
             self.run,
             self.trial,
-            self.class as u32,
+            self.class.index() as u32,
             self.steps,
             self.solved as u32,
             self.optimal_steps,
@@ -163,10 +182,9 @@ impl TrialRecord {
                 num(start + 3)?,
             ])
         };
-        let class = num(2)?;
-        if class > 3 {
-            return Err(format!("column class: {class} is not 0..=3"));
-        }
+        let index = num(2)?;
+        let class = DifficultyClass::from_index(index as usize)
+            .ok_or_else(|| format!("column class: {index} is not 0..=3"))?;
         let solved = match fields[4] {
             "0" => false,
             "1" => true,
@@ -175,7 +193,7 @@ impl TrialRecord {
         Ok(Self {
             run: num(0)?,
             trial: num(1)?,
-            class: class as u8,
+            class,
             steps: num(3)?,
             solved,
             optimal_steps: num(5)?,
@@ -279,7 +297,7 @@ pub fn summarize(records: &[TrialRecord], n_trials: u32) -> Vec<SummaryRow> {
         for group in 0..5usize {
             let members: Vec<&&TrialRecord> = recs
                 .iter()
-                .filter(|r| group == 0 || r.class as usize == group - 1)
+                .filter(|r| group == 0 || r.class.index() == group - 1)
                 .collect();
             let steps = Estimate::of(members.iter().map(|r| r.steps as f64));
             let success = Estimate::of(members.iter().map(|r| r.solved as u8 as f64));
@@ -342,7 +360,7 @@ mod tests {
         TrialRecord {
             run,
             trial,
-            class,
+            class: DifficultyClass::from_index(class.into()).unwrap(),
             steps,
             solved,
             optimal_steps: 2,

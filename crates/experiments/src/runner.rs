@@ -8,7 +8,7 @@
 use crate::config::{Experiment, LearnerConfig, TaskConfig};
 pub use crate::labels::{has_labels, DecisionLabels, MAX_LABELLED_BLOCKS};
 use crate::records::TrialRecord;
-use deictic_blocks::{BlocksTask, Scene};
+use deictic_blocks::{BlocksTask, DifficultyClass, Scene};
 use deictic_learners::table::StateHasher;
 use deictic_learners::{
     Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialReport, VarianceSubtraction,
@@ -141,8 +141,8 @@ pub type BlocksEnv = Embodied<BlocksTask, Figure3>;
 /// world state (and, optionally, the state itself), so updates can be labelled after the trial.
 pub struct ClassLog<'a> {
     env: &'a mut BlocksEnv,
-    /// Class index of the world state before each overt action of the trial, in order.
-    pub classes: Vec<u8>,
+    /// Difficulty class of the world state before each overt action of the trial, in order.
+    pub classes: Vec<DifficultyClass>,
     /// World states before each overt action, when `keep_states` is set.
     pub states: Vec<Scene>,
     keep_states: bool,
@@ -182,7 +182,7 @@ impl Environment for ClassLog<'_> {
                 .env
                 .state()
                 .difficulty_class()
-                .map_or(3, |c| c.index() as u8);
+                .unwrap_or(DifficultyClass::MostDifficult);
             self.classes.push(class);
             if self.keep_states {
                 self.states.push(self.env.state().clone());
@@ -338,15 +338,15 @@ impl<L> BlocksRun<L> {
     }
 
     /// Starts the next trial: a new pile from the run's generator, markers at their start
-    /// bindings. Returns the pile's difficulty class index (most difficult if it has none) and its
-    /// optimal steps ([`optimal_steps`]).
-    pub fn next_trial(&mut self) -> (u8, u32) {
+    /// bindings. Returns the pile's difficulty class (most difficult if it has none, which a start
+    /// pile never does) and its optimal steps ([`optimal_steps`]).
+    pub fn next_trial(&mut self) -> (DifficultyClass, u32) {
         self.env.reset(&mut self.rng);
         let class = self
             .env
             .state()
             .difficulty_class()
-            .map_or(3, |c| c.index() as u8);
+            .unwrap_or(DifficultyClass::MostDifficult);
         (class, optimal_steps(&self.task, &self.sm, self.env.state()))
     }
 }
@@ -433,10 +433,11 @@ fn run_trials<L: Learner>(
             "one class per overt step"
         );
         for u in &report.updates {
-            let c = *log
+            let c = log
                 .classes
                 .get(u.step as usize)
-                .expect("every update's step has a logged class") as usize;
+                .expect("every update's step has a logged class")
+                .index();
             rec.updates[c] += 1;
             rec.overestimates[c] += (u.error < 0.0) as u32;
             rec.suppressions[c] += u.suppressed as u32;

@@ -473,7 +473,7 @@ fn runner_piles(
     Ok((0..trials)
         .map(|_| {
             let (class, optimal) = start.next_trial();
-            (start.env.state().to_string(), class, optimal)
+            (start.env.state().to_string(), class.index() as u8, optimal)
         })
         .collect())
 }
@@ -522,7 +522,7 @@ fn run_experiment<'py>(
             let heads: [(&str, Field); 7] = [
                 ("run", |r| r.run),
                 ("trial", |r| r.trial),
-                ("class", |r| r.class as u32),
+                ("class", |r| r.class.index() as u32),
                 ("steps", |r| r.steps),
                 ("solved", |r| r.solved as u32),
                 ("optimal_steps", |r| r.optimal_steps),

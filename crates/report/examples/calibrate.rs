@@ -5,6 +5,7 @@
 //! `calibration.md` to `--out` (default `results/calibration`). Run it with `cargo xtask
 //! calibrate`.
 
+use deictic_blocks::DifficultyClass;
 use deictic_experiments::config::{literal_lion, named, LearnerConfig};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::Estimate;
@@ -60,9 +61,12 @@ fn main() -> anyhow::Result<()> {
                 failure: window_estimate(&recs, w.clone(), None, |r| (!r.solved) as u8 as f64),
                 steps: window_estimate(&recs, w.clone(), None, |r| r.steps as f64),
                 ratio: ratio_to_optimal(&recs, w.clone()),
-                most_difficult_failure: window_estimate(&recs, w, Some(3), |r| {
-                    (!r.solved) as u8 as f64
-                }),
+                most_difficult_failure: window_estimate(
+                    &recs,
+                    w,
+                    Some(DifficultyClass::MostDifficult),
+                    |r| (!r.solved) as u8 as f64,
+                ),
             };
             eprintln!(
                 "{:<10} {:<48} failure {:.3} steps {:.2}",

@@ -34,8 +34,8 @@
 //! `results/identify`). `--quick` screens only the single-choice variants and runs 8 runs × 300
 //! trials at one seed (a smoke test; its numbers mean nothing).
 
-use deictic_blocks::Object;
 use deictic_blocks::PileGenerator;
+use deictic_blocks::{DifficultyClass, Object};
 use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::consistency::{blocks_analysis, choices_changed, screen, BlocksScreen};
 use deictic_experiments::output::write_atomic;
@@ -308,7 +308,12 @@ fn measure(recs: &[TrialRecord], trials: u32) -> Learned {
     Learned {
         failure: per_run_means(recs, w.clone(), None, failure),
         steps: per_run_means(recs, w.clone(), None, |r| r.steps as f64),
-        md_failure: per_run_means(recs, w.clone(), Some(3), failure),
+        md_failure: per_run_means(
+            recs,
+            w.clone(),
+            Some(DifficultyClass::MostDifficult),
+            failure,
+        ),
         ratio: ratio_to_optimal(recs, w.clone()),
         first_steps: Estimate::of(per_run_means(recs, first_window(trials), None, |r| {
             r.steps as f64

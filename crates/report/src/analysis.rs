@@ -3,6 +3,7 @@
 //! Each claim's test (what counts as reproduced) is written next to it in [`crate::report`] and in
 //! docs/reproduction.md.
 
+use deictic_blocks::DifficultyClass;
 use deictic_experiments::records::{Estimate, SummaryRow, TrialRecord};
 use deictic_experiments::runner::ChainRecord;
 use std::collections::BTreeMap;
@@ -61,7 +62,7 @@ fn by_run<'a>(records: &'a [TrialRecord], window: &Range<u32>) -> Vec<Vec<&'a Tr
 pub fn window_estimate(
     records: &[TrialRecord],
     window: Range<u32>,
-    class: Option<u8>,
+    class: Option<DifficultyClass>,
     f: impl Fn(&TrialRecord) -> f64,
 ) -> Estimate {
     Estimate::of(per_run_means(records, window, class, f))
@@ -73,7 +74,7 @@ pub fn window_estimate(
 pub fn per_run_means(
     records: &[TrialRecord],
     window: Range<u32>,
-    class: Option<u8>,
+    class: Option<DifficultyClass>,
     f: impl Fn(&TrialRecord) -> f64,
 ) -> Vec<f64> {
     by_run(records, &window)
@@ -150,8 +151,8 @@ pub fn ratio_to_optimal(records: &[TrialRecord], window: Range<u32>) -> Estimate
 /// it is 9.5, the mean optimum that "just under 12 steps" at 125 % implies (Section 5,
 /// Figure 11: 11.9 / 1.25 ≈ 9.5); the search optimum of our task
 /// (`optimal_steps`) averages 8.1 (docs/reproduction.md, "Steps relative to optimal").
-pub fn count_optimum(class: u8) -> u32 {
-    2 + 5 * class as u32
+pub fn count_optimum(class: DifficultyClass) -> u32 {
+    2 + 5 * class.index() as u32
 }
 
 /// Per run, the ratio of total steps to the total [`count_optimum`] of the trials' classes over
@@ -238,7 +239,7 @@ mod tests {
     #[test]
     fn runs_are_grouped_the_same_in_file_order_and_shuffled() {
         let mut records: Vec<TrialRecord> = (0..4)
-            .flat_map(|run| (0..50).map(move |t| rec(run, t, (t % 4) as u8, 3 + (run * t) % 29)))
+            .flat_map(|run| (0..50).map(move |t| rec(run, t, (t % 4) as usize, 3 + (run * t) % 29)))
             .collect();
         records.retain(|r| !(r.run == 2 && r.trial >= 40)); // a run with a short tail
         let windows = [0..10, 40..50, 45..200, 60..70, 0..50];
@@ -267,11 +268,11 @@ mod tests {
         assert_eq!(by_run(&records, &(0..50)).len(), 4);
     }
 
-    fn rec(run: u32, trial: u32, class: u8, steps: u32) -> TrialRecord {
+    fn rec(run: u32, trial: u32, class: usize, steps: u32) -> TrialRecord {
         TrialRecord {
             run,
             trial,
-            class,
+            class: DifficultyClass::ALL[class],
             steps,
             solved: steps < 30,
             optimal_steps: 2,
@@ -296,7 +297,12 @@ mod tests {
         let e = window_estimate(&r, 0..2, None, |r| r.steps as f64);
         assert_eq!(e.n, 2);
         assert_eq!(e.mean, 6.5);
-        assert_eq!(window_estimate(&r, 0..2, Some(1), |r| r.steps as f64).n, 0);
+        assert_eq!(
+            window_estimate(&r, 0..2, Some(DifficultyClass::Intermediate), |r| r.steps
+                as f64)
+            .n,
+            0
+        );
         let o = overestimation_estimate(&r, 0..2, 0);
         assert_eq!(o.mean, 0.25);
         let q = ratio_to_optimal(&r, 0..2);
@@ -308,12 +314,10 @@ mod tests {
 
     #[test]
     fn the_count_optimum_is_two_plus_five_per_block_above_green() {
-        assert_eq!(
-            (0..4).map(count_optimum).collect::<Vec<_>>(),
-            [2, 7, 12, 17]
-        );
+        assert_eq!(DifficultyClass::ALL.map(count_optimum), [2, 7, 12, 17]);
         // Averaged over the four classes: 9.5, the paper's "just under 12" steps / 1.25.
-        assert_eq!((0..4).map(count_optimum).sum::<u32>() as f64 / 4.0, 9.5);
+        let sum: u32 = DifficultyClass::ALL.into_iter().map(count_optimum).sum();
+        assert_eq!(sum as f64 / 4.0, 9.5);
         // Run 0: 9 steps on classes 0 and 1 (count 2 + 7 = 9): ratio 1; run 1: 24 steps on
         // class 2 (count 12): ratio 2. The search optimum (2 per trial here) is not used.
         let mut r = vec![rec(0, 0, 0, 4), rec(0, 1, 1, 5), rec(1, 0, 2, 24)];

@@ -11,6 +11,7 @@ use crate::analysis::{
 };
 use crate::plots;
 use crate::seeds::{check_poolable, pool, seed_folders};
+use deictic_blocks::DifficultyClass;
 use deictic_experiments::config::{ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::output::{
     read_chain, read_checked, read_manifest, read_trials, write_atomic, Manifest, OutputError,
@@ -368,7 +369,8 @@ fn final_of(exp: &Loaded) -> Final {
     Final {
         steps: window_estimate(&exp.trials, w.clone(), None, |r| r.steps as f64),
         failure: window_estimate(&exp.trials, w.clone(), None, |r| (!r.solved) as u8 as f64),
-        class_failure: (0..4)
+        class_failure: DifficultyClass::ALL
+            .into_iter()
             .map(|c| {
                 window_estimate(&exp.trials, w.clone(), Some(c), |r| {
                     (!r.solved) as u8 as f64
@@ -810,8 +812,9 @@ fn experiment_table(exp: &Loaded) -> String {
     let all_fail = window_estimate(&exp.trials, w.clone(), None, |r| (!r.solved) as u8 as f64);
     let _ = writeln!(s, "| all | {} | {} | |", est(&all_steps), pct(&all_fail));
     for (k, name) in CLASS_NAMES.iter().enumerate() {
-        let steps = window_estimate(&exp.trials, w.clone(), Some(k as u8), |r| r.steps as f64);
-        let fail = window_estimate(&exp.trials, w.clone(), Some(k as u8), |r| {
+        let class = DifficultyClass::ALL[k];
+        let steps = window_estimate(&exp.trials, w.clone(), Some(class), |r| r.steps as f64);
+        let fail = window_estimate(&exp.trials, w.clone(), Some(class), |r| {
             (!r.solved) as u8 as f64
         });
         // A learner without value estimates has no overestimation fraction, and a class with
@@ -1272,7 +1275,7 @@ mod tests {
                 TrialRecord {
                     run,
                     trial,
-                    class: (trial % 4) as u8,
+                    class: DifficultyClass::ALL[trial as usize % 4],
                     steps,
                     solved,
                     optimal_steps: 8,
