@@ -110,6 +110,10 @@ enum Command {
         /// the config's trials).
         #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = parse_trial)]
         trial: u32,
+        /// Write the trace as one self-contained HTML page that steps through the trial (the
+        /// pile with both markers, the 20 bits, views, lions, updates) instead of printing it.
+        #[arg(long, value_name = "FILE")]
+        html: Option<PathBuf>,
     },
 }
 
@@ -397,6 +401,7 @@ fn run(cli: Cli) -> Result<()> {
             experiment,
             seed,
             trial,
+            html,
         } => {
             let mut config = load_config(&experiment)?;
             config.seed = seed;
@@ -410,8 +415,14 @@ fn run(cli: Cli) -> Result<()> {
                 ))
                 .into());
             }
-            let text = trace::trace(&config, trial).map_err(BadInput)?;
-            say_raw!("{text}");
+            let traced = trace::record(&config, trial).map_err(BadInput)?;
+            match html {
+                Some(path) => {
+                    trace::write_html(&traced, &path).map_err(BadInput)?;
+                    say!("wrote {}", path.display());
+                }
+                None => say_raw!("{}", trace::render_text(&traced)),
+            }
         }
     }
     Ok(())

@@ -308,6 +308,7 @@ pub(crate) fn run_overt_cycle<L, E, R>(
         if report.record_trace {
             report.trace.push(TraceEvent::Overt {
                 views: views.iter().map(|v| v.state).collect(),
+                view_values: views.iter().map(|v| learner.value(v.state)).collect(),
                 value_estimate: world_value(&views, |s| learner.value(s)),
                 policy: (views[policy_view].state, policy_action),
                 random,

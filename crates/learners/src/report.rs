@@ -49,6 +49,8 @@ pub enum TraceEvent {
     Overt {
         /// The views `S_t` collected by the perceptual cycle.
         views: Vec<InternalState>,
+        /// `V_I(s)` of each view, in the order of `views`, when the decision was made.
+        view_values: Vec<f64>,
         /// `V_E = max_{s ∈ S_t} V_I(s)`.
         value_estimate: f64,
         /// The policy decision `(s_π, a_π)`.
