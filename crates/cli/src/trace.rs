@@ -459,10 +459,7 @@ pub fn record(config: &ExperimentConfig, trial: u32) -> Result<Trace, String> {
                     views: views
                         .iter()
                         .zip(view_values)
-                        .map(|(s, &value)| ViewInfo {
-                            state: s.0,
-                            value,
-                        })
+                        .map(|(s, &value)| ViewInfo { state: s.0, value })
                         .collect(),
                     value_estimate: *value_estimate,
                     policy: decision(policy.0, policy.1),
@@ -615,7 +612,9 @@ pub fn render_html(t: &Trace) -> String {
 pub fn write_html(t: &Trace, path: &Path) -> Result<(), String> {
     let bad = |why: String| format!("--html {}: {why}", path.display());
     if path.is_dir() {
-        return Err(bad("is a folder; give a file name such as trace.html".to_string()));
+        return Err(bad(
+            "is a folder; give a file name such as trace.html".to_string()
+        ));
     }
     let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
     if let Some(p) = parent.filter(|p| !p.is_dir()) {
@@ -659,7 +658,10 @@ mod tests {
             assert_eq!(j["kind"], kind);
             assert_eq!(j["frame"], *frame);
         }
-        assert_eq!(data["frames"].as_array().map(Vec::len), Some(t.frames.len()));
+        assert_eq!(
+            data["frames"].as_array().map(Vec::len),
+            Some(t.frames.len())
+        );
     }
 
     #[test]

@@ -453,8 +453,40 @@ fn unknown_experiments_and_missing_config_files_are_refused() {
         2,
         &["chain-fixed", "blocks tasks"],
     );
+    refused(
+        &d,
+        &[
+            "trace",
+            "chain-fixed",
+            "--html",
+            path_str(&d.join("t.html")),
+        ],
+        2,
+        &["chain-fixed", "blocks tasks"],
+    );
     refused(&d, &["frobnicate"], 2, &["frobnicate"]);
     assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_trace_page_that_cannot_be_written_names_html_and_leaves_nothing() {
+    let d = temp_dir("trace-html");
+    let file = d.join("a-file");
+    std::fs::write(&file, b"not a folder").unwrap();
+    let cases = [
+        (d.join("no-such-folder").join("t.html"), "does not exist"),
+        (file.join("t.html"), "does not exist"),
+        (d.clone(), "is a folder"),
+    ];
+    for (path, why) in &cases {
+        refused(
+            &d,
+            &["trace", "lion", "--html", path_str(path)],
+            2,
+            &["--html", path_str(path), why],
+        );
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
 

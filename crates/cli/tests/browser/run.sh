@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The browser test of the trace viewer: writes a trace page with the `deictic` binary, drives it in
+# headless Chromium (Debian's chromium and chromium-driver, through Selenium in a venv) with
+# check_viewer.py, and checks that the screenshots were saved.
+#
+# Usage: crates/cli/tests/browser/run.sh OUT_DIR [DEICTIC_BINARY]
+#   OUT_DIR         where the page, the screenshots (viewer.png, viewer-step.png) and the venv go
+#   DEICTIC_BINARY  default target/release/deictic
+# Installs chromium, chromium-driver and python3-venv with apt-get when they are missing (as root).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+out="${1:?usage: run.sh OUT_DIR [DEICTIC_BINARY]}"
+bin="${2:-$here/../../../../target/release/deictic}"
+mkdir -p "$out"
+out="$(cd "$out" && pwd)"
+
+missing=()
+command -v chromium >/dev/null || missing+=(chromium)
+command -v chromedriver >/dev/null || missing+=(chromium-driver)
+/usr/bin/python3 -c "import ensurepip, venv" 2>/dev/null || missing+=(python3-venv)
+if ((${#missing[@]})); then
+  echo "installing ${missing[*]}"
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+venv="${DEICTIC_BROWSER_VENV:-$out/venv}"
+if ! "$venv/bin/python" -c "import selenium" 2>/dev/null; then
+  /usr/bin/python3 -m venv "$venv"
+  "$venv/bin/pip" install -q --disable-pip-version-check "selenium==4.51.0"
+fi
+
+# A solved trial of the calibrated lion late in learning: several views per step, suppressions.
+page="$out/trace-lion-999.html"
+"$bin" trace lion --trial 999 --html "$page"
+rm -f "$out/viewer.png" "$out/viewer-step.png"
+"$venv/bin/python" "$here/check_viewer.py" "$page" "$out" \
+  --chromium "$(command -v chromium)" --chromedriver "$(command -v chromedriver)"
+for png in viewer.png viewer-step.png; do
+  [[ -s "$out/$png" ]] && [[ "$(head -c 8 "$out/$png" | od -An -tx1 | tr -d ' \n')" == 89504e470d0a1a0a ]] \
+    || { echo "browser test: no PNG screenshot $out/$png" >&2; exit 1; }
+done
