@@ -200,6 +200,34 @@ fn base(
     }
 }
 
+/// The names of the named experiments ([`named_experiments`]), shared with the report's claims
+/// and its seed folders so that renaming an experiment here is a compile error there, not a
+/// claim silently reported as missing.
+pub mod names {
+    /// Figure 6b: the aliased chain with the policy held at a_r.
+    pub const CHAIN_FIXED: &str = "chain-fixed";
+    /// Section 3: the aliased chain with the policy free.
+    pub const CHAIN_FREE: &str = "chain-free";
+    /// Figures 10–14: the lion algorithm on 4-block piles.
+    pub const LION: &str = "lion";
+    /// The lion experiment with 5000 trials per run.
+    pub const LION_LONG: &str = "lion-long";
+    /// Figure 7 read literally (before calibration).
+    pub const LION_LITERAL: &str = "lion-literal";
+    /// Figure 15: the lion algorithm with 0–20 outlying blocks.
+    pub const LION_OUTLIERS: &str = "lion-outliers";
+    /// Note 12: the lion algorithm with n_quit = 40.
+    pub const LION_NQUIT40: &str = "lion-nquit40";
+    /// Sections 1 and 7: plain 1-step Q-learning.
+    pub const PLAIN_Q: &str = "plain-q";
+    /// Section 4.3: variance subtraction in the lion architecture.
+    pub const VARIANCE_SUBTRACTION: &str = "variance-subtraction";
+    /// Ablation: the lion architecture without suppression.
+    pub const LION_NO_SUPPRESSION: &str = "lion-no-suppression";
+    /// Figure 11's baseline: uniform random overt actions.
+    pub const RANDOM: &str = "random";
+}
+
 /// Every named experiment (README, "The CLI"), in report order.
 pub fn named_experiments() -> Vec<ExperimentConfig> {
     let four = PileGenerator::ClassUniform { n_blocks: 4 };
@@ -221,7 +249,7 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
             n_quit: 100,
             max_actions: 100,
             ..base(
-                "chain-fixed",
+                names::CHAIN_FIXED,
                 "Figure 6b: V_I on the aliased chain, 1-step Q with the policy held at a_r (p = 0.99)",
                 chain(true),
                 LearnerConfig::PlainQ(chain_q),
@@ -232,14 +260,14 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
             n_quit: 100,
             max_actions: 100,
             ..base(
-                "chain-free",
+                names::CHAIN_FREE,
                 "Section 3: the aliased chain with the policy free to adapt; s'3 turns toward s'2,5",
                 chain(false),
                 LearnerConfig::PlainQ(chain_q),
             )
         },
         base(
-            "lion",
+            names::LION,
             "Figures 10-14: the lion algorithm on 4-block piles",
             blocks(four),
             LearnerConfig::Lion(calibrated_lion()),
@@ -247,20 +275,20 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
         ExperimentConfig {
             trials: 5000,
             ..base(
-                "lion-long",
+                names::LION_LONG,
                 "The lion experiment with 5000 trials per run: where learning ends up",
                 blocks(four),
                 LearnerConfig::Lion(calibrated_lion()),
             )
         },
         base(
-            "lion-literal",
+            names::LION_LITERAL,
             "Figure 7 read literally (before calibration), for comparison with `lion`",
             blocks(four),
             LearnerConfig::Lion(literal_lion()),
         ),
         base(
-            "lion-outliers",
+            names::LION_OUTLIERS,
             "Figure 15: the lion algorithm with 0-20 outlying blocks",
             blocks(PileGenerator::Outliers {
                 n_blocks: 4,
@@ -273,14 +301,14 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
             n_quit: 40,
             max_actions: 400,
             ..base(
-                "lion-nquit40",
+                names::LION_NQUIT40,
                 "Note 12: the lion algorithm with n_quit = 40",
                 blocks(four),
                 LearnerConfig::Lion(calibrated_lion()),
             )
         },
         base(
-            "plain-q",
+            names::PLAIN_Q,
             "Sections 1 and 7: plain 1-step Q-learning over all 14 actions",
             blocks(four),
             LearnerConfig::PlainQ(PlainQParams {
@@ -291,7 +319,7 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
             }),
         ),
         base(
-            "variance-subtraction",
+            names::VARIANCE_SUBTRACTION,
             "Section 4.3: variance subtraction in the lion architecture",
             blocks(four),
             LearnerConfig::VarianceSubtraction(VarianceParams {
@@ -302,7 +330,7 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
             }),
         ),
         base(
-            "lion-no-suppression",
+            names::LION_NO_SUPPRESSION,
             "Ablation: the lion architecture without suppression",
             blocks(four),
             LearnerConfig::Lion(LionParams {
@@ -311,7 +339,7 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
             }),
         ),
         base(
-            "random",
+            names::RANDOM,
             "Figure 11 baseline: uniform random overt actions",
             blocks(four),
             LearnerConfig::Random,

@@ -49,7 +49,7 @@ use deictic_perception::{
 use deictic_report::analysis::{
     final_window, first_window, onset, per_run_means, ratio_to_optimal,
 };
-use deictic_report::report::{c5_onsets_on_time, C5_ONSET_DROP};
+use deictic_report::claims::{c5_onsets_on_time, C5_ONSET_DROP};
 use rayon::prelude::*;
 use std::fmt::Write;
 use std::path::PathBuf;

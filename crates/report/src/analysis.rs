@@ -1,6 +1,6 @@
 //! Measurements behind the report's claims (docs/reproduction.md, "Claims"): per-run aggregates over trial windows with
 //! 95 % CIs across runs, learning onsets by class, and the chain measurements of Figure 6b and §3.
-//! Each claim's test (what counts as reproduced) is written next to it in [`crate::report`] and in
+//! Each claim's test (what counts as reproduced) is written next to it in [`crate::claims`] and in
 //! docs/reproduction.md.
 
 use deictic_experiments::records::{Estimate, SummaryRow, TrialRecord};

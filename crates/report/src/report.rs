@@ -1,17 +1,16 @@
 //! `deictic report`: figures (SVG, laid out like the paper's) and `report.md` for one result
 //! folder, or for a folder of result folders (a reproduction), whose report has the claims table
 //! C1–C10 (docs/reproduction.md, "Claims"): the claim, the measured value with its 95 % CI over
-//! runs, reproduced or not, and the configuration used. Each claim's test is stated in the table
-//! itself. Claims C4–C10 are pooled over the master seeds found (`DIR/NAME/` and the seed folders
-//! `DIR/seed-S/NAME/` of [`crate::seeds`]), with each seed's own value and verdict beside them.
+//! runs, reproduced or not, and the configuration used. The claims and their tests are the table
+//! of [`crate::claims`]; each claim's test is stated in the table itself. Claims C4–C10 are
+//! pooled over the master seeds found (`DIR/NAME/` and the seed folders `DIR/seed-S/NAME/` of
+//! [`crate::seeds`]), with each seed's own value and verdict beside them.
 
-use crate::analysis::{
-    chain_final_values, chain_policy_instability, final_window, first_window, onset,
-    overestimation_estimate, ratio_to_count_optimum, ratio_to_optimal, window_estimate,
-};
+use crate::analysis::{chain_final_values, final_window, overestimation_estimate, window_estimate};
+use crate::claims::{claims, claims_table, with_per_seed, ClaimRow};
 use crate::plots;
 use crate::seeds::{check_poolable, pool, seed_folders};
-use deictic_experiments::config::{ExperimentConfig, LearnerConfig, TaskConfig};
+use deictic_experiments::config::{names, ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::output::{
     read_chain, read_checked, read_manifest, read_trials, write_atomic, Manifest, OutputError,
 };
@@ -79,7 +78,7 @@ pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
 pub const PAPER_CHAIN_GAMMA: f64 = 0.8;
 
 /// V* of the chain of Figure 5 (states s0 … s(length−1)) for discount `gamma`, by the exact solver.
-fn v_star_chain(length: u8, reward: f64, gamma: f64) -> Vec<f64> {
+pub(crate) fn v_star_chain(length: u8, reward: f64, gamma: f64) -> Vec<f64> {
     let chain = Chain::new(length, reward);
     let sol = solve_bfs(&chain, gamma).expect("a checked config's gamma is in [0, 1)");
     (0..length)
@@ -162,111 +161,13 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
     Ok(written)
 }
 
-/// Whether a claim was reproduced.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
-    /// The measurement meets the claim's stated test.
-    Reproduced,
-    /// It does not.
-    NotReproduced,
-    /// The experiment it needs is not in the folder.
-    Missing,
-}
-
-impl Verdict {
-    fn of(ok: bool) -> Self {
-        if ok {
-            Verdict::Reproduced
-        } else {
-            Verdict::NotReproduced
-        }
-    }
-
-    /// The short wording of a single seed's verdict beside a pooled one.
-    pub fn short(self) -> &'static str {
-        match self {
-            Verdict::Reproduced => "pass",
-            Verdict::NotReproduced => "fail",
-            Verdict::Missing => "missing",
-        }
-    }
-
-    /// The table's wording.
-    pub fn text(self) -> &'static str {
-        match self {
-            Verdict::Reproduced => "reproduced",
-            Verdict::NotReproduced => "**not reproduced**",
-            Verdict::Missing => "missing (experiment not run)",
-        }
-    }
-}
-
-/// One row of the claims table.
-#[derive(Clone, Debug)]
-pub struct ClaimRow {
-    /// C1 … C10.
-    pub id: &'static str,
-    /// The paper's claim and the test applied.
-    pub claim: String,
-    /// What was measured (with 95 % CIs).
-    pub measured: String,
-    /// The verdict.
-    pub verdict: Verdict,
-    /// The experiment(s) and key parameters used.
-    pub config: String,
-    /// The tested quantities in a few words (means only where space is short): what is shown
-    /// for each seed beside a pooled value. Empty for C1–C3.
-    pub headline: String,
-    /// For a row pooled over master seeds (C4–C10 when seed folders are found): each seed's own
-    /// result, in seed order. Empty otherwise.
-    pub per_seed: Vec<SeedClaim>,
-}
-
-/// One master seed's own result for a claim whose row pools several seeds.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SeedClaim {
-    /// The master seed.
-    pub seed: u64,
-    /// The verdict on that seed's runs alone.
-    pub verdict: Verdict,
-    /// Its [`ClaimRow::headline`].
-    pub headline: String,
-}
-
-/// The claims evaluated on the runs of every master seed pooled (C4–C10); C1–C3 (the chain and
-/// its exact solution) are evaluated on the folder's own runs only.
-pub const POOLED_CLAIMS: [&str; 7] = ["C4", "C5", "C6", "C7", "C8", "C9", "C10"];
-
-/// `rows` (claims evaluated on pooled runs) with each seed's own result attached to the rows of
-/// [`POOLED_CLAIMS`]: `per_seed` holds, per master seed in order, the claims evaluated on that
-/// seed's runs alone. With fewer than two seeds nothing is attached (the rows are one seed's).
-pub fn with_per_seed(mut rows: Vec<ClaimRow>, per_seed: &[(u64, Vec<ClaimRow>)]) -> Vec<ClaimRow> {
-    if per_seed.len() < 2 {
-        return rows;
-    }
-    for row in rows.iter_mut().filter(|r| POOLED_CLAIMS.contains(&r.id)) {
-        row.per_seed = per_seed
-            .iter()
-            .map(|(seed, seed_rows)| {
-                let own = seed_rows.iter().find(|r| r.id == row.id);
-                SeedClaim {
-                    seed: *seed,
-                    verdict: own.map_or(Verdict::Missing, |r| r.verdict),
-                    headline: own
-                        .map_or_else(|| "not evaluated".to_string(), |r| r.headline.clone()),
-                }
-            })
-            .collect();
-    }
-    rows
-}
-
-fn est(e: &Estimate) -> String {
+/// `mean ± ci95`, two decimals.
+pub(crate) fn est(e: &Estimate) -> String {
     format!("{:.2} ± {:.2}", e.mean, e.ci95)
 }
 
 /// `easy X, intermediate Y, …`: one value per class, each written by `show`.
-fn by_class<T>(values: &[T], show: impl Fn(&T) -> String) -> String {
+pub(crate) fn by_class<T>(values: &[T], show: impl Fn(&T) -> String) -> String {
     values
         .iter()
         .zip(CLASS_NAMES)
@@ -275,7 +176,8 @@ fn by_class<T>(values: &[T], show: impl Fn(&T) -> String) -> String {
         .join(", ")
 }
 
-fn pct(e: &Estimate) -> String {
+/// `mean ± ci95` as percentages, one decimal.
+pub(crate) fn pct(e: &Estimate) -> String {
     format!("{:.1} % ± {:.1}", 100.0 * e.mean, 100.0 * e.ci95)
 }
 
@@ -342,459 +244,6 @@ fn describe_config_runs(c: &ExperimentConfig, runs: &str, seed: &str) -> String 
         "`{}`: {runs} × {} trials, n_quit={}{seed}; {}",
         c.name, c.trials, c.n_quit, learner
     )
-}
-
-fn missing(id: &'static str, claim: &str, needs: &str) -> ClaimRow {
-    ClaimRow {
-        id,
-        claim: claim.to_string(),
-        measured: format!("needs `{needs}`"),
-        verdict: Verdict::Missing,
-        config: String::new(),
-        headline: format!("needs `{needs}`"),
-        per_seed: Vec::new(),
-    }
-}
-
-/// Steady-state (final window) figures of a blocks experiment.
-struct Final {
-    steps: Estimate,
-    failure: Estimate,
-    class_failure: Vec<Estimate>,
-}
-
-fn final_of(exp: &Loaded) -> Final {
-    let w = final_window(exp.manifest.config.trials);
-    Final {
-        steps: window_estimate(&exp.trials, w.clone(), None, |r| r.steps as f64),
-        failure: window_estimate(&exp.trials, w.clone(), None, |r| (!r.solved) as u8 as f64),
-        class_failure: (0..4)
-            .map(|c| {
-                window_estimate(&exp.trials, w.clone(), Some(c), |r| {
-                    (!r.solved) as u8 as f64
-                })
-            })
-            .collect(),
-    }
-}
-
-/// The paper's learning onsets by difficulty class (Section 5, Figures 12–13; claim C5), as
-/// trial windows: easy "at once" (read as within the first 10-trial window, the resolution of
-/// the onset measure), intermediate after 10–20 trials, difficult 50–60, most difficult 70–80.
-const C5_PAPER_ONSETS: [(u32, u32); 4] = [(0, 10), (10, 20), (50, 60), (70, 80)];
-
-/// C5's timing tolerance: an onset is on time if it lies within this factor of the paper's
-/// window `lo–hi`, i.e. in `[lo / F, F · hi]` (docs/reproduction.md, "Claim-by-claim tests").
-const C5_ONSET_FACTOR: u32 = 2;
-
-/// The drop in a class's 10-trial mean steps, below its first-10-trial mean, that marks its
-/// learning onset ([`onset`]).
-pub const C5_ONSET_DROP: f64 = 2.0;
-
-/// The range of onsets C5 accepts for a paper window (see [`C5_ONSET_FACTOR`]).
-fn c5_accepted((lo, hi): (u32, u32)) -> String {
-    let (a, b) = (lo / C5_ONSET_FACTOR, hi * C5_ONSET_FACTOR);
-    if a == 0 {
-        format!("≤ {b}")
-    } else {
-        format!("{a}–{b}")
-    }
-}
-
-/// Where one class's measured onset falls against the accepted range.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Timing {
-    /// Within the accepted range.
-    OnTime,
-    /// Before it.
-    Early,
-    /// After it.
-    Late,
-    /// The class never met the onset criterion.
-    Never,
-}
-
-impl Timing {
-    fn of(onset: Option<u32>, (lo, hi): (u32, u32)) -> Self {
-        match onset {
-            None => Timing::Never,
-            Some(t) if t < lo / C5_ONSET_FACTOR => Timing::Early,
-            Some(t) if t > hi * C5_ONSET_FACTOR => Timing::Late,
-            Some(_) => Timing::OnTime,
-        }
-    }
-
-    fn text(self) -> &'static str {
-        match self {
-            Timing::OnTime => "on time",
-            Timing::Early => "early",
-            Timing::Late => "late",
-            Timing::Never => "never",
-        }
-    }
-}
-
-/// The three parts of C5's test: learned in class order, at the paper's times (within
-/// [`C5_ONSET_FACTOR`]), and most difficult failing 5–15 % at the end. All three must hold.
-struct C5Test {
-    /// Every class has an onset and they do not decrease from easy to most difficult.
-    ordered: bool,
-    /// Per class: its onset, the paper's window and where the onset falls.
-    timing: Vec<(Option<u32>, (u32, u32), Timing)>,
-    /// Final most-difficult failure in [5 %, 15 %].
-    final_ok: bool,
-}
-
-impl C5Test {
-    /// The test of measured onsets (one per class, easy first) and the final most-difficult
-    /// failure rate (a fraction).
-    fn of(onsets: &[Option<u32>], most_difficult_failure: f64) -> Self {
-        Self {
-            ordered: onsets.len() == C5_PAPER_ONSETS.len()
-                && onsets.iter().all(Option::is_some)
-                && onsets.windows(2).all(|w| w[0] <= w[1]),
-            timing: onsets
-                .iter()
-                .zip(C5_PAPER_ONSETS)
-                .map(|(&o, w)| (o, w, Timing::of(o, w)))
-                .collect(),
-            final_ok: (0.05..=0.15).contains(&most_difficult_failure),
-        }
-    }
-
-    /// Every class's onset is within the tolerance of the paper's window.
-    fn on_time(&self) -> bool {
-        self.timing.len() == C5_PAPER_ONSETS.len()
-            && self.timing.iter().all(|t| t.2 == Timing::OnTime)
-    }
-
-    /// The claim as stated: order, timing and final failure.
-    fn passed(&self) -> bool {
-        self.ordered && self.on_time() && self.final_ok
-    }
-}
-
-/// Whether every class's learning onset (one per class, easy first) is within C5's tolerance of
-/// the paper's window (the timing part of C5's test).
-pub fn c5_onsets_on_time(onsets: &[Option<u32>]) -> bool {
-    C5Test::of(onsets, 0.0).on_time()
-}
-
-/// Evaluates the claims C1–C10 on the experiments found (by name).
-pub fn claims(exps: &BTreeMap<String, &Loaded>) -> Vec<ClaimRow> {
-    let mut rows = Vec::new();
-    // C1: V* on the chain, by the exact solver.
-    let expected = [1310.72, 1638.4, 2048.0, 2560.0, 3200.0, 4000.0, 5000.0];
-    let v = v_star_chain(7, 5000.0, PAPER_CHAIN_GAMMA);
-    let max_err = v
-        .iter()
-        .zip(expected)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    rows.push(ClaimRow {
-        id: "C1",
-        claim: "V*(s0…s6) = 1310.72, 1638.4, 2048, 2560, 3200, 4000, 5000 for γ = 0.8 (Fig. 6a). Test: exact solver within 1e-9.".into(),
-        measured: format!(
-            "{} (max error {max_err:.1e})",
-            v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(", ")
-        ),
-        verdict: Verdict::of(max_err < 1e-9),
-        config: format!("`solve_bfs` on `Chain::paper()`, γ = {PAPER_CHAIN_GAMMA}"),
-        headline: String::new(),
-        per_seed: Vec::new(),
-    });
-    // C2: V_I(s'2,5) between 2048 and 4000, aberrational maximum at t = 2.
-    let c2 = "V_I(s'2,5) between 2048 and 4000; aberrational maximum at t = 2 (Fig. 6b). Test: the 95 % CI of V_I(s'2,5) inside [2048, 4000] and V_I(t=2) > V_I(t=1), V_I(t=3).";
-    match exps.get("chain-fixed") {
-        Some(e) => {
-            let vi = chain_final_values(&e.chain);
-            let ok = vi.len() >= 4
-                && vi[2].low() >= 2048.0
-                && vi[2].high() <= 4000.0
-                && vi[2].mean > vi[1].mean
-                && vi[2].mean > vi[3].mean;
-            rows.push(ClaimRow {
-                id: "C2",
-                claim: c2.into(),
-                measured: format!(
-                    "V_I along t=0..6: {}",
-                    vi.iter()
-                        .map(|e| format!("{:.0} ± {:.0}", e.mean, e.ci95))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-                verdict: Verdict::of(ok),
-                config: describe_config(&e.manifest.config),
-                headline: String::new(),
-                per_seed: Vec::new(),
-            });
-        }
-        None => rows.push(missing("C2", c2, "chain-fixed")),
-    }
-    // C3: the free policy is unstable at s'3.
-    let c3 = "With the policy free, s'3 turns toward s'2,5 and the policy oscillates (§3). Test: in at least half of the runs the greedy action at s'3 turns to a_l at some point, and it switches at least twice per run on average.";
-    match exps.get("chain-free") {
-        Some(e) => {
-            let (left, switches, ever) = chain_policy_instability(&e.chain, 3);
-            let ok = ever.mean >= 0.5 && switches.mean >= 2.0;
-            rows.push(ClaimRow {
-                id: "C3",
-                claim: c3.into(),
-                measured: format!(
-                    "greedy a_l at s'3 at some point in {} of runs; after {} of trials; {} switches per run",
-                    pct(&ever),
-                    pct(&left),
-                    est(&switches)
-                ),
-                verdict: Verdict::of(ok),
-                config: describe_config(&e.manifest.config),
-                headline: String::new(),
-                per_seed: Vec::new(),
-            });
-        }
-        None => rows.push(missing("C3", c3, "chain-free")),
-    }
-    // C4: the lion's learning curve.
-    let c4 = "Lion: ≈30 steps at first; steady state just under 12 steps/trial, ≈125 % of optimal; < 5 % failure after 1000 trials; a random agent stays near 30 (Figs. 10, 11). Test: first-10-trial steps ≥ 25; final steps in [10.5, 12.5]; final steps / search optimum (`optimal_steps`, the shortest solution of each pile by search) in [1.15, 1.35]; final failure < 5 %; random ≥ 27 steps. Shown beside it, not tested: final steps / the 2 + 5k count (k = blocks above green; the optimum the paper's 125 % implies, docs/reproduction.md).";
-    match (exps.get("lion"), exps.get("random")) {
-        (Some(l), Some(r)) => {
-            let n = l.manifest.config.trials;
-            let first = window_estimate(&l.trials, first_window(n), None, |r| r.steps as f64);
-            let f = final_of(l);
-            let ratio = ratio_to_optimal(&l.trials, final_window(n));
-            let count_ratio = ratio_to_count_optimum(&l.trials, final_window(n));
-            let random = window_estimate(&r.trials, 0..r.manifest.config.trials, None, |r| {
-                r.steps as f64
-            });
-            let ok = first.mean >= 25.0
-                && (10.5..=12.5).contains(&f.steps.mean)
-                && (1.15..=1.35).contains(&ratio.mean)
-                && f.failure.mean < 0.05
-                && random.mean >= 27.0;
-            rows.push(ClaimRow {
-                id: "C4",
-                claim: c4.into(),
-                measured: format!(
-                    "first 10 trials {} steps; final {} steps, {} of the search optimum (×{}; tested), {} of the 2 + 5k count (×{}; shown); final failure {}; random {} steps",
-                    est(&first), est(&f.steps), pct(&ratio), est(&ratio), pct(&count_ratio), est(&count_ratio), pct(&f.failure), est(&random)
-                ),
-                verdict: Verdict::of(ok),
-                config: describe_loaded(l),
-                headline: format!(
-                    "first 10 {:.1}, final {} steps, ×{:.2} search optimum (×{:.2} 2 + 5k), failure {}, random {:.1}",
-                    first.mean, est(&f.steps), ratio.mean, count_ratio.mean, pct(&f.failure), random.mean
-                ),
-                per_seed: Vec::new(),
-            });
-        }
-        _ => rows.push(missing("C4", c4, "lion and random")),
-    }
-    // C5: order and timing of learning by class.
-    let c5 = format!(
-        "Classes learned in order: easy at once, intermediate after 10–20 trials, difficult 50–60, most difficult 70–80; most difficult fails ≈10 % at the end (Figs. 12, 13). Test: onsets (first trial where the class's 10-trial mean steps is {C5_ONSET_DROP} below its first-10 mean) in class order; each onset within a factor {C5_ONSET_FACTOR} of the paper's window ({}); and final most-difficult failure in [5 %, 15 %].",
-        by_class(&C5_PAPER_ONSETS, |&w| c5_accepted(w).to_string())
-    );
-    match exps.get("lion") {
-        Some(l) => {
-            let onsets: Vec<Option<u32>> = CLASS_NAMES
-                .iter()
-                .map(|g| onset(&l.summary, g, C5_ONSET_DROP))
-                .collect();
-            let f = final_of(l);
-            let test = C5Test::of(&onsets, f.class_failure[3].mean);
-            let yes_no = |b: bool| if b { "yes" } else { "no" };
-            rows.push(ClaimRow {
-                id: "C5",
-                claim: c5,
-                measured: format!(
-                    "onsets (trial; paper's window, accepted range): {}; in class order: {}; all onsets within {C5_ONSET_FACTOR}× of the paper's: {}; final failure by class: {}; final most-difficult failure in [5 %, 15 %]: {}",
-                    by_class(&test.timing, |(o, w, t)| format!(
-                        "{} (paper {}–{}, accepted {}: {})",
-                        o.map_or("never".into(), |t| t.to_string()),
-                        w.0,
-                        w.1,
-                        c5_accepted(*w),
-                        t.text()
-                    )),
-                    yes_no(test.ordered),
-                    yes_no(test.on_time()),
-                    by_class(&f.class_failure, pct),
-                    yes_no(test.final_ok)
-                ),
-                verdict: Verdict::of(test.passed()),
-                config: describe_loaded(l),
-                headline: format!(
-                    "onsets {}, most-difficult failure {}",
-                    onsets
-                        .iter()
-                        .map(|o| o.map_or("never".to_string(), |t| t.to_string()))
-                        .collect::<Vec<_>>()
-                        .join(" / "),
-                    pct(&f.class_failure[3])
-                ),
-                per_seed: Vec::new(),
-            });
-        }
-        None => rows.push(missing("C5", &c5, "lion")),
-    }
-    // C6: overestimation fractions.
-    let c6 = "Overestimation falls first for easy states; after 1000 trials ≈5 % (easy) to ≈45 % (most difficult) (Fig. 14). Test: final easy ≤ 10 % and the lowest class; final most difficult in [35 %, 55 %].";
-    match exps.get("lion") {
-        Some(l) => {
-            let w = final_window(l.manifest.config.trials);
-            let over: Vec<Estimate> = (0..4)
-                .map(|c| overestimation_estimate(&l.trials, w.clone(), c))
-                .collect();
-            let ok = over[0].mean <= 0.10
-                && over.iter().skip(1).all(|e| e.mean >= over[0].mean)
-                && (0.35..=0.55).contains(&over[3].mean);
-            rows.push(ClaimRow {
-                id: "C6",
-                claim: c6.into(),
-                measured: format!("final overestimation: {}", by_class(&over, pct)),
-                verdict: Verdict::of(ok),
-                config: describe_loaded(l),
-                headline: format!(
-                    "overestimation {}",
-                    by_class(&over, |e| format!("{:.1} %", 100.0 * e.mean))
-                ),
-                per_seed: Vec::new(),
-            });
-        }
-        None => rows.push(missing("C6", c6, "lion")),
-    }
-    // C7: outliers.
-    let c7 = "With 0–20 outlying blocks: comparable, slightly slower, slightly lower success (Fig. 15). Test: final steps between 0 and 3 above the lion's, final failure between 0 and 10 points above.";
-    match (exps.get("lion-outliers"), exps.get("lion")) {
-        (Some(o), Some(l)) => {
-            let (fo, fl) = (final_of(o), final_of(l));
-            let ds = fo.steps.mean - fl.steps.mean;
-            let df = fo.failure.mean - fl.failure.mean;
-            let ok = (0.0..=3.0).contains(&ds) && (0.0..=0.10).contains(&df);
-            rows.push(ClaimRow {
-                id: "C7",
-                claim: c7.into(),
-                measured: format!(
-                    "final steps {} vs lion {} (Δ {ds:+.2}); failure {} vs {} (Δ {:+.1} points); most-difficult failure {}",
-                    est(&fo.steps), est(&fl.steps), pct(&fo.failure), pct(&fl.failure), 100.0 * df, pct(&fo.class_failure[3])
-                ),
-                verdict: Verdict::of(ok),
-                config: describe_loaded(o),
-                headline: format!(
-                    "Δ steps {ds:+.2}, Δ failure {:+.1} points",
-                    100.0 * df
-                ),
-                per_seed: Vec::new(),
-            });
-        }
-        _ => rows.push(missing("C7", c7, "lion-outliers and lion")),
-    }
-    // C8: variance subtraction performs poorly.
-    let c8 = "Variance subtraction performs poorly on the blocks task (§4.3). Test: its final failure at least 20 points above the lion's.";
-    match (exps.get("variance-subtraction"), exps.get("lion")) {
-        (Some(v), Some(l)) => {
-            let (fv, fl) = (final_of(v), final_of(l));
-            let ok = fv.failure.mean >= fl.failure.mean + 0.20;
-            rows.push(ClaimRow {
-                id: "C8",
-                claim: c8.into(),
-                measured: format!(
-                    "final failure {} (lion {}); final steps {} (lion {})",
-                    pct(&fv.failure),
-                    pct(&fl.failure),
-                    est(&fv.steps),
-                    est(&fl.steps)
-                ),
-                verdict: Verdict::of(ok),
-                config: describe_loaded(v),
-                headline: format!("failure {} (lion {})", pct(&fv.failure), pct(&fl.failure)),
-                per_seed: Vec::new(),
-            });
-        }
-        _ => rows.push(missing("C8", c8, "variance-subtraction and lion")),
-    }
-    // C9: plain Q does not learn.
-    let c9 =
-        "Plain Q-learning does not learn the blocks task (§1, §7). Test: final failure ≥ 50 %.";
-    match exps.get("plain-q") {
-        Some(p) => {
-            let f = final_of(p);
-            rows.push(ClaimRow {
-                id: "C9",
-                claim: c9.into(),
-                measured: format!(
-                    "final failure {}; final steps {}",
-                    pct(&f.failure),
-                    est(&f.steps)
-                ),
-                verdict: Verdict::of(f.failure.mean >= 0.5),
-                config: describe_loaded(p),
-                headline: format!("failure {}", pct(&f.failure)),
-                per_seed: Vec::new(),
-            });
-        }
-        None => rows.push(missing("C9", c9, "plain-q")),
-    }
-    // C10: n_quit = 40.
-    let c10 = "n_quit = 40 lets the agent solve even the most difficult instances (note 12). Test: final most-difficult failure ≤ 5 %.";
-    match exps.get("lion-nquit40") {
-        Some(e) => {
-            let f = final_of(e);
-            rows.push(ClaimRow {
-                id: "C10",
-                claim: c10.into(),
-                measured: format!(
-                    "final most-difficult failure {}; all classes {}",
-                    pct(&f.class_failure[3]),
-                    pct(&f.failure)
-                ),
-                verdict: Verdict::of(f.class_failure[3].mean <= 0.05),
-                config: describe_loaded(e),
-                headline: format!("most-difficult failure {}", pct(&f.class_failure[3])),
-                per_seed: Vec::new(),
-            });
-        }
-        None => rows.push(missing("C10", c10, "lion-nquit40")),
-    }
-    rows
-}
-
-/// The claims table as Markdown.
-pub fn claims_table(rows: &[ClaimRow]) -> String {
-    let mut s = String::from("| id | claim and test | measured (mean ± 95 % CI over runs) | verdict | configuration |\n|---|---|---|---|---|\n");
-    for r in rows {
-        let (mut measured, mut verdict) = (r.measured.clone(), r.verdict.text().to_string());
-        if !r.per_seed.is_empty() {
-            let _ = write!(
-                measured,
-                ". **Per seed** (its own runs): {}",
-                r.per_seed
-                    .iter()
-                    .map(|p| format!("{}: {}", p.seed, p.headline))
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            );
-            let _ = write!(
-                verdict,
-                " (pooled); per seed: {}",
-                r.per_seed
-                    .iter()
-                    .map(|p| format!("{} {}", p.seed, p.verdict.short()))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-        }
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} |",
-            r.id,
-            r.claim.replace('|', "\\|"),
-            measured.replace('|', "\\|"),
-            verdict,
-            r.config.replace('|', "\\|")
-        );
-    }
-    s
 }
 
 /// Final-window table of one blocks experiment, by class.
@@ -991,14 +440,14 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     // The folder's own seed: that of `lion`, else of any experiment (they share one by default;
     // a seed folder at the same seed as one of them is refused by `check_poolable`).
     let own_seed = exps
-        .get("lion")
+        .get(names::LION)
         .or_else(|| exps.values().next())
         .map_or(0, |e| e.manifest.config.seed);
     let all_figures: Vec<Result<Vec<PathBuf>, ReportError>> = exps
         .values()
         .collect::<Vec<_>>()
         .par_iter()
-        .map(|exp| figures(exp, exps.get("random")))
+        .map(|exp| figures(exp, exps.get(names::RANDOM)))
         .collect();
     let mut figures_of: BTreeMap<String, Vec<PathBuf>> = BTreeMap::new();
     for (name, figs) in exps.keys().zip(all_figures) {
@@ -1042,7 +491,7 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
 
     let consistency_md = consistency_section();
     let mut md = String::from("# Reproduction of Whitehead & Ballard (1991)\n\nGenerated by `deictic report`. Each claim of the paper beside what this toolkit measures (the tests are docs/reproduction.md's). Confidence intervals are 1.96 standard errors over runs; \"final\" means the last 100 trials (or the last tenth of a shorter run)");
-    if let Some(l) = exps.get("lion") {
+    if let Some(l) = exps.get(names::LION) {
         let w = final_window(l.manifest.config.trials);
         let _ = write!(
             md,
@@ -1068,12 +517,12 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
     }
     md.push_str("## Claims\n\n");
     md.push_str(&claims_table(&rows));
-    if let Some(long) = exps.get("lion-long") {
+    if let Some(long) = exps.get(names::LION_LONG) {
         // The same tests on the lion trained longer than the paper's 1000 trials. When lion-long
         // was run with no more trials than lion (e.g. at the quick scale), its rows would only
         // repeat C4–C6 on a second sample of the same budget, so they are left out.
         let long_trials = long.manifest.config.trials;
-        let lion_trials = exps.get("lion").map(|l| l.manifest.config.trials);
+        let lion_trials = exps.get(names::LION).map(|l| l.manifest.config.trials);
         let w = final_window(long_trials);
         if lion_trials.is_some_and(|n| long_trials <= n) {
             let _ = write!(
@@ -1082,7 +531,7 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
             );
         } else {
             let mut longer = view.clone();
-            longer.insert("lion".to_string(), long);
+            longer.insert(names::LION.to_string(), long);
             let rows: Vec<ClaimRow> = claims(&longer)
                 .into_iter()
                 .filter(|r| matches!(r.id, "C4" | "C5" | "C6"))
@@ -1223,34 +672,7 @@ impl Resources {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn c5_passes_on_the_papers_onsets_and_fails_on_late_ones() {
-        // The paper's own numbers: in order, on time, most difficult failing 10 %.
-        let paper = C5Test::of(&[Some(1), Some(15), Some(55), Some(75)], 0.10);
-        assert!(paper.ordered && paper.on_time() && paper.final_ok && paper.passed());
-        // The edges of the accepted ranges (easy ≤ 20, intermediate 5–40, difficult 25–120,
-        // most difficult 35–160) still pass.
-        assert!(C5Test::of(&[Some(20), Some(40), Some(120), Some(160)], 0.05).passed());
-        assert!(C5Test::of(&[Some(0), Some(5), Some(25), Some(35)], 0.15).passed());
-        // Our lion-long: in order and the final failure in range, but the onsets far too late.
-        let late = C5Test::of(&[Some(4), Some(170), Some(292), Some(429)], 0.056);
-        assert!(late.ordered && late.final_ok);
-        assert!(!late.on_time() && !late.passed());
-        assert_eq!(
-            late.timing.iter().map(|t| t.2).collect::<Vec<_>>(),
-            [Timing::OnTime, Timing::Late, Timing::Late, Timing::Late]
-        );
-        // Just outside a range, too early, out of order, never learned, final failure off.
-        assert!(!C5Test::of(&[Some(4), Some(41), Some(55), Some(75)], 0.1).passed());
-        let early = C5Test::of(&[Some(4), Some(4), Some(55), Some(75)], 0.1);
-        assert_eq!(early.timing[1].2, Timing::Early);
-        assert!(!early.passed());
-        assert!(!C5Test::of(&[Some(4), Some(60), Some(55), Some(75)], 0.1).ordered);
-        let never = C5Test::of(&[Some(4), Some(15), Some(55), None], 0.1);
-        assert!(!never.ordered && never.timing[3].2 == Timing::Never && !never.passed());
-        assert!(!C5Test::of(&[Some(1), Some(15), Some(55), Some(75)], 0.30).passed());
-    }
+    use crate::claims::{final_of, Verdict};
 
     /// A blocks experiment `name` at master seed `seed` held in memory: `runs` runs of `trials`
     /// trials, trial t of run r of class t % 4 (search optimum 8) with `steps_solved(r, t)`.
@@ -1316,9 +738,9 @@ mod tests {
     fn claims_pool_the_runs_of_two_seeds_and_show_each_seeds_own_result() {
         // Seed 1: runs of 10 and 12 steps, all solved; seed 2: 14 and 16 steps. Plain Q fails
         // every trial at seed 1 and none at seed 2: pooled, half of them (C9 needs ≥ 50 %).
-        let lion = |seed, base| fake("lion", seed, 2, 20, move |r, _| (base + 2 * r, true));
-        let random = |seed| fake("random", seed, 2, 20, |_, _| (29, false));
-        let plain = |seed, solved| fake("plain-q", seed, 2, 20, move |_, _| (20, solved));
+        let lion = |seed, base| fake(names::LION, seed, 2, 20, move |r, _| (base + 2 * r, true));
+        let random = |seed| fake(names::RANDOM, seed, 2, 20, |_, _| (29, false));
+        let plain = |seed, solved| fake(names::PLAIN_Q, seed, 2, 20, move |_, _| (20, solved));
         let a = [lion(1, 10), random(1), plain(1, false)];
         let b = [lion(2, 14), random(2), plain(2, true)];
         fn view(exps: &[Loaded]) -> BTreeMap<String, &Loaded> {
@@ -1397,23 +819,46 @@ mod tests {
     }
 
     #[test]
+    fn every_blocks_claim_is_evaluated_when_its_experiments_are_there() {
+        let blocks = [
+            names::LION,
+            names::RANDOM,
+            names::LION_OUTLIERS,
+            names::LION_NQUIT40,
+            names::PLAIN_Q,
+            names::VARIANCE_SUBTRACTION,
+        ];
+        let exps: Vec<Loaded> = blocks
+            .iter()
+            .map(|name| fake(name, 1, 2, 20, |_, _| (10, true)))
+            .collect();
+        let view: BTreeMap<String, &Loaded> =
+            exps.iter().map(|e| (e.manifest.name.clone(), e)).collect();
+        for r in claims(&view) {
+            // Only the chain claims (C2, C3) lack their experiments here.
+            let missing = r.verdict == Verdict::Missing;
+            assert_eq!(
+                missing,
+                matches!(r.id, "C2" | "C3"),
+                "{}: {}",
+                r.id,
+                r.measured
+            );
+        }
+    }
+
+    #[test]
     fn runs_of_another_config_or_the_same_seed_are_not_pooled() {
-        let a = fake("lion", 1, 2, 20, |_, _| (10, true));
-        let more_trials = fake("lion", 2, 2, 30, |_, _| (10, true));
+        let a = fake(names::LION, 1, 2, 20, |_, _| (10, true));
+        let more_trials = fake(names::LION, 2, 2, 30, |_, _| (10, true));
         let e = check_poolable(&a, &more_trials).unwrap_err().to_string();
         assert!(
             e.contains("seed-2/lion") && e.contains("trials (20 vs 30)"),
             "{e}"
         );
-        let same_seed = fake("lion", 1, 2, 20, |_, _| (10, true));
+        let same_seed = fake(names::LION, 1, 2, 20, |_, _| (10, true));
         let e = check_poolable(&a, &same_seed).unwrap_err().to_string();
         assert!(e.contains("twice"), "{e}");
-    }
-
-    #[test]
-    fn c5_states_the_accepted_ranges() {
-        let ranges: Vec<String> = C5_PAPER_ONSETS.iter().map(|&w| c5_accepted(w)).collect();
-        assert_eq!(ranges, ["≤ 20", "5–40", "25–120", "35–160"]);
     }
 
     #[test]

@@ -154,14 +154,14 @@ pub fn pool(base: &Loaded, others: Vec<Loaded>) -> Result<Loaded, ReportError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use deictic_experiments::config::named;
+    use deictic_experiments::config::{named, names};
 
     #[test]
     fn seed_folder_names_round_trip_and_others_are_not_seed_folders() {
         assert_eq!(seed_folder_name(777), "seed-777");
         assert_eq!(seed_of_folder_name("seed-777"), Ok(Some(777)));
         assert_eq!(seed_of_folder_name("seed-4242"), Ok(Some(4242)));
-        assert_eq!(seed_of_folder_name("lion"), Ok(None));
+        assert_eq!(seed_of_folder_name(names::LION), Ok(None));
         for bad in ["seed-", "seed-x1", "seed-+7", "seed-99999999999999999999"] {
             let e = seed_of_folder_name(bad).unwrap_err();
             assert!(e.starts_with(bad), "{e}");
@@ -170,7 +170,7 @@ mod tests {
 
     #[test]
     fn configs_pool_only_if_they_differ_in_the_seed_alone() {
-        let a = named("lion").unwrap();
+        let a = named(names::LION).unwrap();
         let mut b = a.clone();
         b.seed = 777;
         assert_eq!(difference_but_seed(&a, &b), None);
@@ -182,7 +182,7 @@ mod tests {
         let mut c = a.clone();
         c.n_quit = 40;
         assert!(difference_but_seed(&a, &c).unwrap().starts_with("n_quit"));
-        let q = named("plain-q").unwrap();
+        let q = named(names::PLAIN_Q).unwrap();
         assert!(difference_but_seed(&a, &q).unwrap().starts_with("name"));
     }
 }

@@ -2,12 +2,14 @@
 //! for a seed whatever the thread count, and a quick reproduction's report has all ten claim rows,
 //! with C4–C10 pooled over the seed folders when they are there and one seed's when not.
 
-use deictic_experiments::config::{named, named_experiments, Experiment, ExperimentConfig};
+use deictic_experiments::config::{named, named_experiments, names, Experiment, ExperimentConfig};
 use deictic_experiments::output::{chain_csv, trials_csv};
 use deictic_experiments::run::run_and_write;
 use deictic_experiments::runner::{run_blocks, run_chain};
 use deictic_report::analysis::{chain_final_values, chain_policy_instability};
+use deictic_report::claims::CLAIMS;
 use deictic_report::report::report_dir;
+use std::collections::BTreeSet;
 use std::sync::atomic::AtomicU64;
 
 /// `config` checked, for the runner.
@@ -106,13 +108,20 @@ fn a_quick_reproduction_reports_all_ten_claims() {
     assert!(!single.contains("per seed"));
     // The experiments of C4–C10 at two more seeds, where `cargo xtask reproduce-figures` puts them.
     let seeded = [
-        "lion",
-        "random",
-        "lion-outliers",
-        "lion-nquit40",
-        "plain-q",
-        "variance-subtraction",
+        names::LION,
+        names::RANDOM,
+        names::LION_OUTLIERS,
+        names::LION_NQUIT40,
+        names::PLAIN_Q,
+        names::VARIANCE_SUBTRACTION,
     ];
+    // They are exactly the experiments the pooled claims need.
+    let needed: BTreeSet<&str> = CLAIMS
+        .iter()
+        .filter(|c| c.pooled)
+        .flat_map(|c| c.needs.iter().copied())
+        .collect();
+    assert_eq!(needed, seeded.into_iter().collect());
     for seed in [777, 4242] {
         for name in seeded {
             let mut c = named(name).unwrap();
