@@ -499,22 +499,23 @@ fn c3(exps: &[&Loaded]) -> Outcome {
 
 // ----- C4 -----
 
-/// C4: the least mean steps over the first 10 trials (the paper: "≈30 steps at first",
-/// Section 6.2, Figure 10).
+/// C4: the least mean steps over the first 10 trials (the paper's lion takes about 30 steps at
+/// first, Figure 10).
 pub const C4_FIRST_STEPS_MIN: f64 = 25.0;
 
-/// C4: the range of the final mean steps per trial (the paper: "just under 12", Figure 11).
+/// C4: the range of the final mean steps per trial (the paper's steady state: just under 12,
+/// Figure 11).
 pub const C4_FINAL_STEPS: RangeInclusive<f64> = 10.5..=12.5;
 
-/// C4: the range of the final steps over the search optimum (the paper: "≈125 % of optimal",
-/// Section 6.2).
+/// C4: the range of the final steps over the search optimum (the paper: about 125 % of optimal,
+/// Figure 11; docs/reproduction.md on which optimum that is).
 pub const C4_RATIO_TO_OPTIMUM: RangeInclusive<f64> = 1.15..=1.35;
 
-/// C4: the final failure rate must be below this (the paper: "< 5 % failure after 1000 trials",
-/// Section 6.2).
+/// C4: the final failure rate must be below this (the paper: under 5 % after 1000 trials,
+/// Figures 10–11).
 pub const C4_FINAL_FAILURE_BELOW: f64 = 0.05;
 
-/// C4: the least mean steps of the random agent (the paper: it "stays near 30", Figure 11).
+/// C4: the least mean steps of the random agent (in the paper it stays near 30 steps, Figure 11).
 pub const C4_RANDOM_STEPS_MIN: f64 = 27.0;
 
 fn c4_statement() -> String {
@@ -559,7 +560,7 @@ fn c4(exps: &[&Loaded]) -> Outcome {
 
 // ----- C5 -----
 
-/// C5: the paper's learning onsets by difficulty class (Section 6.2, Figures 12–13), as trial
+/// C5: the paper's learning onsets by difficulty class (Figures 12–13), as trial
 /// windows: easy "at once" (read as within the first 10-trial window, the resolution of the
 /// onset measure), intermediate after 10–20 trials, difficult 50–60, most difficult 70–80.
 pub const C5_PAPER_ONSETS: [(u32, u32); 4] = [(0, 10), (10, 20), (50, 60), (70, 80)];
@@ -572,8 +573,8 @@ pub const C5_ONSET_FACTOR: u32 = 2;
 /// learning onset ([`onset`]; C5).
 pub const C5_ONSET_DROP: f64 = 2.0;
 
-/// C5: the range of the final most-difficult failure rate (the paper: the most difficult class
-/// "fails ≈10 % at the end", Figure 13).
+/// C5: the range of the final most-difficult failure rate (the paper's most difficult class fails
+/// about 10 % at the end, Figure 13).
 pub const C5_FINAL_FAILURE: RangeInclusive<f64> = 0.05..=0.15;
 
 /// The range of onsets C5 accepts for a paper window (see [`C5_ONSET_FACTOR`]).
@@ -765,12 +766,12 @@ fn c6(exps: &[&Loaded]) -> Outcome {
 
 // ----- C7 -----
 
-/// C7: the range of the outlier experiment's final mean steps above the lion's (the paper:
-/// "comparable, slightly slower", Section 6.3, Figure 15).
+/// C7: the range of the outlier experiment's final mean steps above the lion's (the paper's
+/// learner with outliers is comparable, slightly slower, Figure 15).
 pub const C7_STEPS_ABOVE: RangeInclusive<f64> = 0.0..=3.0;
 
-/// C7: the range of its final failure rate above the lion's, as a fraction (the paper:
-/// "slightly lower success", Figure 15).
+/// C7: the range of its final failure rate above the lion's, as a fraction (the paper: slightly
+/// lower success, Figure 15).
 pub const C7_FAILURE_ABOVE: RangeInclusive<f64> = 0.0..=0.10;
 
 fn c7_statement() -> String {
@@ -807,7 +808,7 @@ fn c7(exps: &[&Loaded]) -> Outcome {
 // ----- C8 -----
 
 /// C8: the least amount by which variance subtraction's final failure rate exceeds the lion's,
-/// as a fraction (the paper: it "performs poorly", Section 4.3).
+/// as a fraction (the paper: it performs poorly on the blocks task, Section 4.3).
 pub const C8_FAILURE_ABOVE_MIN: f64 = 0.20;
 
 fn c8_statement() -> String {
@@ -838,8 +839,8 @@ fn c8(exps: &[&Loaded]) -> Outcome {
 
 // ----- C9 -----
 
-/// C9: the least final failure rate of plain Q-learning (the paper: it "does not learn" the
-/// blocks task, Sections 1 and 7).
+/// C9: the least final failure rate of plain Q-learning (the paper: it does not learn the blocks
+/// task, Sections 1 and 7).
 pub const C9_FAILURE_MIN: f64 = 0.5;
 
 fn c9_statement() -> String {
@@ -868,8 +869,8 @@ fn c9(exps: &[&Loaded]) -> Outcome {
 
 // ----- C10 -----
 
-/// C10: the largest final most-difficult failure rate with n_quit = 40 (the paper: it "lets the
-/// agent solve even the most difficult instances", note 12).
+/// C10: the largest final most-difficult failure rate with n_quit = 40 (the paper: that lets the
+/// agent solve even the most difficult instances, note 12).
 pub const C10_MOST_DIFFICULT_MAX: f64 = 0.05;
 
 fn c10_statement() -> String {
