@@ -11,7 +11,8 @@ use crate::records::TrialRecord;
 use deictic_blocks::{BlocksTask, DifficultyClass, Scene};
 use deictic_learners::table::StateHasher;
 use deictic_learners::{
-    Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialReport, VarianceSubtraction,
+    Learner, Lion, ParamError, QLearner, QTable, RandomAgent, TrialLimits, TrialReport,
+    VarianceSubtraction,
 };
 use deictic_mdp::{Chain, ChainState};
 use deictic_perception::{
@@ -75,21 +76,23 @@ pub enum AnyLearner {
 }
 
 impl AnyLearner {
-    /// Builds the learner of a (checked) config for the given action counts.
-    pub fn new(config: &LearnerConfig, n_overt: usize, n_perceptual: usize) -> Self {
-        let bug = "configs are checked before learners are built";
-        match *config {
-            LearnerConfig::Lion(p) => {
-                AnyLearner::Lion(Lion::new(p, n_overt, n_perceptual).expect(bug))
-            }
+    /// Builds the learner of a config for the given action counts; a parameter out of its
+    /// range is a [`ParamError`] naming it (an [`Experiment`]'s learner never is).
+    pub fn new(
+        config: &LearnerConfig,
+        n_overt: usize,
+        n_perceptual: usize,
+    ) -> Result<Self, ParamError> {
+        Ok(match *config {
+            LearnerConfig::Lion(p) => AnyLearner::Lion(Lion::new(p, n_overt, n_perceptual)?),
             LearnerConfig::PlainQ(p) => {
-                AnyLearner::PlainQ(QLearner::new(p, n_overt, n_perceptual).expect(bug))
+                AnyLearner::PlainQ(QLearner::new(p, n_overt, n_perceptual)?)
             }
             LearnerConfig::VarianceSubtraction(p) => AnyLearner::Variance(Box::new(
-                VarianceSubtraction::new(p, n_overt, n_perceptual).expect(bug),
+                VarianceSubtraction::new(p, n_overt, n_perceptual)?,
             )),
             LearnerConfig::Random => AnyLearner::Random(RandomAgent),
-        }
+        })
     }
 }
 
@@ -298,7 +301,8 @@ impl BlocksRun {
             task,
             sm,
             env: Embodied::new(task, sm, first),
-            learner: AnyLearner::new(&config.learner, 8, 6),
+            learner: AnyLearner::new(&config.learner, 8, 6)
+                .expect("an Experiment's learner parameters are checked"),
             limits: TrialLimits {
                 n_quit: config.n_quit,
                 max_actions: config.max_actions,

@@ -88,3 +88,15 @@ fn runner_functions_given_the_other_task_kind_return_an_error() {
         std::fs::remove_dir_all(&out).unwrap();
     }
 }
+
+#[test]
+fn a_learner_built_from_bad_parameters_is_an_error_not_a_panic() {
+    let LearnerConfig::Lion(mut p) = named("lion").unwrap().learner else {
+        unreachable!("lion runs the lion")
+    };
+    p.gamma = 1.5;
+    let e = deictic_experiments::runner::AnyLearner::new(&LearnerConfig::Lion(p), 8, 6)
+        .err()
+        .expect("gamma 1.5 is refused");
+    assert_eq!((e.field(), e.value()), ("gamma", 1.5));
+}
