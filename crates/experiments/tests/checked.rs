@@ -96,7 +96,6 @@ fn a_learner_built_from_bad_parameters_is_an_error_not_a_panic() {
     };
     p.gamma = 1.5;
     let e = deictic_experiments::runner::AnyLearner::new(&LearnerConfig::Lion(p), 8, 6)
-        .err()
-        .expect("gamma 1.5 is refused");
+        .expect_err("gamma 1.5 is refused");
     assert_eq!((e.field(), e.value()), ("gamma", 1.5));
 }
