@@ -1,16 +1,18 @@
-//! Property tests with random inputs: the config parser and the pile parsers never panic on any
-//! text (random strings, random bytes read as lossy UTF-8, and mutations of valid dumped configs),
-//! and any config within the documented ranges runs at a tiny scale without a panic and with no
-//! non-finite value in the CSV outputs.
+//! Property tests (proptest) of what reads user input and what runs a config: the config parser
+//! and the pile parsers never panic on any text (random strings, random bytes read as lossy
+//! UTF-8, arbitrary Unicode, and mutations of valid dumped configs), and whatever they accept is
+//! valid and prints back to itself; any config within the documented ranges runs at a tiny scale
+//! without a panic and with no non-finite value in the CSV outputs; the pile generators at the
+//! edges of their checked ranges never panic.
 //!
-//! The cases are drawn from seeded generators (a fixed seed per property and case number), so a
-//! failure names the case and its input and is reproduced by running the test again. proptest is
-//! not a dev-dependency of this crate (see docs/reliability.md), so there is no shrinking: the
-//! inputs are kept small instead. Properties of the learners themselves are in tests/tests/.
+//! Deterministic: every property runs from one fixed seed with no failure file
+//! ([`deterministic`]), so a failure repeats on every run and every machine, and proptest prints
+//! the input it shrank it to. Properties of the learners themselves are in
+//! `crates/learners/tests/`.
 
-use deictic_blocks::{parse_green_task_pile, parse_pile, PileGenerator};
+use deictic_blocks::{parse_green_task_pile, parse_pile, Color, PileGenerator};
 use deictic_experiments::config::{
-    named_experiments, ExperimentConfig, LearnerConfig, TaskConfig, MAX_ABS_INITIAL_VALUE,
+    named, named_experiments, ExperimentConfig, LearnerConfig, TaskConfig, MAX_ABS_INITIAL_VALUE,
     MAX_GOAL_REWARD, MAX_SEED,
 };
 use deictic_experiments::output::{chain_csv, summary_csv, trials_csv};
@@ -24,26 +26,37 @@ use deictic_perception::{
     Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
     StartBindings, TableAspects,
 };
-use rand::seq::IndexedRandom;
-use rand::{Rng, SeedableRng};
+use proptest::collection::vec;
+use proptest::prelude::*;
+use proptest::sample::{select, Index};
+use proptest::test_runner::{RngAlgorithm, RngSeed, TestCaseError, TestRunner};
+use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::cell::Cell;
 use std::sync::atomic::AtomicU64;
 
-/// The generator of case `case` of property `property`.
-fn case_rng(property: &str, case: u64) -> Pcg64Mcg {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in property.bytes() {
-        h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+/// `cases` cases drawn from one fixed seed, and no failure file: the same cases on every run and
+/// machine, so a failure found once is found again without a saved seed (a regressions file would
+/// only repeat what the seed repeats, and the tests would write into the source tree).
+fn deterministic(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(0x00de_1c71c),
+        failure_persistence: None,
+        ..ProptestConfig::default()
     }
-    Pcg64Mcg::seed_from_u64(h ^ case.wrapping_mul(0x9E37_79B9_7F4A_7C15))
 }
 
-/// Runs `f`, turning a panic into a test failure that names the case and its input.
-fn no_panic<T>(what: &str, case: u64, input: &str, f: impl FnOnce() -> T) -> T {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(v) => v,
-        Err(_) => panic!("{what} panicked on case {case}, input {input:?}"),
+/// Runs `test` on `cases` inputs of `strategy` (for properties that also count their inputs),
+/// failing with proptest's report of the shrunk input.
+fn check<S: Strategy>(
+    cases: u32,
+    strategy: S,
+    test: impl Fn(S::Value) -> Result<(), TestCaseError>,
+) {
+    if let Err(e) = TestRunner::new(deterministic(cases)).run(&strategy, test) {
+        panic!("{e}");
     }
 }
 
@@ -54,18 +67,19 @@ const SIGNIFICANT: &[char] = &[
     '\u{feff}', 'é', '𝄞',
 ];
 
-fn random_char<R: Rng>(rng: &mut R) -> char {
-    match rng.random_range(0..4) {
-        0 => *SIGNIFICANT.choose(rng).unwrap(),
-        1 => rng.random_range(' '..='~'),
-        2 => rng.random::<char>(),
-        _ => char::from_u32(rng.random_range(0..0x80)).unwrap(),
-    }
+/// A significant character, a printable ASCII one, any `char`, or any ASCII one.
+fn any_char() -> impl Strategy<Value = char> {
+    prop_oneof![
+        select(SIGNIFICANT),
+        proptest::char::range(' ', '~'),
+        any::<char>(),
+        (0u32..0x80).prop_map(|c| char::from_u32(c).unwrap()),
+    ]
 }
 
-fn random_string<R: Rng>(rng: &mut R, max_len: usize) -> String {
-    let len = rng.random_range(0..=max_len);
-    (0..len).map(|_| random_char(rng)).collect()
+/// Up to `max_len` characters of [`any_char`].
+fn text(max_len: usize) -> impl Strategy<Value = String> {
+    vec(any_char(), 0..=max_len).prop_map(String::from_iter)
 }
 
 /// Snippets that make a mutated config reach deeper into the deserializer.
@@ -99,24 +113,20 @@ const SNIPPETS: &[&str] = &[
     "\n",
 ];
 
-fn random_number<R: Rng>(rng: &mut R) -> String {
-    match rng.random_range(0..9) {
-        0 => rng.random::<i64>().to_string(),
-        1 => rng.random_range(-3i64..70_000).to_string(),
-        2 => format!(
-            "{:e}",
-            rng.random::<f64>() * 10f64.powi(rng.random_range(-320..310))
-        ),
-        3 => format!("{}", rng.random_range(-2.0..2.0)),
-        4 => ["nan", "inf", "-inf", "+nan", "-0.0", "0.0", "1.0"]
-            .choose(rng)
-            .unwrap()
-            .to_string(),
-        5 => rng.random::<u64>().to_string(),
-        6 => "9".repeat(rng.random_range(1..40)),
-        7 => format!("0x{:x}", rng.random::<u32>()),
-        _ => rng.random_range(0u32..10).to_string(),
-    }
+/// A number as TOML might hold one, or not quite: any i64 or u64, a count near the u16 limit,
+/// floats over the whole exponent range, the special floats, long runs of 9, hexadecimal.
+fn number() -> impl Strategy<Value = String> {
+    prop_oneof![
+        any::<i64>().prop_map(|n| n.to_string()),
+        (-3i64..70_000).prop_map(|n| n.to_string()),
+        (0.0..1.0f64, -320..310i32).prop_map(|(m, e)| format!("{:e}", m * 10f64.powi(e))),
+        (-2.0..2.0f64).prop_map(|x| format!("{x}")),
+        select(&["nan", "inf", "-inf", "+nan", "-0.0", "0.0", "1.0"][..]).prop_map(String::from),
+        any::<u64>().prop_map(|n| n.to_string()),
+        (1usize..40).prop_map(|n| "9".repeat(n)),
+        any::<u32>().prop_map(|n| format!("0x{n:x}")),
+        (0u32..10).prop_map(|n| n.to_string()),
+    ]
 }
 
 /// The byte ranges of the numbers in `text` (runs of digits, with a sign, a point and an exponent).
@@ -155,144 +165,202 @@ fn boundary(text: &str, mut i: usize) -> usize {
     i
 }
 
-/// `text` with one to four random edits: a character replaced, a range deleted, a character or a
-/// snippet inserted, a number replaced by a random number, a line repeated.
-fn mutate<R: Rng>(rng: &mut R, text: &str) -> String {
+/// One edit of a text; each `Index` picks a byte position (0..=len, moved back to a char
+/// boundary), a number or a line.
+#[derive(Clone, Debug)]
+enum Edit {
+    /// The character at the position replaced.
+    Replace(Index, char),
+    /// Up to 11 bytes from the position deleted.
+    Delete(Index, usize),
+    /// A character inserted.
+    Insert(Index, char),
+    /// A snippet inserted.
+    Snippet(Index, &'static str),
+    /// One of the numbers replaced by another.
+    Number(Index, String),
+    /// One of the lines repeated at the position.
+    RepeatLine(Index, Index),
+    /// Up to 39 characters from the position replaced by up to 12 printable ones or newlines.
+    Splice(Index, usize, String),
+}
+
+fn splice() -> impl Strategy<Value = Edit> {
+    (any::<Index>(), 0usize..40, "[ -~\\n]{0,12}").prop_map(|(at, n, s)| Edit::Splice(at, n, s))
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    prop_oneof![
+        (any::<Index>(), any_char()).prop_map(|(at, c)| Edit::Replace(at, c)),
+        (any::<Index>(), 0usize..12).prop_map(|(at, n)| Edit::Delete(at, n)),
+        (any::<Index>(), any_char()).prop_map(|(at, c)| Edit::Insert(at, c)),
+        (any::<Index>(), select(SNIPPETS)).prop_map(|(at, s)| Edit::Snippet(at, s)),
+        (any::<Index>(), number()).prop_map(|(which, n)| Edit::Number(which, n)),
+        (any::<Index>(), any::<Index>()).prop_map(|(line, at)| Edit::RepeatLine(line, at)),
+        splice(),
+    ]
+}
+
+/// One to four edits, or one splice alone.
+fn edits() -> impl Strategy<Value = Vec<Edit>> {
+    prop_oneof![
+        10 => vec(edit(), 1..=4),
+        1 => splice().prop_map(|e| vec![e]),
+    ]
+}
+
+/// `text` with `edits` applied in order.
+fn apply(text: &str, edits: &[Edit]) -> String {
     let mut s = text.to_string();
-    for _ in 0..rng.random_range(1..=4) {
-        let at = boundary(&s, rng.random_range(0..=s.len()));
-        match rng.random_range(0..6) {
-            0 if at < s.len() => {
-                let next = at + s[at..].chars().next().unwrap().len_utf8();
-                s.replace_range(at..next, &random_char(rng).to_string());
+    for edit in edits {
+        let at = |i: &Index, s: &str| boundary(s, i.index(s.len() + 1));
+        match edit {
+            Edit::Replace(i, c) => {
+                let at = at(i, &s);
+                if let Some(old) = s[at..].chars().next() {
+                    s.replace_range(at..at + old.len_utf8(), &c.to_string());
+                }
             }
-            1 => {
-                let end = boundary(&s, at + rng.random_range(0..12));
+            Edit::Delete(i, n) => {
+                let at = at(i, &s);
+                let end = boundary(&s, at + n);
                 s.replace_range(at..end.max(at), "");
             }
-            2 => s.insert(at, random_char(rng)),
-            3 => s.insert_str(at, SNIPPETS.choose(rng).unwrap()),
-            4 => {
+            Edit::Insert(i, c) => s.insert(at(i, &s), *c),
+            Edit::Snippet(i, snippet) => s.insert_str(at(i, &s), snippet),
+            Edit::Number(which, n) => {
                 let spans = number_spans(&s);
-                if let Some(&(a, b)) = spans.choose(rng) {
-                    s.replace_range(a..b, &random_number(rng));
+                if !spans.is_empty() {
+                    let (a, b) = spans[which.index(spans.len())];
+                    s.replace_range(a..b, n);
                 }
             }
-            _ => {
+            Edit::RepeatLine(line, i) => {
                 let lines: Vec<&str> = s.lines().collect();
-                if let Some(line) = lines.choose(rng) {
-                    let line = format!("{line}\n");
-                    s.insert_str(at, &line);
+                if !lines.is_empty() {
+                    let line = format!("{}\n", lines[line.index(lines.len())]);
+                    s.insert_str(at(i, &s), &line);
                 }
+            }
+            Edit::Splice(i, n, insert) => {
+                let mut chars: Vec<char> = s.chars().collect();
+                let i = i.index(chars.len() + 1);
+                let j = (i + n).min(chars.len());
+                chars.splice(i..j, insert.chars());
+                s = chars.into_iter().collect();
             }
         }
     }
     s
 }
 
-/// What `from_toml` must do with any text: return, never panic; and an accepted config is valid,
-/// prints, and reads back the same.
-fn from_toml_holds(what: &str, case: u64, text: &str) -> bool {
-    let parsed = no_panic(what, case, text, || ExperimentConfig::from_toml(text));
-    match parsed {
+/// What `from_toml` must do with any text: return, never panic (proptest fails a case that
+/// panics); an accepted config is valid, prints, and reads back the same; a refusal says why.
+/// Whether it was accepted.
+fn from_toml_holds(text: &str) -> Result<bool, TestCaseError> {
+    match ExperimentConfig::from_toml(text) {
         Ok(config) => {
-            assert_eq!(config.validate(), Ok(()), "{what} case {case}: {text:?}");
-            let back = no_panic(what, case, text, || config.to_toml());
-            assert_eq!(
+            prop_assert_eq!(config.validate(), Ok(()), "accepted {:?}", text);
+            let back = config.to_toml();
+            prop_assert_eq!(
                 ExperimentConfig::from_toml(&back).as_ref(),
                 Ok(&config),
-                "{what} case {case}: the accepted config reads back the same"
+                "the accepted config reads back the same: {:?}",
+                text
             );
-            true
+            prop_assert!(config.check().is_ok(), "accepted {:?}", text);
+            Ok(true)
         }
         Err(e) => {
-            assert!(
-                !e.to_string().is_empty(),
-                "{what} case {case}: an empty error"
-            );
-            false
+            prop_assert!(!e.to_string().is_empty(), "an empty error for {:?}", text);
+            Ok(false)
         }
     }
 }
 
-#[test]
-fn from_toml_never_panics_on_random_text_or_bytes() {
-    for case in 0..3000 {
-        let mut rng = case_rng("toml-strings", case);
-        let text = random_string(&mut rng, 200);
-        from_toml_holds("from_toml(random string)", case, &text);
-        let bytes: Vec<u8> = (0..rng.random_range(0..200))
-            .map(|_| rng.random())
-            .collect();
-        let text = String::from_utf8_lossy(&bytes);
-        from_toml_holds("from_toml(random bytes)", case, &text);
+proptest! {
+    #![proptest_config(deterministic(3000))]
+
+    #[test]
+    fn from_toml_never_panics_on_random_text_or_bytes(
+        text in text(200),
+        bytes in vec(any::<u8>(), 0..200),
+        line in ".{0,400}",
+    ) {
+        from_toml_holds(&text)?;
+        from_toml_holds(&String::from_utf8_lossy(&bytes))?;
+        from_toml_holds(&line)?;
     }
 }
 
 #[test]
 fn from_toml_never_panics_on_mutated_configs_and_accepts_only_valid_ones() {
-    let dumped: Vec<String> = named_experiments().iter().map(|c| c.to_toml()).collect();
-    let mut accepted = 0;
-    let mut refused = 0;
-    for case in 0..4000 {
-        let mut rng = case_rng("toml-mutations", case);
-        let base = dumped.choose(&mut rng).unwrap();
-        let text = mutate(&mut rng, base);
-        if from_toml_holds("from_toml(mutated config)", case, &text) {
-            accepted += 1;
+    let names: Vec<String> = named_experiments().into_iter().map(|c| c.name).collect();
+    let (accepted, refused) = (Cell::new(0), Cell::new(0));
+    check(4400, (select(names), edits()), |(name, edits)| {
+        let text = apply(&named(&name).unwrap().to_toml(), &edits);
+        let counter = if from_toml_holds(&text)? {
+            &accepted
         } else {
-            refused += 1;
-        }
-    }
+            &refused
+        };
+        counter.set(counter.get() + 1);
+        Ok(())
+    });
     // Both outcomes happen, so the mutations reach past the TOML syntax into the checks.
+    let (accepted, refused) = (accepted.get(), refused.get());
     assert!(
         accepted > 100 && refused > 1000,
         "{accepted} accepted, {refused} refused"
     );
 }
 
-#[test]
-fn the_pile_parsers_never_panic_and_what_they_accept_prints_back() {
+/// Text for the pile parsers: any text, pile letters with an optional hand, the letters of
+/// pile notation in any order, or printable Unicode.
+fn pile_text() -> impl Strategy<Value = String> {
     const PILE_CHARS: &[char] = &['r', 'g', 'b', ' ', ' ', 'h', 'a', 'n', 'd', ':', '\t', 'x'];
-    for case in 0..5000 {
-        let mut rng = case_rng("piles", case);
-        let text = if rng.random_bool(0.5) {
-            random_string(&mut rng, 40)
-        } else {
-            let len = rng.random_range(0..30);
-            let mut t: String = (0..len)
-                .map(|_| *PILE_CHARS.choose(&mut rng).unwrap())
-                .collect();
-            if rng.random_bool(0.3) {
-                t.push_str(
-                    [" hand:r", " hand:g", " hand:", "hand:bb"]
-                        .choose(&mut rng)
-                        .unwrap(),
-                );
+    const HANDS: &[&str] = &[" hand:r", " hand:g", " hand:", "hand:bb"];
+    let letters = (
+        vec(select(PILE_CHARS), 0..30),
+        proptest::option::weighted(0.3, select(HANDS)),
+    )
+        .prop_map(|(chars, hand)| String::from_iter(chars) + hand.unwrap_or(""));
+    prop_oneof![
+        25 => text(40),
+        25 => letters,
+        4 => "[rgbx :hand\\t]{0,40}",
+        4 => "\\PC{0,30}",
+    ]
+}
+
+proptest! {
+    #![proptest_config(deterministic(5800))]
+
+    #[test]
+    fn the_pile_parsers_never_panic_and_what_they_accept_prints_back(text in pile_text()) {
+        let any = parse_pile(&text);
+        match &any {
+            Ok(scene) => {
+                prop_assert_eq!(parse_pile(&scene.to_string()).as_ref(), Ok(scene), "{:?}", text);
+                prop_assert!(scene.n_blocks() > 0, "{:?}", text);
+                prop_assert!(text.chars().all(|c| "rgb hand:".contains(c)), "{:?}", text);
             }
-            t
-        };
-        let any = no_panic("parse_pile", case, &text, || parse_pile(&text));
-        let green = no_panic("parse_green_task_pile", case, &text, || {
-            parse_green_task_pile(&text)
-        });
-        if let Ok(scene) = &any {
-            let printed = scene.to_string();
-            assert_eq!(
-                parse_pile(&printed).as_ref(),
-                Ok(scene),
-                "case {case}: {text:?}"
-            );
+            Err(e) => prop_assert!(!e.to_string().is_empty(), "{:?}", text),
         }
-        if let Ok(scene) = &green {
-            assert_eq!(
-                any.as_ref(),
-                Ok(scene),
-                "case {case}: a green-task pile is a pile"
-            );
+        match parse_green_task_pile(&text) {
+            Ok(scene) => {
+                prop_assert_eq!(any.as_ref(), Ok(&scene), "a green-task pile is a pile: {:?}", text);
+                prop_assert!(scene.green_block().is_some(), "{:?}", text);
+                prop_assert!(!scene.holds_green(), "{:?}", text);
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty(), "{:?}", text),
         }
     }
-    // The size limit: 65535 blocks are a pile, 65536 are refused, with or without a hand.
+}
+
+#[test]
+fn the_pile_parsers_refuse_more_than_65_535_blocks() {
+    // 65535 blocks are a pile, 65536 are refused, with or without a hand.
     let most = format!("g{}", "r".repeat(65_534));
     assert_eq!(parse_green_task_pile(&most).unwrap().n_blocks(), 65_535);
     assert!(parse_pile(&format!("{most}b")).is_err());
@@ -300,351 +368,428 @@ fn the_pile_parsers_never_panic_and_what_they_accept_prints_back() {
 }
 
 /// A number in `lo..=hi`, often one of the ends.
-fn in_range<R: Rng>(rng: &mut R, lo: f64, hi: f64) -> f64 {
-    match rng.random_range(0..6) {
-        0 => lo,
-        1 => hi,
-        _ => rng.random_range(lo..=hi),
-    }
+fn in_range(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+    prop_oneof![Just(lo), Just(hi), 4 => lo..=hi]
 }
 
-/// A positive number up to `hi`, spread over many orders of magnitude.
-fn log_uniform<R: Rng>(rng: &mut R, lo: f64, hi: f64) -> f64 {
-    if rng.random_bool(0.2) {
-        return hi;
-    }
-    (rng.random_range(lo.ln()..=hi.ln())).exp().min(hi)
+/// A positive number up to `hi`, spread over many orders of magnitude, often `hi`.
+fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+    prop_oneof![1 => Just(hi), 4 => (lo.ln()..=hi.ln()).prop_map(move |x| x.exp().min(hi))]
 }
 
-fn random_ties<R: Rng>(rng: &mut R) -> TieBreak {
-    *[TieBreak::Random, TieBreak::First].choose(rng).unwrap()
+fn ties() -> impl Strategy<Value = TieBreak> {
+    select(&[TieBreak::Random, TieBreak::First][..])
 }
 
-fn random_truncation<R: Rng>(rng: &mut R) -> Truncation {
-    *[Truncation::Bootstrap, Truncation::Skip, Truncation::Zero]
-        .choose(rng)
-        .unwrap()
+fn truncation() -> impl Strategy<Value = Truncation> {
+    select(&[Truncation::Bootstrap, Truncation::Skip, Truncation::Zero][..])
 }
 
 /// Learning rate α in (0, 1] and a discount γ in [0, 1), with the ends and near-ends.
-fn alpha_gamma<R: Rng>(rng: &mut R) -> (f64, f64) {
-    let alpha = if rng.random_bool(0.2) {
-        1e-9
-    } else {
-        in_range(rng, 1e-3, 1.0)
-    };
-    let gamma = *[0.0, 0.5, 0.9, 0.95, 0.999_999, 1.0 - f64::EPSILON]
-        .choose(rng)
-        .unwrap();
-    (alpha, gamma)
+fn alpha_gamma() -> impl Strategy<Value = (f64, f64)> {
+    (
+        prop_oneof![1 => Just(1e-9), 4 => in_range(1e-3, 1.0)],
+        select(&[0.0, 0.5, 0.9, 0.95, 0.999_999, 1.0 - f64::EPSILON][..]),
+    )
 }
 
-fn initial_value<R: Rng>(rng: &mut R) -> f64 {
-    match rng.random_range(0..4) {
-        0 => 0.0,
-        1 => MAX_ABS_INITIAL_VALUE,
-        2 => -MAX_ABS_INITIAL_VALUE,
-        _ => rng.random_range(-1e4..1e4),
-    }
+fn initial_value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(0.0),
+        Just(MAX_ABS_INITIAL_VALUE),
+        Just(-MAX_ABS_INITIAL_VALUE),
+        -1e4..1e4,
+    ]
 }
 
-fn random_plain_q<R: Rng>(rng: &mut R) -> PlainQParams {
-    let (alpha, gamma) = alpha_gamma(rng);
-    PlainQParams {
-        alpha,
-        gamma,
-        p: in_range(rng, 0.0, 1.0),
-        initial_value: initial_value(rng),
-        ties: random_ties(rng),
-        truncation: random_truncation(rng),
-    }
-}
-
-fn random_learner<R: Rng>(rng: &mut R, max_actions: u32) -> LearnerConfig {
-    let (alpha, gamma) = alpha_gamma(rng);
-    let alpha_prime = in_range(rng, 0.0, alpha);
-    let n_perceptual = rng.random_range(0..=6u32.min(max_actions));
-    match rng.random_range(0..4) {
-        0 => LearnerConfig::Lion(LionParams {
+fn plain_q() -> impl Strategy<Value = PlainQParams> {
+    (
+        alpha_gamma(),
+        in_range(0.0, 1.0),
+        initial_value(),
+        ties(),
+        truncation(),
+    )
+        .prop_map(|((alpha, gamma), p, initial_value, ties, truncation)| PlainQParams {
             alpha,
-            alpha_prime,
             gamma,
-            p: in_range(rng, 0.0, 1.0),
-            p_prime: in_range(rng, 0.0, 1.0),
-            n_perceptual,
-            initial_value: initial_value(rng),
-            ties: random_ties(rng),
-            suppression: match rng.random_range(0..4) {
-                0 => Suppression::Full,
-                1 => Suppression::Threshold {
-                    threshold: in_range(rng, 0.0, 1e3),
-                },
-                2 => Suppression::Partial {
-                    fraction: in_range(rng, 0.0, 1.0),
-                },
-                _ => Suppression::Off,
+            p,
+            initial_value,
+            ties,
+            truncation,
+        })
+}
+
+/// Any learner of a blocks task, with a perceptual cycle of up to 6 actions (cut to
+/// `max_actions` by [`valid_config`]).
+fn learner() -> impl Strategy<Value = LearnerConfig> {
+    // α, γ, α′ as a fraction of α (so α′ ∈ [0, α], the ends included), p, p′, the cycle.
+    let shared = (
+        alpha_gamma(),
+        in_range(0.0, 1.0),
+        in_range(0.0, 1.0),
+        in_range(0.0, 1.0),
+        0..=6u32,
+    );
+    let suppression = prop_oneof![
+        Just(Suppression::Full),
+        in_range(0.0, 1e3).prop_map(|threshold| Suppression::Threshold { threshold }),
+        in_range(0.0, 1.0).prop_map(|fraction| Suppression::Partial { fraction }),
+        Just(Suppression::Off),
+    ];
+    let lion = (
+        shared.clone(),
+        initial_value(),
+        ties(),
+        suppression,
+        select(&[NonLionError::Lions, NonLionError::Own][..]),
+        any::<bool>(),
+        select(&[ValueOver::Overt, ValueOver::All][..]),
+        any::<bool>(),
+        truncation(),
+    )
+        .prop_map(
+            |(
+                ((alpha, gamma), prime, p, p_prime, n_perceptual),
+                initial_value,
+                ties,
+                suppression,
+                non_lion_error,
+                non_lions_when_suppressed,
+                value_over,
+                restore_view,
+                truncation,
+            )| {
+                LearnerConfig::Lion(LionParams {
+                    alpha,
+                    alpha_prime: alpha * prime,
+                    gamma,
+                    p,
+                    p_prime,
+                    n_perceptual,
+                    initial_value,
+                    ties,
+                    suppression,
+                    non_lion_error,
+                    non_lions_when_suppressed,
+                    value_over,
+                    restore_view,
+                    truncation,
+                    // An oracle needs labels, which only some tasks have (tests/oracle.rs,
+                    // bad_input.rs of deictic-cli).
+                    oracle: OracleMode::Off,
+                })
             },
-            non_lion_error: *[NonLionError::Lions, NonLionError::Own]
-                .choose(rng)
-                .unwrap(),
-            non_lions_when_suppressed: rng.random(),
-            value_over: *[ValueOver::Overt, ValueOver::All].choose(rng).unwrap(),
-            restore_view: rng.random(),
-            truncation: random_truncation(rng),
-            // An oracle needs labels, which only some tasks have (tests/oracle.rs, bad_input.rs).
-            oracle: OracleMode::Off,
-        }),
-        1 => LearnerConfig::PlainQ(random_plain_q(rng)),
-        2 => LearnerConfig::VarianceSubtraction(VarianceParams {
-            alpha,
-            alpha_prime,
-            gamma,
-            p: in_range(rng, 0.0, 1.0),
-            p_prime: in_range(rng, 0.0, 1.0),
-            n_perceptual,
-            k: *[0.0, 0.5, 1.0, 1e3, 1e300].choose(rng).unwrap(),
-            use_std: rng.random(),
-            ties: random_ties(rng),
-            truncation: random_truncation(rng),
-        }),
-        _ => LearnerConfig::Random,
-    }
+        );
+    let variance = (
+        shared,
+        select(&[0.0, 0.5, 1.0, 1e3, 1e300][..]),
+        any::<bool>(),
+        ties(),
+        truncation(),
+    )
+        .prop_map(
+            |(((alpha, gamma), prime, p, p_prime, n_perceptual), k, use_std, ties, truncation)| {
+                LearnerConfig::VarianceSubtraction(VarianceParams {
+                    alpha,
+                    alpha_prime: alpha * prime,
+                    gamma,
+                    p,
+                    p_prime,
+                    n_perceptual,
+                    k,
+                    use_std,
+                    ties,
+                    truncation,
+                })
+            },
+        );
+    prop_oneof![
+        lion,
+        plain_q().prop_map(LearnerConfig::PlainQ),
+        variance,
+        Just(LearnerConfig::Random),
+    ]
 }
 
-/// A config with every field in its documented range, small enough to run in milliseconds.
-fn random_valid_config<R: Rng>(rng: &mut R) -> ExperimentConfig {
-    let n_quit = rng.random_range(1..=40);
-    let max_actions = n_quit + rng.random_range(0..=n_quit * 10);
-    let goal_reward = log_uniform(rng, 1e-6, MAX_GOAL_REWARD);
-    let chain = rng.random_bool(0.25);
-    let task = if chain {
-        TaskConfig::Chain {
-            length: rng.random_range(6..=12),
-            aliased: rng.random(),
-            goal_reward,
-            fixed_policy: rng.random(),
-        }
-    } else {
-        let n_blocks = rng.random_range(1..=5);
-        let generator = match rng.random_range(0..3) {
-            0 => PileGenerator::ClassUniform { n_blocks },
-            1 => PileGenerator::Unbiased { n_blocks },
-            _ => {
-                let min_outliers = rng.random_range(0..=3);
-                PileGenerator::Outliers {
-                    n_blocks: n_blocks.min(4),
-                    min_outliers,
-                    max_outliers: min_outliers + rng.random_range(0..=4),
-                }
+/// A blocks task of up to 5 blocks (4 and up to 7 outliers), under any Figure 3 reading.
+fn blocks_task() -> impl Strategy<Value = TaskConfig> {
+    let generator = prop_oneof![
+        (1u16..=5).prop_map(|n_blocks| PileGenerator::ClassUniform { n_blocks }),
+        (1u16..=5).prop_map(|n_blocks| PileGenerator::Unbiased { n_blocks }),
+        (1u16..=5, 0u16..=3, 0u16..=4).prop_map(|(n_blocks, min_outliers, extra)| {
+            PileGenerator::Outliers {
+                n_blocks: n_blocks.min(4),
+                min_outliers,
+                max_outliers: min_outliers + extra,
             }
-        };
-        TaskConfig::Blocks {
-            generator,
-            perception: Figure3Config {
-                scan_order: *ScanOrder::ALL.choose(rng).unwrap(),
-                held_block_findable: rng.random(),
-                attention_stack: *[StackReference::OwnStack, StackReference::ActionMarkerStack]
-                    .choose(rng)
-                    .unwrap(),
-                color_choice: *[
-                    ColorChoice::First,
-                    ColorChoice::ClearFirst,
-                    ColorChoice::Nearest,
-                ]
-                .choose(rng)
-                .unwrap(),
-                held_in_scene: rng.random(),
-                height: *[
-                    HeightAspect::BlocksAbove,
-                    HeightAspect::BlocksBelow,
-                    HeightAspect::StackSize,
-                ]
-                .choose(rng)
-                .unwrap(),
-                table_aspects: *[
-                    TableAspects::Blank,
-                    TableAspects::StacksOnIt,
-                    TableAspects::BlocksOnIt,
-                ]
-                .choose(rng)
-                .unwrap(),
-                relational: *[RelationalRule::PlacedOnly, RelationalRule::SameObject]
-                    .choose(rng)
-                    .unwrap(),
-                start: *[StartBindings::Table, StartBindings::LeftmostTop]
-                    .choose(rng)
-                    .unwrap(),
-                ablate: *[
-                    Ablation::None,
-                    Ablation::Peripheral,
-                    Ablation::ActionLocal,
-                    Ablation::AttentionLocal,
-                    Ablation::Relational,
-                ]
-                .choose(rng)
-                .unwrap(),
+        }),
+    ];
+    let perception = (
+        select(&ScanOrder::ALL[..]),
+        any::<bool>(),
+        select(&[StackReference::OwnStack, StackReference::ActionMarkerStack][..]),
+        select(&[ColorChoice::First, ColorChoice::ClearFirst, ColorChoice::Nearest][..]),
+        any::<bool>(),
+        select(
+            &[
+                HeightAspect::BlocksAbove,
+                HeightAspect::BlocksBelow,
+                HeightAspect::StackSize,
+            ][..],
+        ),
+        select(
+            &[
+                TableAspects::Blank,
+                TableAspects::StacksOnIt,
+                TableAspects::BlocksOnIt,
+            ][..],
+        ),
+        select(&[RelationalRule::PlacedOnly, RelationalRule::SameObject][..]),
+        select(&[StartBindings::Table, StartBindings::LeftmostTop][..]),
+        select(
+            &[
+                Ablation::None,
+                Ablation::Peripheral,
+                Ablation::ActionLocal,
+                Ablation::AttentionLocal,
+                Ablation::Relational,
+            ][..],
+        ),
+    )
+        .prop_map(
+            |(
+                scan_order,
+                held_block_findable,
+                attention_stack,
+                color_choice,
+                held_in_scene,
+                height,
+                table_aspects,
+                relational,
+                start,
+                ablate,
+            )| Figure3Config {
+                scan_order,
+                held_block_findable,
+                attention_stack,
+                color_choice,
+                held_in_scene,
+                height,
+                table_aspects,
+                relational,
+                start,
+                ablate,
             },
+        );
+    (generator, perception, log_uniform(1e-6, MAX_GOAL_REWARD)).prop_map(
+        |(generator, perception, goal_reward)| TaskConfig::Blocks {
+            generator,
+            perception,
             goal_reward,
-        }
-    };
-    let learner = if chain {
-        LearnerConfig::PlainQ(random_plain_q(rng))
-    } else {
-        random_learner(rng, max_actions)
-    };
-    ExperimentConfig {
-        name: format!("fuzz-{}", rng.random_range(0..1000)),
-        description: random_string(rng, 30),
-        runs: rng.random_range(1..=3),
-        trials: rng.random_range(1..=20),
-        seed: if rng.random_bool(0.1) {
-            MAX_SEED
-        } else {
-            rng.random_range(0..=MAX_SEED)
         },
-        n_quit,
-        max_actions,
-        task,
-        learner,
-    }
+    )
 }
 
-/// Asserts no field of a CSV is a non-finite number.
-fn assert_finite_csv(what: &str, case: u64, bytes: &[u8], config: &ExperimentConfig) {
+/// A chain of 6 to 12 states, aliased or not, under plain Q (the only learner of a chain).
+fn chain_task() -> impl Strategy<Value = (TaskConfig, LearnerConfig)> {
+    (
+        6u8..=12,
+        any::<bool>(),
+        log_uniform(1e-6, MAX_GOAL_REWARD),
+        any::<bool>(),
+        plain_q(),
+    )
+        .prop_map(|(length, aliased, goal_reward, fixed_policy, q)| {
+            let task = TaskConfig::Chain {
+                length,
+                aliased,
+                goal_reward,
+                fixed_policy,
+            };
+            (task, LearnerConfig::PlainQ(q))
+        })
+}
+
+/// A config with every field in its documented range, small enough to run in milliseconds; a
+/// quarter of them chains.
+fn valid_config() -> impl Strategy<Value = ExperimentConfig> {
+    (
+        (1u32..=40).prop_flat_map(|n_quit| (Just(n_quit), n_quit..=n_quit * 11)),
+        prop_oneof![3 => (blocks_task(), learner()), 1 => chain_task()],
+        0..1000u32,
+        text(30),
+        1u32..=3,
+        1u32..=20,
+        prop_oneof![1 => Just(MAX_SEED), 9 => 0..=MAX_SEED],
+    )
+        .prop_map(
+            |((n_quit, max_actions), (task, mut learner), n, description, runs, trials, seed)| {
+                if let LearnerConfig::Lion(LionParams { n_perceptual, .. })
+                | LearnerConfig::VarianceSubtraction(VarianceParams { n_perceptual, .. }) =
+                    &mut learner
+                {
+                    *n_perceptual = (*n_perceptual).min(max_actions);
+                }
+                ExperimentConfig {
+                    name: format!("fuzz-{n}"),
+                    description,
+                    runs,
+                    trials,
+                    seed,
+                    n_quit,
+                    max_actions,
+                    task,
+                    learner,
+                }
+            },
+        )
+}
+
+/// Fails if a field of a CSV is a non-finite number.
+fn assert_finite_csv(what: &str, bytes: &[u8], config: &ExperimentConfig) -> Result<(), TestCaseError> {
     let text = std::str::from_utf8(bytes).expect("CSV is UTF-8");
     for (i, line) in text.lines().enumerate() {
         for field in line.split(',') {
             let lower = field.to_ascii_lowercase();
-            assert!(
+            prop_assert!(
                 !(lower.contains("nan") || lower.contains("inf")),
-                "{what}, case {case}, line {}: non-finite field {field:?}\nconfig:\n{}",
+                "{}, line {}: non-finite field {:?}\nconfig:\n{}",
+                what,
                 i + 1,
+                field,
                 config.to_toml()
             );
+        }
+    }
+    Ok(())
+}
+
+/// Runs `config` (valid by construction) and checks its records and CSVs. Whether it is a
+/// blocks task.
+fn runs_cleanly(config: ExperimentConfig) -> Result<bool, TestCaseError> {
+    let toml = config.to_toml();
+    prop_assert_eq!(
+        config.validate(),
+        Ok(()),
+        "the generator stays in range:\n{}",
+        toml
+    );
+    prop_assert_eq!(
+        ExperimentConfig::from_toml(&toml).as_ref(),
+        Ok(&config),
+        "TOML round trip"
+    );
+    let progress = AtomicU64::new(0);
+    let config = config.check().expect("validated above");
+    let n_records = (config.runs * config.trials) as usize;
+    match config.task {
+        TaskConfig::Blocks { .. } => {
+            let records =
+                run_blocks(&config, 0..config.runs, 1, &progress).expect("a blocks task");
+            prop_assert_eq!(records.len(), n_records);
+            for r in &records {
+                prop_assert!(r.steps <= config.n_quit, "{:?}", r);
+                prop_assert!(
+                    r.steps + r.perceptual_actions <= config.max_actions + 2 * 6,
+                    "{:?}",
+                    r
+                );
+            }
+            assert_finite_csv("trials.csv", &trials_csv(&records), &config)?;
+            let summary = summary_csv(&summarize(&records, config.trials));
+            assert_finite_csv("summary.csv", &summary, &config)?;
+            Ok(true)
+        }
+        TaskConfig::Chain { .. } => {
+            let records = run_chain(&config, 0..config.runs, 1, &progress).expect("a chain task");
+            prop_assert_eq!(records.len(), n_records);
+            assert_finite_csv("chain.csv", &chain_csv(&records), &config)?;
+            Ok(false)
         }
     }
 }
 
 #[test]
 fn any_valid_config_runs_without_panics_or_non_finite_csv_values() {
-    let (mut blocks, mut chains) = (0, 0);
-    for case in 0..200 {
-        let mut rng = case_rng("valid-configs", case);
-        let config = random_valid_config(&mut rng);
-        let toml = config.to_toml();
-        assert_eq!(
-            config.validate(),
-            Ok(()),
-            "case {case}: the generator stays in range:\n{toml}"
-        );
-        assert_eq!(
-            ExperimentConfig::from_toml(&toml).as_ref(),
-            Ok(&config),
-            "case {case}: TOML round trip"
-        );
-        let progress = AtomicU64::new(0);
-        let config = config.check().expect("validated above");
-        match config.task {
-            TaskConfig::Blocks { .. } => {
-                blocks += 1;
-                let records = no_panic("run_blocks", case, &toml, || {
-                    run_blocks(&config, 0..config.runs, 1, &progress)
-                })
-                .expect("a blocks task");
-                assert_eq!(
-                    records.len(),
-                    (config.runs * config.trials) as usize,
-                    "case {case}"
-                );
-                for r in &records {
-                    assert!(r.steps <= config.n_quit, "case {case}: {r:?}");
-                    assert!(
-                        r.steps + r.perceptual_actions <= config.max_actions + 2 * 6,
-                        "case {case}: {r:?}"
-                    );
-                }
-                let trials = no_panic("trials_csv", case, &toml, || trials_csv(&records));
-                assert_finite_csv("trials.csv", case, &trials, &config);
-                let summary = no_panic("summary_csv", case, &toml, || {
-                    summary_csv(&summarize(&records, config.trials))
-                });
-                assert_finite_csv("summary.csv", case, &summary, &config);
-            }
-            TaskConfig::Chain { .. } => {
-                chains += 1;
-                let records = no_panic("run_chain", case, &toml, || {
-                    run_chain(&config, 0..config.runs, 1, &progress)
-                })
-                .expect("a chain task");
-                assert_eq!(
-                    records.len(),
-                    (config.runs * config.trials) as usize,
-                    "case {case}"
-                );
-                let csv = no_panic("chain_csv", case, &toml, || chain_csv(&records));
-                assert_finite_csv("chain.csv", case, &csv, &config);
-            }
-        }
-    }
+    let (blocks, chains) = (Cell::new(0), Cell::new(0));
+    check(200, valid_config(), |config| {
+        let counter = if runs_cleanly(config)? {
+            &blocks
+        } else {
+            &chains
+        };
+        counter.set(counter.get() + 1);
+        Ok(())
+    });
+    let (blocks, chains) = (blocks.get(), chains.get());
     assert!(
         blocks > 100 && chains > 25,
         "{blocks} blocks, {chains} chains"
     );
 }
 
+/// The pile generators at the ends of the ranges `check` allows.
+const EDGES: [PileGenerator; 7] = [
+    PileGenerator::ClassUniform { n_blocks: 1 },
+    PileGenerator::ClassUniform { n_blocks: 10_000 },
+    PileGenerator::Unbiased { n_blocks: 1 },
+    PileGenerator::Unbiased { n_blocks: 10_000 },
+    PileGenerator::Outliers {
+        n_blocks: 1,
+        min_outliers: 0,
+        max_outliers: 9_999,
+    },
+    PileGenerator::Outliers {
+        n_blocks: 9_999,
+        min_outliers: 1,
+        max_outliers: 1,
+    },
+    PileGenerator::Outliers {
+        n_blocks: 5_000,
+        min_outliers: 5_000,
+        max_outliers: 5_000,
+    },
+];
+
+/// `lion-outliers` with its generator replaced.
+fn with_generator(generator: PileGenerator) -> ExperimentConfig {
+    let mut config = named("lion-outliers").unwrap();
+    if let TaskConfig::Blocks { generator: g, .. } = &mut config.task {
+        *g = generator;
+    }
+    config
+}
+
 #[test]
-fn pile_generators_at_the_edges_of_their_checked_ranges_never_panic() {
-    let mut config = named_experiments()
-        .into_iter()
-        .find(|c| c.name == "lion-outliers")
-        .unwrap();
-    let edges = [
-        PileGenerator::ClassUniform { n_blocks: 1 },
-        PileGenerator::ClassUniform { n_blocks: 10_000 },
-        PileGenerator::Unbiased { n_blocks: 1 },
-        PileGenerator::Unbiased { n_blocks: 10_000 },
-        PileGenerator::Outliers {
-            n_blocks: 1,
-            min_outliers: 0,
-            max_outliers: 9_999,
-        },
-        PileGenerator::Outliers {
-            n_blocks: 9_999,
-            min_outliers: 1,
-            max_outliers: 1,
-        },
-        PileGenerator::Outliers {
-            n_blocks: 5_000,
-            min_outliers: 5_000,
-            max_outliers: 5_000,
-        },
-    ];
-    for (case, generator) in edges.into_iter().enumerate() {
-        if let TaskConfig::Blocks { generator: g, .. } = &mut config.task {
-            *g = generator;
-        }
-        assert_eq!(config.validate(), Ok(()), "{generator:?} is in range");
-        let mut rng = case_rng("generator-edges", case as u64);
-        for _ in 0..20 {
-            let scene = no_panic("generate", case as u64, &format!("{generator:?}"), || {
-                generator.generate(&mut rng)
-            });
-            assert!(scene.n_blocks() <= generator.max_blocks(), "{generator:?}");
-            let greens = scene
-                .colors()
-                .iter()
-                .filter(|&&c| c == deictic_blocks::Color::Green)
-                .count();
-            assert_eq!(greens, 1, "{generator:?}: exactly one green block");
-        }
+fn the_edges_of_the_generators_checked_ranges_are_in_range_and_one_past_is_not() {
+    for generator in EDGES {
+        assert_eq!(
+            with_generator(generator).validate(),
+            Ok(()),
+            "{generator:?} is in range"
+        );
     }
     // One block past the limit is refused by the check, before any generator runs.
-    if let TaskConfig::Blocks { generator: g, .. } = &mut config.task {
-        *g = PileGenerator::Outliers {
-            n_blocks: 5_000,
-            min_outliers: 0,
-            max_outliers: 5_001,
-        };
+    let past = with_generator(PileGenerator::Outliers {
+        n_blocks: 5_000,
+        min_outliers: 0,
+        max_outliers: 5_001,
+    });
+    assert!(past.validate().is_err());
+}
+
+proptest! {
+    #![proptest_config(deterministic(20))]
+
+    #[test]
+    fn pile_generators_at_the_edges_of_their_checked_ranges_never_panic(seed in any::<u64>()) {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        for generator in EDGES {
+            let scene = generator.generate(&mut rng);
+            prop_assert!(scene.n_blocks() <= generator.max_blocks(), "{:?}", generator);
+            let greens = scene.colors().iter().filter(|&&c| c == Color::Green).count();
+            prop_assert_eq!(greens, 1, "{:?}: exactly one green block", generator);
+        }
     }
-    assert!(config.validate().is_err());
 }

@@ -1,6 +1,8 @@
 //! Property tests of the exact consistency analysis (paper Section 3) over random small
 //! deterministic problem-solving tasks and random perceptual functions, plus the 4-block task.
 
+mod support;
+
 use deictic_mdp::FiniteMdp;
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
 use deictic_perception::marked::{AttentionView, MarkedBlocks};
@@ -111,6 +113,8 @@ fn info(
 }
 
 proptest! {
+    #![proptest_config(support::proptest_config(256, "proptest-regressions/consistency.txt"))]
+
     #[test]
     fn the_identity_perception_makes_everything_consistent(mdp in task()) {
         let a = analyze(&mdp, &identity(&mdp), 0.9).unwrap();

@@ -21,6 +21,8 @@
 //! removal costs exactly 4 when to-color of X's color finds X itself, that is when no block of
 //! that color sits in a stack left of green's (placing on the table never puts one there).
 
+mod support;
+
 use deictic_blocks::{BlocksTask, DifficultyClass, PileGenerator, Scene};
 use deictic_mdp::World;
 use deictic_perception::{
@@ -28,7 +30,6 @@ use deictic_perception::{
     SensoryMotor, StartBindings,
 };
 use proptest::prelude::*;
-use proptest::test_runner::FileFailurePersistence;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
@@ -310,19 +311,8 @@ fn a_tiny_search_limit_is_reported_not_panicked() {
     assert_eq!(err, deictic_perception::PlanError::TooLarge(10));
 }
 
-/// Failures are saved under `tests/proptest-regressions/` (cargo runs integration tests from
-/// the package root); proptest's default cannot find a `lib.rs` beside `tests/tests/`.
-fn proptest_config() -> ProptestConfig {
-    ProptestConfig {
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/optimal_steps.txt",
-        ))),
-        ..ProptestConfig::with_cases(64)
-    }
-}
-
 proptest! {
-    #![proptest_config(proptest_config())]
+    #![proptest_config(support::proptest_config(64, "proptest-regressions/optimal_steps.txt"))]
 
     /// For a generated pile (hand empty) with k blocks on green, 4k + 2 ≤ optimum ≤ 5k + 2
     /// (module docs), and the optimum is exactly 4k + 2 when, for every block on green, no
@@ -388,7 +378,7 @@ fn optimal_steps_with_the_default_start_on_the_leftmost_top_block() {
 }
 
 proptest! {
-    #![proptest_config(proptest_config())]
+    #![proptest_config(support::proptest_config(64, "proptest-regressions/optimal_steps.txt"))]
 
     /// With the default scan, starting on the leftmost top block never costs a step and saves at
     /// most one: every optimal plan from the table starts with a to-color move, which lands where

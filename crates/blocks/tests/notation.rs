@@ -1,7 +1,7 @@
 //! Known-answer tests of pile notation (README, "Examples") beyond the round-trip properties in
-//! `invariants.rs`: the block ids a pile string gives (reading order: stack by stack, bottom to
-//! top, the held block last), and that oversized piles are refused with an error, not a panic.
-
+//! `crates/perception/tests/invariants.rs`: the block ids a pile string gives (reading order:
+//! stack by stack, bottom to top, the held block last), and that oversized piles are refused with
+//! an error, not a panic.
 use deictic_blocks::{parse_pile, BlockId, Color, PileParseError, Scene};
 
 #[test]

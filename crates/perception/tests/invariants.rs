@@ -8,6 +8,8 @@
 //! The expected observation fields are recomputed here from the stacks directly, not through
 //! `Scene::position` or `Figure3::aspects`, so the property does not restate the code it tests.
 
+mod support;
+
 use deictic_blocks::{parse_pile, BlockId, BlocksTask, Color, Object, PileGenerator, Scene};
 use deictic_mdp::World;
 use deictic_perception::{
@@ -16,7 +18,6 @@ use deictic_perception::{
     StartBindings,
 };
 use proptest::prelude::*;
-use proptest::test_runner::FileFailurePersistence;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use std::collections::HashMap;
@@ -297,19 +298,8 @@ fn check_round_trip(scene: &Scene) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// Failures are saved under `tests/proptest-regressions/` (cargo runs integration tests from
-/// the package root); proptest's default cannot find a `lib.rs` beside `tests/tests/`.
-fn proptest_config() -> ProptestConfig {
-    ProptestConfig {
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/invariants.txt",
-        ))),
-        ..ProptestConfig::with_cases(256)
-    }
-}
-
 proptest! {
-    #![proptest_config(proptest_config())]
+    #![proptest_config(support::proptest_config(256, "proptest-regressions/invariants.txt"))]
 
     #[test]
     fn random_internal_actions_keep_the_blocks_world_invariants(

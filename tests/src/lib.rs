@@ -1,1 +1,0 @@
-//! This crate holds only tests: see `tests/tests/`.
