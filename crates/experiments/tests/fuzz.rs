@@ -261,9 +261,9 @@ fn from_toml_holds(text: &str) -> Result<bool, TestCaseError> {
     match ExperimentConfig::from_toml(text) {
         Ok(config) => {
             prop_assert_eq!(config.validate(), Ok(()), "accepted {:?}", text);
-            let back = config.to_toml();
+            let back = ExperimentConfig::from_toml(&config.to_toml());
             prop_assert_eq!(
-                ExperimentConfig::from_toml(&back).as_ref(),
+                back.as_ref(),
                 Ok(&config),
                 "the accepted config reads back the same: {:?}",
                 text
@@ -341,7 +341,8 @@ proptest! {
         let any = parse_pile(&text);
         match &any {
             Ok(scene) => {
-                prop_assert_eq!(parse_pile(&scene.to_string()).as_ref(), Ok(scene), "{:?}", text);
+                let again = parse_pile(&scene.to_string());
+                prop_assert_eq!(again.as_ref(), Ok(scene), "{:?}", text);
                 prop_assert!(scene.n_blocks() > 0, "{:?}", text);
                 prop_assert!(text.chars().all(|c| "rgb hand:".contains(c)), "{:?}", text);
             }
@@ -369,7 +370,7 @@ fn the_pile_parsers_refuse_more_than_65_535_blocks() {
 
 /// A number in `lo..=hi`, often one of the ends.
 fn in_range(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
-    prop_oneof![Just(lo), Just(hi), 4 => lo..=hi]
+    prop_oneof![1 => Just(lo), 1 => Just(hi), 4 => lo..=hi]
 }
 
 /// A positive number up to `hi`, spread over many orders of magnitude, often `hi`.
@@ -410,27 +411,33 @@ fn plain_q() -> impl Strategy<Value = PlainQParams> {
         ties(),
         truncation(),
     )
-        .prop_map(|((alpha, gamma), p, initial_value, ties, truncation)| PlainQParams {
-            alpha,
-            gamma,
-            p,
-            initial_value,
-            ties,
-            truncation,
-        })
+        .prop_map(
+            |((alpha, gamma), p, initial_value, ties, truncation)| PlainQParams {
+                alpha,
+                gamma,
+                p,
+                initial_value,
+                ties,
+                truncation,
+            },
+        )
 }
 
-/// Any learner of a blocks task, with a perceptual cycle of up to 6 actions (cut to
-/// `max_actions` by [`valid_config`]).
-fn learner() -> impl Strategy<Value = LearnerConfig> {
-    // α, γ, α′ as a fraction of α (so α′ ∈ [0, α], the ends included), p, p′, the cycle.
-    let shared = (
+/// α and γ, α′ as a fraction of α (so α′ ∈ [0, α], the ends included), p, p′ and the length of
+/// the perceptual cycle: what the lion and variance subtraction share.
+fn shared() -> impl Strategy<Value = ((f64, f64), f64, f64, f64, u32)> {
+    (
         alpha_gamma(),
         in_range(0.0, 1.0),
         in_range(0.0, 1.0),
         in_range(0.0, 1.0),
         0..=6u32,
-    );
+    )
+}
+
+/// Any learner of a blocks task, with a perceptual cycle of up to 6 actions (cut to
+/// `max_actions` by [`valid_config`]).
+fn learner() -> impl Strategy<Value = LearnerConfig> {
     let suppression = prop_oneof![
         Just(Suppression::Full),
         in_range(0.0, 1e3).prop_map(|threshold| Suppression::Threshold { threshold }),
@@ -438,7 +445,7 @@ fn learner() -> impl Strategy<Value = LearnerConfig> {
         Just(Suppression::Off),
     ];
     let lion = (
-        shared.clone(),
+        shared(),
         initial_value(),
         ties(),
         suppression,
@@ -482,7 +489,7 @@ fn learner() -> impl Strategy<Value = LearnerConfig> {
             },
         );
     let variance = (
-        shared,
+        shared(),
         select(&[0.0, 0.5, 1.0, 1e3, 1e300][..]),
         any::<bool>(),
         ties(),
@@ -529,7 +536,13 @@ fn blocks_task() -> impl Strategy<Value = TaskConfig> {
         select(&ScanOrder::ALL[..]),
         any::<bool>(),
         select(&[StackReference::OwnStack, StackReference::ActionMarkerStack][..]),
-        select(&[ColorChoice::First, ColorChoice::ClearFirst, ColorChoice::Nearest][..]),
+        select(
+            &[
+                ColorChoice::First,
+                ColorChoice::ClearFirst,
+                ColorChoice::Nearest,
+            ][..],
+        ),
         any::<bool>(),
         select(
             &[
@@ -647,7 +660,11 @@ fn valid_config() -> impl Strategy<Value = ExperimentConfig> {
 }
 
 /// Fails if a field of a CSV is a non-finite number.
-fn assert_finite_csv(what: &str, bytes: &[u8], config: &ExperimentConfig) -> Result<(), TestCaseError> {
+fn assert_finite_csv(
+    what: &str,
+    bytes: &[u8],
+    config: &ExperimentConfig,
+) -> Result<(), TestCaseError> {
     let text = std::str::from_utf8(bytes).expect("CSV is UTF-8");
     for (i, line) in text.lines().enumerate() {
         for field in line.split(',') {
@@ -675,18 +692,14 @@ fn runs_cleanly(config: ExperimentConfig) -> Result<bool, TestCaseError> {
         "the generator stays in range:\n{}",
         toml
     );
-    prop_assert_eq!(
-        ExperimentConfig::from_toml(&toml).as_ref(),
-        Ok(&config),
-        "TOML round trip"
-    );
+    let back = ExperimentConfig::from_toml(&toml);
+    prop_assert_eq!(back.as_ref(), Ok(&config), "TOML round trip");
     let progress = AtomicU64::new(0);
     let config = config.check().expect("validated above");
     let n_records = (config.runs * config.trials) as usize;
     match config.task {
         TaskConfig::Blocks { .. } => {
-            let records =
-                run_blocks(&config, 0..config.runs, 1, &progress).expect("a blocks task");
+            let records = run_blocks(&config, 0..config.runs, 1, &progress).expect("a blocks task");
             prop_assert_eq!(records.len(), n_records);
             for r in &records {
                 prop_assert!(r.steps <= config.n_quit, "{:?}", r);
