@@ -285,10 +285,18 @@ proptest! {
     fn from_toml_never_panics_on_random_text_or_bytes(
         text in text(200),
         bytes in vec(any::<u8>(), 0..200),
-        line in ".{0,400}",
     ) {
         from_toml_holds(&text)?;
         from_toml_holds(&String::from_utf8_lossy(&bytes))?;
+    }
+}
+
+proptest! {
+    #![proptest_config(deterministic(400))]
+
+    /// Long lines of any characters but a line break.
+    #[test]
+    fn from_toml_never_panics_on_lines_of_any_characters(line in ".{0,400}") {
         from_toml_holds(&line)?;
     }
 }
@@ -315,8 +323,8 @@ fn from_toml_never_panics_on_mutated_configs_and_accepts_only_valid_ones() {
     );
 }
 
-/// Text for the pile parsers: any text, pile letters with an optional hand, the letters of
-/// pile notation in any order, or printable Unicode.
+/// Text for the pile parsers: any text, pile letters with an optional hand, or the letters of
+/// pile notation in any order.
 fn pile_text() -> impl Strategy<Value = String> {
     const PILE_CHARS: &[char] = &['r', 'g', 'b', ' ', ' ', 'h', 'a', 'n', 'd', ':', '\t', 'x'];
     const HANDS: &[&str] = &[" hand:r", " hand:g", " hand:", "hand:bb"];
@@ -329,33 +337,56 @@ fn pile_text() -> impl Strategy<Value = String> {
         25 => text(40),
         25 => letters,
         4 => "[rgbx :hand\\t]{0,40}",
-        4 => "\\PC{0,30}",
     ]
 }
 
+/// What the pile parsers must do with any text: return, never panic; an accepted pile has
+/// blocks, only the letters of pile notation, and prints back to itself; a green-task pile is a
+/// pile with one green block, not in the hand; a refusal says why.
+fn piles_hold(text: &str) -> Result<(), TestCaseError> {
+    let any = parse_pile(text);
+    match &any {
+        Ok(scene) => {
+            let again = parse_pile(&scene.to_string());
+            prop_assert_eq!(again.as_ref(), Ok(scene), "{:?}", text);
+            prop_assert!(scene.n_blocks() > 0, "{:?}", text);
+            prop_assert!(text.chars().all(|c| "rgb hand:".contains(c)), "{:?}", text);
+        }
+        Err(e) => prop_assert!(!e.to_string().is_empty(), "{:?}", text),
+    }
+    match parse_green_task_pile(text) {
+        Ok(scene) => {
+            prop_assert_eq!(
+                any.as_ref(),
+                Ok(&scene),
+                "a green-task pile is a pile: {:?}",
+                text
+            );
+            prop_assert!(scene.green_block().is_some(), "{:?}", text);
+            prop_assert!(!scene.holds_green(), "{:?}", text);
+        }
+        Err(e) => prop_assert!(!e.to_string().is_empty(), "{:?}", text),
+    }
+    Ok(())
+}
+
 proptest! {
-    #![proptest_config(deterministic(5800))]
+    #![proptest_config(deterministic(5400))]
 
     #[test]
     fn the_pile_parsers_never_panic_and_what_they_accept_prints_back(text in pile_text()) {
-        let any = parse_pile(&text);
-        match &any {
-            Ok(scene) => {
-                let again = parse_pile(&scene.to_string());
-                prop_assert_eq!(again.as_ref(), Ok(scene), "{:?}", text);
-                prop_assert!(scene.n_blocks() > 0, "{:?}", text);
-                prop_assert!(text.chars().all(|c| "rgb hand:".contains(c)), "{:?}", text);
-            }
-            Err(e) => prop_assert!(!e.to_string().is_empty(), "{:?}", text),
-        }
-        match parse_green_task_pile(&text) {
-            Ok(scene) => {
-                prop_assert_eq!(any.as_ref(), Ok(&scene), "a green-task pile is a pile: {:?}", text);
-                prop_assert!(scene.green_block().is_some(), "{:?}", text);
-                prop_assert!(!scene.holds_green(), "{:?}", text);
-            }
-            Err(e) => prop_assert!(!e.to_string().is_empty(), "{:?}", text),
-        }
+        piles_hold(&text)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(deterministic(400))]
+
+    #[test]
+    fn arbitrary_unicode_piles_are_refused_with_a_message_or_accepted_as_valid(
+        text in "\\PC{0,30}",
+    ) {
+        piles_hold(&text)?;
     }
 }
 
