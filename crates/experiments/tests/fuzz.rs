@@ -7,8 +7,7 @@
 //!
 //! Deterministic: every property runs from one fixed seed with no failure file
 //! ([`deterministic`]), so a failure repeats on every run and every machine, and proptest prints
-//! the input it shrank it to. Properties of the learners themselves are in
-//! `crates/learners/tests/`.
+//! the input it shrank it to. Tests of the learners themselves are in `crates/learners/tests/`.
 
 use deictic_blocks::{parse_green_task_pile, parse_pile, Color, PileGenerator};
 use deictic_experiments::config::{
@@ -37,7 +36,8 @@ use std::sync::atomic::AtomicU64;
 
 /// `cases` cases drawn from one fixed seed, and no failure file: the same cases on every run and
 /// machine, so a failure found once is found again without a saved seed (a regressions file would
-/// only repeat what the seed repeats, and the tests would write into the source tree).
+/// only repeat what the seed repeats, and the tests would write into the source tree). Editing a
+/// strategy changes the cases: a failure worth keeping for good becomes a plain `#[test]`.
 fn deterministic(cases: u32) -> ProptestConfig {
     ProptestConfig {
         cases,
