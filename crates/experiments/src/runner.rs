@@ -14,6 +14,7 @@ use deictic_learners::{
     Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialReport, VarianceSubtraction,
 };
 use deictic_mdp::{Chain, ChainState};
+use deictic_perception::plan::without_inert_outliers;
 use deictic_perception::{
     green_task_plan, AliasedChain, Embodied, Environment, Feedback, Figure3, Figure3Config,
     InternalAction, InternalState,
@@ -242,7 +243,14 @@ static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32, BuildHasherDefault<StateHashe
     OnceLock::new();
 
 /// The optimal steps of a start scene (0 if the search limit is hit), memoized process-wide.
+///
+/// Outlying blocks that cannot change the optimum are removed first
+/// ([`without_inert_outliers`], docs/model.md section 7.1): the search and the memo key are the
+/// reduced pile's, which gives the same number as the search on the whole pile and lets the
+/// piles of `lion-outliers` share memo entries.
 pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
+    let reduced = without_inert_outliers(&sm.config, scene);
+    let scene = reduced.as_ref().unwrap_or(scene);
     let memo = MEMO.get_or_init(|| RwLock::new(HashMap::default()));
     let key = (sm.config, pile_key(scene));
     if let Some(&s) = memo.read().expect("the memo is never poisoned").get(&key) {

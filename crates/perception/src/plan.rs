@@ -5,9 +5,9 @@
 //!
 //! Planning assumes a deterministic world (the paper's problem-solving tasks).
 
-use crate::figure3::{Bindings, Figure3};
+use crate::figure3::{Bindings, ColorChoice, Figure3, Figure3Config, ScanOrder};
 use crate::internal::{InternalAction, SensoryMotor};
-use deictic_blocks::{Object, PhysicalAction, Scene};
+use deictic_blocks::{Color, Object, PhysicalAction, Scene};
 use deictic_mdp::World;
 use rand::SeedableRng;
 use std::cmp::Reverse;
@@ -341,6 +341,93 @@ where
             }
         },
     )
+}
+
+/// How many outlying blocks of each color [`without_inert_outliers`] keeps when `blocks_above`
+/// blocks lie on the green block: one more than the most extra grasps an optimal plan can make,
+/// ⌊(k + 1) / 4⌋ + 1 (docs/model.md section 7.1). 1 for k ≤ 2, 2 for k from 3 to 6.
+pub fn outlier_protectors(blocks_above: usize) -> usize {
+    (blocks_above + 1) / 4 + 1
+}
+
+/// The start pile without the outlying blocks that cannot change its optimal steps under the
+/// Figure 3 system `config` (docs/model.md section 7.1, "Outlying blocks"), or `None` when the
+/// argument does not apply or nothing can be removed.
+///
+/// An outlier here is a stack of one non-green block. Scanning the stacks in the scan order's
+/// stack order, the first [`outlier_protectors`]`(k)` outliers of each color are kept (k blocks
+/// on green), and so is the leftmost stack, where the markers start; every later outlier is
+/// removed. Such an outlier has at least that many outliers of its color before it in scan order,
+/// an optimal plan grasps fewer than that many blocks besides the ones it must, so one of them
+/// stays in place, every to-color action finds it (or an earlier block) first, and no optimal plan
+/// of either pile ever puts the action marker on the removed block. The argument needs the choice
+/// rule [`ColorChoice::First`](crate::figure3::ColorChoice::First), an empty hand and exactly one
+/// green block; otherwise the result is `None`. Any scan order, start binding and findable-held
+/// setting. Block ids of the result are renumbered in reading order, which changes no plan length.
+pub fn without_inert_outliers(config: &Figure3Config, scene: &Scene) -> Option<Scene> {
+    if config.color_choice != ColorChoice::First || scene.held().is_some() {
+        return None;
+    }
+    let green = scene.green_block()?;
+    let keep = outlier_protectors(scene.blocks_above(green));
+    let stacks = scene.stacks();
+    let n = stacks.len();
+    let left_to_right = matches!(
+        config.scan_order,
+        ScanOrder::LeftToRightTopDown | ScanOrder::LeftToRightBottomUp
+    );
+    let mut kept_of_color = [0usize; 3];
+    let mut removed = vec![false; n];
+    let mut any = false;
+    for i in 0..n {
+        let s = if left_to_right { i } else { n - 1 - i };
+        let &[block] = stacks[s].as_slice() else {
+            continue;
+        };
+        let color = scene.color(block);
+        if color == Color::Green {
+            continue;
+        }
+        if s != 0 && kept_of_color[color as usize] >= keep {
+            removed[s] = true;
+            any = true;
+        } else {
+            kept_of_color[color as usize] += 1;
+        }
+    }
+    if !any {
+        return None;
+    }
+    let color_stacks: Vec<Vec<Color>> = stacks
+        .iter()
+        .zip(&removed)
+        .filter(|(_, &r)| !r)
+        .map(|(stack, _)| stack.iter().map(|&b| scene.color(b)).collect())
+        .collect();
+    Some(Scene::from_color_stacks(&color_stacks).expect("a sub-pile of a valid pile is valid"))
+}
+
+/// The optimal steps of a green-task start pile, computed on the pile
+/// [`without_inert_outliers`] (the same number, docs/model.md section 7.1) when the reduction
+/// applies, else on the pile itself: [`green_task_plan`]'s length, or its error (the limit
+/// `max_states` applies to the pile searched).
+pub fn green_task_steps<W>(
+    world: &W,
+    sensory_motor: &Figure3,
+    start: &Scene,
+    max_states: usize,
+) -> Result<usize, PlanError>
+where
+    W: World<State = Scene, Action = PhysicalAction>,
+{
+    let reduced = without_inert_outliers(&sensory_motor.config, start);
+    green_task_plan(
+        world,
+        sensory_motor,
+        reduced.as_ref().unwrap_or(start),
+        max_states,
+    )
+    .map(|p| p.steps())
 }
 
 #[cfg(test)]
