@@ -2,19 +2,22 @@
 //! `green_task_plan` (A* with the green-task lower bound) on piles of 4, 24 and 104 blocks, and
 //! the breadth-first `optimal_plan` on 4 blocks for comparison; and `green_task_plan` on the
 //! piles of the `lion-outliers` experiment (4 blocks plus 0–20 outliers), where the runner's
-//! per-run memo rarely hits.
+//! per-run memo rarely hits; the same piles with the outlier reduction (`green_task_steps`,
+//! docs/model.md section 7.1); and the optimal steps of a whole run's 1000 `lion-outliers` piles
+//! memoized by pile notation as the runner does, with the full search and with the reduction.
 
 mod common;
 
 use common::{n_blocks, piles, OUTLIERS};
 use criterion::{criterion_main, BenchmarkId, Criterion, Throughput};
 use deictic_blocks::{BlocksTask, PileGenerator, Scene};
+use deictic_perception::plan::{green_task_steps, without_inert_outliers};
 use deictic_perception::{
     green_task_lower_bound, green_task_plan, optimal_plan, Bindings, Figure3,
 };
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -103,6 +106,69 @@ fn planner(c: &mut Criterion) {
                 for p in piles {
                     black_box(green_task_plan(&task, &sm, black_box(p), PLAN_LIMIT).ok());
                 }
+            })
+        },
+    );
+    group.bench_with_input(
+        BenchmarkId::new("green_task_steps (reduced)", "blocks=4..24/lion-outliers"),
+        piles,
+        |b, piles| {
+            b.iter(|| {
+                for p in piles {
+                    black_box(green_task_steps(&task, &sm, black_box(p), PLAN_LIMIT).ok());
+                }
+            })
+        },
+    );
+    // A whole run: the optimal steps of its 1000 piles, memoized by pile notation (of the pile
+    // searched) in a memo that starts empty, as `optimal_steps` in the runner does for the first
+    // run of a process.
+    let reduced: Vec<Scene> = run
+        .iter()
+        .map(|p| without_inert_outliers(&sm.config, p).unwrap_or_else(|| p.clone()))
+        .collect();
+    let distinct_reduced: HashSet<String> = reduced.iter().map(|p| p.to_string()).collect();
+    eprintln!(
+        "lion-outliers: {} distinct reduced piles in the same run ({:.1} blocks per reduced pile)",
+        distinct_reduced.len(),
+        reduced.iter().map(|p| p.n_blocks()).sum::<usize>() as f64 / reduced.len() as f64
+    );
+    for (p, r) in run.iter().zip(&reduced).take(200) {
+        assert_eq!(
+            green_task_plan(&task, &sm, p, PLAN_LIMIT).unwrap().steps(),
+            green_task_plan(&task, &sm, r, PLAN_LIMIT).unwrap().steps(),
+            "{p}"
+        );
+    }
+    let memoized = |piles: &[Scene]| {
+        let mut memo: HashMap<String, usize> = HashMap::new();
+        let mut total = 0;
+        for p in piles {
+            total += *memo.entry(p.to_string()).or_insert_with(|| {
+                green_task_plan(&task, &sm, p, PLAN_LIMIT)
+                    .expect("solvable")
+                    .steps()
+            });
+        }
+        total
+    };
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(run.len() as u64));
+    group.bench_with_input(
+        BenchmarkId::new("run of 1000, memoized/full", "lion-outliers"),
+        &run,
+        |b, run| b.iter(|| black_box(memoized(run))),
+    );
+    group.bench_with_input(
+        BenchmarkId::new("run of 1000, memoized/reduced", "lion-outliers"),
+        &run,
+        |b, run| {
+            b.iter(|| {
+                let reduced: Vec<Scene> = run
+                    .iter()
+                    .map(|p| without_inert_outliers(&sm.config, p).unwrap_or_else(|| p.clone()))
+                    .collect();
+                black_box(memoized(&reduced))
             })
         },
     );
