@@ -21,7 +21,8 @@ use std::collections::{HashMap, HashSet};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// The search limit of the experiments (`PLAN_LIMIT` in crates/experiments/src/runner.rs).
+/// A search limit far above what these piles need (the experiments use `plan_limit(n_blocks)`
+/// of crates/experiments/src/runner.rs, about 154 000 nodes at 24 blocks).
 const PLAN_LIMIT: usize = 20_000_000;
 /// Piles solved per benchmark iteration (a mix of difficulty classes, from a fixed seed).
 const PILES: usize = 16;
