@@ -68,12 +68,64 @@ pub fn write_atomic_with(path: &Path, bytes: &[u8], durable: bool) -> Result<(),
 
 /// FNV-1a 64-bit checksum of a file's bytes, as 16 hex digits.
 pub fn checksum(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    let mut h = Fnv1a::new();
+    h.update(bytes);
+    h.hex()
+}
+
+/// The FNV-1a 64-bit hash of [`checksum`], fed in pieces: the checksum of a file read in chunks
+/// (so that a reader can check a file it does not hold in memory).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Fnv1a(u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self::new()
     }
-    format!("{h:016x}")
+}
+
+impl Fnv1a {
+    /// The hash of no bytes.
+    pub fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+
+    /// Feeds `bytes`.
+    pub fn update(&mut self, bytes: &[u8]) {
+        let mut h = self.0;
+        for &b in bytes {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        self.0 = h;
+    }
+
+    /// The hash of the bytes fed so far, as 16 hex digits (the form of [`checksum`]).
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+/// A reader that hashes every byte read through it.
+struct Hashing<R> {
+    inner: R,
+    hash: Fnv1a,
+}
+
+impl<R: io::Read> io::Read for Hashing<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.hash.update(&buf[..n]);
+        Ok(n)
+    }
+}
+
+impl<R: io::Read> Hashing<R> {
+    /// Reads the rest of the input and returns the checksum of all of it.
+    fn finish(mut self) -> io::Result<String> {
+        io::copy(&mut self, &mut io::sink())?;
+        Ok(self.hash.hex())
+    }
 }
 
 /// The manifest of a result folder.
@@ -315,6 +367,150 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, OutputError> {
     })
 }
 
+/// The error of a data file whose bytes do not match the manifest's checksum.
+fn checksum_differs(path: PathBuf) -> OutputError {
+    OutputError::Malformed {
+        path,
+        message: "checksum differs from manifest.json: the file was changed or truncated"
+            .to_string(),
+    }
+}
+
+/// Opens the data file `name` of a result folder for a streaming read: its path, its checksum in
+/// the manifest and a reader hashing what is read (the errors of [`read_checked`]).
+fn open_checked(
+    dir: &Path,
+    manifest: &Manifest,
+    name: &str,
+) -> Result<(PathBuf, String, Hashing<fs::File>), OutputError> {
+    let path = dir.join(name);
+    let file = fs::File::open(&path).map_err(io_err(&path))?;
+    let Some(sum) = manifest.files.get(name) else {
+        return Err(OutputError::Malformed {
+            path,
+            message: "not listed in manifest.json".to_string(),
+        });
+    };
+    let reader = Hashing {
+        inner: file,
+        hash: Fnv1a::new(),
+    };
+    Ok((path, sum.clone(), reader))
+}
+
+/// Reads `parse` over the data file `name` in one streaming pass, hashing while reading: the
+/// file is read to its end, and a checksum that differs from the manifest's is the error even if
+/// `parse` failed first (as with [`read_checked`], which checks before parsing).
+fn stream_checked<T>(
+    dir: &Path,
+    manifest: &Manifest,
+    name: &str,
+    parse: impl FnOnce(&mut io::BufReader<&mut Hashing<fs::File>>, &Path) -> Result<T, OutputError>,
+) -> Result<T, OutputError> {
+    let (path, sum, mut hashing) = open_checked(dir, manifest, name)?;
+    let parsed = parse(
+        &mut io::BufReader::with_capacity(1 << 16, &mut hashing),
+        &path,
+    );
+    if hashing.finish().map_err(io_err(&path))? != sum {
+        return Err(checksum_differs(path));
+    }
+    parsed
+}
+
+/// Checks a data file against the manifest's checksum, reading it in chunks (without holding it
+/// in memory); the errors of [`read_checked`].
+pub fn check_streaming(dir: &Path, manifest: &Manifest, name: &str) -> Result<(), OutputError> {
+    stream_checked(dir, manifest, name, |_, _| Ok(()))
+}
+
+/// Reads `trials.csv` of a result folder in one streaming pass, checked against the manifest's
+/// checksum while it is read, folding each record into an accumulator made by `init`: what
+/// [`read_trials`] reads, without holding the records (a reader can keep aggregates of a file of
+/// any length). A file not exactly as [`trials_csv`] writes it is read a second time through the
+/// csv reader (with its error messages), from a fresh `init()`.
+pub fn fold_trials<A>(
+    dir: &Path,
+    manifest: &Manifest,
+    init: impl Fn() -> A,
+    mut step: impl FnMut(&mut A, &TrialRecord),
+) -> Result<A, OutputError> {
+    let name = "trials.csv";
+    let fast = stream_checked(dir, manifest, name, |r, path| {
+        let mut acc = init();
+        let as_written = fold_trials_as_written(r, &mut acc, &mut step).map_err(io_err(path))?;
+        Ok(as_written.then_some(acc))
+    })?;
+    if let Some(acc) = fast {
+        return Ok(acc);
+    }
+    stream_checked(dir, manifest, name, |r, path| {
+        let mut acc = init();
+        for_each_trial_csv(csv::Reader::from_reader(r), path, |rec| {
+            step(&mut acc, &rec)
+        })?;
+        Ok(acc)
+    })
+}
+
+/// The streaming counterpart of [`read_trials_as_written`]: folds the rows of a file exactly as
+/// [`trials_csv`] writes it into `acc`; `false` (with `acc` partly folded) at the first sign of
+/// anything else.
+fn fold_trials_as_written<A>(
+    r: &mut impl io::BufRead,
+    acc: &mut A,
+    step: &mut impl FnMut(&mut A, &TrialRecord),
+) -> io::Result<bool> {
+    let header = TRIAL_HEADER.join(",");
+    let mut line = Vec::with_capacity(256);
+    r.read_until(b'\n', &mut line)?;
+    if line.strip_suffix(b"\n") != Some(header.as_bytes()) {
+        return Ok(false);
+    }
+    loop {
+        line.clear();
+        if r.read_until(b'\n', &mut line)? == 0 {
+            return Ok(true);
+        }
+        // A cut-off last row could still parse, as smaller numbers.
+        let Some(row) = line.strip_suffix(b"\n") else {
+            return Ok(false);
+        };
+        let Some(rec) = std::str::from_utf8(row).ok().and_then(trial_row_as_written) else {
+            return Ok(false);
+        };
+        step(acc, &rec);
+    }
+}
+
+/// One row of `trials.csv` as [`trials_csv`] writes it (without its newline); `None` for
+/// anything else.
+fn trial_row_as_written(line: &str) -> Option<TrialRecord> {
+    let mut fields = [""; TRIAL_HEADER.len()];
+    let mut n = 0;
+    for f in line.split(',') {
+        *fields.get_mut(n)? = f;
+        n += 1;
+    }
+    if n != fields.len() {
+        return None;
+    }
+    TrialRecord::from_fields(&fields).ok()
+}
+
+/// Reads `chain.csv` of a result folder in one streaming pass, checked against the manifest's
+/// checksum while it is read, passing each record to `each`: what [`read_chain`] reads, without
+/// holding the records.
+pub fn for_each_chain(
+    dir: &Path,
+    manifest: &Manifest,
+    each: impl FnMut(ChainRecord),
+) -> Result<(), OutputError> {
+    stream_checked(dir, manifest, "chain.csv", |r, path| {
+        for_each_chain_csv(csv::Reader::from_reader(r), path, each)
+    })
+}
+
 /// Reads and checks a data file against the manifest's checksum.
 pub fn read_checked(dir: &Path, manifest: &Manifest, name: &str) -> Result<Vec<u8>, OutputError> {
     let path = dir.join(name);
@@ -344,8 +540,19 @@ pub fn read_trials_bytes(bytes: &[u8], path: &Path) -> Result<Vec<TrialRecord>, 
     if let Some(records) = read_trials_as_written(bytes) {
         return Ok(records);
     }
+    let mut out = Vec::new();
+    for_each_trial_csv(csv::Reader::from_reader(bytes), path, |r| out.push(r))?;
+    Ok(out)
+}
+
+/// Parses trial records in `trials.csv` format through the csv reader, passing each to `each`
+/// (`path` names the source in errors).
+fn for_each_trial_csv<R: io::Read>(
+    mut r: csv::Reader<R>,
+    path: &Path,
+    mut each: impl FnMut(TrialRecord),
+) -> Result<(), OutputError> {
     let path = path.to_path_buf();
-    let mut r = csv::Reader::from_reader(bytes);
     let header_ok = r
         .headers()
         .map(|h| h.iter().eq(TRIAL_HEADER.iter().copied()))
@@ -356,21 +563,20 @@ pub fn read_trials_bytes(bytes: &[u8], path: &Path) -> Result<Vec<TrialRecord>, 
             message: "the header is not the trials.csv header".to_string(),
         });
     }
-    let mut out = Vec::new();
     for (i, row) in r.records().enumerate() {
         let row = row.map_err(|e| OutputError::Malformed {
             path: path.clone(),
             message: e.to_string(),
         })?;
         let fields: Vec<&str> = row.iter().collect();
-        out.push(
+        each(
             TrialRecord::from_fields(&fields).map_err(|message| OutputError::Malformed {
                 path: path.clone(),
                 message: format!("row {}: {message}", i + 2),
             })?,
         );
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The fast path of [`read_trials_bytes`]: a file exactly as [`trials_csv`] writes it (the header,
@@ -385,17 +591,8 @@ fn read_trials_as_written(bytes: &[u8]) -> Option<Vec<TrialRecord>> {
         return None; // a cut-off last row could still parse, as smaller numbers
     }
     let mut out = Vec::with_capacity(rows.len() / 64);
-    let mut fields = [""; TRIAL_HEADER.len()];
     for line in rows.split_terminator('\n') {
-        let mut n = 0;
-        for f in line.split(',') {
-            *fields.get_mut(n)? = f;
-            n += 1;
-        }
-        if n != fields.len() {
-            return None;
-        }
-        out.push(TrialRecord::from_fields(&fields).ok()?);
+        out.push(trial_row_as_written(line)?);
     }
     Some(out)
 }
@@ -408,8 +605,19 @@ pub fn read_chain(dir: &Path, manifest: &Manifest) -> Result<Vec<ChainRecord>, O
 
 /// Parses chain records in `chain.csv` format (`path` names the source in errors).
 pub fn read_chain_bytes(bytes: &[u8], path: &Path) -> Result<Vec<ChainRecord>, OutputError> {
+    let mut out = Vec::new();
+    for_each_chain_csv(csv::Reader::from_reader(bytes), path, |r| out.push(r))?;
+    Ok(out)
+}
+
+/// Parses chain records in `chain.csv` format through the csv reader, passing each to `each`
+/// (`path` names the source in errors).
+fn for_each_chain_csv<R: io::Read>(
+    mut r: csv::Reader<R>,
+    path: &Path,
+    mut each: impl FnMut(ChainRecord),
+) -> Result<(), OutputError> {
     let path = path.to_path_buf();
-    let mut r = csv::Reader::from_reader(bytes);
     let n_fields = r
         .headers()
         .map_err(|e| OutputError::Malformed {
@@ -418,7 +626,6 @@ pub fn read_chain_bytes(bytes: &[u8], path: &Path) -> Result<Vec<ChainRecord>, O
         })?
         .len();
     let len = n_fields.saturating_sub(3) / 2;
-    let mut out = Vec::new();
     for (i, row) in r.records().enumerate() {
         let bad = |m: String| OutputError::Malformed {
             path: path.clone(),
@@ -430,7 +637,7 @@ pub fn read_chain_bytes(bytes: &[u8], path: &Path) -> Result<Vec<ChainRecord>, O
                 .and_then(|s| s.parse::<f64>().ok())
                 .ok_or_else(|| bad(format!("field {k} is not a number")))
         };
-        out.push(ChainRecord {
+        each(ChainRecord {
             run: num(0)? as u32,
             trial: num(1)? as u32,
             steps: num(2)? as u32,
@@ -440,7 +647,7 @@ pub fn read_chain_bytes(bytes: &[u8], path: &Path) -> Result<Vec<ChainRecord>, O
                 .collect::<Result<_, _>>()?,
         });
     }
-    Ok(out)
+    Ok(())
 }
 
 #[cfg(test)]

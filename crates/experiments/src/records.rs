@@ -227,6 +227,12 @@ impl Estimate {
             sum += v;
             sum_sq += v * v;
         }
+        Self::from_sums(n, sum, sum_sq)
+    }
+
+    /// The estimate of a sample of `n` values with sum `sum` and sum of squares `sum_sq`: that of
+    /// [`Estimate::of`] (the same arithmetic), for a reader that keeps sums instead of values.
+    pub fn from_sums(n: u32, sum: f64, sum_sq: f64) -> Self {
         if n == 0 {
             return Self::default();
         }

@@ -5,10 +5,8 @@
 //! them, so the table cannot state one test and apply another. A claim whose experiments are not
 //! all in the folder is reported missing, naming them.
 
-use crate::analysis::{
-    chain_final_values, chain_policy_instability, final_window, first_window, onset,
-    overestimation_estimate, ratio_to_count_optimum, ratio_to_optimal, window_estimate,
-};
+use crate::aggregate::Window;
+use crate::analysis::onset;
 use crate::report::{
     by_class, describe_config, describe_loaded, est, pct, v_star_chain, Loaded, PAPER_CHAIN_GAMMA,
 };
@@ -355,17 +353,13 @@ pub(crate) struct Final {
 }
 
 pub(crate) fn final_of(exp: &Loaded) -> Final {
-    let w = final_window(exp.manifest.config.trials);
+    let b = &exp.blocks;
     Final {
-        steps: window_estimate(&exp.trials, w.clone(), None, |r| r.steps as f64),
-        failure: window_estimate(&exp.trials, w.clone(), None, |r| (!r.solved) as u8 as f64),
+        steps: b.steps(Window::Final, None),
+        failure: b.failure(Window::Final, None),
         class_failure: DifficultyClass::ALL
             .into_iter()
-            .map(|c| {
-                window_estimate(&exp.trials, w.clone(), Some(c), |r| {
-                    (!r.solved) as u8 as f64
-                })
-            })
+            .map(|c| b.failure(Window::Final, Some(c)))
             .collect(),
     }
 }
@@ -437,7 +431,7 @@ fn c2(exps: &[&Loaded]) -> Outcome {
     let &[e] = exps else {
         unreachable!("C2 needs one experiment")
     };
-    let vi = chain_final_values(&e.chain);
+    let vi = e.chain.final_values();
     let t = C2_ABERRATION_STEP;
     let ok = vi.len() > t + 1
         && vi[t].low() >= *C2_V_I_RANGE.start()
@@ -485,7 +479,7 @@ fn c3(exps: &[&Loaded]) -> Outcome {
     let &[e] = exps else {
         unreachable!("C3 needs one experiment")
     };
-    let (left, switches, ever) = chain_policy_instability(&e.chain, C3_STEP);
+    let (left, switches, ever) = e.chain.policy_instability(C3_STEP);
     Outcome {
         measured: format!(
             "greedy a_l at s'{C3_STEP} at some point in {} of runs; after {} of trials; {} switches per run",
@@ -533,14 +527,11 @@ fn c4(exps: &[&Loaded]) -> Outcome {
     let &[l, r] = exps else {
         unreachable!("C4 needs two experiments")
     };
-    let n = l.manifest.config.trials;
-    let first = window_estimate(&l.trials, first_window(n), None, |r| r.steps as f64);
+    let first = l.blocks.steps(Window::First, None);
     let f = final_of(l);
-    let ratio = ratio_to_optimal(&l.trials, final_window(n));
-    let count_ratio = ratio_to_count_optimum(&l.trials, final_window(n));
-    let random = window_estimate(&r.trials, 0..r.manifest.config.trials, None, |r| {
-        r.steps as f64
-    });
+    let ratio = l.blocks.ratio_to_optimal(Window::Final);
+    let count_ratio = l.blocks.ratio_to_count_optimum(Window::Final);
+    let random = r.blocks.steps(Window::All, None);
     let ok = first.mean >= C4_FIRST_STEPS_MIN
         && C4_FINAL_STEPS.contains(&f.steps.mean)
         && C4_RATIO_TO_OPTIMUM.contains(&ratio.mean)
@@ -748,9 +739,8 @@ fn c6(exps: &[&Loaded]) -> Outcome {
     let &[l] = exps else {
         unreachable!("C6 needs one experiment")
     };
-    let w = final_window(l.manifest.config.trials);
     let over: Vec<Estimate> = (0..4)
-        .map(|c| overestimation_estimate(&l.trials, w.clone(), c))
+        .map(|c| l.blocks.overestimation(Window::Final, c))
         .collect();
     let ok = over[0].mean <= C6_EASY_MAX
         && over.iter().skip(1).all(|e| e.mean >= over[0].mean)

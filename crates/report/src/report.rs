@@ -6,16 +6,18 @@
 //! pooled over the master seeds found (`DIR/NAME/` and the seed folders `DIR/seed-S/NAME/` of
 //! [`crate::seeds`]), with each seed's own value and verdict beside them.
 
-use crate::analysis::{chain_final_values, final_window, overestimation_estimate, window_estimate};
+use crate::aggregate::{BlocksAggregates, ChainAggregates, Window};
+use crate::analysis::final_window;
 use crate::claims::{claims, claims_table, with_per_seed, ClaimRow};
 use crate::plots;
 use crate::seeds::{check_poolable, pool, seed_folders};
 use deictic_blocks::DifficultyClass;
 use deictic_experiments::config::{names, ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::output::{
-    read_chain, read_checked, read_manifest, read_trials, write_atomic, Manifest, OutputError,
+    check_streaming, fold_trials, for_each_chain, read_chain, read_manifest, write_atomic,
+    Manifest, OutputError,
 };
-use deictic_experiments::records::{summarize, Estimate, SummaryRow, TrialRecord, CLASS_NAMES};
+use deictic_experiments::records::{Estimate, SummaryRow, CLASS_NAMES};
 use deictic_mdp::{solve_bfs, Chain, ChainState};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -36,40 +38,58 @@ pub enum ReportError {
     Plot(#[from] std::io::Error),
 }
 
-/// One experiment's data, loaded and checked.
+/// One experiment's data, loaded and checked: the aggregates of its records that the claims,
+/// tables and figures read ([`crate::aggregate`]), not the records.
 pub struct Loaded {
     /// Its folder.
     pub dir: PathBuf,
     /// Its manifest.
     pub manifest: Manifest,
-    /// Trial records (blocks experiments).
-    pub trials: Vec<TrialRecord>,
-    /// Summary rows (blocks experiments).
+    /// The aggregates of its trial records (blocks experiments; none for a chain experiment).
+    pub blocks: BlocksAggregates,
+    /// Summary rows (blocks experiments): [`BlocksAggregates::summary`].
     pub summary: Vec<SummaryRow>,
-    /// Chain records (chain experiments).
-    pub chain: Vec<deictic_experiments::runner::ChainRecord>,
+    /// The aggregates of its chain records (chain experiments; none for a blocks experiment).
+    pub chain: ChainAggregates,
     /// The master seeds whose runs it holds: the config's seed for a result folder; several, in
     /// pooling order, for runs pooled across seeds ([`crate::seeds::pool`]).
     pub seeds: Vec<u64>,
 }
 
-/// Loads a result folder, checking every data file against the manifest's checksums.
+/// Loads a result folder, checking every data file against the manifest's checksums. Each data
+/// file is read in one streaming pass (checksummed as it is read) into the aggregates of its
+/// records, so memory does not grow with its runs or trials.
 pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
     let manifest = read_manifest(dir)?;
-    let (trials, summary, chain) = match manifest.config.task {
+    let n_trials = manifest.config.trials;
+    let (blocks, summary, chain) = match manifest.config.task {
         TaskConfig::Blocks { .. } => {
-            let trials = read_trials(dir, &manifest)?;
-            read_checked(dir, &manifest, "summary.csv")?;
-            let summary = summarize(&trials, manifest.config.trials);
-            (trials, summary, Vec::new())
+            let blocks = fold_trials(
+                dir,
+                &manifest,
+                || BlocksAggregates::new(n_trials),
+                |a, r| a.add(r),
+            )?;
+            check_streaming(dir, &manifest, "summary.csv")?;
+            let summary = blocks.summary();
+            (blocks, summary, ChainAggregates::default())
         }
-        TaskConfig::Chain { .. } => (Vec::new(), Vec::new(), read_chain(dir, &manifest)?),
+        TaskConfig::Chain { .. } => {
+            let mut chain = ChainAggregates::default();
+            for_each_chain(dir, &manifest, |r| chain.add(&r))?;
+            if !chain.is_ordered() {
+                // Not as the toolkit writes it (each run's records in trial order): from all the
+                // records at once.
+                chain = ChainAggregates::of(&read_chain(dir, &manifest)?);
+            }
+            (BlocksAggregates::new(0), Vec::new(), chain)
+        }
     };
     Ok(Loaded {
         dir: dir.to_path_buf(),
         seeds: vec![manifest.config.seed],
         manifest,
-        trials,
+        blocks,
         summary,
         chain,
     })
@@ -124,7 +144,7 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
             // hold chain experiments to plain Q, which has one; the paper's γ otherwise).
             let gamma = learner_gamma(&config.learner).unwrap_or(PAPER_CHAIN_GAMMA);
             let v_star = v_star_chain(length, goal_reward, gamma);
-            let v_i = chain_final_values(&exp.chain);
+            let v_i = exp.chain.final_values();
             let name = if fixed_policy {
                 "fig6.svg"
             } else {
@@ -133,17 +153,12 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
             plots::figure6(&put(name), &v_star, &v_i)?;
         }
         TaskConfig::Blocks { generator, .. } => {
-            let run0: Vec<u32> = exp
-                .trials
-                .iter()
-                .filter(|r| r.run == 0)
-                .map(|r| r.steps)
-                .collect();
+            let run0 = exp.blocks.run0_steps();
             let outliers = matches!(generator, deictic_blocks::PileGenerator::Outliers { .. });
             if outliers {
                 plots::figure15(&put("fig15.svg"), &exp.summary)?;
             } else {
-                plots::figure10(&put("fig10.svg"), &run0)?;
+                plots::figure10(&put("fig10.svg"), run0)?;
                 let random_rows = random.map_or(&[][..], |r| r.summary.as_slice());
                 plots::figure11(&put("fig11.svg"), &exp.summary, random_rows)?;
                 plots::figure12(&put("fig12.svg"), &exp.summary)?;
@@ -152,7 +167,7 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
                 // without value estimates (the random agent) has none to plot.
                 if has_value_estimates(&config.learner) {
                     plots::figure14(&put("fig14.svg"), &exp.summary)?;
-                    if exp.trials.iter().any(|r| r.labelled.iter().any(|&n| n > 0)) {
+                    if exp.blocks.any_labelled() {
                         plots::figure14_truth(&put("fig14-truth.svg"), &exp.summary)?;
                     }
                 }
@@ -256,19 +271,18 @@ fn experiment_table(exp: &Loaded) -> String {
         w.start,
         w.end - 1
     );
-    let all_steps = window_estimate(&exp.trials, w.clone(), None, |r| r.steps as f64);
-    let all_fail = window_estimate(&exp.trials, w.clone(), None, |r| (!r.solved) as u8 as f64);
+    let b = &exp.blocks;
+    let all_steps = b.steps(Window::Final, None);
+    let all_fail = b.failure(Window::Final, None);
     let _ = writeln!(s, "| all | {} | {} | |", est(&all_steps), pct(&all_fail));
     for (k, name) in CLASS_NAMES.iter().enumerate() {
         let class = DifficultyClass::ALL[k];
-        let steps = window_estimate(&exp.trials, w.clone(), Some(class), |r| r.steps as f64);
-        let fail = window_estimate(&exp.trials, w.clone(), Some(class), |r| {
-            (!r.solved) as u8 as f64
-        });
+        let steps = b.steps(Window::Final, Some(class));
+        let fail = b.failure(Window::Final, Some(class));
         // A learner without value estimates has no overestimation fraction, and a class with
         // no overt update in the window has none either: both are n/a, not 0 %.
         let over = if has_value_estimates(&c.learner) {
-            let e = overestimation_estimate(&exp.trials, w.clone(), k);
+            let e = b.overestimation(Window::Final, k);
             if e.n > 0 {
                 pct(&e)
             } else {
@@ -416,7 +430,7 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
             exp.manifest.config.description,
             describe_config(&exp.manifest.config)
         );
-        if !exp.trials.is_empty() {
+        if exp.blocks.records() > 0 {
             md.push_str(&experiment_table(&exp));
         }
         for f in &figs {
@@ -565,7 +579,7 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
             exp.manifest.peak_rss_kib / 1024,
             exp.manifest.git_revision
         );
-        if !exp.trials.is_empty() {
+        if exp.blocks.records() > 0 {
             md.push_str(&experiment_table(exp));
         }
         for f in &figs {
@@ -675,6 +689,7 @@ impl Resources {
 mod tests {
     use super::*;
     use crate::claims::{final_of, Verdict};
+    use deictic_experiments::records::TrialRecord;
 
     /// A blocks experiment `name` at master seed `seed` held in memory: `runs` runs of `trials`
     /// trials, trial t of run r of class t % 4 (search optimum 8) with `steps_solved(r, t)`.
@@ -709,7 +724,7 @@ mod tests {
                 }
             })
             .collect();
-        let summary = summarize(&trials_v, trials);
+        let blocks = BlocksAggregates::of(&trials_v, trials);
         Loaded {
             dir: PathBuf::from(format!("seed-{seed}/{name}")),
             manifest: Manifest {
@@ -725,9 +740,9 @@ mod tests {
                 internal_actions: 0,
                 files: BTreeMap::new(),
             },
-            trials: trials_v,
-            summary,
-            chain: Vec::new(),
+            summary: blocks.summary(),
+            blocks,
+            chain: ChainAggregates::default(),
             seeds: vec![seed],
         }
     }
@@ -761,10 +776,10 @@ mod tests {
         let l = &pooled[0];
         assert_eq!(l.manifest.config.runs, 4);
         assert_eq!(l.seeds, [1, 2]);
-        assert_eq!(l.trials.len(), 80);
+        assert_eq!(l.blocks.records(), 80);
         assert_eq!(
-            l.trials.iter().map(|r| r.run).max(),
-            Some(3),
+            l.blocks.runs().collect::<Vec<_>>(),
+            [0, 1, 2, 3],
             "runs 0, 1 of seed 2 became 2, 3"
         );
         assert!(l.summary.iter().all(|s| s.n == 4 || s.group != "all"));

@@ -5,7 +5,6 @@
 
 use crate::report::{Loaded, ReportError};
 use deictic_experiments::config::ExperimentConfig;
-use deictic_experiments::records::summarize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -113,10 +112,11 @@ pub fn check_poolable(base: &Loaded, other: &Loaded) -> Result<(), ReportError> 
 }
 
 /// Pools the runs of `base` and `others` (the same experiment at other seeds, checked by
-/// [`check_poolable`]) into one experiment: the trials of `base` as they are, then each other
-/// seed's with its run numbers offset by a multiple of the runs per seed, so every run keeps its
-/// own number; the summary over all of them; the manifest of `base` with the total number of
-/// runs; the seeds in the order given.
+/// [`check_poolable`]) into one experiment: the aggregates of the trials of `base` as they are,
+/// then of each other seed's with its run numbers offset by a multiple of the runs per seed, so
+/// every run keeps its own number (as if their records were pooled,
+/// [`crate::aggregate::BlocksAggregates::pool`]); the summary over all of them; the manifest of `base` with the
+/// total number of runs; the seeds in the order given.
 pub fn pool(base: &Loaded, others: Vec<Loaded>) -> Result<Loaded, ReportError> {
     let config = &base.manifest.config;
     let parts = others.len() as u64 + 1;
@@ -127,24 +127,20 @@ pub fn pool(base: &Loaded, others: Vec<Loaded>) -> Result<Loaded, ReportError> {
             config.runs
         ))
     })?;
-    let mut trials = Vec::with_capacity(base.trials.len() * parts as usize);
-    trials.extend_from_slice(&base.trials);
+    let mut blocks = base.blocks.clone();
     let mut seeds = base.seeds.clone();
     for (k, other) in others.into_iter().enumerate() {
         let offset = config.runs * (k as u32 + 1);
-        trials.extend(other.trials.into_iter().map(|mut r| {
-            r.run += offset;
-            r
-        }));
+        blocks.pool(&other.blocks, offset);
         seeds.extend(other.seeds);
     }
-    let summary = summarize(&trials, config.trials);
+    let summary = blocks.summary();
     let mut manifest = base.manifest.clone();
     manifest.config.runs = total_runs;
     Ok(Loaded {
         dir: base.dir.clone(),
         manifest,
-        trials,
+        blocks,
         summary,
         chain: base.chain.clone(),
         seeds,
