@@ -688,6 +688,118 @@ mod tests {
     }
 
     #[test]
+    fn the_checksum_fed_in_pieces_is_the_checksum_of_the_whole() {
+        let bytes: Vec<u8> = (0..1000u32).map(|i| (i * 7 % 251) as u8).collect();
+        let mut h = Fnv1a::new();
+        for piece in bytes.chunks(33) {
+            h.update(piece);
+        }
+        assert_eq!(h.hex(), checksum(&bytes));
+        assert_eq!(Fnv1a::default().hex(), checksum(&[]));
+    }
+
+    /// A result folder in the temporary directory holding `name` with `bytes`, listed in a
+    /// manifest with its checksum.
+    fn folder_with(tag: &str, name: &str, bytes: &[u8]) -> (PathBuf, Manifest) {
+        let dir = std::env::temp_dir().join(format!("deictic-output-{}-{tag}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join(name), bytes).unwrap();
+        let manifest = Manifest {
+            name: "lion".to_string(),
+            config: crate::config::named("lion").unwrap(),
+            seed_derivation: String::new(),
+            crate_version: String::new(),
+            code_fingerprint: String::new(),
+            git_revision: String::new(),
+            wall_time_s: 0.0,
+            threads: 1,
+            peak_rss_kib: 0,
+            internal_actions: 0,
+            files: [(name.to_string(), checksum(bytes))].into_iter().collect(),
+        };
+        (dir, manifest)
+    }
+
+    fn trial_records(n: u32) -> Vec<TrialRecord> {
+        (0..n)
+            .map(|i| TrialRecord {
+                run: i / 10,
+                trial: i % 10,
+                class: deictic_blocks::DifficultyClass::ALL[i as usize % 4],
+                steps: 3 + i % 27,
+                solved: i % 3 != 0,
+                optimal_steps: 8,
+                perceptual_actions: 17 * i,
+                updates: [i, 1, 2, 3],
+                overestimates: [0, 1, 0, i % 2],
+                suppressions: [0; 4],
+                labelled: [i % 5, 0, 0, 1],
+                inconsistent: [0, 0, 0, 1],
+            })
+            .collect()
+    }
+
+    fn fold_all(dir: &Path, m: &Manifest) -> Result<Vec<TrialRecord>, OutputError> {
+        fold_trials(dir, m, Vec::new, |v, r| v.push(r.clone()))
+    }
+
+    #[test]
+    fn trials_are_folded_in_one_checked_pass_as_read_trials_reads_them() {
+        let records = trial_records(95);
+        let bytes = trials_csv(&records);
+        let (dir, m) = folder_with("fold", "trials.csv", &bytes);
+        assert_eq!(fold_all(&dir, &m).unwrap(), records);
+        assert_eq!(read_trials(&dir, &m).unwrap(), records);
+        check_streaming(&dir, &m, "trials.csv").unwrap();
+        // Another layout of the same records (CRLF): through the csv reader, the same records.
+        let crlf = String::from_utf8(bytes.clone())
+            .unwrap()
+            .replace('\n', "\r\n");
+        let (dir, m) = folder_with("crlf", "trials.csv", crlf.as_bytes());
+        assert_eq!(fold_all(&dir, &m).unwrap(), records);
+        // A changed file: the checksum error, as read_trials gives it.
+        let (dir, mut m) = folder_with("changed", "trials.csv", &bytes);
+        fs::write(dir.join("trials.csv"), &bytes[..bytes.len() - 3]).unwrap();
+        let e = fold_all(&dir, &m).unwrap_err().to_string();
+        assert!(e.contains("checksum differs"), "{e}");
+        assert_eq!(e, read_trials(&dir, &m).unwrap_err().to_string());
+        assert!(check_streaming(&dir, &m, "trials.csv").is_err());
+        // A malformed file whose checksum matches: the csv reader's error, as read_trials's.
+        let bad = String::from_utf8(bytes.clone())
+            .unwrap()
+            .replacen(",8,", ",x,", 1);
+        fs::write(dir.join("trials.csv"), &bad).unwrap();
+        m.files
+            .insert("trials.csv".to_string(), checksum(bad.as_bytes()));
+        let e = fold_all(&dir, &m).unwrap_err().to_string();
+        assert!(e.contains("row 2: column optimal_steps"), "{e}");
+        assert_eq!(e, read_trials(&dir, &m).unwrap_err().to_string());
+        // Not listed in the manifest.
+        m.files.clear();
+        let e = fold_all(&dir, &m).unwrap_err().to_string();
+        assert!(e.contains("not listed"), "{e}");
+        assert!(check_streaming(&dir, &m, "trials.csv").is_err());
+    }
+
+    #[test]
+    fn chain_records_are_streamed_as_read_chain_reads_them() {
+        let records: Vec<ChainRecord> = (0..30u32)
+            .map(|i| ChainRecord {
+                run: i / 10,
+                trial: i % 10,
+                steps: 7,
+                values: vec![0.5 * i as f64, 1310.72, 2048.0 / 3.0],
+                greedy: vec![1, (i % 2) as u8, 1],
+            })
+            .collect();
+        let (dir, m) = folder_with("chain", "chain.csv", &chain_csv(&records));
+        let mut streamed = Vec::new();
+        for_each_chain(&dir, &m, |r| streamed.push(r)).unwrap();
+        assert_eq!(streamed, records);
+        assert_eq!(read_chain(&dir, &m).unwrap(), records);
+    }
+
+    #[test]
     fn trials_csv_writes_the_bytes_of_the_csv_crate() {
         let records: Vec<TrialRecord> = (0..5u32)
             .map(|i| TrialRecord {

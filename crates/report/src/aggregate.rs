@@ -29,8 +29,11 @@ impl Window {
     /// Every window, in the order of [`RunSums`] per run.
     pub const EVERY: [Window; 3] = [Window::First, Window::Final, Window::All];
 
-    /// The trials of the window in a run of `n_trials` trials.
+    /// The trials of the window in a run of `n_trials` trials (none if there are none).
     pub fn range(self, n_trials: u32) -> Range<u32> {
+        if n_trials == 0 {
+            return 0..0;
+        }
         match self {
             Window::First => first_window(n_trials),
             Window::Final => final_window(n_trials),
@@ -570,6 +573,10 @@ mod tests {
             shuffled.retain(|r| r.trial % 7 != 3);
             assert_same(&BlocksAggregates::of(&shuffled, trials), &shuffled, trials);
         }
+        // The empty aggregates of a chain experiment (no trials of its own).
+        let none = BlocksAggregates::new(0);
+        assert!(none.summary().is_empty() && none.records() == 0);
+        assert_eq!(none.steps(Window::Final, None), Estimate::default());
     }
 
     #[test]
