@@ -6,7 +6,7 @@
 use deictic_blocks::Color;
 use deictic_experiments::config::{Experiment, LearnerConfig};
 use deictic_experiments::runner::{BlocksRun, ClassLog, DecisionLabels};
-use deictic_learners::{Learner, TraceEvent, TrialReport};
+use deictic_learners::{Learner, TraceEvent, TrialMode, TrialReport};
 use deictic_perception::{InternalState, MarkerAspects, Observation, SensoryMotor};
 use std::fmt::Write;
 
@@ -87,13 +87,13 @@ pub fn trace(config: &Experiment, trial: u32) -> Result<String, String> {
     let mut report = TrialReport::default();
     for _ in 0..trial {
         env.reset(&mut rng);
-        learner.run_trial(&mut env, limits, &mut rng, &mut report);
+        learner.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
     }
     env.reset(&mut rng);
     let start = env.state().clone();
     report.record_trace = true;
     let mut log = ClassLog::new(&mut env, true);
-    learner.run_trial(&mut log, limits, &mut rng, &mut report);
+    learner.run_trial(&mut log, limits, &mut rng, &mut report, TrialMode::Learn);
     let states = std::mem::take(&mut log.states);
     let mut out = String::new();
     let _ = writeln!(

@@ -200,9 +200,14 @@ fn each_out_of_range_field_of_a_config_is_refused_by_name_value_and_range() {
             vec!["learner.initial_value = -1e300", "[-1e12, 1e12]"],
         ),
         (
-            "n-perceptual-above-max-actions",
-            with(&lion, "\nn_perceptual = 4\n", "\nn_perceptual = 1000\n"),
-            vec!["learner.n_perceptual = 1000", "0..=300"],
+            "cycle-length-above-max-actions",
+            with(&lion, "\ncycle_length = 4\n", "\ncycle_length = 1000\n"),
+            vec!["learner.cycle_length = 1000", "0..=300"],
+        ),
+        (
+            "cycle-length-above-max-actions-by-its-old-name",
+            with(&lion, "\ncycle_length = 4\n", "\nn_perceptual = 1000\n"),
+            vec!["learner.cycle_length = 1000", "0..=300"],
         ),
         (
             "threshold-negative",

@@ -10,7 +10,7 @@
 
 use deictic_blocks::PileGenerator;
 use deictic_learners::{
-    LionParams, NonLionError, ParamError, PlainQParams, Suppression, VarianceParams,
+    LionParams, NonLionError, ParamError, PlainQParams, RestoreView, Suppression, VarianceParams,
 };
 use deictic_perception::Figure3Config;
 use serde::{Deserialize, Serialize};
@@ -157,7 +157,7 @@ pub fn calibrated_lion() -> LionParams {
         alpha_prime: 0.05,
         gamma: 0.95,
         non_lion_error: NonLionError::Own,
-        restore_view: true,
+        restore_view: RestoreView::LionsView,
         ..LionParams::default()
     }
 }
@@ -541,13 +541,30 @@ fn locate_error(doc: &toml::Table) -> Option<String> {
         .map(|(path, value)| format!("{} = {}", path.join("."), show_value(value)))
 }
 
+/// Old names of fields that configs may still use (serde aliases), with the names they are
+/// written back under: `(table, old, new)`.
+const ALIASES: [(&str, &str, &str); 1] = [("learner", "n_perceptual", "cycle_length")];
+
+/// The path under which the field at `path` is written back: an old name replaced by its new one.
+fn written_name(path: &[String]) -> Vec<String> {
+    let mut path = path.to_vec();
+    if let [table, key] = &mut path[..] {
+        if let Some(&(_, _, new)) = ALIASES.iter().find(|(t, old, _)| t == table && old == key) {
+            *key = new.to_string();
+        }
+    }
+    path
+}
+
 /// The first field of `doc` that deserializing `config` did not read (it is absent when `config`
 /// is written back), e.g. a parameter under `kind = "random"` or `kind = "full"`.
 fn ignored_field(doc: &toml::Table, config: &ExperimentConfig) -> Option<ConfigError> {
     let back: toml::Table = toml::from_str(&toml::to_string(config).ok()?).ok()?;
     let mut all = Vec::new();
     leaves(doc, &mut Vec::new(), &mut all);
-    let (path, value) = all.iter().find(|(p, _)| lookup(&back, p).is_none())?;
+    let (path, value) = all
+        .iter()
+        .find(|(p, _)| lookup(&back, &written_name(p)).is_none())?;
     let parent = &path[..path.len() - 1];
     let kind = lookup(doc, &[parent, &["kind".to_string()]].concat())
         .and_then(toml::Value::as_str)
@@ -744,10 +761,10 @@ impl ExperimentConfig {
                 }
             }
         }
-        let (initial_value, n_perceptual) = match self.learner {
+        let (initial_value, cycle_length) = match self.learner {
             LearnerConfig::Lion(p) => {
                 p.check().map_err(learner_error)?;
-                (Some(p.initial_value), Some(p.n_perceptual))
+                (Some(p.initial_value), Some(p.cycle_length))
             }
             LearnerConfig::PlainQ(p) => {
                 p.check().map_err(learner_error)?;
@@ -755,7 +772,7 @@ impl ExperimentConfig {
             }
             LearnerConfig::VarianceSubtraction(p) => {
                 p.check().map_err(learner_error)?;
-                (None, Some(p.n_perceptual))
+                (None, Some(p.cycle_length))
             }
             LearnerConfig::Random => (None, None),
         };
@@ -766,9 +783,9 @@ impl ExperimentConfig {
                 &format!("must be in [-{MAX_ABS_INITIAL_VALUE:e}, {MAX_ABS_INITIAL_VALUE:e}]"),
             ));
         }
-        if let Some(n) = n_perceptual.filter(|&n| n > self.max_actions) {
+        if let Some(n) = cycle_length.filter(|&n| n > self.max_actions) {
             return Err(field(
-                "learner.n_perceptual",
+                "learner.cycle_length",
                 n,
                 &format!(
                     "must be in 0..=max_actions = 0..={} (a perceptual cycle runs whole)",
@@ -868,5 +885,50 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("lion-outliers"));
+    }
+
+    /// Configs written before `n_perceptual` became `cycle_length` and the two-valued readings
+    /// became enums still read, as the same config; the new names read too.
+    #[test]
+    fn old_field_names_and_bool_readings_still_read() {
+        for name in ["lion", "lion-literal", "variance-subtraction"] {
+            let c = named(name).unwrap();
+            let text = c.to_toml();
+            assert!(text.contains("\ncycle_length = 4\n"), "{text}");
+            let old = text.replace("\ncycle_length = ", "\nn_perceptual = ");
+            assert_eq!(ExperimentConfig::from_toml(&old).unwrap(), c, "{name}");
+            let named_values = text
+                .replace("restore_view = true", "restore_view = \"lions-view\"")
+                .replace("restore_view = false", "restore_view = \"off\"")
+                .replace(
+                    "non_lions_when_suppressed = true",
+                    "non_lions_when_suppressed = \"move\"",
+                )
+                .replace("use_std = true", "use_std = \"std\"");
+            assert_ne!(named_values, text);
+            assert_eq!(
+                ExperimentConfig::from_toml(&named_values).unwrap(),
+                c,
+                "{name}"
+            );
+        }
+        let lion = named("lion").unwrap().to_toml();
+        let e = ExperimentConfig::from_toml(
+            &lion.replace("restore_view = true", "restore_view = \"yes\""),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("learner.restore_view = \"yes\""), "{e}");
+        assert!(e.contains("true, false, \"lions-view\" or \"off\""), "{e}");
+        // An unknown field is still refused by name beside the old name of a known one.
+        let old = lion.replace("\ncycle_length = ", "\nn_perceptual = ");
+        let e = ExperimentConfig::from_toml(&old.replace("[learner]\n", "[learner]\nalfa = 1\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("alfa"), "{e}");
+        let e = ExperimentConfig::from_toml(&old.replace("kind = \"lion\"", "kind = \"random\""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field") && e.contains("learner."), "{e}");
     }
 }

@@ -11,7 +11,8 @@ use crate::records::TrialRecord;
 use deictic_blocks::{BlocksTask, Scene};
 use deictic_learners::table::StateHasher;
 use deictic_learners::{
-    Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialReport, VarianceSubtraction,
+    Learner, Lion, QLearner, QTable, RandomAgent, TrialLimits, TrialMode, TrialReport,
+    VarianceSubtraction,
 };
 use deictic_mdp::{Chain, ChainState};
 use deictic_perception::{
@@ -100,27 +101,13 @@ impl Learner for AnyLearner {
         limits: TrialLimits,
         rng: &mut R,
         report: &mut TrialReport,
+        mode: TrialMode,
     ) {
         match self {
-            AnyLearner::Lion(l) => l.run_trial(env, limits, rng, report),
-            AnyLearner::PlainQ(l) => l.run_trial(env, limits, rng, report),
-            AnyLearner::Variance(l) => l.run_trial(env, limits, rng, report),
-            AnyLearner::Random(l) => l.run_trial(env, limits, rng, report),
-        }
-    }
-
-    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
-    ) {
-        match self {
-            AnyLearner::Lion(l) => l.run_greedy_trial(env, limits, rng, report),
-            AnyLearner::PlainQ(l) => l.run_greedy_trial(env, limits, rng, report),
-            AnyLearner::Variance(l) => l.run_greedy_trial(env, limits, rng, report),
-            AnyLearner::Random(l) => l.run_greedy_trial(env, limits, rng, report),
+            AnyLearner::Lion(l) => l.run_trial(env, limits, rng, report, mode),
+            AnyLearner::PlainQ(l) => l.run_trial(env, limits, rng, report, mode),
+            AnyLearner::Variance(l) => l.run_trial(env, limits, rng, report, mode),
+            AnyLearner::Random(l) => l.run_trial(env, limits, rng, report, mode),
         }
     }
 
@@ -410,9 +397,13 @@ fn run_trials<L: Learner>(
         }
         let (class, optimal_steps) = start.next_trial();
         let mut log = ClassLog::new(&mut start.env, false);
-        start
-            .learner
-            .run_trial(&mut log, start.limits, &mut start.rng, &mut report);
+        start.learner.run_trial(
+            &mut log,
+            start.limits,
+            &mut start.rng,
+            &mut report,
+            TrialMode::Learn,
+        );
         let mut rec = TrialRecord {
             run,
             trial,
@@ -586,7 +577,7 @@ pub fn run_chain_run_until(
             return Ok(None);
         }
         env.reset(&mut rng);
-        learner.run_trial(&mut env, limits, &mut rng, &mut report);
+        learner.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
         let values = internal.iter().map(|&s| learner.state_value(s)).collect();
         let t = learner.table().expect("plain Q has a table");
         let greedy = internal

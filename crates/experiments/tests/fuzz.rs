@@ -17,8 +17,8 @@ use deictic_experiments::output::{chain_csv, summary_csv, trials_csv};
 use deictic_experiments::records::summarize;
 use deictic_experiments::runner::{run_blocks, run_chain};
 use deictic_learners::{
-    LionParams, NonLionError, OracleMode, PlainQParams, Suppression, TieBreak, Truncation,
-    ValueOver, VarianceParams,
+    LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode, PlainQParams, RestoreView,
+    Spread, Suppression, TieBreak, Truncation, ValueOver, VarianceParams,
 };
 use deictic_perception::{
     Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
@@ -363,7 +363,7 @@ fn random_plain_q<R: Rng>(rng: &mut R) -> PlainQParams {
 fn random_learner<R: Rng>(rng: &mut R, max_actions: u32) -> LearnerConfig {
     let (alpha, gamma) = alpha_gamma(rng);
     let alpha_prime = in_range(rng, 0.0, alpha);
-    let n_perceptual = rng.random_range(0..=6u32.min(max_actions));
+    let cycle_length = rng.random_range(0..=6u32.min(max_actions));
     match rng.random_range(0..4) {
         0 => LearnerConfig::Lion(LionParams {
             alpha,
@@ -371,7 +371,7 @@ fn random_learner<R: Rng>(rng: &mut R, max_actions: u32) -> LearnerConfig {
             gamma,
             p: in_range(rng, 0.0, 1.0),
             p_prime: in_range(rng, 0.0, 1.0),
-            n_perceptual,
+            cycle_length,
             initial_value: initial_value(rng),
             ties: random_ties(rng),
             suppression: match rng.random_range(0..4) {
@@ -387,9 +387,17 @@ fn random_learner<R: Rng>(rng: &mut R, max_actions: u32) -> LearnerConfig {
             non_lion_error: *[NonLionError::Lions, NonLionError::Own]
                 .choose(rng)
                 .unwrap(),
-            non_lions_when_suppressed: rng.random(),
+            non_lions_when_suppressed: if rng.random() {
+                NonLionsWhenSuppressed::Move
+            } else {
+                NonLionsWhenSuppressed::Stay
+            },
             value_over: *[ValueOver::Overt, ValueOver::All].choose(rng).unwrap(),
-            restore_view: rng.random(),
+            restore_view: if rng.random() {
+                RestoreView::LionsView
+            } else {
+                RestoreView::Off
+            },
             truncation: random_truncation(rng),
             // An oracle needs labels, which only some tasks have (tests/oracle.rs, bad_input.rs).
             oracle: OracleMode::Off,
@@ -401,9 +409,13 @@ fn random_learner<R: Rng>(rng: &mut R, max_actions: u32) -> LearnerConfig {
             gamma,
             p: in_range(rng, 0.0, 1.0),
             p_prime: in_range(rng, 0.0, 1.0),
-            n_perceptual,
+            cycle_length,
             k: *[0.0, 0.5, 1.0, 1e3, 1e300].choose(rng).unwrap(),
-            use_std: rng.random(),
+            spread: if rng.random() {
+                Spread::Std
+            } else {
+                Spread::Variance
+            },
             ties: random_ties(rng),
             truncation: random_truncation(rng),
         }),

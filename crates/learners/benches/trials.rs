@@ -9,7 +9,7 @@ use common::{calibrated_lion, generator, n_blocks, piles, plain_q, variance, LIM
 use criterion::measurement::WallTime;
 use criterion::{criterion_main, BenchmarkGroup, BenchmarkId, Criterion, Throughput};
 use deictic_blocks::{BlocksTask, Scene};
-use deictic_learners::{Learner, Lion, QLearner, TrialReport, VarianceSubtraction};
+use deictic_learners::{Learner, Lion, QLearner, TrialMode, TrialReport, VarianceSubtraction};
 use deictic_perception::{Embodied, Figure3, SensoryMotor};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -63,7 +63,7 @@ impl<L: Learner + Clone> Prepared<L> {
         let mut report = TrialReport::default();
         for _ in 0..pretrain {
             env.reset(&mut rng);
-            learner.run_trial(&mut env, LIMITS, &mut rng, &mut report);
+            learner.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Learn);
         }
         Self {
             learner: learner.clone(),
@@ -90,8 +90,13 @@ impl<L: Learner + Clone> Prepared<L> {
         self.next += 1;
         self.env.reset_to(pile);
         let start = Instant::now();
-        self.learner
-            .run_trial(&mut self.env, LIMITS, &mut self.rng, &mut self.report);
+        self.learner.run_trial(
+            &mut self.env,
+            LIMITS,
+            &mut self.rng,
+            &mut self.report,
+            TrialMode::Learn,
+        );
         start.elapsed()
     }
 

@@ -5,7 +5,9 @@
 //! Run with `cargo run --release -p deictic-learners --example lion_blocks`.
 
 use deictic_blocks::BlocksTask;
-use deictic_learners::{Learner, Lion, LionParams, NonLionError, TrialLimits, TrialReport};
+use deictic_learners::{
+    Learner, Lion, LionParams, NonLionError, RestoreView, TrialLimits, TrialMode, TrialReport,
+};
 use deictic_perception::{Embodied, Environment, Figure3};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -26,7 +28,7 @@ fn main() {
         alpha_prime: 0.05,
         gamma: 0.95,
         non_lion_error: NonLionError::Own,
-        restore_view: true,
+        restore_view: RestoreView::LionsView,
         ..LionParams::default()
     };
     // Section 5: a pile is abandoned after n_quit = 30 overt actions; max_actions is the
@@ -43,7 +45,7 @@ fn main() {
         let mut lion = Lion::new(params, env.n_overt(), env.n_perceptual()).expect("valid params");
         for trial in 0..TRIALS {
             env.reset(&mut rng); // a new pile, markers back to their start bindings
-            lion.run_trial(&mut env, limits, &mut rng, &mut report);
+            lion.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
             steps[trial] += u64::from(report.steps);
             failures[trial] += u64::from(!report.solved);
         }

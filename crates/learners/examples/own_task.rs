@@ -7,7 +7,8 @@
 //! Run with `cargo run --release -p deictic-learners --example own_task`.
 
 use deictic_learners::{
-    Learner, Lion, LionParams, NonLionError, PlainQParams, QLearner, TrialLimits, TrialReport,
+    Learner, Lion, LionParams, NonLionError, PlainQParams, QLearner, RestoreView, TrialLimits,
+    TrialMode, TrialReport,
 };
 use deictic_mdp::{FiniteMdp, World};
 use deictic_perception::consistency::analyze;
@@ -240,7 +241,7 @@ fn main() {
         alpha: 0.1,
         gamma,
         non_lion_error: NonLionError::Own,
-        restore_view: true,
+        restore_view: RestoreView::LionsView,
         ..LionParams::default()
     };
     let plain = PlainQParams {
@@ -268,7 +269,7 @@ fn learn<L: Learner>(new: impl Fn(usize, usize) -> L) -> f64 {
         let mut learner = new(env.n_overt(), env.n_perceptual());
         for trial in 0..300 {
             env.reset(&mut rng);
-            learner.run_trial(&mut env, limits, &mut rng, &mut report);
+            learner.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
             if trial >= 200 {
                 total += u64::from(report.steps);
             }

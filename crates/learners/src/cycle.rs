@@ -1,10 +1,14 @@
-//! Pieces shared by the learners with the overt/perceptual architecture of Figure 7 (the lion and
-//! variance subtraction): the perceptual cycle, the policy decision over `S_t × A_O`, and the best
-//! view for a given overt action (the lion of Equation 18).
+//! The overt/perceptual architecture of Figure 7, shared by the lion and variance subtraction:
+//! the overt cycle ([`run_overt_cycle`]), the perceptual cycle ([`perceptual_cycle`]), the policy
+//! decision over `S_t × A_O` (Equation 17) and the lion for a given overt action (Equation 18).
+//! What differs between the two learners (how a decision is scored, `V_I`, and
+//! Update-Overt-Q-Estimates) is the [`OvertCycle`] trait.
 
-use crate::params::{TieBreak, Truncation};
+use crate::params::{RestoreView, TieBreak, Truncation};
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
-use crate::table::{argmax_row, QTable};
+use crate::table::{argmax_row, Located, QTable};
+use crate::TrialMode;
+use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
 
@@ -19,6 +23,7 @@ pub(crate) struct View<S> {
 pub(crate) struct CycleSettings {
     pub n_overt: usize,
     pub n_perceptual_actions: usize,
+    /// Perceptual actions per cycle (the paper's n).
     pub length: u32,
     pub p_prime: f64,
     pub alpha: f64,
@@ -29,11 +34,10 @@ pub(crate) struct CycleSettings {
     pub learn: bool,
 }
 
-/// The perceptual cycle (Figure 7): `length` perceptual actions from the current view, each chosen
-/// greedily on `table` with probability p' (else at random) and updated by
-/// `Q(s_c, pa) += α(V_I(s') − Q(s_c, pa))`, where `value(table, s', row)` gives `V_I(s')` (`row` is
-/// `s'`'s row of `table`, if it has one). Fills `views` with the distinct views `S_t`, first the
-/// one seen on entry.
+/// The Perceptual Cycle of Figure 7: from the current view, `length` perceptual actions, each
+/// chosen greedily on `table` with probability p' (else at random) and updated toward
+/// `value(table, s')` = `V_I(s')`. Fills `views` with the distinct views `S_t`, first the one seen
+/// on entry.
 pub(crate) fn perceptual_cycle<E, R, V>(
     table: &mut QTable,
     value: V,
@@ -45,66 +49,54 @@ pub(crate) fn perceptual_cycle<E, R, V>(
 ) where
     E: Environment,
     R: Rng + ?Sized,
-    V: Fn(&QTable, InternalState, Option<&[f64]>) -> f64,
+    V: Fn(&QTable, Located) -> f64,
 {
-    views.clear();
     let keep = settings.keep_snapshots;
-    let mut current = env.observe();
+    // 1) Initialize S_t ← {s_c}, where s_c is the current internal state.
+    let mut s_c = table.locate(env.observe());
+    views.clear();
     views.push(View {
-        state: current,
+        state: s_c.state,
         snapshot: keep.then(|| env.snapshot()),
     });
     if settings.n_perceptual_actions == 0 {
         return;
     }
-    let range = settings.n_overt..settings.n_overt + settings.n_perceptual_actions;
-    // The current view's row, looked up once per perceptual action (the value lookup of `next`
-    // is reused as the next action's choice and update).
-    let mut current_row = table.row_index(current);
+    let a_p = settings.n_overt..settings.n_overt + settings.n_perceptual_actions;
+    // 2) Do n times:
     for _ in 0..settings.length {
-        let action = if rng.random::<f64>() < settings.p_prime {
-            argmax_row(
-                current_row.map(|r| table.row_at(r)),
-                range.clone(),
-                settings.ties,
-                rng,
-            )
+        // i) Select the next perceptual action: with probability p' the greedy one of s_c,
+        // otherwise one at random.
+        let pact = if rng.random::<f64>() < settings.p_prime {
+            argmax_row(table.located_row(s_c), a_p.clone(), settings.ties, rng)
         } else {
-            InternalAction(rng.random_range(range.clone()) as u8)
+            InternalAction(rng.random_range(a_p.clone()) as u8)
         };
-        env.act(action, rng);
+        // ii) Execute pact to obtain a new internal state s'.
+        env.act(pact, rng);
         report.perceptual_actions += 1;
-        let next = env.observe();
-        let next_row = table.row_index(next);
+        let s_next = table.locate(env.observe());
+        // iii) Q_I(s_c, pact) ← Q_I(s_c, pact) + α(V_I(s') − Q_I(s_c, pact)).
         if settings.learn {
-            let target = value(table, next, next_row.map(|r| table.row_at(r)));
-            let row = match current_row {
-                Some(r) => r,
-                None => table.row_index_mut(current),
-            };
-            let q = &mut table.row_at_mut(row)[action.index()];
-            *q += settings.alpha * (target - *q);
-            if next == current {
-                current_row = Some(row);
-            }
+            let target = value(table, s_next);
+            table.update_located(&mut s_c, pact, settings.alpha, target);
         }
         if report.record_trace {
             report.trace.push(TraceEvent::Perceptual {
-                from: current,
-                action,
-                to: next,
+                from: s_c.state,
+                action: pact,
+                to: s_next.state,
             });
         }
-        if !views.iter().any(|v| v.state == next) {
+        // iv) S_t ← S_t ∪ {s'}.
+        if !views.iter().any(|v| v.state == s_next.state) {
             views.push(View {
-                state: next,
+                state: s_next.state,
                 snapshot: keep.then(|| env.snapshot()),
             });
         }
-        if next != current {
-            current_row = next_row;
-        }
-        current = next;
+        // v) s_c ← s'.
+        s_c = s_c.moved_to(s_next);
     }
 }
 
@@ -199,7 +191,7 @@ pub(crate) fn world_value<S, V: Fn(InternalState) -> f64>(views: &[View<S>], val
     best
 }
 
-/// The fixed settings of an overt cycle.
+/// The fixed settings of an overt cycle, with those of its perceptual cycles.
 #[derive(Clone, Copy)]
 pub(crate) struct OvertSettings {
     pub n_overt: usize,
@@ -207,33 +199,37 @@ pub(crate) struct OvertSettings {
     pub p: f64,
     pub ties: TieBreak,
     pub truncation: Truncation,
-    pub restore_view: bool,
+    pub restore_view: RestoreView,
+    pub cycle: CycleSettings,
 }
 
-/// Whether a trial of the overt cycle learns (the paper's trials) or is a greedy evaluation trial
-/// (our option beside the paper's exploration rule: p = p' = 1, no value changed).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum TrialMode {
-    /// Explore with p and p', update every decision.
-    Learn,
-    /// Follow the policy, change nothing.
-    Greedy,
+impl OvertSettings {
+    /// The settings of a trial in `mode`, the one place greedy mode is set: a greedy evaluation
+    /// trial (our option beside the paper's exploration rule) follows both policies (p = p' = 1)
+    /// and learns nothing.
+    fn in_mode(mut self, mode: TrialMode) -> Self {
+        if mode == TrialMode::Greedy {
+            self.p = 1.0;
+            self.cycle.p_prime = 1.0;
+            self.cycle.learn = false;
+        }
+        self
+    }
 }
 
-/// What the overt cycle of Figure 7 needs from a learner: its perceptual cycle, how it scores
-/// decisions, `V_I`, and its Update-Overt-Q-Estimates.
+/// What the overt cycle of Figure 7 needs from a learner: its settings, its perceptual cycle, how
+/// it scores decisions, `V_I`, and its Update-Overt-Q-Estimates.
 pub(crate) trait OvertCycle {
-    /// The cycle's settings.
+    /// The cycle's settings for a learning trial.
     fn overt_settings(&self) -> OvertSettings;
-    /// The perceptual cycle: fills `views` with `S_t` (greedily and without updates in
-    /// [`TrialMode::Greedy`]).
+    /// The perceptual cycle with `settings`: fills `views` with `S_t`.
     fn perceive<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
         rng: &mut R,
         report: &mut TrialReport,
         views: &mut Vec<View<E::Snapshot>>,
-        mode: TrialMode,
+        settings: CycleSettings,
     );
     /// The scores of a view's overt actions, written into `out`.
     fn scores(&self, state: InternalState, out: &mut [f64]);
@@ -253,10 +249,60 @@ pub(crate) trait OvertCycle {
     );
 }
 
-/// One trial of the overt cycle (Figure 7): perceive; then, until the goal or the step limit,
-/// choose the policy decision over `S_t × A_O` (with probability p, else a random overt action),
-/// select the lion (Equation 18), execute, perceive again, and update the lion toward
-/// `r + γ·V_E(x_{t+1})` (`r` at a goal; at a truncation as `Truncation` says).
+/// What the 1-step target of an update needs after an action (Figure 2 step 4; Figure 7,
+/// Update-Overt-Q-Estimates step 1), shared by plain Q and the overt cycle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Target {
+    /// No update: a greedy trial, or a truncation under [`Truncation::Skip`].
+    None,
+    /// `r` alone: at a goal (a terminal state has value 0), or a truncation under
+    /// [`Truncation::Zero`].
+    Reward,
+    /// `r + γ·V(x')`: a step the trial goes on from, or a truncation under
+    /// [`Truncation::Bootstrap`].
+    Bootstrap,
+}
+
+impl Target {
+    /// The target after an action that ended the trial as `end` (`None`: it goes on), in a trial
+    /// in `mode`.
+    #[inline]
+    pub(crate) fn after(end: Option<TrialEnd>, truncation: Truncation, mode: TrialMode) -> Self {
+        match (mode, end) {
+            (TrialMode::Greedy, _) => Target::None,
+            (_, None) => Target::Bootstrap,
+            (_, Some(TrialEnd::Terminated)) => Target::Reward,
+            (_, Some(TrialEnd::Truncated)) => match truncation {
+                Truncation::Bootstrap => Target::Bootstrap,
+                Truncation::Zero => Target::Reward,
+                Truncation::Skip => Target::None,
+            },
+        }
+    }
+
+    /// The target for `reward` and discount `gamma`; `next_value` gives `V(x')` and is called only
+    /// for [`Target::Bootstrap`].
+    #[inline]
+    pub(crate) fn value(
+        self,
+        reward: f64,
+        gamma: f64,
+        next_value: impl FnOnce() -> f64,
+    ) -> Option<f64> {
+        match self {
+            Target::None => None,
+            Target::Reward => Some(reward),
+            Target::Bootstrap => Some(reward + gamma * next_value()),
+        }
+    }
+}
+
+/// One trial of the Overt Cycle of Figure 7, in `mode`. Until the goal or a time limit: choose the
+/// policy decision over `S_t × A_O` (with probability p, else a random overt action), select the
+/// lion (Equation 18), execute, perceive again, and update the lion toward `r + γ·V_E(x_{t+1})`
+/// (`r` at a goal; at a truncation as `Truncation` says). The paper's loop starts each round
+/// with the perceptual cycle and the update of the previous lion; here the trial's first
+/// perceptual cycle comes before the loop and the others at the end of each round.
 pub(crate) fn run_overt_cycle<L, E, R>(
     learner: &mut L,
     env: &mut E,
@@ -270,16 +316,15 @@ pub(crate) fn run_overt_cycle<L, E, R>(
     R: Rng + ?Sized,
 {
     report.clear();
-    let mut settings = learner.overt_settings();
-    let learn = mode == TrialMode::Learn;
-    if !learn {
-        settings.p = 1.0;
-    }
+    let settings = learner.overt_settings().in_mode(mode);
     let mut views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
     let mut next_views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
-    learner.perceive(env, rng, report, &mut views, mode);
+    // 1) Execute the Perceptual Cycle and generate S_t.
+    learner.perceive(env, rng, report, &mut views, settings.cycle);
     loop {
         let step = report.steps;
+        // 4) Choose the next overt action: with probability p the policy decision (Equation 17),
+        // otherwise one at random.
         let (policy_view, policy_action) = policy_decision(
             &views,
             settings.n_overt,
@@ -288,19 +333,15 @@ pub(crate) fn run_overt_cycle<L, E, R>(
             rng,
         );
         let random = rng.random::<f64>() >= settings.p;
-        let action = if random {
+        let oact = if random {
             InternalAction(rng.random_range(0..settings.n_overt) as u8)
         } else {
             policy_action
         };
+        // 5) Select the lion: the policy decision, or after a random action the view with the
+        // largest Q for it (Equation 18).
         let lion_index = if random {
-            best_view(
-                &views,
-                action,
-                settings.ties,
-                |s, a| learner.score(s, a),
-                rng,
-            )
+            best_view(&views, oact, settings.ties, |s, a| learner.score(s, a), rng)
         } else {
             policy_view
         };
@@ -311,58 +352,37 @@ pub(crate) fn run_overt_cycle<L, E, R>(
                 value_estimate: world_value(&views, |s| learner.value(s)),
                 policy: (views[policy_view].state, policy_action),
                 random,
-                lion: (lion, action),
-                lion_value: learner.score(lion, action),
+                lion: (lion, oact),
+                lion_value: learner.score(lion, oact),
             });
         }
-        if settings.restore_view {
+        // 6) Execute oact (from the lion's view, with `restore_view`) to obtain a new world state.
+        if settings.restore_view == RestoreView::LionsView {
             if let Some(s) = &views[lion_index].snapshot {
                 env.restore(s);
             }
         }
-        let feedback = env.act(action, rng);
+        let feedback = env.act(oact, rng);
         report.steps += 1;
-        if feedback.goal {
-            report.solved = true;
-            if learn {
-                learner.update(step, lion, action, &views, feedback.reward, report);
-            }
+        let end = limits.end(feedback.goal, report);
+        let target = Target::after(end, settings.truncation, mode);
+        // 1) The Perceptual Cycle on the new state gives S_{t+1}: when the trial goes on, and at a
+        // truncation whose target bootstraps from it.
+        if end.is_none() || target == Target::Bootstrap {
+            learner.perceive(env, rng, report, &mut next_views, settings.cycle);
+        }
+        // 2) V_E(x_{t+1}) = max_{s ∈ S_{t+1}} V_I(s), and 3) Update-Overt-Q-Estimates toward
+        // r + γ·V_E (r at a goal).
+        let v_e = || world_value(&next_views, |s| learner.value(s));
+        if let Some(target) = target.value(feedback.reward, settings.gamma, v_e) {
+            learner.update(step, lion, oact, &views, target, report);
+        }
+        if let Some(end) = end {
+            report.solved = end == TrialEnd::Terminated;
             return;
         }
-        if !learn {
-            if out_of_time(report, limits) {
-                return;
-            }
-            learner.perceive(env, rng, report, &mut next_views, mode);
-            std::mem::swap(&mut views, &mut next_views);
-            continue;
-        }
-        if out_of_time(report, limits) {
-            match settings.truncation {
-                Truncation::Bootstrap => {
-                    learner.perceive(env, rng, report, &mut next_views, mode);
-                    let target = feedback.reward
-                        + settings.gamma * world_value(&next_views, |s| learner.value(s));
-                    learner.update(step, lion, action, &views, target, report);
-                }
-                Truncation::Zero => {
-                    learner.update(step, lion, action, &views, feedback.reward, report)
-                }
-                Truncation::Skip => {}
-            }
-            return;
-        }
-        learner.perceive(env, rng, report, &mut next_views, mode);
-        let target =
-            feedback.reward + settings.gamma * world_value(&next_views, |s| learner.value(s));
-        learner.update(step, lion, action, &views, target, report);
         std::mem::swap(&mut views, &mut next_views);
     }
-}
-
-/// Whether a trial has used its overt steps (`n_quit`) or its internal actions (`max_actions`).
-fn out_of_time(report: &TrialReport, limits: TrialLimits) -> bool {
-    report.steps >= limits.n_quit || report.steps + report.perceptual_actions >= limits.max_actions
 }
 
 #[cfg(test)]

@@ -27,8 +27,8 @@ pub mod variance;
 pub use lion::Lion;
 pub use oracle::Oracle;
 pub use params::{
-    Exploration, LionParams, NonLionError, OracleMode, ParamError, PlainQParams, Suppression,
-    TieBreak, Truncation, ValueOver, VarianceParams,
+    LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode, ParamError, PlainQParams,
+    RestoreView, Spread, Suppression, TieBreak, Truncation, ValueOver, VarianceParams,
 };
 pub use plain::QLearner;
 pub use random::RandomAgent;
@@ -39,30 +39,30 @@ pub use variance::VarianceSubtraction;
 use deictic_perception::Environment;
 use rand::Rng;
 
+/// Whether a trial learns (the paper's trials) or is a greedy evaluation trial (our option beside
+/// the paper's exploration rule, docs/model.md section 9.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrialMode {
+    /// Explore with p (and p' in a perceptual cycle) and update every decision.
+    Learn,
+    /// Follow the policy with p = 1 (and p' = 1), ties still broken as configured, and change no
+    /// action value (no row is added either): the learner after the trial is the one before it,
+    /// and the report's `updates` stay empty.
+    Greedy,
+}
+
 /// A decision subsystem that runs whole trials on an [`Environment`].
 pub trait Learner {
-    /// Runs one trial from the environment's current state until a goal is entered or
-    /// `limits.n_quit` overt actions have been taken, learning as it goes. `report` is cleared
-    /// and filled.
+    /// Runs one trial in `mode` from the environment's current state until a goal is entered or
+    /// a time limit of `limits` is reached ([`TrialLimits::end`]). `report` is cleared and filled
+    /// with the steps, the outcome and (learning) the updates.
     fn run_trial<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
         limits: TrialLimits,
         rng: &mut R,
         report: &mut TrialReport,
-    );
-
-    /// Runs one greedy evaluation trial (our option beside the paper's exploration rule,
-    /// docs/model.md section 9.2): the policy is followed with p = 1 (and p' = 1 in a perceptual
-    /// cycle), ties are still broken as configured, and no action value is changed (no row is
-    /// added either). `report` is cleared and filled with the steps and the outcome; `updates`
-    /// stays empty. The learner's state after the trial is the one before it.
-    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
+        mode: TrialMode,
     );
 
     /// The learner's action-value table, if it has one.

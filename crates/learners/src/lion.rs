@@ -7,13 +7,16 @@
 //! reads the task's consistency labels; see [`crate::oracle`]).
 
 use crate::cycle::{
-    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, TrialMode, View,
+    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, View,
 };
 use crate::oracle::Oracle;
-use crate::params::{LionParams, NonLionError, OracleMode, ParamError, Suppression, ValueOver};
+use crate::params::{
+    LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode, ParamError, RestoreView,
+    Suppression, ValueOver,
+};
 use crate::report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
-use crate::table::{max_of, QTable};
-use crate::Learner;
+use crate::table::QTable;
+use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
 use std::sync::Arc;
@@ -27,7 +30,7 @@ use std::sync::Arc;
 ///
 /// ```
 /// use deictic_learners::{Lion, LionParams};
-/// use deictic_learners::{Learner, TrialLimits, TrialReport};
+/// use deictic_learners::{Learner, TrialLimits, TrialMode, TrialReport};
 /// use deictic_mdp::{Chain, ChainState};
 /// use deictic_perception::{AliasedChain, Embodied, Environment};
 /// use rand::SeedableRng;
@@ -39,10 +42,10 @@ use std::sync::Arc;
 /// let mut lion = Lion::new(LionParams::default(), env.n_overt(), env.n_perceptual()).unwrap();
 /// for _ in 0..200 {
 ///     env.reset(&mut rng);
-///     lion.run_trial(&mut env, limits, &mut rng, &mut report);
+///     lion.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
 /// }
 /// env.reset(&mut rng);
-/// lion.run_greedy_trial(&mut env, limits, &mut rng, &mut report);
+/// lion.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Greedy);
 /// assert!(report.solved);
 /// assert_eq!(report.steps, 7);
 /// ```
@@ -124,19 +127,6 @@ impl Lion {
         self.table.max_over(state, self.value_range())
     }
 
-    fn cycle_settings(&self) -> CycleSettings {
-        CycleSettings {
-            n_overt: self.n_overt,
-            n_perceptual_actions: self.n_perceptual,
-            length: self.params.n_perceptual,
-            p_prime: self.params.p_prime,
-            alpha: self.params.alpha,
-            ties: self.params.ties,
-            keep_snapshots: self.params.restore_view,
-            learn: true,
-        }
-    }
-
     fn value_range(&self) -> std::ops::Range<usize> {
         match self.params.value_over {
             ValueOver::Overt => 0..self.n_overt,
@@ -147,35 +137,41 @@ impl Lion {
 
 impl OvertCycle for Lion {
     fn overt_settings(&self) -> OvertSettings {
+        let p = &self.params;
         OvertSettings {
             n_overt: self.n_overt,
-            gamma: self.params.gamma,
-            p: self.params.p,
-            ties: self.params.ties,
-            truncation: self.params.truncation,
-            restore_view: self.params.restore_view,
+            gamma: p.gamma,
+            p: p.p,
+            ties: p.ties,
+            truncation: p.truncation,
+            restore_view: p.restore_view,
+            cycle: CycleSettings {
+                n_overt: self.n_overt,
+                n_perceptual_actions: self.n_perceptual,
+                length: p.cycle_length,
+                p_prime: p.p_prime,
+                alpha: p.alpha,
+                ties: p.ties,
+                keep_snapshots: p.restore_view == RestoreView::LionsView,
+                learn: true,
+            },
         }
     }
 
-    /// The perceptual cycle of Figure 7, with `V_I` over the configured actions.
+    /// The Perceptual Cycle of Figure 7, with `V_I` over the configured actions; then, for an
+    /// oracle lion, the oracle view.
     fn perceive<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
         rng: &mut R,
         report: &mut TrialReport,
         views: &mut Vec<View<E::Snapshot>>,
-        mode: TrialMode,
+        settings: CycleSettings,
     ) {
-        let mut settings = self.cycle_settings();
-        if mode == TrialMode::Greedy {
-            settings.p_prime = 1.0;
-            settings.learn = false;
-        }
-        let (range, initial) = (self.value_range(), self.params.initial_value);
+        let range = self.value_range();
         perceptual_cycle(
             &mut self.table,
-            // `QTable::max_over` on the row already looked up.
-            |_: &QTable, _, row: Option<&[f64]>| row.map_or(initial, |r| max_of(&r[range.clone()])),
+            |table: &QTable, s| table.located_max(s, range.clone()),
             settings,
             env,
             rng,
@@ -214,6 +210,7 @@ impl OvertCycle for Lion {
         report: &mut TrialReport,
     ) {
         let p = self.params;
+        // Step 1, the lion's error.
         let q = self.table.get(lion, action);
         let error = target - q;
         let label = match p.oracle {
@@ -222,6 +219,7 @@ impl OvertCycle for Lion {
                 self.oracle().decision_consistent(lion, action)
             }
         };
+        // Step 2, suppress the lion or update it by the 1-step rule.
         let (new_q, suppressed) = match p.suppression {
             // The oracle: exactly the inconsistent lions are suppressed. A decision the labels do
             // not know falls back to the configured rule.
@@ -233,7 +231,8 @@ impl OvertCycle for Lion {
             _ => (q + p.alpha * error, false),
         };
         self.table.set(lion, action, new_q);
-        if !suppressed || p.non_lions_when_suppressed {
+        // Step 3, the non-lion views of S_{t-1}.
+        if !suppressed || p.non_lions_when_suppressed == NonLionsWhenSuppressed::Move {
             for v in views.iter().filter(|v| v.state != lion) {
                 let cell = &mut self.table.row_mut(v.state)[action.index()];
                 let e = match p.non_lion_error {
@@ -264,18 +263,9 @@ impl Learner for Lion {
         limits: TrialLimits,
         rng: &mut R,
         report: &mut TrialReport,
+        mode: TrialMode,
     ) {
-        run_overt_cycle(self, env, limits, rng, report, TrialMode::Learn)
-    }
-
-    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
-    ) {
-        run_overt_cycle(self, env, limits, rng, report, TrialMode::Greedy)
+        run_overt_cycle(self, env, limits, rng, report, mode)
     }
 
     fn table(&self) -> Option<&QTable> {

@@ -4,9 +4,12 @@
 //!
 //! The readings of Figure 7 that the paper leaves open (docs/model.md section 9) are enums here,
 //! each default the literal reading; docs/model.md and docs/reproduction.md say why each default is
-//! what it is.
+//! what it is. The two-valued readings that configs have always written as `true`/`false`
+//! ([`NonLionsWhenSuppressed`], [`RestoreView`], [`Spread`]) are still written so, and read from
+//! either the bool or the variant's name.
 
-use serde::{Deserialize, Serialize};
+use serde::de::{self, Deserializer, Unexpected, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
 
 /// A parameter outside its allowed range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -136,6 +139,111 @@ pub enum Truncation {
     Zero,
 }
 
+/// Serde for a two-valued reading that configs write as a bool: serialized as that bool (so the
+/// config.toml of existing results stays as it was), deserialized from the bool or from a
+/// variant's kebab-case name. Also gives the reading a `name()` and its config bool, `as_bool()`.
+macro_rules! two_valued_reading {
+    ($ty:ident: true = $yes:ident $yes_name:literal, false = $no:ident $no_name:literal) => {
+        impl $ty {
+            /// The variant's name in configs (configs may also give it as a bool).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $ty::$yes => $yes_name,
+                    $ty::$no => $no_name,
+                }
+            }
+
+            /// The bool configs write for it.
+            pub fn as_bool(self) -> bool {
+                self == $ty::$yes
+            }
+        }
+
+        impl Serialize for $ty {
+            fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                serializer.serialize_bool(self.as_bool())
+            }
+        }
+
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+                deserializer.deserialize_any(BoolOrName {
+                    yes: ($ty::$yes, $yes_name),
+                    no: ($ty::$no, $no_name),
+                })
+            }
+        }
+    };
+}
+
+/// Reads a two-valued reading from `true`/`false` or from one of its two names.
+struct BoolOrName<T> {
+    yes: (T, &'static str),
+    no: (T, &'static str),
+}
+
+impl<T> Visitor<'_> for BoolOrName<T> {
+    type Value = T;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "true, false, {:?} or {:?}", self.yes.1, self.no.1)
+    }
+
+    fn visit_bool<E: de::Error>(self, v: bool) -> Result<T, E> {
+        Ok(if v { self.yes.0 } else { self.no.0 })
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<T, E> {
+        if v == self.yes.1 {
+            Ok(self.yes.0)
+        } else if v == self.no.1 {
+            Ok(self.no.0)
+        } else {
+            Err(E::invalid_value(Unexpected::Str(v), &self))
+        }
+    }
+}
+
+/// Whether the non-lion views move when the lion is suppressed (Figure 7,
+/// Update-Overt-Q-Estimates step 3 after a suppression in step 2). In configs `true` (or
+/// `"move"`) and `false` (or `"stay"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NonLionsWhenSuppressed {
+    /// They move as after any lion update (as written: step 3 does not depend on step 2's branch).
+    #[default]
+    Move,
+    /// They stay: a suppression ends the update.
+    Stay,
+}
+
+two_valued_reading!(NonLionsWhenSuppressed: true = Move "move", false = Stay "stay");
+
+/// Which configuration the overt action runs in (Figure 7, Overt Cycle step 6). In configs
+/// `false` (or `"off"`) and `true` (or `"lions-view"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RestoreView {
+    /// Wherever the perceptual cycle left the markers (the default, literal: "Execute oact").
+    #[default]
+    Off,
+    /// The one in which the lion's view was first seen, restored just before the overt action.
+    LionsView,
+}
+
+two_valued_reading!(RestoreView: true = LionsView "lions-view", false = Off "off");
+
+/// The spread that variance subtraction subtracts, `k` times, from a decision's mean. In configs
+/// `true` (or `"std"`) and `false` (or `"variance"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Spread {
+    /// The standard deviation (the default).
+    #[default]
+    Std,
+    /// The variance.
+    Variance,
+}
+
+two_valued_reading!(Spread: true = Std "std", false = Variance "variance");
+
 /// What happens to a lion whose 1-step error is negative (Section 4.2 and the Section 6.1 variants).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -201,14 +309,6 @@ impl OracleMode {
     }
 }
 
-/// The paper's action-selection rule: follow the policy with probability `p`, else uniform.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Exploration {
-    /// Probability of following the policy, in [0, 1].
-    pub p: f64,
-}
-
 /// Parameters of plain 1-step Q-learning (Figure 2).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -254,8 +354,10 @@ pub struct LionParams {
     pub p: f64,
     /// Probability p' of following the perceptual policy.
     pub p_prime: f64,
-    /// Perceptual actions per perceptual cycle (the paper's n = 4).
-    pub n_perceptual: u32,
+    /// The perceptual cycle's length: perceptual actions per cycle (the paper's n = 4). Configs
+    /// may still call it `n_perceptual`.
+    #[serde(alias = "n_perceptual")]
+    pub cycle_length: u32,
     /// Initial action value.
     pub initial_value: f64,
     /// Tie-breaking.
@@ -264,12 +366,13 @@ pub struct LionParams {
     pub suppression: Suppression,
     /// Which error moves the non-lion views.
     pub non_lion_error: NonLionError,
-    /// Whether non-lion views move when the lion is suppressed (as written: yes).
-    pub non_lions_when_suppressed: bool,
+    /// Whether non-lion views move when the lion is suppressed (as written: they do).
+    pub non_lions_when_suppressed: NonLionsWhenSuppressed,
     /// What V_I maximizes over.
     pub value_over: ValueOver,
-    /// Whether the configuration is put back to the one the chosen view saw before the overt action.
-    pub restore_view: bool,
+    /// Whether the configuration is put back to the one the lion's view was seen in before the
+    /// overt action.
+    pub restore_view: RestoreView,
     /// Target at a truncated step.
     pub truncation: Truncation,
     /// The oracle diagnostic (off by default; not written to a config when off). A lion with an
@@ -286,14 +389,14 @@ impl Default for LionParams {
             gamma: 0.9,
             p: 0.9,
             p_prime: 0.9,
-            n_perceptual: 4,
+            cycle_length: 4,
             initial_value: 0.0,
             ties: TieBreak::Random,
             suppression: Suppression::Full,
             non_lion_error: NonLionError::Lions,
-            non_lions_when_suppressed: true,
+            non_lions_when_suppressed: NonLionsWhenSuppressed::Move,
             value_over: ValueOver::Overt,
-            restore_view: false,
+            restore_view: RestoreView::Off,
             truncation: Truncation::Bootstrap,
             oracle: OracleMode::Off,
         }
@@ -314,12 +417,16 @@ pub struct VarianceParams {
     pub p: f64,
     /// Probability p' of following the perceptual policy.
     pub p_prime: f64,
-    /// Perceptual actions per cycle.
-    pub n_perceptual: u32,
+    /// The perceptual cycle's length: perceptual actions per cycle. Configs may still call it
+    /// `n_perceptual`.
+    #[serde(alias = "n_perceptual")]
+    pub cycle_length: u32,
     /// Weight k of the spread in the ranking mean − k·spread.
     pub k: f64,
-    /// Whether the spread is the standard deviation (true) or the variance (false).
-    pub use_std: bool,
+    /// The spread in the ranking: the standard deviation or the variance. Its config key is
+    /// `use_std` (`true` for the standard deviation), as it always was.
+    #[serde(rename = "use_std")]
+    pub spread: Spread,
     /// Tie-breaking.
     pub ties: TieBreak,
     /// Target at a truncated step.
@@ -334,9 +441,9 @@ impl Default for VarianceParams {
             gamma: 0.9,
             p: 0.9,
             p_prime: 0.9,
-            n_perceptual: 4,
+            cycle_length: 4,
             k: 1.0,
-            use_std: true,
+            spread: Spread::Std,
             ties: TieBreak::Random,
             truncation: Truncation::Bootstrap,
         }

@@ -5,10 +5,12 @@
 //! For the chain's Figure 6b the policy can be held fixed (`with_fixed_action`): the control rule
 //! then follows that action with probability p, and `V(x) = Q(x, π(x))` (Equation 11) with π fixed.
 
-use crate::params::{ParamError, PlainQParams, Truncation};
+use crate::cycle::Target;
+use crate::params::{ParamError, PlainQParams};
 use crate::report::{TrialLimits, TrialReport, UpdateEvent};
 use crate::table::QTable;
-use crate::Learner;
+use crate::{Learner, TrialMode};
+use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
 
@@ -20,7 +22,7 @@ use rand::Rng;
 ///
 /// ```
 /// use deictic_learners::{PlainQParams, QLearner};
-/// use deictic_learners::{Learner, TrialLimits, TrialReport};
+/// use deictic_learners::{Learner, TrialLimits, TrialMode, TrialReport};
 /// use deictic_mdp::{Chain, ChainState};
 /// use deictic_perception::{AliasedChain, Embodied, Environment};
 /// use rand::SeedableRng;
@@ -32,10 +34,10 @@ use rand::Rng;
 /// let mut q = QLearner::new(PlainQParams::default(), env.n_overt(), env.n_perceptual()).unwrap();
 /// for _ in 0..200 {
 ///     env.reset(&mut rng);
-///     q.run_trial(&mut env, limits, &mut rng, &mut report);
+///     q.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
 /// }
 /// env.reset(&mut rng);
-/// q.run_greedy_trial(&mut env, limits, &mut rng, &mut report);
+/// q.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Greedy);
 /// assert!(report.solved);
 /// assert_eq!(report.steps, 7);
 /// ```
@@ -100,47 +102,22 @@ impl QLearner {
 }
 
 impl Learner for QLearner {
+    /// One trial of Figure 2 over all internal actions; a greedy trial neither explores (it draws
+    /// no exploration number) nor updates.
     fn run_trial<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
         limits: TrialLimits,
         rng: &mut R,
         report: &mut TrialReport,
-    ) {
-        self.trial(env, limits, rng, report, true)
-    }
-
-    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
-    ) {
-        self.trial(env, limits, rng, report, false)
-    }
-
-    fn table(&self) -> Option<&QTable> {
-        Some(&self.table)
-    }
-}
-
-impl QLearner {
-    /// One trial of Figure 2; with `learn` false, a greedy evaluation trial (no exploration, no
-    /// update).
-    fn trial<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
-        learn: bool,
+        mode: TrialMode,
     ) {
         report.clear();
+        let learn = mode == TrialMode::Learn;
         let gamma = self.params.gamma;
         let mut x = env.observe();
-        let mut total = 0u32;
         loop {
+            // 1)–3) With probability p the greedy action π(x), otherwise one at random.
             let greedy = self.greedy(x, rng);
             let action = if !learn || rng.random::<f64>() < self.params.p {
                 greedy
@@ -150,28 +127,16 @@ impl QLearner {
             let overt = action.index() < self.n_overt;
             let step = report.steps;
             let feedback = env.act(action, rng);
-            total += 1;
             if overt {
                 report.steps += 1;
             } else {
                 report.perceptual_actions += 1;
             }
             let next = env.observe();
-            let out_of_time = report.steps >= limits.n_quit || total >= limits.max_actions;
-            let target = if !learn {
-                None
-            } else if feedback.goal {
-                Some(feedback.reward)
-            } else if out_of_time {
-                match self.params.truncation {
-                    Truncation::Bootstrap => Some(feedback.reward + gamma * self.state_value(next)),
-                    Truncation::Zero => Some(feedback.reward),
-                    Truncation::Skip => None,
-                }
-            } else {
-                Some(feedback.reward + gamma * self.state_value(next))
-            };
-            if let Some(target) = target {
+            let end = limits.end(feedback.goal, report);
+            // 4)–5) The 1-step error and the update.
+            let target = Target::after(end, self.params.truncation, mode);
+            if let Some(target) = target.value(feedback.reward, gamma, || self.state_value(next)) {
                 let error = self.update(x, action, target);
                 if overt {
                     report.updates.push(UpdateEvent {
@@ -183,14 +148,15 @@ impl QLearner {
                     });
                 }
             }
-            if feedback.goal {
-                report.solved = true;
-                return;
-            }
-            if out_of_time {
+            if let Some(end) = end {
+                report.solved = end == TrialEnd::Terminated;
                 return;
             }
             x = next;
         }
+    }
+
+    fn table(&self) -> Option<&QTable> {
+        Some(&self.table)
     }
 }

@@ -2,7 +2,7 @@
 
 use crate::report::{TrialLimits, TrialReport};
 use crate::table::QTable;
-use crate::Learner;
+use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction};
 use rand::Rng;
 
@@ -11,12 +11,14 @@ use rand::Rng;
 pub struct RandomAgent;
 
 impl Learner for RandomAgent {
+    /// The random agent has no policy to follow: a greedy trial is its ordinary trial.
     fn run_trial<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
         limits: TrialLimits,
         rng: &mut R,
         report: &mut TrialReport,
+        _mode: TrialMode,
     ) {
         report.clear();
         let n = env.n_overt();
@@ -28,17 +30,6 @@ impl Learner for RandomAgent {
                 return;
             }
         }
-    }
-
-    /// The random agent has no policy to follow: its greedy trial is its ordinary trial.
-    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
-    ) {
-        self.run_trial(env, limits, rng, report)
     }
 
     fn table(&self) -> Option<&QTable> {

@@ -3,6 +3,7 @@
 //! overt-step index, so the experiment can attach the world state's difficulty class without the
 //! learner ever seeing it. An optional trace records every view and decision for `deictic trace`.
 
+use deictic_mdp::TrialEnd;
 use deictic_perception::{InternalAction, InternalState};
 
 /// Limits of one trial.
@@ -15,6 +16,25 @@ pub struct TrialLimits {
     /// variance subtraction) check it after each overt action only, so a trial can exceed it by
     /// one perceptual cycle (n + 1 actions); at the named experiments' values it never binds.
     pub max_actions: u32,
+}
+
+impl TrialLimits {
+    /// How the trial ends after an action (paper Section 2.1.3), given whether it `entered_goal`
+    /// and the actions `report` has counted so far: terminated at a goal, also one entered on the
+    /// last allowed step; truncated when `steps ≥ n_quit` or `steps + perceptual_actions ≥
+    /// max_actions`; `None` while it goes on.
+    #[inline]
+    pub fn end(&self, entered_goal: bool, report: &TrialReport) -> Option<TrialEnd> {
+        if entered_goal {
+            Some(TrialEnd::Terminated)
+        } else if report.steps >= self.n_quit
+            || report.steps + report.perceptual_actions >= self.max_actions
+        {
+            Some(TrialEnd::Truncated)
+        } else {
+            None
+        }
+    }
 }
 
 /// One update of an overt decision: the lion of Figure 7 (or the decision itself in plain Q).
@@ -89,5 +109,29 @@ impl TrialReport {
         self.perceptual_actions = 0;
         self.updates.clear();
         self.trace.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_trial_terminates_at_a_goal_and_is_truncated_by_either_limit() {
+        let limits = TrialLimits {
+            n_quit: 3,
+            max_actions: 10,
+        };
+        let report = |steps, perceptual_actions| TrialReport {
+            steps,
+            perceptual_actions,
+            ..TrialReport::default()
+        };
+        assert_eq!(limits.end(false, &report(2, 7)), None);
+        assert_eq!(limits.end(false, &report(3, 0)), Some(TrialEnd::Truncated));
+        assert_eq!(limits.end(false, &report(2, 8)), Some(TrialEnd::Truncated));
+        // A goal on the last allowed step is a goal.
+        assert_eq!(limits.end(true, &report(3, 7)), Some(TrialEnd::Terminated));
+        assert_eq!(limits.end(true, &report(1, 0)), Some(TrialEnd::Terminated));
     }
 }

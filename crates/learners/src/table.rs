@@ -120,8 +120,11 @@ impl QTable {
     /// The row of `state`, created with the initial value if new.
     #[inline]
     pub fn row_mut(&mut self, state: InternalState) -> &mut [f64] {
-        let row = self.row_index_mut(state);
-        self.row_at_mut(row)
+        let row = match self.find(state) {
+            Some(r) => r,
+            None => self.insert(state),
+        };
+        self.slice_mut(row)
     }
 
     /// Adds a row for an unseen `state`, with the initial value; returns its index.
@@ -144,40 +147,73 @@ impl QTable {
         r
     }
 
-    /// The index of `state`'s row, if it has been seen (valid until the table is dropped: rows
-    /// are only ever added).
+    /// The values of row `row`.
     #[inline]
-    pub fn row_index(&self, state: InternalState) -> Option<RowIndex> {
-        self.find(state).map(RowIndex)
-    }
-
-    /// The index of `state`'s row, created with the initial value if new.
-    #[inline]
-    pub fn row_index_mut(&mut self, state: InternalState) -> RowIndex {
-        RowIndex(match self.find(state) {
-            Some(r) => r,
-            None => self.insert(state),
-        })
-    }
-
-    /// The row at an index from [`QTable::row_index`].
-    #[inline]
-    pub fn row_at(&self, row: RowIndex) -> &[f64] {
-        let start = row.0 as usize * self.n_actions;
+    fn slice(&self, row: u32) -> &[f64] {
+        let start = row as usize * self.n_actions;
         &self.values[start..start + self.n_actions]
     }
 
-    /// The row at an index from [`QTable::row_index`], to change.
+    /// The values of row `row`, to change.
     #[inline]
-    pub fn row_at_mut(&mut self, row: RowIndex) -> &mut [f64] {
-        let start = row.0 as usize * self.n_actions;
+    fn slice_mut(&mut self, row: u32) -> &mut [f64] {
+        let start = row as usize * self.n_actions;
         &mut self.values[start..start + self.n_actions]
     }
 
     /// The row of `state`, if it has been seen.
     #[inline]
     pub fn row(&self, state: InternalState) -> Option<&[f64]> {
-        self.row_index(state).map(|r| self.row_at(r))
+        self.find(state).map(|r| self.slice(r))
+    }
+
+    /// `state` with its row looked up once, for reading and updating it without a second lookup
+    /// (the perceptual cycle's `s_c` and `s'`).
+    #[inline]
+    pub(crate) fn locate(&self, state: InternalState) -> Located {
+        Located {
+            state,
+            row: self.find(state),
+        }
+    }
+
+    /// The row of a located state, if it had one when located (or got one by
+    /// [`QTable::update_located`] since).
+    #[inline]
+    pub(crate) fn located_row(&self, at: Located) -> Option<&[f64]> {
+        at.row.map(|r| self.slice(r))
+    }
+
+    /// `max_{a ∈ range} Q(s, a)` of a located state ([`QTable::max_over`] without the lookup).
+    #[inline]
+    pub(crate) fn located_max(&self, at: Located, range: std::ops::Range<usize>) -> f64 {
+        self.located_row(at)
+            .map_or(self.initial, |r| max_of(&r[range]))
+    }
+
+    /// The 1-step rule at a located state, `Q(s, a) += alpha·(target − Q(s, a))`, creating `s`'s
+    /// row if it has none (and noting it in `at`).
+    #[inline]
+    pub(crate) fn update_located(
+        &mut self,
+        at: &mut Located,
+        action: InternalAction,
+        alpha: f64,
+        target: f64,
+    ) {
+        let row = match at.row {
+            Some(r) => r,
+            None => {
+                let r = match self.find(at.state) {
+                    Some(r) => r,
+                    None => self.insert(at.state),
+                };
+                at.row = Some(r);
+                r
+            }
+        };
+        let q = &mut self.slice_mut(row)[action.index()];
+        *q += alpha * (target - *q);
     }
 
     /// `Q(s, a)`; the initial value if unseen.
@@ -262,9 +298,28 @@ pub fn argmax_row<R: Rng + ?Sized>(
     }
 }
 
-/// The index of a row in a [`QTable`].
+/// An internal state and its row in a [`QTable`], looked up once ([`QTable::locate`]). Row
+/// indices stay valid for the table's life: rows are only ever added.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RowIndex(u32);
+pub(crate) struct Located {
+    /// The internal state.
+    pub state: InternalState,
+    /// Its row, if it had one when located or was given one by [`QTable::update_located`].
+    row: Option<u32>,
+}
+
+impl Located {
+    /// `s_c ← s'` (Figure 7, Perceptual Cycle step 2v): `next`, located before this state's
+    /// update, unless it is this same state, whose row the update may just have created.
+    #[inline]
+    pub(crate) fn moved_to(self, next: Located) -> Located {
+        if next.state == self.state {
+            self
+        } else {
+            next
+        }
+    }
+}
 
 /// The largest of `values` (−∞ for none). Action values are never NaN (parameters and rewards are
 /// checked finite), so a plain comparison does: `f64::max`'s NaN handling cost about 12

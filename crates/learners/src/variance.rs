@@ -11,12 +11,12 @@
 //! the lion algorithm, toward `V_I(s') = max_a strength`. Untried decisions have strength 0.
 
 use crate::cycle::{
-    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, TrialMode, View,
+    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, View,
 };
-use crate::params::{ParamError, VarianceParams};
+use crate::params::{ParamError, RestoreView, Spread, VarianceParams};
 use crate::report::{TrialLimits, TrialReport, UpdateEvent};
 use crate::table::QTable;
-use crate::Learner;
+use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
 
@@ -33,10 +33,9 @@ pub struct VarianceSubtraction {
 
 /// `mean − k·spread` for one decision.
 fn strength(params: &VarianceParams, mean: f64, variance: f64) -> f64 {
-    let spread = if params.use_std {
-        variance.max(0.0).sqrt()
-    } else {
-        variance
+    let spread = match params.spread {
+        Spread::Std => variance.max(0.0).sqrt(),
+        Spread::Variance => variance,
     };
     mean - params.k * spread
 }
@@ -103,40 +102,41 @@ impl VarianceSubtraction {
 
 impl OvertCycle for VarianceSubtraction {
     fn overt_settings(&self) -> OvertSettings {
+        let p = &self.params;
         OvertSettings {
             n_overt: self.n_overt,
-            gamma: self.params.gamma,
-            p: self.params.p,
-            ties: self.params.ties,
-            truncation: self.params.truncation,
-            restore_view: false,
+            gamma: p.gamma,
+            p: p.p,
+            ties: p.ties,
+            truncation: p.truncation,
+            restore_view: RestoreView::Off,
+            cycle: CycleSettings {
+                n_overt: self.n_overt,
+                n_perceptual_actions: self.n_perceptual,
+                length: p.cycle_length,
+                p_prime: p.p_prime,
+                alpha: p.alpha,
+                ties: p.ties,
+                keep_snapshots: false,
+                learn: true,
+            },
         }
     }
 
-    /// The perceptual cycle of Figure 7, ranking views by `V_I = max_a strength`.
+    /// The Perceptual Cycle of Figure 7, ranking views by `V_I = max_a strength`.
     fn perceive<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
         rng: &mut R,
         report: &mut TrialReport,
         views: &mut Vec<View<E::Snapshot>>,
-        mode: TrialMode,
+        settings: CycleSettings,
     ) {
-        let learn = mode == TrialMode::Learn;
-        let settings = CycleSettings {
-            n_overt: self.n_overt,
-            n_perceptual_actions: self.n_perceptual,
-            length: self.params.n_perceptual,
-            p_prime: if learn { self.params.p_prime } else { 1.0 },
-            alpha: self.params.alpha,
-            ties: self.params.ties,
-            keep_snapshots: false,
-            learn,
-        };
         let (params, variance, n_overt) = (self.params, &self.variance, self.n_overt);
         perceptual_cycle(
             &mut self.mean,
-            |mean: &QTable, s, _| {
+            |mean: &QTable, at| {
+                let s = at.state;
                 (0..n_overt)
                     .map(|a| {
                         let a = InternalAction(a as u8);
@@ -218,18 +218,9 @@ impl Learner for VarianceSubtraction {
         limits: TrialLimits,
         rng: &mut R,
         report: &mut TrialReport,
+        mode: TrialMode,
     ) {
-        run_overt_cycle(self, env, limits, rng, report, TrialMode::Learn)
-    }
-
-    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
-    ) {
-        run_overt_cycle(self, env, limits, rng, report, TrialMode::Greedy)
+        run_overt_cycle(self, env, limits, rng, report, mode)
     }
 
     fn table(&self) -> Option<&QTable> {

@@ -4,7 +4,7 @@
 
 use deictic_blocks::{BlocksTask, PileGenerator};
 use deictic_learners::{
-    Learner, Lion, LionParams, PlainQParams, QLearner, QTable, TraceEvent, TrialLimits,
+    Learner, Lion, LionParams, PlainQParams, QLearner, QTable, TraceEvent, TrialLimits, TrialMode,
     TrialReport, VarianceParams, VarianceSubtraction,
 };
 use deictic_perception::{Embodied, Figure3};
@@ -45,7 +45,7 @@ fn check<L: Learner>(mut learner: L, name: &str) -> (usize, usize, usize) {
     let mut report = TrialReport::default();
     for _ in 0..150 {
         env.reset(&mut rng);
-        learner.run_trial(&mut env, LIMITS, &mut rng, &mut report);
+        learner.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Learn);
     }
     let before = snapshot(learner.table());
     assert!(!before.is_empty(), "{name}: training filled the table");
@@ -60,7 +60,7 @@ fn check<L: Learner>(mut learner: L, name: &str) -> (usize, usize, usize) {
     let (mut greedy_random, mut solved) = (0, 0);
     for _ in 0..40 {
         env.reset(&mut rng);
-        learner.run_greedy_trial(&mut env, LIMITS, &mut rng, &mut report);
+        learner.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Greedy);
         assert!(
             report.updates.is_empty(),
             "{name}: a greedy trial updates nothing"
@@ -89,7 +89,7 @@ fn check<L: Learner>(mut learner: L, name: &str) -> (usize, usize, usize) {
     let mut learning_random = 0;
     for _ in 0..40 {
         env.reset(&mut rng);
-        learner.run_trial(&mut env, LIMITS, &mut rng, &mut report);
+        learner.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Learn);
         learning_random += random_decisions(&report);
     }
     assert_ne!(
@@ -126,9 +126,9 @@ fn greedy_trials_are_deterministic_for_a_seed() {
         for t in 0..120 {
             env.reset(&mut rng);
             if t % 10 == 9 {
-                lion.run_greedy_trial(&mut env, LIMITS, &mut rng, &mut report);
+                lion.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Greedy);
             } else {
-                lion.run_trial(&mut env, LIMITS, &mut rng, &mut report);
+                lion.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Learn);
             }
             out.push((report.steps, report.perceptual_actions, report.solved));
         }

@@ -1,79 +1,18 @@
 //! Known-answer tests of the oracle lions on a tiny scripted environment: the oracle suppression
 //! follows the labels whatever the error's sign, the oracle view is added exactly when no collected
 //! view is consistent (and is restored like any other view), and with the oracle off a lion is the
-//! same as before, oracle attached or not.
+//! same as before, oracle attached or not. The environment is the script of `support`.
+
+mod support;
 
 use deictic_learners::{
-    Learner, Lion, LionParams, Oracle, OracleMode, TraceEvent, TrialLimits, TrialReport,
+    Learner, Lion, LionParams, Oracle, OracleMode, RestoreView, TraceEvent, TrialMode, TrialReport,
 };
-use deictic_perception::{Environment, Feedback, InternalAction, InternalState};
+use deictic_perception::{InternalAction, InternalState};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use std::sync::Arc;
-
-/// Two world states before the goal, each seen as view 10 or 11 (the perceptual action toggles
-/// them) or as view 12, which no perceptual action reaches but which the environment offers to an
-/// oracle (its views in order: 10, 11, 12). The overt action moves world 0 to 1 and 1 to the goal
-/// (reward 100). Records the view the configuration had at each overt action.
-struct Script {
-    world: u32,
-    view: u32,
-    overt_views: Vec<u32>,
-}
-
-impl Script {
-    fn new() -> Self {
-        Self {
-            world: 0,
-            view: 10,
-            overt_views: Vec::new(),
-        }
-    }
-}
-
-impl Environment for Script {
-    type Snapshot = u32;
-    fn n_overt(&self) -> usize {
-        1
-    }
-    fn n_perceptual(&self) -> usize {
-        1
-    }
-    fn observe(&self) -> InternalState {
-        s(self.world, self.view)
-    }
-    fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, _rng: &mut R) -> Feedback {
-        if action.0 == 1 {
-            self.view = if self.view == 10 { 11 } else { 10 };
-            return Feedback {
-                reward: 0.0,
-                goal: false,
-            };
-        }
-        self.overt_views.push(self.view);
-        self.world += 1;
-        self.view = 10;
-        Feedback {
-            reward: if self.world == 2 { 100.0 } else { 0.0 },
-            goal: self.world == 2,
-        }
-    }
-    fn snapshot(&self) -> u32 {
-        self.view
-    }
-    fn restore(&mut self, v: &u32) {
-        self.view = *v;
-    }
-    fn consistent_view(
-        &self,
-        is_consistent: &dyn Fn(InternalState) -> bool,
-    ) -> Option<(InternalState, u32)> {
-        [10, 11, 12]
-            .into_iter()
-            .map(|v| (s(self.world, v), v))
-            .find(|&(st, _)| is_consistent(st))
-    }
-}
+use support::{greedy_lion, s, Script, LIMITS, OVERT};
 
 /// Hand-written labels.
 #[derive(Debug, Default)]
@@ -95,30 +34,6 @@ impl Oracle for Labels {
     }
 }
 
-const LIMITS: TrialLimits = TrialLimits {
-    n_quit: 30,
-    max_actions: 1000,
-};
-const OVERT: InternalAction = InternalAction(0);
-
-fn s(world: u32, view: u32) -> InternalState {
-    InternalState(world * 100 + view)
-}
-
-/// p = p' = 1, n = 1: S_t = {view 10, view 11} from the perceptual cycle in each world state.
-fn greedy_lion(oracle: OracleMode) -> LionParams {
-    LionParams {
-        alpha: 0.5,
-        alpha_prime: 0.1,
-        gamma: 0.5,
-        p: 1.0,
-        p_prime: 1.0,
-        n_perceptual: 1,
-        oracle,
-        ..LionParams::default()
-    }
-}
-
 /// One traced trial from a preset table; the lion, its report and the environment after it.
 fn trial(
     params: LionParams,
@@ -137,7 +52,7 @@ fn trial(
         record_trace: true,
         ..TrialReport::default()
     };
-    lion.run_trial(&mut env, LIMITS, &mut rng, &mut report);
+    lion.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Learn);
     (lion, report, env)
 }
 
@@ -240,7 +155,7 @@ fn an_oracle_view_that_becomes_the_lion_is_restored_before_the_overt_action() {
         states: vec![s(0, 12)],
     };
     let restoring = LionParams {
-        restore_view: true,
+        restore_view: RestoreView::LionsView,
         ..greedy_lion(OracleMode::View)
     };
     let (_, report, env) = trial(restoring, labels(), &preset);
@@ -256,7 +171,7 @@ fn with_the_oracle_off_a_seeded_run_is_the_same_with_or_without_labels_attached(
     // Exploring lion (p = p' = 0.9, random ties) over 50 trials; labels that would change every
     // update and add a view everywhere must have no effect when the oracle is off.
     let params = LionParams {
-        n_perceptual: 2,
+        cycle_length: 2,
         ..LionParams::default()
     };
     assert_eq!(params.oracle, OracleMode::Off, "the default is off");
@@ -274,7 +189,7 @@ fn with_the_oracle_off_a_seeded_run_is_the_same_with_or_without_labels_attached(
         for _ in 0..50 {
             let mut env = Script::new();
             let mut report = TrialReport::default();
-            lion.run_trial(&mut env, LIMITS, &mut rng, &mut report);
+            lion.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Learn);
             reports.push(format!("{report:?}"));
         }
         (reports, rng.random::<u64>(), format!("{:?}", lion.table()))

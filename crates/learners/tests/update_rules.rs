@@ -1,67 +1,17 @@
-//! Known-answer tests that pin each update rule of the learners on hand-computed cases, using a
-//! tiny scripted environment whose views and rewards are known exactly.
+//! Known-answer tests that pin each update rule of the learners on hand-computed cases, using the
+//! tiny scripted environment of `support`, whose views and rewards are known exactly.
+
+mod support;
 
 use deictic_learners::variance::update_stats;
 use deictic_learners::{
-    Learner, Lion, LionParams, NonLionError, PlainQParams, QLearner, Suppression, TrialLimits,
-    TrialReport, VarianceParams, VarianceSubtraction,
+    Learner, Lion, LionParams, NonLionError, OracleMode, PlainQParams, QLearner, Spread,
+    Suppression, TrialMode, TrialReport, VarianceParams, VarianceSubtraction,
 };
-use deictic_perception::{Environment, Feedback, InternalAction, InternalState};
+use deictic_perception::{InternalAction, InternalState};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
-
-/// One world state seen as view 10 or view 11 (the perceptual action toggles between them); the
-/// one overt action reaches the goal (reward 100) from the second world state and moves from the
-/// first to the second.
-struct Script {
-    world: u32,
-    view: u32,
-}
-
-impl Environment for Script {
-    type Snapshot = u32;
-    fn n_overt(&self) -> usize {
-        1
-    }
-    fn n_perceptual(&self) -> usize {
-        1
-    }
-    fn observe(&self) -> InternalState {
-        InternalState(self.world * 100 + self.view)
-    }
-    fn act<R: rand::Rng + ?Sized>(&mut self, action: InternalAction, _rng: &mut R) -> Feedback {
-        if action.0 == 1 {
-            self.view = if self.view == 10 { 11 } else { 10 };
-            return Feedback {
-                reward: 0.0,
-                goal: false,
-            };
-        }
-        self.world += 1;
-        self.view = 10;
-        Feedback {
-            reward: if self.world == 2 { 100.0 } else { 0.0 },
-            goal: self.world == 2,
-        }
-    }
-    fn snapshot(&self) -> u32 {
-        self.view
-    }
-    fn restore(&mut self, s: &u32) {
-        self.view = *s;
-    }
-}
-
-const LIMITS: TrialLimits = TrialLimits {
-    n_quit: 30,
-    max_actions: 1000,
-};
-const OVERT: InternalAction = InternalAction(0);
-const LOOK: InternalAction = InternalAction(1);
-
-fn s(world: u32, view: u32) -> InternalState {
-    InternalState(world * 100 + view)
-}
+use support::{s, Script, LIMITS, LOOK, OVERT};
 
 /// Runs one lion trial on the script with p = p' = 1 (greedy) and n = 1 perceptual action, so
 /// S_t = {view 10, view 11} in each world state, from a table preset by `preset`.
@@ -73,23 +23,15 @@ fn lion_trial(
     for &(st, a, q) in preset {
         lion.table_mut().set(st, a, q);
     }
-    let mut env = Script { world: 0, view: 10 };
+    let mut env = Script::new();
     let mut rng = Pcg64Mcg::seed_from_u64(0);
     let mut report = TrialReport::default();
-    lion.run_trial(&mut env, LIMITS, &mut rng, &mut report);
+    lion.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Learn);
     (lion, report)
 }
 
 fn greedy_lion() -> LionParams {
-    LionParams {
-        alpha: 0.5,
-        alpha_prime: 0.1,
-        gamma: 0.5,
-        p: 1.0,
-        p_prime: 1.0,
-        n_perceptual: 1,
-        ..LionParams::default()
-    }
+    support::greedy_lion(OracleMode::Off)
 }
 
 #[test]
@@ -217,10 +159,10 @@ fn plain_q_one_step_update() {
         ..PlainQParams::default()
     };
     let mut q = QLearner::new(params, 1, 1).unwrap();
-    let mut env = Script { world: 1, view: 10 };
+    let mut env = Script::at(1);
     let mut rng = Pcg64Mcg::seed_from_u64(3);
     let mut report = TrialReport::default();
-    q.run_trial(&mut env, LIMITS, &mut rng, &mut report);
+    q.run_trial(&mut env, LIMITS, &mut rng, &mut report, TrialMode::Learn);
     assert!(report.solved);
     let last = report.updates.last().unwrap();
     assert_eq!(last.error, 100.0);
@@ -247,7 +189,7 @@ fn variance_subtraction_statistics_and_ranking() {
     assert_eq!(vs.state_value(InternalState(1)), 40.0);
     let by_variance = VarianceSubtraction::new(
         VarianceParams {
-            use_std: false,
+            spread: Spread::Variance,
             k: 0.01,
             ..VarianceParams::default()
         },

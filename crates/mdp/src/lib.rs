@@ -11,5 +11,5 @@ pub mod world;
 
 pub use chain::{Chain, ChainAction, ChainState};
 pub use solve::{solve_bfs, value_iteration, Solution, SolveError};
-pub use trial::{TrialClock, TrialEnd};
+pub use trial::TrialEnd;
 pub use world::{FiniteMdp, World};

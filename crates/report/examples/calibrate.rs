@@ -9,7 +9,10 @@ use deictic_experiments::config::{literal_lion, named, LearnerConfig};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::Estimate;
 use deictic_experiments::runner::run_blocks;
-use deictic_learners::{LionParams, NonLionError, Suppression, TieBreak, Truncation, ValueOver};
+use deictic_learners::{
+    LionParams, NonLionError, NonLionsWhenSuppressed, RestoreView, Suppression, TieBreak,
+    Truncation, ValueOver,
+};
 use deictic_report::analysis::{final_window, ratio_to_optimal, window_estimate};
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -92,7 +95,7 @@ fn main() -> anyhow::Result<()> {
         (
             "non-lions frozen when the lion is suppressed",
             LionParams {
-                non_lions_when_suppressed: false,
+                non_lions_when_suppressed: NonLionsWhenSuppressed::Stay,
                 ..base
             },
         ),
@@ -113,7 +116,7 @@ fn main() -> anyhow::Result<()> {
         (
             "view restored before the overt action",
             LionParams {
-                restore_view: true,
+                restore_view: RestoreView::LionsView,
                 ..base
             },
         ),
@@ -138,7 +141,7 @@ fn main() -> anyhow::Result<()> {
     // Stage 2: the two readings that help, together.
     let both = LionParams {
         non_lion_error: NonLionError::Own,
-        restore_view: true,
+        restore_view: RestoreView::LionsView,
         ..base
     };
     eval("combined", "own error + view restored".into(), both, false);
@@ -146,7 +149,7 @@ fn main() -> anyhow::Result<()> {
         "combined",
         "own error + view restored + frozen when suppressed".into(),
         LionParams {
-            non_lions_when_suppressed: false,
+            non_lions_when_suppressed: NonLionsWhenSuppressed::Stay,
             ..both
         },
         false,
@@ -214,7 +217,7 @@ fn main() -> anyhow::Result<()> {
             "variants",
             format!("perceptual cycle n = {n}"),
             LionParams {
-                n_perceptual: n,
+                cycle_length: n,
                 ..b
             },
             false,

@@ -41,7 +41,9 @@ use deictic_experiments::consistency::{blocks_analysis, choices_changed, screen,
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::{summarize, Estimate, TrialRecord, CLASS_NAMES};
 use deictic_experiments::runner::{run_blocks, thread_pool, BlocksEnv, BlocksRun};
-use deictic_learners::{Learner, LionParams, OracleMode, PlainQParams, QLearner, TrialReport};
+use deictic_learners::{
+    Learner, LionParams, OracleMode, PlainQParams, QLearner, TrialMode, TrialReport,
+};
 use deictic_perception::{
     Ablation, ColorChoice, Environment, Feedback, Figure3Config, HeightAspect, InternalAction,
     InternalState, RelationalRule, ScanOrder, StackReference, StartBindings, TableAspects,
@@ -428,6 +430,7 @@ fn learn_full_state(
                             start.limits,
                             &mut start.rng,
                             &mut report,
+                            TrialMode::Learn,
                         );
                         TrialRecord {
                             run,

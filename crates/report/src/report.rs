@@ -318,7 +318,7 @@ fn describe_config_runs(c: &ExperimentConfig, runs: &str, seed: &str) -> String 
         LearnerConfig::Lion(p) => {
             let text = format!(
                 "lion α={} α'={} γ={} p={} p'={} n={} non-lion error={:?} restore view={} suppression={:?}",
-                p.alpha, p.alpha_prime, p.gamma, p.p, p.p_prime, p.n_perceptual, p.non_lion_error, p.restore_view, p.suppression
+                p.alpha, p.alpha_prime, p.gamma, p.p, p.p_prime, p.cycle_length, p.non_lion_error, p.restore_view.as_bool(), p.suppression
             );
             // An oracle lion says so (nothing is added for the default, so reports stay the same).
             if p.oracle.is_off() {
@@ -334,7 +334,7 @@ fn describe_config_runs(c: &ExperimentConfig, runs: &str, seed: &str) -> String 
             p.alpha_prime,
             p.gamma,
             p.k,
-            if p.use_std { "std" } else { "variance" }
+            p.spread.name()
         ),
         LearnerConfig::Random => "random".to_string(),
     };

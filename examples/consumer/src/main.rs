@@ -7,7 +7,7 @@
 
 use deictic_experiments::config::named;
 use deictic_experiments::runner::{run_blocks, run_blocks_with};
-use deictic_learners::{Learner, QTable, TrialLimits, TrialReport};
+use deictic_learners::{Learner, QTable, TrialLimits, TrialMode, TrialReport};
 use deictic_perception::{Environment, InternalAction, InternalState};
 use deictic_report::analysis::{final_window, window_estimate};
 use rand::Rng;
@@ -78,18 +78,9 @@ impl Learner for OvertQ {
         limits: TrialLimits,
         rng: &mut R,
         report: &mut TrialReport,
+        mode: TrialMode,
     ) {
-        self.trial(env, limits, rng, report, true);
-    }
-
-    fn run_greedy_trial<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
-    ) {
-        self.trial(env, limits, rng, report, false);
+        self.trial(env, limits, rng, report, mode == TrialMode::Learn);
     }
 
     fn table(&self) -> Option<&QTable> {

@@ -7,7 +7,9 @@
 #![allow(dead_code)] // each bench binary uses part of this module
 
 use deictic_blocks::{PileGenerator, Scene};
-use deictic_learners::{LionParams, NonLionError, PlainQParams, TrialLimits, VarianceParams};
+use deictic_learners::{
+    LionParams, NonLionError, PlainQParams, RestoreView, TrialLimits, VarianceParams,
+};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
@@ -29,7 +31,7 @@ pub fn calibrated_lion() -> LionParams {
         alpha_prime: 0.05,
         gamma: 0.95,
         non_lion_error: NonLionError::Own,
-        restore_view: true,
+        restore_view: RestoreView::LionsView,
         ..LionParams::default()
     }
 }
