@@ -40,6 +40,22 @@ fn strength(params: &VarianceParams, mean: f64, variance: f64) -> f64 {
     mean - params.k * spread
 }
 
+/// `V_I(s)`: the largest strength over the `n_overt` overt actions, from `s`'s rows of the mean
+/// and variance tables (`None`: no row, so every statistic is the tables' initial 0).
+fn best_strength(
+    params: &VarianceParams,
+    n_overt: usize,
+    means: Option<&[f64]>,
+    variances: Option<&[f64]>,
+) -> f64 {
+    (0..n_overt)
+        .map(|a| {
+            let (m, v) = (means.map_or(0.0, |r| r[a]), variances.map_or(0.0, |r| r[a]));
+            strength(params, m, v)
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// One running-statistics update toward the return sample `y`; returns `y − mean` before it.
 pub fn update_stats(mean: &mut f64, variance: &mut f64, y: f64, alpha: f64) -> f64 {
     let d = y - *mean;
@@ -77,9 +93,12 @@ impl VarianceSubtraction {
 
     /// `V_I(s) = max` over overt actions of the strength.
     pub fn state_value(&self, state: InternalState) -> f64 {
-        (0..self.n_overt)
-            .map(|a| self.strength(state, InternalAction(a as u8)))
-            .fold(f64::NEG_INFINITY, f64::max)
+        best_strength(
+            &self.params,
+            self.n_overt,
+            self.mean.row(state),
+            self.variance.row(state),
+        )
     }
 
     /// Sets the running mean and variance of a decision (tests, warm starts).
@@ -136,13 +155,12 @@ impl OvertCycle for VarianceSubtraction {
         perceptual_cycle(
             &mut self.mean,
             |mean: &QTable, at| {
-                let s = at.state;
-                (0..n_overt)
-                    .map(|a| {
-                        let a = InternalAction(a as u8);
-                        strength(&params, mean.get(s, a), variance.get(s, a))
-                    })
-                    .fold(f64::NEG_INFINITY, f64::max)
+                best_strength(
+                    &params,
+                    n_overt,
+                    mean.located_row(at),
+                    variance.row(at.state),
+                )
             },
             settings,
             env,
