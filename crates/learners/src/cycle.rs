@@ -448,4 +448,26 @@ mod tests {
             0
         );
     }
+
+    #[test]
+    fn the_target_is_the_reward_at_a_goal_and_bootstraps_on_a_step_that_goes_on() {
+        use Truncation::*;
+        let (terminated, truncated) = (Some(TrialEnd::Terminated), Some(TrialEnd::Truncated));
+        let learn = |end, truncation| Target::after(end, truncation, TrialMode::Learn);
+        for truncation in [Bootstrap, Skip, Zero] {
+            assert_eq!(learn(None, truncation), Target::Bootstrap);
+            assert_eq!(learn(terminated, truncation), Target::Reward);
+            for end in [None, terminated, truncated] {
+                let greedy = Target::after(end, truncation, TrialMode::Greedy);
+                assert_eq!(greedy, Target::None, "a greedy trial updates nothing");
+            }
+        }
+        assert_eq!(learn(truncated, Bootstrap), Target::Bootstrap);
+        assert_eq!(learn(truncated, Zero), Target::Reward);
+        assert_eq!(learn(truncated, Skip), Target::None);
+        let never = || -> f64 { panic!("V(x') is read only to bootstrap") };
+        assert_eq!(Target::Reward.value(5.0, 0.5, never), Some(5.0));
+        assert_eq!(Target::None.value(5.0, 0.5, never), None);
+        assert_eq!(Target::Bootstrap.value(5.0, 0.5, || 4.0), Some(7.0));
+    }
 }
