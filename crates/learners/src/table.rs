@@ -192,8 +192,9 @@ impl QTable {
     }
 
     /// The 1-step rule at a located state, `Q(s, a) += alpha·(target − Q(s, a))`, creating `s`'s
-    /// row if it has none (and noting it in `at`).
-    #[inline]
+    /// row if it has none (and noting it in `at`). Always inlined into the perceptual cycle, which
+    /// it otherwise stays a call from (docs/performance.md).
+    #[inline(always)]
     pub(crate) fn update_located(
         &mut self,
         at: &mut Located,
