@@ -10,7 +10,7 @@ use deictic_blocks::{BlockId, Color, Object, Scene};
 use deictic_experiments::config::{Experiment, LearnerConfig};
 use deictic_experiments::output;
 use deictic_experiments::runner::{BlocksEnv, BlocksRun, DecisionLabels};
-use deictic_learners::{Learner, TraceEvent, TrialReport};
+use deictic_learners::{Learner, TraceEvent, TrialMode, TrialReport};
 use deictic_perception::{
     Bindings, Environment, Feedback, InternalAction, InternalState, MarkerAspects, Observation,
     SensoryMotor,
@@ -388,7 +388,7 @@ pub fn record(config: &Experiment, trial: u32) -> Result<Trace, String> {
     let mut report = TrialReport::default();
     for _ in 0..trial {
         env.reset(&mut rng);
-        learner.run_trial(&mut env, limits, &mut rng, &mut report);
+        learner.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
     }
     env.reset(&mut rng);
     let start = env.state().clone();
@@ -398,7 +398,13 @@ pub fn record(config: &Experiment, trial: u32) -> Result<Trace, String> {
         env: &mut env,
         acts: Vec::new(),
     };
-    learner.run_trial(&mut recorder, limits, &mut rng, &mut report);
+    learner.run_trial(
+        &mut recorder,
+        limits,
+        &mut rng,
+        &mut report,
+        TrialMode::Learn,
+    );
     let acts = recorder.acts;
 
     let labels = labels.as_ref();

@@ -18,8 +18,8 @@ use deictic_experiments::output::{chain_csv, summary_csv, trials_csv};
 use deictic_experiments::records::summarize;
 use deictic_experiments::runner::{run_blocks, run_chain};
 use deictic_learners::{
-    LionParams, NonLionError, OracleMode, PlainQParams, Suppression, TieBreak, Truncation,
-    ValueOver, VarianceParams,
+    LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode, PlainQParams, RestoreView,
+    Spread, Suppression, TieBreak, Truncation, ValueOver, VarianceParams,
 };
 use deictic_perception::{
     Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
@@ -481,14 +481,14 @@ fn learner() -> impl Strategy<Value = LearnerConfig> {
         ties(),
         suppression,
         select(&[NonLionError::Lions, NonLionError::Own][..]),
-        any::<bool>(),
+        select(&[NonLionsWhenSuppressed::Move, NonLionsWhenSuppressed::Stay][..]),
         select(&[ValueOver::Overt, ValueOver::All][..]),
-        any::<bool>(),
+        select(&[RestoreView::Off, RestoreView::LionsView][..]),
         truncation(),
     )
         .prop_map(
             |(
-                ((alpha, gamma), prime, p, p_prime, n_perceptual),
+                ((alpha, gamma), prime, p, p_prime, cycle_length),
                 initial_value,
                 ties,
                 suppression,
@@ -504,7 +504,7 @@ fn learner() -> impl Strategy<Value = LearnerConfig> {
                     gamma,
                     p,
                     p_prime,
-                    n_perceptual,
+                    cycle_length,
                     initial_value,
                     ties,
                     suppression,
@@ -522,21 +522,21 @@ fn learner() -> impl Strategy<Value = LearnerConfig> {
     let variance = (
         shared(),
         select(&[0.0, 0.5, 1.0, 1e3, 1e300][..]),
-        any::<bool>(),
+        select(&[Spread::Std, Spread::Variance][..]),
         ties(),
         truncation(),
     )
         .prop_map(
-            |(((alpha, gamma), prime, p, p_prime, n_perceptual), k, use_std, ties, truncation)| {
+            |(((alpha, gamma), prime, p, p_prime, cycle_length), k, spread, ties, truncation)| {
                 LearnerConfig::VarianceSubtraction(VarianceParams {
                     alpha,
                     alpha_prime: alpha * prime,
                     gamma,
                     p,
                     p_prime,
-                    n_perceptual,
+                    cycle_length,
                     k,
-                    use_std,
+                    spread,
                     ties,
                     truncation,
                 })
@@ -669,11 +669,11 @@ fn valid_config() -> impl Strategy<Value = ExperimentConfig> {
     )
         .prop_map(
             |((n_quit, max_actions), (task, mut learner), n, description, runs, trials, seed)| {
-                if let LearnerConfig::Lion(LionParams { n_perceptual, .. })
-                | LearnerConfig::VarianceSubtraction(VarianceParams { n_perceptual, .. }) =
+                if let LearnerConfig::Lion(LionParams { cycle_length, .. })
+                | LearnerConfig::VarianceSubtraction(VarianceParams { cycle_length, .. }) =
                     &mut learner
                 {
-                    *n_perceptual = (*n_perceptual).min(max_actions);
+                    *cycle_length = (*cycle_length).min(max_actions);
                 }
                 ExperimentConfig {
                     name: format!("fuzz-{n}"),
