@@ -361,7 +361,7 @@ pub fn outlier_protectors(blocks_above: usize) -> usize {
 /// an optimal plan grasps fewer than that many blocks besides the ones it must, so one of them
 /// stays in place, every to-color action finds it (or an earlier block) first, and no optimal plan
 /// of either pile ever puts the action marker on the removed block. The argument needs the choice
-/// rule [`ColorChoice::First`](crate::figure3::ColorChoice::First), an empty hand and exactly one
+/// rule [`ColorChoice::First`], an empty hand and exactly one
 /// green block; otherwise the result is `None`. Any scan order, start binding and findable-held
 /// setting. Block ids of the result are renumbered in reading order, which changes no plan length.
 pub fn without_inert_outliers(config: &Figure3Config, scene: &Scene) -> Option<Scene> {

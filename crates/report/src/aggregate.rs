@@ -26,7 +26,7 @@ pub enum Window {
 }
 
 impl Window {
-    /// Every window, in the order of [`RunSums`] per run.
+    /// Every window, in the order of the per-run sums (`RunSums`).
     pub const EVERY: [Window; 3] = [Window::First, Window::Final, Window::All];
 
     /// The trials of the window in a run of `n_trials` trials (none if there are none).
