@@ -289,6 +289,58 @@ pub struct SummaryRow {
     pub inconsistency: f64,
 }
 
+/// The overt updates of one summary group at one trial, summed over runs: what the fractions of a
+/// [`SummaryRow`] divide.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UpdateCounts {
+    /// Updates of world states of the group.
+    pub updates: u64,
+    /// Those with a negative error.
+    pub overestimates: u64,
+    /// Those suppressed.
+    pub suppressions: u64,
+    /// Those labelled by the exact analysis.
+    pub labelled: u64,
+    /// Labelled ones whose decision is inconsistent.
+    pub inconsistent: u64,
+}
+
+impl SummaryRow {
+    /// The row of `group` (0 = `all`, then the classes easiest first) at `trial`, from the
+    /// estimates over the group's trials and its update counts; the one place the row's
+    /// fractions are computed (0 when there is nothing to divide by).
+    pub fn from_parts(
+        trial: u32,
+        group: usize,
+        steps: Estimate,
+        success: Estimate,
+        optimal_mean: f64,
+        perceptual_mean: f64,
+        counts: UpdateCounts,
+    ) -> Self {
+        let frac = |k: u64, of: u64| if of == 0 { 0.0 } else { k as f64 / of as f64 };
+        SummaryRow {
+            trial,
+            group: if group == 0 {
+                "all".to_string()
+            } else {
+                CLASS_NAMES[group - 1].to_string()
+            },
+            n: steps.n,
+            steps_mean: steps.mean,
+            steps_ci95: steps.ci95,
+            success_mean: success.mean,
+            success_ci95: success.ci95,
+            optimal_mean,
+            perceptual_mean,
+            updates: counts.updates,
+            overestimation: frac(counts.overestimates, counts.updates),
+            suppression: frac(counts.suppressions, counts.updates),
+            inconsistency: frac(counts.inconsistent, counts.labelled),
+        }
+    }
+}
+
 /// Summarizes records (any order) into rows sorted by trial, then group (`all` first, then the
 /// classes easiest first). `n_trials` is the number of trials per run.
 pub fn summarize(records: &[TrialRecord], n_trials: u32) -> Vec<SummaryRow> {
@@ -323,36 +375,22 @@ pub fn summarize(records: &[TrialRecord], n_trials: u32) -> Vec<SummaryRow> {
                     }
                 }
             }
-            let frac = |k: u64| {
-                if updates == 0 {
-                    0.0
-                } else {
-                    k as f64 / updates as f64
-                }
-            };
-            rows.push(SummaryRow {
-                trial: trial as u32,
-                group: if group == 0 {
-                    "all".to_string()
-                } else {
-                    CLASS_NAMES[group - 1].to_string()
-                },
-                n: steps.n,
-                steps_mean: steps.mean,
-                steps_ci95: steps.ci95,
-                success_mean: success.mean,
-                success_ci95: success.ci95,
-                optimal_mean: optimal.mean,
-                perceptual_mean: perceptual.mean,
+            let counts = UpdateCounts {
                 updates,
-                overestimation: frac(over),
-                suppression: frac(supp),
-                inconsistency: if labelled == 0 {
-                    0.0
-                } else {
-                    inconsistent as f64 / labelled as f64
-                },
-            });
+                overestimates: over,
+                suppressions: supp,
+                labelled,
+                inconsistent,
+            };
+            rows.push(SummaryRow::from_parts(
+                trial as u32,
+                group,
+                steps,
+                success,
+                optimal.mean,
+                perceptual.mean,
+                counts,
+            ));
         }
     }
     rows

@@ -9,7 +9,7 @@
 
 use crate::analysis::{count_optimum, final_window, first_window};
 use deictic_blocks::DifficultyClass;
-use deictic_experiments::records::{Estimate, SummaryRow, TrialRecord, CLASS_NAMES};
+use deictic_experiments::records::{Estimate, SummaryRow, TrialRecord, UpdateCounts};
 use deictic_experiments::runner::ChainRecord;
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -167,38 +167,22 @@ impl TrialSums {
                 v[group - 1]
             }
         };
-        let updates = in_group(&self.updates);
-        let frac = |k: u64| {
-            if updates == 0 {
-                0.0
-            } else {
-                k as f64 / updates as f64
-            }
+        let counts = UpdateCounts {
+            updates: in_group(&self.updates),
+            overestimates: in_group(&self.overestimates),
+            suppressions: in_group(&self.suppressions),
+            labelled: in_group(&self.labelled),
+            inconsistent: in_group(&self.inconsistent),
         };
-        let labelled = in_group(&self.labelled);
-        SummaryRow {
+        SummaryRow::from_parts(
             trial,
-            group: if group == 0 {
-                "all".to_string()
-            } else {
-                CLASS_NAMES[group - 1].to_string()
-            },
-            n: steps.n,
-            steps_mean: steps.mean,
-            steps_ci95: steps.ci95,
-            success_mean: success.mean,
-            success_ci95: success.ci95,
-            optimal_mean: mean(self.optimal_steps[group]),
-            perceptual_mean: mean(self.perceptual_actions[group]),
-            updates,
-            overestimation: frac(in_group(&self.overestimates)),
-            suppression: frac(in_group(&self.suppressions)),
-            inconsistency: if labelled == 0 {
-                0.0
-            } else {
-                in_group(&self.inconsistent) as f64 / labelled as f64
-            },
-        }
+            group,
+            steps,
+            success,
+            mean(self.optimal_steps[group]),
+            mean(self.perceptual_actions[group]),
+            counts,
+        )
     }
 }
 
