@@ -38,10 +38,8 @@ pub fn run_with_bar(
             let (progress, name) = (&progress, config.name.clone());
             scope.spawn(move || draw(progress, name));
         }
-        let result = run::run_and_write_with(config, out, options);
-        // The runner sets `finished` itself; set it here too in case it returned early.
-        progress.finished.store(true, Ordering::Relaxed);
-        result
+        // The runner sets `finished` on every way out, which ends the drawing thread.
+        run::run_and_write_with(config, out, options)
     })
 }
 

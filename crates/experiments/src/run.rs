@@ -252,8 +252,18 @@ pub struct Progress {
     pub done: AtomicU64,
     /// Trials wanted (set before the first run starts).
     pub total: AtomicU64,
-    /// Set when the runs are over (finished, failed or interrupted).
+    /// Set when [`run_and_write_with`] returns, whatever it returns (results, a shard, a refusal,
+    /// an interrupt or an error).
     pub finished: AtomicBool,
+}
+
+/// Sets its flag when dropped: [`Progress::finished`] on every way out of [`run_and_write_with`].
+struct SetOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
 }
 
 /// How to run.
@@ -281,6 +291,9 @@ pub fn run_and_write_with(
     options: RunOptions<'_>,
 ) -> Result<Option<Manifest>, RunError> {
     let start = Instant::now();
+    let own_progress = Progress::default();
+    let progress = options.progress.unwrap_or(&own_progress);
+    let _finished = SetOnDrop(&progress.finished);
     let wanted: Vec<u32> = match options.shard {
         Some(s) => s.runs(config.runs),
         None => (0..config.runs).collect(),
@@ -309,8 +322,6 @@ pub fn run_and_write_with(
         .copied()
         .filter(|&r| read_chunk(out, config, r).is_none())
         .collect();
-    let own_progress = Progress::default();
-    let progress = options.progress.unwrap_or(&own_progress);
     let never = AtomicBool::new(false);
     let interrupted = options.interrupt.unwrap_or(&never);
     let done_trials = &progress.done;
@@ -328,9 +339,9 @@ pub fn run_and_write_with(
     };
     let pool = thread_pool(options.threads).expect("a thread pool");
     let fresh: std::sync::Mutex<std::collections::BTreeMap<u32, RunData>> = Default::default();
-    let result: Result<(), OutputError> = {
-        let r = pool.install(|| {
-            todo.par_iter().try_for_each(|&run| {
+    pool.install(|| {
+        todo.par_iter()
+            .try_for_each(|&run| -> Result<(), OutputError> {
                 if interrupted.load(Ordering::SeqCst) {
                     return Ok(());
                 }
@@ -356,11 +367,7 @@ pub fn run_and_write_with(
                     .insert(run, data);
                 Ok(())
             })
-        });
-        progress.finished.store(true, Ordering::Relaxed);
-        r
-    };
-    result?;
+    })?;
     let saved: Vec<u32> = wanted
         .iter()
         .copied()
