@@ -89,7 +89,7 @@ const SEEDED_EXPERIMENTS: &[&str] = &[
 /// One `deictic run` of a reproduction: an experiment, at its config's seed or another.
 struct Job {
     /// The experiment's name.
-    name: &'static str,
+    name: String,
     /// `Some(S)` to run it at master seed S (into `seed-S/NAME`), `None` for the config's own.
     seed: Option<u64>,
 }
@@ -99,8 +99,8 @@ impl Job {
     /// `deictic report` looks for the other seeds).
     fn folder(&self, out: &std::path::Path) -> PathBuf {
         match self.seed {
-            None => out.join(self.name),
-            Some(s) => out.join(format!("seed-{s}")).join(self.name),
+            None => out.join(&self.name),
+            Some(s) => out.join(format!("seed-{s}")).join(&self.name),
         }
     }
 }
@@ -108,10 +108,13 @@ impl Job {
 /// Every run of a reproduction, in order: each experiment at its own seed, then the
 /// [`SEEDED_EXPERIMENTS`] at each of the [`EXTRA_SEEDS`].
 fn jobs() -> Vec<Job> {
-    let own = EXPERIMENTS.iter().map(|&name| Job { name, seed: None });
+    let own = EXPERIMENTS.iter().map(|&name| Job {
+        name: name.to_string(),
+        seed: None,
+    });
     let seeded = EXTRA_SEEDS.iter().flat_map(|&s| {
         SEEDED_EXPERIMENTS.iter().map(move |&name| Job {
-            name,
+            name: name.to_string(),
             seed: Some(s),
         })
     });
@@ -304,7 +307,7 @@ impl Runs {
     }
 
     fn one(&self, job: &Job) -> Result<()> {
-        let (name, folder) = (job.name, job.folder(&self.out));
+        let (name, folder) = (job.name.as_str(), job.folder(&self.out));
         let mut a = vec![
             "run".to_string(),
             name.to_string(),
@@ -392,7 +395,10 @@ fn beyond(args: &[String]) -> Result<()> {
     let runs = Runs::parse(args, "beyond")?;
     let jobs: Vec<Job> = std::iter::once("lion")
         .chain(BEYOND.iter().copied())
-        .map(|name| Job { name, seed: None })
+        .map(|name| Job {
+            name: name.to_string(),
+            seed: None,
+        })
         .collect();
     runs.all(&jobs)?;
     runs.report()?;
@@ -412,20 +418,40 @@ const COMPARE: &[&str] = &[
     "plain-q",
     "variance-subtraction",
     "lion",
+    "lion-variable-cycle",
     "sarsa-lambda",
     "windowed-q-2",
     "full-state-q",
     "usm",
 ];
 
-/// Every run of `cargo xtask compare`, in order: each [`COMPARE`] experiment at its own seed, then
-/// each at every one of the [`EXTRA_SEEDS`] (into `DIR/seed-S/NAME`, the folders
+/// The suffixes of the comparison's experiments on the blocks tasks beyond the paper's
+/// (`deictic_experiments::config::OTHER_GOALS`): `lion-green-on-blue` is `lion` with the goal
+/// "green-on-blue".
+const COMPARE_GOALS: &[&str] = &["green-on-blue", "clear-green-red"];
+
+/// The experiments of `cargo xtask compare`, in order: the [`COMPARE`] experiments on the paper's
+/// task, then on each task of [`COMPARE_GOALS`].
+fn compare_names() -> Vec<String> {
+    let paper = COMPARE.iter().map(|name| name.to_string());
+    let others = COMPARE_GOALS
+        .iter()
+        .flat_map(|goal| COMPARE.iter().map(move |name| format!("{name}-{goal}")));
+    paper.chain(others).collect()
+}
+
+/// Every run of `cargo xtask compare`, in order: each experiment of [`compare_names`] at its own
+/// seed, then each at every one of the [`EXTRA_SEEDS`] (into `DIR/seed-S/NAME`, the folders
 /// `reproduce-figures` writes, so the experiments both run are run once).
 fn compare_jobs() -> Vec<Job> {
-    let own = COMPARE.iter().map(|&name| Job { name, seed: None });
+    let names = compare_names();
+    let own = names.iter().map(|name| Job {
+        name: name.clone(),
+        seed: None,
+    });
     let seeded = EXTRA_SEEDS.iter().flat_map(|&s| {
-        COMPARE.iter().map(move |&name| Job {
-            name,
+        names.iter().map(move |name| Job {
+            name: name.clone(),
             seed: Some(s),
         })
     });
@@ -443,9 +469,10 @@ fn compare(args: &[String]) -> Result<()> {
     runs.all(&jobs)?;
     runs.report()?;
     println!(
-        "comparison of learners: {} experiments at {} master seeds in {:.0} s: open {} (section \
-         \"Comparison of learners\")",
+        "comparison of learners: {} experiments on {} tasks at {} master seeds in {:.0} s: open {} \
+         (section \"Comparison of learners\")",
         COMPARE.len(),
+        COMPARE_GOALS.len() + 1,
         EXTRA_SEEDS.len() + 1,
         start.elapsed().as_secs_f64(),
         runs.out.join("report.md").display()
@@ -554,28 +581,33 @@ mod tests {
     use std::path::PathBuf;
 
     use super::{
-        compare_jobs, jobs, top_level_number, COMPARE, EXPERIMENTS, EXTRA_SEEDS, SEEDED_EXPERIMENTS,
+        compare_jobs, compare_names, jobs, top_level_number, COMPARE, COMPARE_GOALS, EXPERIMENTS,
+        EXTRA_SEEDS, SEEDED_EXPERIMENTS,
     };
 
     #[test]
     fn compare_runs_every_learner_at_three_seeds_into_the_reproductions_folders() {
         let jobs = compare_jobs();
-        assert_eq!(jobs.len(), COMPARE.len() * (EXTRA_SEEDS.len() + 1));
+        let tasks = COMPARE_GOALS.len() + 1;
+        assert_eq!(jobs.len(), tasks * COMPARE.len() * (EXTRA_SEEDS.len() + 1));
         let out = std::path::Path::new("results");
-        for (job, name) in jobs.iter().zip(COMPARE) {
+        let names = compare_names();
+        assert_eq!(&names[..COMPARE.len()], COMPARE);
+        assert_eq!(names[COMPARE.len() + 2], "lion-green-on-blue");
+        for (job, name) in jobs.iter().zip(&names) {
             assert_eq!(job.folder(out), out.join(name));
         }
         // The reproduction's seeded runs of plain-q, variance-subtraction and lion are the
         // comparison's: the same folders.
         let reproduction: Vec<PathBuf> = super::jobs().iter().map(|j| j.folder(out)).collect();
-        for job in &jobs[COMPARE.len()..] {
+        for job in &jobs[names.len()..] {
             let folder = job.folder(out);
             assert_eq!(
                 folder,
                 out.join(format!("seed-{}", job.seed.unwrap()))
-                    .join(job.name)
+                    .join(&job.name)
             );
-            if SEEDED_EXPERIMENTS.contains(&job.name) {
+            if SEEDED_EXPERIMENTS.contains(&job.name.as_str()) {
                 assert!(reproduction.contains(&folder), "{}", folder.display());
             }
         }
@@ -591,13 +623,14 @@ mod tests {
         // The experiments at their own seed come first, each in its own folder, as before.
         let out = std::path::Path::new("results");
         for (job, name) in jobs.iter().zip(EXPERIMENTS) {
-            assert_eq!((job.name, job.seed), (*name, None));
+            assert_eq!((job.name.as_str(), job.seed), (*name, None));
             assert_eq!(job.folder(out), out.join(name));
         }
         let seeded = &jobs[EXPERIMENTS.len()..];
         assert!(seeded
             .iter()
-            .all(|j| SEEDED_EXPERIMENTS.contains(&j.name) && EXPERIMENTS.contains(&j.name)));
+            .all(|j| SEEDED_EXPERIMENTS.contains(&j.name.as_str())
+                && EXPERIMENTS.contains(&j.name.as_str())));
         assert!(!seeded
             .iter()
             .any(|j| j.name == "lion-long" || j.name.starts_with("chain")));

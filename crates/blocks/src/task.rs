@@ -1,9 +1,10 @@
 //! The paper's blocks task as a [`World`]: "rewards the agent whenever it picks up a green block"
-//! (Section 5). Reward 5000 on entering a state where the hand holds green; new piles come from a
-//! [`PileGenerator`]. Optionally quasi-deterministic (Section 6.1): a [`FailureModel`] makes grasps
+//! (Section 5). Reward 5000 on entering a state where the hand holds green (or another [`Goal`]);
+//! new piles come from a [`PileGenerator`]. Optionally quasi-deterministic (Section 6.1): a [`FailureModel`] makes grasps
 //! and places slip and placed-on stacks tip over, drawing from the step's generator.
 
 use crate::generate::PileGenerator;
+use crate::goal::Goal;
 use crate::scene::{Object, Scene};
 use deictic_mdp::World;
 use rand::Rng;
@@ -47,11 +48,14 @@ impl FailureModel {
     }
 }
 
-/// The green-block task: a pile generator, the goal reward and the failure model.
+/// A blocks task: a pile generator, the goal (the paper's green-block goal by default), the goal
+/// reward and the failure model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlocksTask {
     /// How new piles are drawn.
     pub generator: PileGenerator,
+    /// What is rewarded (the paper's: holding green).
+    pub goal: Goal,
     /// Reward on entering a goal state (the paper's 5000).
     pub goal_reward: f64,
     /// Slips and tips (Section 6.1); off by default.
@@ -62,6 +66,7 @@ impl Default for BlocksTask {
     fn default() -> Self {
         Self {
             generator: PileGenerator::default(),
+            goal: Goal::default(),
             goal_reward: 5000.0,
             failures: FailureModel::default(),
         }
@@ -69,6 +74,20 @@ impl Default for BlocksTask {
 }
 
 impl BlocksTask {
+    /// Draws a start pile: piles from the generator until the goal admits one
+    /// ([`Goal::admits`]: not met yet and reachable). The paper's goal admits every pile, so for
+    /// it this is one draw, [`PileGenerator::generate`]. The caller makes sure that some pile
+    /// the generator draws is admitted (a green-on-blue task needs 2 blocks at least), or this
+    /// does not return.
+    pub fn draw_start<R: Rng + ?Sized>(&self, rng: &mut R) -> Scene {
+        loop {
+            let pile = self.generator.generate(rng);
+            if self.goal.admits(&pile) {
+                return pile;
+            }
+        }
+    }
+
     /// The same task without failures: the deterministic task that optimal steps, the planners,
     /// the consistency labels and the teacher's distances are computed on.
     pub fn deterministic(&self) -> Self {
@@ -122,7 +141,7 @@ impl World for BlocksTask {
     type Action = PhysicalAction;
 
     fn reset<R: Rng + ?Sized>(&self, rng: &mut R) -> Scene {
-        self.generator.generate(rng)
+        self.draw_start(rng)
     }
 
     fn step<R: Rng + ?Sized>(&self, state: &Scene, action: PhysicalAction, rng: &mut R) -> Scene {
@@ -142,7 +161,7 @@ impl World for BlocksTask {
 
     #[inline]
     fn reward(&self, state: &Scene) -> f64 {
-        if state.holds_green() {
+        if self.goal.is_met(state) {
             self.goal_reward
         } else {
             0.0
@@ -151,7 +170,7 @@ impl World for BlocksTask {
 
     #[inline]
     fn is_goal(&self, state: &Scene) -> bool {
-        state.holds_green()
+        self.goal.is_met(state)
     }
 }
 

@@ -3,7 +3,7 @@
 //! as CSV (one row per internal state) or as one summary row (`BlocksScreen`, what
 //! `cargo xtask identify` tabulates).
 
-use deictic_blocks::{DifficultyClass, Object};
+use deictic_blocks::{DifficultyClass, Goal, Object};
 pub use deictic_experiments::consistency::{analysable, MAX_BLOCKS};
 use deictic_experiments::consistency::{blocks_analysis, describe_choices, screen, BlocksScreen};
 use deictic_mdp::Chain;
@@ -136,12 +136,12 @@ fn describe(s: &MarkedScene) -> String {
 
 /// The blocks task with `n_blocks` blocks and the default Figure 3 system.
 pub fn blocks(format: Format, n_blocks: u16) -> String {
-    blocks_with(format, n_blocks, Figure3Config::default())
+    blocks_with(format, n_blocks, Figure3Config::default(), Goal::HoldGreen)
 }
 
-/// The blocks task with `n_blocks` blocks and the Figure 3 choices `config`.
-pub fn blocks_with(format: Format, n_blocks: u16, config: Figure3Config) -> String {
-    let (mdp, a) = blocks_analysis(n_blocks, config);
+/// The blocks task with `n_blocks` blocks, the Figure 3 choices `config` and the goal `goal`.
+pub fn blocks_with(format: Format, n_blocks: u16, config: Figure3Config, goal: Goal) -> String {
+    let (mdp, a) = blocks_analysis(n_blocks, config, goal);
     let sm = Figure3::new(config);
     match format {
         Format::Csv => csv_rows(&a, |x| sm.action_name(x)),
@@ -151,18 +151,27 @@ pub fn blocks_with(format: Format, n_blocks: u16, config: Figure3Config) -> Stri
             screen(&mdp, &a).csv_row()
         ),
         Format::Text => {
+            // The paper's goal is not named, so that its text stays as it was.
+            let goal_text = match goal {
+                Goal::HoldGreen => String::new(),
+                other => format!(", goal {}", other.name()),
+            };
+            let class_text = match goal {
+                Goal::HoldGreen => "blocks above green",
+                _ => "blocks to move before the last move",
+            };
             let mut out = format!(
-                "task: blocks, {n_blocks} blocks (one green), Figure 3 system with {}, gamma 0.9\n\
+                "task: blocks, {n_blocks} blocks (one green){goal_text}, Figure 3 system with {}, gamma 0.9\n\
                  world state = (pile, hand, action-marker binding); configuration = attention-marker binding\n\
                  piles (pile and hand): {}\n",
                 describe_choices(&config),
                 mdp.n_piles()
             );
             out.push_str(&summary(&a));
-            out.push_str("\nby difficulty class (blocks above green):\n  class            world states  with a consistent view  consistent views / views\n");
+            let _ = writeln!(out, "\nby difficulty class ({class_text}):\n  class            world states  with a consistent view  consistent views / views");
             for class in DifficultyClass::ALL {
                 let idx: Vec<usize> = (0..a.world_states.len())
-                    .filter(|&i| a.world_states[i].scene.difficulty_class() == Some(class))
+                    .filter(|&i| goal.class(&a.world_states[i].scene) == Some(class))
                     .collect();
                 let with = idx
                     .iter()

@@ -384,9 +384,9 @@ fn run(cli: Cli) -> Result<()> {
                 (AnalysedTask::ChainTransparent, _) => consistency::chain(format, false),
                 (AnalysedTask::Blocks, Some(name)) => {
                     let c = load_config(&name)?;
-                    let (n, perception) = consistency::analysable(&c, outliers)
+                    let (n, perception, goal) = consistency::analysable(&c, outliers)
                         .map_err(|e| BadInput(format!("cannot analyse {name:?}: {e}")))?;
-                    consistency::blocks_with(format, n, perception)
+                    consistency::blocks_with(format, n, perception, goal)
                 }
                 (AnalysedTask::Blocks, None) => consistency::blocks(format, blocks),
             };

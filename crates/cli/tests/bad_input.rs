@@ -776,6 +776,8 @@ fn consistency_analyses_every_blocks_experiment_config() {
     let names = ok(&["list"]);
     let default = ok(&["consistency", "blocks", "--format", "summary"]);
     let mut analysed = 0;
+    // The summary of each goal beyond the paper's, from the first experiment that has it.
+    let mut by_goal: std::collections::BTreeMap<String, String> = Default::default();
     for name in names.lines().filter_map(|l| l.split_whitespace().next()) {
         let text = dump(name);
         if !text.contains("kind = \"blocks\"") || text.contains("kind = \"outliers\"") {
@@ -789,11 +791,24 @@ fn consistency_analyses_every_blocks_experiment_config() {
             "--format",
             "summary",
         ]);
-        // Every named blocks experiment uses 4 blocks and the default Figure 3 system.
-        assert_eq!(summary, default, "{name}");
+        // Every named blocks experiment uses 4 blocks and the default Figure 3 system; those of
+        // another goal share that goal's analysis, which is not the paper task's.
+        match text.lines().find(|l| l.starts_with("goal = ")) {
+            None => assert_eq!(summary, default, "{name}"),
+            Some(goal) => {
+                assert_ne!(summary, default, "{name}");
+                let first = by_goal.entry(goal.to_string()).or_insert(summary.clone());
+                assert_eq!(&summary, first, "{name}");
+            }
+        }
         analysed += 1;
     }
     assert!(analysed >= 6, "only {analysed} blocks experiments analysed");
+    assert_eq!(
+        by_goal.len(),
+        2,
+        "both goals beyond the paper's: {by_goal:?}"
+    );
     // The outliers experiment, with a chosen number of outliers: piles of 4 + 1 blocks.
     let text = ok(&[
         "consistency",

@@ -21,7 +21,7 @@
 use crate::config::{Experiment, LearnerConfig, TaskConfig};
 use deictic_blocks::generate::every_pile;
 use deictic_blocks::{
-    apply, BlockId, Color, DifficultyClass, Object, PhysicalAction, PileGenerator, Scene,
+    apply, BlockId, Color, DifficultyClass, Goal, Object, PhysicalAction, PileGenerator, Scene,
 };
 use deictic_learners::table::StateHasher;
 use deictic_perception::{
@@ -79,12 +79,13 @@ fn turned_off() -> bool {
 /// The one place that decides it: a task feature the tables do not model must be refused here,
 /// and the Section 6 noise and teacher ([`TaskConfig::is_plain`]: slips, tips, payoff jitter,
 /// hot/cold rewards) are.
-pub fn compilable(config: &Experiment) -> Option<(u16, Figure3Config)> {
+pub fn compilable(config: &Experiment) -> Option<(u16, Figure3Config, Goal)> {
     if !config.task.is_plain() {
         return None;
     }
     let TaskConfig::Blocks {
         generator: PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks },
+        goal,
         perception,
         ..
     } = config.task
@@ -99,7 +100,7 @@ pub fn compilable(config: &Experiment) -> Option<(u16, Figure3Config)> {
     }
     (1..=MAX_BLOCKS)
         .contains(&n_blocks)
-        .then_some((n_blocks, perception))
+        .then_some((n_blocks, perception, goal))
 }
 
 /// The compiled world of an experiment, if it can be compiled ([`compilable`]), has at most
@@ -109,7 +110,7 @@ pub fn for_experiment(config: &Experiment) -> Option<Arc<CompiledWorld>> {
         return None;
     }
     let key = compilable(config)?;
-    type Cache = Mutex<HashMap<(u16, Figure3Config), Option<Arc<CompiledWorld>>>>;
+    type Cache = Mutex<HashMap<(u16, Figure3Config, Goal), Option<Arc<CompiledWorld>>>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
     let mut cache = CACHE
         .get_or_init(Default::default)
@@ -118,7 +119,7 @@ pub fn for_experiment(config: &Experiment) -> Option<Arc<CompiledWorld>> {
     cache
         .entry(key)
         .or_insert_with(|| {
-            CompiledWorld::build(key.0, Figure3::new(key.1), MAX_PAIRS).map(Arc::new)
+            CompiledWorld::build(key.0, Figure3::new(key.1), key.2, MAX_PAIRS).map(Arc::new)
         })
         .clone()
 }
@@ -212,7 +213,7 @@ pub struct CompiledWorld {
     next: Vec<u32>,
     /// Internal state per pair.
     internal: Vec<InternalState>,
-    /// Whether each world state is a goal (the hand holds green).
+    /// Whether each world state is a goal (for the paper's task, the hand holds green).
     goal: Vec<bool>,
     /// Difficulty class per world state (most difficult if none, as the direct runner logs it).
     class: Vec<DifficultyClass>,
@@ -221,10 +222,10 @@ pub struct CompiledWorld {
 }
 
 impl CompiledWorld {
-    /// Enumerates the task of piles of `n_blocks` blocks (one green, the others red or blue, hand
-    /// empty, markers where `sm` starts them) seen through `sm`; `None` if it has more than
-    /// `max_pairs` pairs.
-    pub fn build(n_blocks: u16, sm: Figure3, max_pairs: usize) -> Option<Self> {
+    /// Enumerates the task with `goal` of piles of `n_blocks` blocks (one green, the others red
+    /// or blue, hand empty, markers where `sm` starts them; the piles the goal admits) seen
+    /// through `sm`; `None` if it has more than `max_pairs` pairs.
+    pub fn build(n_blocks: u16, sm: Figure3, goal: Goal, max_pairs: usize) -> Option<Self> {
         let n = n_blocks.max(1) as usize;
         if n > 12 {
             return None;
@@ -247,6 +248,9 @@ impl CompiledWorld {
         // Seeds: every pile of n blocks, as MarkedBlocks enumerates them.
         let mut starts: FastMap<u64, (u32, u32)> = FastMap::default();
         for pile in every_pile(n as u16).expect("a pile size the enumeration covers") {
+            if !goal.admits(&pile) {
+                continue;
+            }
             let start = sm.initial_config(&pile);
             let (scene, new_id) = pile.canonical();
             let code = pile_code(&scene);
@@ -272,7 +276,7 @@ impl CompiledWorld {
             let (code, marker) = worlds[w];
             let scene = decode_pile(code);
             w += 1;
-            if scene.holds_green() {
+            if goal.is_met(&scene) {
                 overt_to.extend((0..n_overt).map(|_| NONE));
                 overt_perm.extend((0..n_overt * slots).map(|_| 0));
                 continue;
@@ -305,16 +309,12 @@ impl CompiledWorld {
         }
         let mut next = vec![NONE; n_pairs * n_actions];
         let mut internal = vec![InternalState(0); n_pairs];
-        let mut goal = Vec::with_capacity(n_worlds);
+        let mut is_goal = Vec::with_capacity(n_worlds);
         let mut class = Vec::with_capacity(n_worlds);
         for (w, &(code, marker)) in worlds.iter().enumerate() {
             let scene = &decode_pile(code);
-            goal.push(scene.holds_green());
-            class.push(
-                scene
-                    .difficulty_class()
-                    .unwrap_or(DifficultyClass::MostDifficult),
-            );
+            is_goal.push(goal.is_met(scene));
+            class.push(goal.class(scene).unwrap_or(DifficultyClass::MostDifficult));
             for s in 0..slots.min(scene.n_blocks() + 1) {
                 let pair = w * slots + s;
                 let bindings = Bindings {
@@ -323,7 +323,7 @@ impl CompiledWorld {
                 };
                 internal[pair] = sm.perceive(scene, &bindings);
                 let row = &mut next[pair * n_actions..(pair + 1) * n_actions];
-                if !scene.holds_green() {
+                if !goal.is_met(scene) {
                     for (a, cell) in row[..n_overt].iter_mut().enumerate() {
                         let i = w * n_overt + a;
                         *cell = overt_to[i] * slots as u32 + overt_perm[i * slots + s] as u32;
@@ -343,7 +343,7 @@ impl CompiledWorld {
             n_perceptual,
             next,
             internal,
-            goal,
+            goal: is_goal,
             class,
             starts,
         })
@@ -484,11 +484,12 @@ mod tests {
 
     /// Steps a compiled and a direct environment side by side with random actions from random
     /// piles: every internal state and feedback agrees.
-    fn agrees(n_blocks: u16, config: Figure3Config, seed: u64) -> usize {
+    fn agrees(n_blocks: u16, config: Figure3Config, goal: Goal, seed: u64) -> usize {
         let sm = Figure3::new(config);
-        let world = Arc::new(CompiledWorld::build(n_blocks, sm, MAX_PAIRS).expect("small"));
+        let world = Arc::new(CompiledWorld::build(n_blocks, sm, goal, MAX_PAIRS).expect("small"));
         let task = BlocksTask {
             generator: PileGenerator::ClassUniform { n_blocks },
+            goal,
             goal_reward: 5000.0,
             failures: Default::default(),
         };
@@ -499,12 +500,14 @@ mod tests {
         for _ in 0..300 {
             direct.reset(&mut rng);
             let (class, optimal) = compiled.start_trial(direct.state(), |_| 7);
-            assert_eq!(Some(class), direct.state().difficulty_class());
+            assert_eq!(Some(class), goal.class(direct.state()));
             assert_eq!(optimal, 7);
             for _ in 0..60 {
                 assert_eq!(compiled.observe(), direct.observe());
                 let a = InternalAction(rng.random_range(0..14));
-                let before = direct.state().difficulty_class();
+                let before = goal
+                    .class(direct.state())
+                    .or(Some(DifficultyClass::MostDifficult));
                 let f = direct.act(a, &mut rng);
                 assert_eq!(compiled.act(a, &mut rng), f, "action {a:?}");
                 if a.index() < 8 {
@@ -521,14 +524,18 @@ mod tests {
 
     #[test]
     fn the_compiled_world_steps_exactly_as_the_direct_simulation() {
-        assert!(agrees(4, Figure3Config::default(), 1) > 10_000);
-        assert!(agrees(3, Figure3Config::default(), 2) > 10_000);
+        let paper = Goal::HoldGreen;
+        assert!(agrees(4, Figure3Config::default(), paper, 1) > 10_000);
+        assert!(agrees(3, Figure3Config::default(), paper, 2) > 10_000);
         let other = Figure3Config {
             scan_order: ScanOrder::RightToLeftBottomUp,
             start: StartBindings::Table,
             ..Figure3Config::default()
         };
-        assert!(agrees(4, other, 3) > 10_000);
+        assert!(agrees(4, other, paper, 3) > 10_000);
+        for goal in [Goal::GreenOnBlue, Goal::ClearGreenAndRed] {
+            assert!(agrees(4, Figure3Config::default(), goal, 4) > 10_000);
+        }
     }
 
     #[test]
@@ -549,13 +556,21 @@ mod tests {
     fn the_four_block_task_has_the_analysis_pair_count() {
         // The world states are those of the consistency analysis's MDP (pile, hand, action
         // marker), each with the table and the 4 blocks as attention bindings.
-        let w = CompiledWorld::build(4, Figure3::default(), MAX_PAIRS).expect("small");
-        let mdp =
-            deictic_perception::marked::MarkedBlocks::new(4, Figure3Config::default(), 5000.0);
-        assert_eq!(w.n_world_states(), mdp.n_states());
-        assert_eq!(w.n_pairs(), w.n_world_states() * 5);
-        assert_eq!(w.n_starts(), 4 * 8 * 8);
-        assert!(CompiledWorld::build(4, Figure3::default(), 100).is_none());
+        for goal in Goal::ALL {
+            let w = CompiledWorld::build(4, Figure3::default(), goal, MAX_PAIRS).expect("small");
+            let mdp = deictic_perception::marked::MarkedBlocks::for_goal(
+                4,
+                Figure3Config::default(),
+                goal,
+                5000.0,
+            );
+            assert_eq!(w.n_world_states(), mdp.n_states(), "{goal:?}");
+            assert_eq!(w.n_pairs(), w.n_world_states() * 5);
+            assert_eq!(w.n_starts(), mdp.starts().len());
+        }
+        let paper = CompiledWorld::build(4, Figure3::default(), Goal::HoldGreen, MAX_PAIRS);
+        assert_eq!(paper.expect("small").n_starts(), 4 * 8 * 8);
+        assert!(CompiledWorld::build(4, Figure3::default(), Goal::HoldGreen, 100).is_none());
     }
 
     #[test]
@@ -564,7 +579,10 @@ mod tests {
             .expect("named")
             .check()
             .expect("valid");
-        assert_eq!(compilable(&lion), Some((4, Figure3Config::default())));
+        assert_eq!(
+            compilable(&lion),
+            Some((4, Figure3Config::default(), Goal::HoldGreen))
+        );
         let outliers = crate::config::named("lion-outliers")
             .expect("named")
             .check()

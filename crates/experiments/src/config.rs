@@ -8,7 +8,7 @@
 //!
 //! This module does not run anything and does no file IO.
 
-use deictic_blocks::{FailureModel, PileGenerator};
+use deictic_blocks::{FailureModel, Goal, PileGenerator};
 use deictic_learners::{
     Cycle, Exploration, LionParams, NonLionError, ParamError, PlainQParams, RestoreView,
     SarsaLambdaParams, Suppression, UsmParams, VarianceParams, WindowedQParams,
@@ -134,6 +134,11 @@ fn is_zero(v: &f64) -> bool {
     v.to_bits() == 0
 }
 
+/// Whether a goal is the paper's (left out of a written config).
+fn is_paper_goal(goal: &Goal) -> bool {
+    *goal == Goal::HoldGreen
+}
+
 /// The Section 6.1 noise of the blocks task (`[task.noise]`, docs/model.md, "Quasi-deterministic
 /// worlds" and "Minor payoff variation"). Every field defaults to 0 (off) and is left out of a
 /// written config at 0; with all three 0 no random number is drawn for noise, so the records are
@@ -199,10 +204,15 @@ impl TeacherConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum TaskConfig {
-    /// The green-block task with the Figure 3 sensory-motor system.
+    /// A blocks task (the paper's green-block task by default) with the Figure 3 sensory-motor
+    /// system.
     Blocks {
         /// How piles are drawn.
         generator: PileGenerator,
+        /// What is rewarded: `hold-green` (the paper's, the default; not written to a config),
+        /// `green-on-blue` or `clear-green-and-red` (docs/model.md, "Other blocks tasks").
+        #[serde(default, skip_serializing_if = "is_paper_goal")]
+        goal: Goal,
         /// The Figure 3 system's open choices.
         #[serde(default)]
         perception: Figure3Config,
@@ -311,6 +321,7 @@ pub fn literal_lion() -> LionParams {
 fn blocks(generator: PileGenerator) -> TaskConfig {
     TaskConfig::Blocks {
         generator,
+        goal: Goal::HoldGreen,
         perception: Figure3Config::default(),
         goal_reward: 5000.0,
         noise: TaskNoise::default(),
@@ -531,6 +542,8 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
     out.extend(noise_experiments());
     out.extend(cycle_experiments());
     out.extend(learner_experiments());
+    let on_other_goals = goal_experiments(&out);
+    out.extend(on_other_goals);
     for c in &mut out {
         debug_assert!(c.validate().is_ok(), "{} is valid", c.name);
     }
@@ -614,6 +627,58 @@ fn learner_experiments() -> Vec<ExperimentConfig> {
             }),
         ),
     ]
+}
+
+/// The experiments that the comparison of learners runs on the blocks tasks beyond the paper's
+/// (docs/compare.md, "Other tasks"): the learners of the comparison on the 4-block task.
+pub const COMPARED_LEARNERS: [&str; 8] = [
+    names::PLAIN_Q,
+    names::VARIANCE_SUBTRACTION,
+    names::LION,
+    names::LION_VARIABLE_CYCLE,
+    names::SARSA_LAMBDA,
+    names::WINDOWED_Q_2,
+    names::FULL_STATE_Q,
+    names::USM,
+];
+
+/// The goals beyond the paper's, each with the suffix its experiments' names carry.
+pub const OTHER_GOALS: [(Goal, &str); 2] = [
+    (Goal::GreenOnBlue, "green-on-blue"),
+    (Goal::ClearGreenAndRed, "clear-green-red"),
+];
+
+/// The name of the experiment that runs `base` (one of [`COMPARED_LEARNERS`]) on the task with
+/// goal suffix `suffix` (one of [`OTHER_GOALS`]): `"{base}-{suffix}"`, e.g. `lion-green-on-blue`.
+pub fn goal_experiment_name(base: &str, suffix: &str) -> String {
+    format!("{base}-{suffix}")
+}
+
+/// For each goal of [`OTHER_GOALS`] and each experiment of [`COMPARED_LEARNERS`] (taken from
+/// `named`): the same experiment (learner, parameters, 4-block class-uniform piles, Figure 3
+/// defaults, runs, trials, seed) with only the goal changed.
+fn goal_experiments(named: &[ExperimentConfig]) -> Vec<ExperimentConfig> {
+    let mut out = Vec::new();
+    for (goal, suffix) in OTHER_GOALS {
+        for base in COMPARED_LEARNERS {
+            let mut c = named
+                .iter()
+                .find(|c| c.name == base)
+                .expect("a compared learner is a named experiment")
+                .clone();
+            let TaskConfig::Blocks { goal: g, .. } = &mut c.task else {
+                unreachable!("the compared learners run the blocks task");
+            };
+            *g = goal;
+            c.name = goal_experiment_name(base, suffix);
+            c.description = format!(
+                "Beyond the paper: {base} on the task \"{}\" (4-block piles)",
+                goal.name()
+            );
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// Greedy evaluation trials as `lion-evaluated` has them: 20 after every 50 learning trials.
@@ -719,6 +784,7 @@ fn noise_experiments() -> Vec<ExperimentConfig> {
     };
     let task = |noise: TaskNoise, teacher: TeacherConfig| TaskConfig::Blocks {
         generator: PileGenerator::ClassUniform { n_blocks: 4 },
+        goal: Goal::HoldGreen,
         perception: Figure3Config::default(),
         goal_reward: 5000.0,
         noise,
@@ -1279,6 +1345,7 @@ impl ExperimentConfig {
         match self.task {
             TaskConfig::Blocks {
                 generator,
+                goal,
                 goal_reward,
                 noise,
                 teacher,
@@ -1352,6 +1419,25 @@ impl ExperimentConfig {
                         n,
                         &format!("must be in 1..={MAX_PILE_BLOCKS}"),
                     ));
+                }
+                if goal != Goal::HoldGreen {
+                    let max = crate::runner::MAX_LABELLED_BLOCKS;
+                    let small = match generator {
+                        PileGenerator::ClassUniform { n_blocks }
+                        | PileGenerator::Unbiased { n_blocks } => (2..=max).contains(&n_blocks),
+                        PileGenerator::Outliers { .. } => false,
+                    };
+                    if !small {
+                        return Err(field(
+                            "task.goal",
+                            goal.name(),
+                            &format!(
+                                "needs a class-uniform or unbiased generator of 2 to {max} blocks \
+                                 (its classes and optimal steps are found by exhaustive search); \
+                                 only \"hold-green\" takes any generator"
+                            ),
+                        ));
+                    }
                 }
             }
             TaskConfig::Chain {
@@ -1555,6 +1641,7 @@ mod tests {
             12 + noise_experiments().len()
                 + cycle_experiments().len()
                 + learner_experiments().len()
+                + OTHER_GOALS.len() * COMPARED_LEARNERS.len()
         );
         for c in all {
             c.validate().unwrap();
@@ -1646,9 +1733,16 @@ mod tests {
         for c in named_experiments() {
             let text = c.to_toml();
             let set = [names::LION_VARIABLE_CYCLE, names::LION_SINGLE_CYCLE];
+            // The comparison's runs on other goals carry their base experiment's learner.
+            let base = OTHER_GOALS
+                .iter()
+                .find_map(|(_, suffix)| c.name.strip_suffix(&format!("-{suffix}")))
+                .unwrap_or(&c.name);
             assert_eq!(
                 text.contains("[learner.cycle]"),
-                set.contains(&c.name.as_str())
+                set.contains(&base),
+                "{}",
+                c.name
             );
             let decaying = c.name == names::LION_DECAYING;
             assert_eq!(

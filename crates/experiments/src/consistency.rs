@@ -4,7 +4,7 @@
 //! any experiment config, and the numbers of the identification screen ([`BlocksScreen`]).
 
 use crate::config::{ExperimentConfig, TaskConfig};
-use deictic_blocks::PileGenerator;
+use deictic_blocks::{Goal, PileGenerator};
 use deictic_mdp::solve_bfs;
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
 use deictic_perception::marked::{AttentionView, MarkedBlocks, MarkedScene};
@@ -14,14 +14,16 @@ use std::fmt::Write;
 /// Largest pile the exact analysis enumerates (the state count grows quickly beyond it).
 pub const MAX_BLOCKS: u16 = 6;
 
-/// The analysis of the blocks task with `n_blocks` blocks and the Figure 3 choices `config`
-/// (goal reward 5000, γ = 0.9; which decisions are consistent does not depend on either, since
-/// `Q*_E = R·γ^(d−1)` orders decisions by their distance d to the goal alone).
+/// The analysis of the blocks task with `n_blocks` blocks, the Figure 3 choices `config` and
+/// the goal `goal` (the paper's: [`Goal::HoldGreen`]) (goal reward 5000, γ = 0.9; which
+/// decisions are consistent does not depend on either, since `Q*_E = R·γ^(d−1)` orders decisions
+/// by their distance d to the goal alone).
 pub fn blocks_analysis(
     n_blocks: u16,
     config: Figure3Config,
+    goal: Goal,
 ) -> (MarkedBlocks, ConsistencyAnalysis<MarkedScene>) {
-    let mdp = MarkedBlocks::new(n_blocks, config, 5000.0);
+    let mdp = MarkedBlocks::for_goal(n_blocks, config, goal, 5000.0);
     let view = AttentionView {
         system: Figure3::new(config),
     };
@@ -45,7 +47,8 @@ pub struct BlocksScreen {
     pub decisions: usize,
     /// Consistent overt internal decisions.
     pub consistent_decisions: usize,
-    /// World states by difficulty class (blocks above green; the held-green goals excluded).
+    /// World states by difficulty class (the goal's [`Goal::class`]: blocks above green for the
+    /// paper's task; goal states excluded).
     pub world_by_class: [usize; 4],
     /// World states without a consistent representation (assumption 1 of Section 4 fails), by class.
     pub unrepresentable_by_class: [usize; 4],
@@ -104,7 +107,7 @@ pub fn screen(mdp: &MarkedBlocks, a: &ConsistencyAnalysis<MarkedScene>) -> Block
     let mut world_by_class = [0; 4];
     let mut unrepresentable_by_class = [0; 4];
     for (i, s) in a.world_states.iter().enumerate() {
-        if let Some(c) = s.scene.difficulty_class() {
+        if let Some(c) = mdp.goal().class(&s.scene) {
             world_by_class[c.index()] += 1;
             if a.world[i].n_consistent_views == 0 {
                 unrepresentable_by_class[c.index()] += 1;
@@ -118,7 +121,7 @@ pub fn screen(mdp: &MarkedBlocks, a: &ConsistencyAnalysis<MarkedScene>) -> Block
             .distance(s)
             .flatten()
             .expect("every start pile can reach the goal") as f64;
-        let c = s.scene.difficulty_class().map_or(3, |c| c.index());
+        let c = mdp.goal().class(&s.scene).map_or(3, |c| c.index());
         sum[c] += d;
         count[c] += 1;
     }
@@ -173,7 +176,8 @@ pub enum AnalysisError {
     TooManyBlocks(u32),
 }
 
-/// The pile size and Figure 3 choices of an experiment config whose task can be analysed exactly:
+/// The pile size, Figure 3 choices and goal of an experiment config whose task can be analysed
+/// exactly:
 /// a blocks task whose piles have 1 to [`MAX_BLOCKS`] blocks. For an `outliers` generator,
 /// `outliers` = K chooses piles of `n_blocks + K` blocks; the analysis then covers every pile of
 /// that size, a superset of the generator's piles with K outlying blocks (those have the outliers
@@ -181,9 +185,10 @@ pub enum AnalysisError {
 pub fn analysable(
     config: &ExperimentConfig,
     outliers: Option<u32>,
-) -> Result<(u16, Figure3Config), AnalysisError> {
+) -> Result<(u16, Figure3Config, Goal), AnalysisError> {
     let TaskConfig::Blocks {
         generator,
+        goal,
         perception,
         ..
     } = config.task
@@ -228,7 +233,7 @@ pub fn analysable(
     if !(1..=MAX_BLOCKS as u32).contains(&n) {
         return Err(AnalysisError::TooManyBlocks(n));
     }
-    Ok((n as u16, perception))
+    Ok((n as u16, perception, goal))
 }
 
 /// The exact analysis of an experiment config's blocks task (the library form of
@@ -237,8 +242,8 @@ pub fn config_analysis(
     config: &ExperimentConfig,
     outliers: Option<u32>,
 ) -> Result<(MarkedBlocks, ConsistencyAnalysis<MarkedScene>), AnalysisError> {
-    let (n, perception) = analysable(config, outliers)?;
-    Ok(blocks_analysis(n, perception))
+    let (n, perception, goal) = analysable(config, outliers)?;
+    Ok(blocks_analysis(n, perception, goal))
 }
 
 /// The non-default Figure 3 choices, as `key = value` TOML pairs ("default choices" if none).

@@ -4,7 +4,7 @@
 //! (`deictic_learners::oracle`) consult them through [`Oracle`].
 
 use crate::config::TaskConfig;
-use deictic_blocks::PileGenerator;
+use deictic_blocks::{Goal, PileGenerator};
 use deictic_learners::table::StateHasher;
 use deictic_learners::Oracle;
 use deictic_perception::{Figure3Config, InternalAction, InternalState};
@@ -15,18 +15,19 @@ use std::sync::Arc;
 /// Largest pile for which lion decisions are labelled by the exact consistency analysis.
 pub const MAX_LABELLED_BLOCKS: u16 = 5;
 
-/// The pile size and Figure 3 choices of a blocks task whose decisions can be labelled exactly
-/// (one green block among at most [`MAX_LABELLED_BLOCKS`], no outliers); `None` otherwise.
-fn labelled_task(task: &TaskConfig) -> Option<(u16, Figure3Config)> {
+/// The pile size, Figure 3 choices and goal of a blocks task whose decisions can be labelled
+/// exactly (one green block among at most [`MAX_LABELLED_BLOCKS`], no outliers); `None` otherwise.
+fn labelled_task(task: &TaskConfig) -> Option<(u16, Figure3Config, Goal)> {
     let TaskConfig::Blocks {
         generator: PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks },
+        goal,
         perception,
         ..
     } = *task
     else {
         return None;
     };
-    (n_blocks <= MAX_LABELLED_BLOCKS).then_some((n_blocks, perception))
+    (n_blocks <= MAX_LABELLED_BLOCKS).then_some((n_blocks, perception, goal))
 }
 
 /// Whether [`DecisionLabels::for_task`] labels `task` (without computing the labels).
@@ -48,8 +49,8 @@ pub struct DecisionLabels {
 impl DecisionLabels {
     /// The labels of a blocks task, if its piles are small enough to analyse exactly.
     pub fn for_task(task: &TaskConfig) -> Option<Self> {
-        let (n_blocks, perception) = labelled_task(task)?;
-        let (_, analysis) = crate::consistency::blocks_analysis(n_blocks, perception);
+        let (n_blocks, perception, goal) = labelled_task(task)?;
+        let (_, analysis) = crate::consistency::blocks_analysis(n_blocks, perception, goal);
         let mut consistent: HashMap<u32, u64, BuildHasherDefault<StateHasher>> = HashMap::default();
         let mut consistent_states: HashSet<u32, BuildHasherDefault<StateHasher>> =
             HashSet::default();

@@ -12,7 +12,7 @@ use crate::full_state::{FullState, FullStateIds, SeesWorld};
 pub use crate::labels::{has_labels, DecisionLabels, MAX_LABELLED_BLOCKS};
 use crate::records::{EvaluationRecord, TrialRecord};
 use crate::shaping::RewardRule;
-use deictic_blocks::{BlocksTask, DifficultyClass, Scene};
+use deictic_blocks::{BlocksTask, DifficultyClass, Goal, Scene};
 use deictic_learners::table::StateHasher;
 use deictic_learners::{
     Learner, Lion, ParamError, QLearner, QTable, RandomAgent, SarsaLambda, TrialLimits, TrialMode,
@@ -21,8 +21,8 @@ use deictic_learners::{
 use deictic_mdp::{Chain, ChainState};
 use deictic_perception::plan::without_inert_outliers;
 use deictic_perception::{
-    green_task_plan, AliasedChain, Embodied, Environment, Feedback, Figure3, Figure3Config,
-    InternalAction, InternalState,
+    green_task_plan, optimal_plan, AliasedChain, Embodied, Environment, Feedback, Figure3,
+    Figure3Config, InternalAction, InternalState,
 };
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -233,11 +233,7 @@ impl Environment for ClassLog<'_> {
     }
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
         if action.index() < self.env.n_overt() {
-            let class = self
-                .env
-                .state()
-                .difficulty_class()
-                .unwrap_or(DifficultyClass::MostDifficult);
+            let class = class_of(self.env.world(), self.env.state());
             self.classes.push(class);
             if self.keep_states {
                 self.states.push(self.env.state().clone());
@@ -292,7 +288,7 @@ pub fn plan_limit(n_blocks: usize) -> usize {
 /// Most piles kept in the optimal-steps memo (beyond it, new piles are solved but not kept).
 pub const MEMO_CAPACITY: usize = 2_000_000;
 
-type MemoKey = (Figure3Config, Vec<u8>);
+type MemoKey = (Figure3Config, Goal, Vec<u8>);
 
 /// The memo key of a pile: its colors stack by stack (bottom to top), stacks separated by 0 and
 /// the held block after a 255: the same for every labelling of the blocks, like pile notation.
@@ -309,7 +305,7 @@ fn pile_key(scene: &Scene) -> Vec<u8> {
     key
 }
 
-/// Optimal steps of piles, memoized by (Figure 3 choices, pile notation) and shared by every run
+/// Optimal steps of piles, memoized by (Figure 3 choices, goal, pile notation) and shared by every run
 /// and thread of the process: the value is a pure function of the key, so sharing changes no
 /// result, only how often the search runs.
 static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32, BuildHasherDefault<StateHasher>>>> =
@@ -324,17 +320,29 @@ static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32, BuildHasherDefault<StateHashe
 ///
 /// The search runs on the deterministic task ([`BlocksTask::deterministic`]): under slips and
 /// tips the column stays the deterministic optimum (docs/model.md, "Quasi-deterministic worlds").
+///
+/// The paper's goal is searched by A* with the green task's lower bound
+/// ([`green_task_plan`]); the other goals by breadth-first search ([`optimal_plan`]), which is
+/// meant for the small piles those tasks run on.
 pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
     let task = &task.deterministic();
-    let reduced = without_inert_outliers(&sm.config, scene);
+    let paper = task.goal == Goal::HoldGreen;
+    let reduced = paper
+        .then(|| without_inert_outliers(&sm.config, scene))
+        .flatten();
     let scene = reduced.as_ref().unwrap_or(scene);
     let memo = MEMO.get_or_init(|| RwLock::new(HashMap::default()));
-    let key = (sm.config, pile_key(scene));
+    let key = (sm.config, task.goal, pile_key(scene));
     if let Some(&s) = memo.read().expect("the memo is never poisoned").get(&key) {
         return s;
     }
     let limit = plan_limit(scene.n_blocks());
-    let s = green_task_plan(task, sm, scene, limit).map_or(0, |p| p.steps() as u32);
+    let plan = if paper {
+        green_task_plan(task, sm, scene, limit)
+    } else {
+        optimal_plan(task, sm, scene, limit)
+    };
+    let s = plan.map_or(0, |p| p.steps() as u32);
     let mut m = memo.write().expect("the memo is never poisoned");
     if m.len() < MEMO_CAPACITY {
         m.insert(key, s);
@@ -373,6 +381,7 @@ impl BlocksRun {
     pub fn new(config: &Experiment, run: u32) -> Result<Self, WrongTask> {
         let TaskConfig::Blocks {
             generator,
+            goal,
             perception,
             goal_reward,
             noise,
@@ -384,11 +393,12 @@ impl BlocksRun {
         let mut rng = run_rng(config.seed, run);
         let task = BlocksTask {
             generator,
+            goal,
             goal_reward,
             failures: noise.failures(),
         };
         let sm = Figure3::new(perception);
-        let first = task.generator.generate(&mut rng);
+        let first = task.draw_start(&mut rng);
         Ok(Self {
             rng,
             task,
@@ -481,11 +491,20 @@ fn start_trial(
 /// The difficulty class of `env`'s pile (most difficult if it has none, which a start pile never
 /// does) and its optimal steps.
 fn class_and_optimum(env: &BlocksEnv, task: &BlocksTask, sm: &Figure3) -> (DifficultyClass, u32) {
-    let class = env
-        .state()
-        .difficulty_class()
-        .unwrap_or(DifficultyClass::MostDifficult);
-    (class, optimal_steps(task, sm, env.state()))
+    (
+        class_of(task, env.state()),
+        optimal_steps(task, sm, env.state()),
+    )
+}
+
+/// The difficulty class of `scene` under the task's goal ([`deictic_blocks::Goal::class`]; for the
+/// paper's goal the blocks above green), most difficult where it has none (a goal state, which no
+/// overt step starts from).
+#[inline]
+fn class_of(task: &BlocksTask, scene: &Scene) -> DifficultyClass {
+    task.goal
+        .class(scene)
+        .unwrap_or(DifficultyClass::MostDifficult)
 }
 
 impl<L: Learner> BlocksRun<L> {

@@ -8,7 +8,7 @@
 //! and the teacher depends on the step taken (the distance before and after it).
 
 use crate::config::TaskConfig;
-use deictic_blocks::{apply, Object, PileGenerator, Scene};
+use deictic_blocks::{apply, Goal, Object, PileGenerator, Scene};
 use deictic_learners::table::StateHasher;
 use deictic_mdp::{solve_bfs, FiniteMdp};
 use deictic_perception::marked::MarkedBlocks;
@@ -58,6 +58,7 @@ fn key(scene: &Scene, marker: Object) -> Vec<u8> {
 #[derive(Debug)]
 pub struct Distances {
     system: Figure3,
+    goal: Goal,
     map: FastMap<Vec<u8>, u32>,
 }
 
@@ -66,10 +67,16 @@ impl Distances {
     /// `perception` (a few milliseconds for 4 blocks); `None` unless 1 ≤ `n_blocks` ≤
     /// [`crate::labels::MAX_LABELLED_BLOCKS`], the piles the enumeration is meant for.
     pub fn new(n_blocks: u16, perception: Figure3Config) -> Option<Self> {
+        Self::for_goal(n_blocks, perception, Goal::HoldGreen)
+    }
+
+    /// [`Distances::new`] for the task with another goal: the fewest overt steps to a goal
+    /// state of `goal`.
+    pub fn for_goal(n_blocks: u16, perception: Figure3Config, goal: Goal) -> Option<Self> {
         if !(1..=crate::labels::MAX_LABELLED_BLOCKS).contains(&n_blocks) {
             return None;
         }
-        let mdp = MarkedBlocks::new(n_blocks, perception, 1.0);
+        let mdp = MarkedBlocks::for_goal(n_blocks, perception, goal, 1.0);
         let solution = solve_bfs(&mdp, 0.9).expect("the blocks task is deterministic");
         let mut map = FastMap::default();
         for s in mdp.states() {
@@ -79,20 +86,22 @@ impl Distances {
         }
         Some(Self {
             system: Figure3::new(perception),
+            goal,
             map,
         })
     }
 
     /// The distances of a config's task, shared by every run and thread of the process (a pure
-    /// function of the pile size and Figure 3 choices, so sharing changes no result); `None` if
+    /// function of the pile size, goal and Figure 3 choices, so sharing changes no result); `None` if
     /// the task is not a blocks task with a class-uniform or unbiased generator of at most
     /// [`crate::labels::MAX_LABELLED_BLOCKS`] blocks.
     pub fn for_task(task: &TaskConfig) -> Option<Arc<Self>> {
-        type Memo = Mutex<HashMap<(u16, Figure3Config), Arc<Distances>>>;
+        type Memo = Mutex<HashMap<(u16, Figure3Config, Goal), Arc<Distances>>>;
         static MEMO: OnceLock<Memo> = OnceLock::new();
         let TaskConfig::Blocks {
             generator:
                 PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks },
+            goal,
             perception,
             ..
         } = *task
@@ -103,19 +112,19 @@ impl Distances {
             .get_or_init(Default::default)
             .lock()
             .expect("the memo is never poisoned");
-        if let Some(d) = memo.get(&(n_blocks, perception)) {
+        if let Some(d) = memo.get(&(n_blocks, perception, goal)) {
             return Some(d.clone());
         }
-        let d = Arc::new(Self::new(n_blocks, perception)?);
-        memo.insert((n_blocks, perception), d.clone());
+        let d = Arc::new(Self::for_goal(n_blocks, perception, goal)?);
+        memo.insert((n_blocks, perception, goal), d.clone());
         Some(d)
     }
 
-    /// The fewest overt steps from `scene` with the action marker on `marker` to holding green
-    /// (0 when green is held; `u32::MAX` if no goal is reachable, which no pile with a green
-    /// block has).
+    /// The fewest overt steps from `scene` with the action marker on `marker` to a goal state
+    /// (holding green for the paper's task; 0 in a goal state; `u32::MAX` if no goal is
+    /// reachable, which no pile with a green block has for the paper's goal).
     pub fn distance(&self, scene: &Scene, marker: Object) -> u32 {
-        if scene.holds_green() {
+        if self.goal.is_met(scene) {
             return 0;
         }
         match self.map.get(&key(scene, marker)) {
@@ -137,7 +146,7 @@ impl Distances {
                 let action = InternalAction(a as u8);
                 let mut next = scene.clone();
                 apply(&mut next, self.system.motor(action, &bindings));
-                if next.holds_green() {
+                if self.goal.is_met(&next) {
                     return d + 1;
                 }
                 let m = self.system.configure(&scene, action, &bindings).action;
@@ -322,6 +331,7 @@ mod tests {
     #[test]
     fn the_teacher_speaks_in_the_first_k_trials_only() {
         let task = TaskConfig::Blocks {
+            goal: Goal::HoldGreen,
             generator: PileGenerator::ClassUniform { n_blocks: 4 },
             perception: Figure3Config::default(),
             goal_reward: 5000.0,
@@ -338,6 +348,7 @@ mod tests {
         assert!(rule.teacher_in(200).is_none());
         assert!(rule.teacher_in(999).is_none());
         let off = RewardRule::for_task(&TaskConfig::Blocks {
+            goal: Goal::HoldGreen,
             teacher: TeacherConfig::default(),
             generator: PileGenerator::ClassUniform { n_blocks: 4 },
             perception: Figure3Config::default(),
@@ -378,6 +389,7 @@ mod tests {
         for n_blocks in [0, 6, 40, u16::MAX] {
             assert!(Distances::new(n_blocks, Figure3Config::default()).is_none());
             let task = TaskConfig::Blocks {
+                goal: Goal::HoldGreen,
                 generator: PileGenerator::ClassUniform { n_blocks },
                 perception: Figure3Config::default(),
                 goal_reward: 5000.0,
@@ -401,6 +413,7 @@ mod tests {
                 unreachable!()
             };
             let plain = TaskConfig::Blocks {
+                goal: Goal::HoldGreen,
                 generator,
                 perception,
                 goal_reward,

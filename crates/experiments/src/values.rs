@@ -15,7 +15,7 @@ use crate::consistency::blocks_analysis;
 use crate::labels::DecisionLabels;
 use crate::records::Estimate;
 use crate::runner::{thread_pool, BlocksRun, WrongTask};
-use deictic_blocks::{apply, FailureModel, Object, PhysicalAction, PileGenerator};
+use deictic_blocks::{apply, FailureModel, Goal, Object, PhysicalAction, PileGenerator};
 use deictic_learners::{Learner, TrialMode, TrialReport};
 use deictic_mdp::{value_iteration, FiniteMdp, Solution};
 use deictic_perception::marked::{MarkedBlocks, MarkedScene};
@@ -23,7 +23,8 @@ use deictic_perception::{Bindings, Figure3, Figure3Config, InternalAction, Senso
 use rayon::prelude::*;
 use std::collections::{HashMap, HashSet};
 
-/// The blocks task with the Figure 3 overt actions (as [`MarkedBlocks`]) under a failure model:
+/// The paper's green task with the Figure 3 overt actions (as [`MarkedBlocks`]) under a failure
+/// model:
 /// a grasp or place leaves the state as it was with probability `slip`; a place onto a block that
 /// worked makes its stack tip over with probability `tip` (docs/model.md section 10a.1). The
 /// states are every state reachable from [`MarkedBlocks`]'s under these outcomes.
@@ -77,7 +78,7 @@ impl FiniteMdp for NoisyMarked {
     }
 
     fn actions(&self, state: &MarkedScene) -> Vec<InternalAction> {
-        state.overt_actions()
+        state.overt_actions(Goal::HoldGreen)
     }
 
     fn outcomes(&self, state: &MarkedScene, action: InternalAction) -> Vec<(MarkedScene, f64)> {
@@ -120,11 +121,11 @@ impl FiniteMdp for NoisyMarked {
     }
 
     fn reward(&self, state: &MarkedScene) -> f64 {
-        state.reward(self.goal_reward)
+        state.reward(Goal::HoldGreen, self.goal_reward)
     }
 
     fn is_terminal(&self, state: &MarkedScene) -> bool {
-        state.scene.holds_green()
+        Goal::HoldGreen.is_met(&state.scene)
     }
 }
 
@@ -178,8 +179,9 @@ pub fn train_run(
 /// Why [`compare_values`] cannot run on an experiment.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ValueError {
-    /// Not a blocks task with a class-uniform or unbiased generator of at most 5 blocks.
-    #[error("the value comparison needs a blocks task with a class-uniform or unbiased generator of at most 5 blocks")]
+    /// Not the paper's blocks task (goal `hold-green`) with a class-uniform or unbiased generator
+    /// of at most 5 blocks.
+    #[error("the value comparison needs the paper's blocks task (goal hold-green) with a class-uniform or unbiased generator of at most 5 blocks")]
     NotEnumerable,
     /// The learner is not a lion.
     #[error("the value comparison reads a lion's table; this experiment's learner is {0:?}")]
@@ -197,6 +199,7 @@ pub fn compare_values(
 ) -> Result<ValueComparison, ValueError> {
     let TaskConfig::Blocks {
         generator: PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks },
+        goal: Goal::HoldGreen,
         perception,
         goal_reward,
         noise,
@@ -211,7 +214,7 @@ pub fn compare_values(
     let LearnerConfig::Lion(params) = config.learner else {
         return Err(ValueError::NotLion(config.learner.kind()));
     };
-    let (_, analysis) = blocks_analysis(n_blocks, perception);
+    let (_, analysis) = blocks_analysis(n_blocks, perception, Goal::HoldGreen);
     let mdp = NoisyMarked::new(n_blocks, perception, noise.failures(), goal_reward);
     let exact: Solution<MarkedScene, InternalAction> =
         value_iteration(&mdp, params.gamma, 1e-9, 100_000).expect("the noisy task solves");

@@ -69,7 +69,7 @@ fn every_named_blocks_experiment_gives_the_same_records_compiled_or_direct() {
     }
     assert!(
         direct_only.iter().all(|n| n == "lion-outliers"
-            || n == "full-state-q"
+            || n.starts_with("full-state-q")
             || n.contains("slip")
             || n.contains("tip")
             || n.contains("jitter")

@@ -9,7 +9,7 @@
 //! ([`deterministic`]), so a failure repeats on every run and every machine, and proptest prints
 //! the input it shrank it to. Tests of the learners themselves are in `crates/learners/tests/`.
 
-use deictic_blocks::{parse_green_task_pile, parse_pile, Color, PileGenerator};
+use deictic_blocks::{parse_green_task_pile, parse_pile, Color, Goal, PileGenerator};
 use deictic_experiments::config::{
     named, named_experiments, ExperimentConfig, LearnerConfig, TaskConfig, TaskNoise,
     TeacherConfig, MAX_ABS_INITIAL_VALUE, MAX_GOAL_REWARD, MAX_SEED,
@@ -752,19 +752,30 @@ fn blocks_task() -> impl Strategy<Value = TaskConfig> {
     let noise = (p(), p(), p()).prop_map(|(slip, tip, jitter)| TaskNoise { slip, tip, jitter });
     (
         generator,
+        select(&Goal::ALL[..]),
         perception,
         log_uniform(1e-6, MAX_GOAL_REWARD),
         noise,
     )
-        .prop_map(
-            |(generator, perception, goal_reward, noise)| TaskConfig::Blocks {
+        .prop_map(|(generator, goal, perception, goal_reward, noise)| {
+            // The goals beyond the paper's take piles of 2 to 5 blocks without outliers.
+            let goal = match generator {
+                PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks }
+                    if n_blocks >= 2 =>
+                {
+                    goal
+                }
+                _ => Goal::HoldGreen,
+            };
+            TaskConfig::Blocks {
                 generator,
+                goal,
                 perception,
                 goal_reward,
                 noise,
                 teacher: TeacherConfig::default(),
-            },
-        )
+            }
+        })
 }
 
 /// A chain of 6 to 12 states, aliased or not, under plain Q (the only learner of a chain).

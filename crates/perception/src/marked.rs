@@ -10,7 +10,7 @@
 use crate::figure3::{Bindings, Figure3, Figure3Config};
 use crate::internal::{InternalAction, InternalState, SensoryMotor};
 use deictic_blocks::generate::every_pile;
-use deictic_blocks::{apply, BlockId, Object, PhysicalAction, Scene};
+use deictic_blocks::{apply, BlockId, Goal, Object, PhysicalAction, Scene};
 use deictic_mdp::FiniteMdp;
 use std::collections::{BTreeSet, HashSet, VecDeque};
 
@@ -31,19 +31,19 @@ impl MarkedScene {
         canonical(scene, marker)
     }
 
-    /// The actions of the green task's MDP in this state: the 8 overt internal actions of
-    /// Figure 3, none in a goal state (green held), which is terminal.
-    pub fn overt_actions(&self) -> Vec<InternalAction> {
-        if self.scene.holds_green() {
+    /// The actions of the task's MDP in this state: the 8 overt internal actions of Figure 3,
+    /// none in a goal state of `goal` (for the paper's task, green held), which is terminal.
+    pub fn overt_actions(&self, goal: Goal) -> Vec<InternalAction> {
+        if goal.is_met(&self.scene) {
             Vec::new()
         } else {
             (0..8).map(InternalAction).collect()
         }
     }
 
-    /// The green task's reward of this state: `goal_reward` when green is held, else 0.
-    pub fn reward(&self, goal_reward: f64) -> f64 {
-        if self.scene.holds_green() {
+    /// The task's reward of this state: `goal_reward` in a goal state of `goal`, else 0.
+    pub fn reward(&self, goal: Goal, goal_reward: f64) -> f64 {
+        if goal.is_met(&self.scene) {
             goal_reward
         } else {
             0.0
@@ -60,11 +60,13 @@ fn canonical(scene: &Scene, marker: Object) -> MarkedScene {
     MarkedScene { scene, action }
 }
 
-/// The green task with the Figure 3 system's overt actions, as a finite MDP over every
-/// reachable (pile, hand, action marker) of `n_blocks` blocks with one green block.
+/// A blocks task (by default the paper's green task) with the Figure 3 system's overt actions, as
+/// a finite MDP over every reachable (pile, hand, action marker) of `n_blocks` blocks with one
+/// green block.
 #[derive(Clone, Debug)]
 pub struct MarkedBlocks {
     system: Figure3,
+    goal: Goal,
     goal_reward: f64,
     states: Vec<MarkedScene>,
     starts: Vec<MarkedScene>,
@@ -76,9 +78,16 @@ impl MarkedBlocks {
     /// `initial_config` puts it at the start of a trial (by default the leftmost stack's top block).
     /// `n_blocks` should be small (the count grows quickly: see `deictic consistency`).
     pub fn new(n_blocks: u16, config: Figure3Config, goal_reward: f64) -> Self {
+        Self::for_goal(n_blocks, config, Goal::HoldGreen, goal_reward)
+    }
+
+    /// [`MarkedBlocks::new`] for another goal: the starts are the piles the goal admits
+    /// ([`Goal::admits`]), its goal states are terminal and pay `goal_reward`.
+    pub fn for_goal(n_blocks: u16, config: Figure3Config, goal: Goal, goal_reward: f64) -> Self {
         let system = Figure3::new(config);
         let mut this = Self {
             system,
+            goal,
             goal_reward,
             states: Vec::new(),
             starts: Vec::new(),
@@ -89,6 +98,9 @@ impl MarkedBlocks {
         // Seeds: every pile of n blocks (hand empty, marker at its start binding), as a trial can start in
         // any of them: each color sequence with one green, cut into consecutive stacks every way.
         for scene in every_pile(n as u16).expect("a pile size the enumeration covers") {
+            if !goal.admits(&scene) {
+                continue;
+            }
             let start = this.system.initial_config(&scene).action;
             let s = canonical(&scene, start);
             if seen.insert(s.clone()) {
@@ -98,7 +110,7 @@ impl MarkedBlocks {
         }
         this.starts.sort();
         while let Some(s) = queue.pop_front() {
-            if s.scene.holds_green() {
+            if goal.is_met(&s.scene) {
                 continue;
             }
             for a in 0..8u8 {
@@ -145,6 +157,11 @@ impl MarkedBlocks {
         self.states.len()
     }
 
+    /// The task's goal.
+    pub fn goal(&self) -> Goal {
+        self.goal
+    }
+
     /// Distinct piles (pile and hand, ignoring the marker) among the states.
     pub fn n_piles(&self) -> usize {
         self.states
@@ -164,7 +181,7 @@ impl FiniteMdp for MarkedBlocks {
     }
 
     fn actions(&self, state: &MarkedScene) -> Vec<InternalAction> {
-        state.overt_actions()
+        state.overt_actions(self.goal)
     }
 
     fn outcomes(&self, state: &MarkedScene, action: InternalAction) -> Vec<(MarkedScene, f64)> {
@@ -172,11 +189,11 @@ impl FiniteMdp for MarkedBlocks {
     }
 
     fn reward(&self, state: &MarkedScene) -> f64 {
-        state.reward(self.goal_reward)
+        state.reward(self.goal, self.goal_reward)
     }
 
     fn is_terminal(&self, state: &MarkedScene) -> bool {
-        state.scene.holds_green()
+        self.goal.is_met(&state.scene)
     }
 }
 

@@ -215,11 +215,17 @@ impl Env {
         }
     }
 
-    /// The difficulty class of the world state (0 easy … 3 most difficult, 3 also when green is
-    /// held, as the runner labels it); the chain's distance to the goal.
+    /// The difficulty class of the world state under the task's goal (0 easy … 3 most
+    /// difficult, 3 also in a goal state, as the runner labels it); the chain's distance to the
+    /// goal.
     fn difficulty_class(&self) -> u8 {
         match &self.core {
-            Core::Blocks(b) => b.scene().difficulty_class().map_or(3, |c| c.index() as u8),
+            Core::Blocks(b) => {
+                let TaskConfig::Blocks { goal, .. } = b.config().task else {
+                    unreachable!("a blocks core has a blocks config")
+                };
+                goal.class(b.scene()).map_or(3, |c| c.index() as u8)
+            }
             Core::Chain(c) => c.length - c.world_state(),
         }
     }
@@ -232,6 +238,7 @@ impl Env {
             Core::Blocks(b) => {
                 let TaskConfig::Blocks {
                     generator,
+                    goal,
                     goal_reward,
                     ..
                 } = b.config().task
@@ -240,6 +247,7 @@ impl Env {
                 };
                 let task = deictic_blocks::BlocksTask {
                     generator,
+                    goal,
                     goal_reward,
                     ..Default::default()
                 };

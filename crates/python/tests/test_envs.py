@@ -226,6 +226,26 @@ def test_task_keyword_arguments_reach_the_task():
     assert "\nn_quit = 40\n" in deictic.BlocksEnv("lion-nquit40").config_toml
 
 
+def test_the_goal_keyword_sets_the_task_and_its_piles():
+    env = deictic.BlocksEnv(goal="green-on-blue")
+    assert 'goal = "green-on-blue"' in env.config_toml
+    for seed in range(20):
+        _, info = env.reset(seed=seed)
+        # Every start pile has a blue block and green not yet on one.
+        assert "b" in info["pile"] and "bg" not in info["pile"], info["pile"]
+    check_env(gym.make("deictic/Blocks-v0", goal="clear-green-and-red").unwrapped)
+    # Grasping a clear green block ends the paper's trial, not this one (the hand must be empty).
+    env = deictic.BlocksEnv(goal="clear-green-and-red")
+    for seed in range(200):
+        _, info = env.reset(seed=seed)
+        if any(stack.endswith("g") for stack in info["pile"].split(" ")):
+            break
+    env.step(3)  # action-to-green
+    _, reward, terminated, _, _ = env.step(0)  # grasp: works, green is clear
+    assert "hand:g" in env.pile()
+    assert (reward, terminated) == (0.0, False)
+
+
 def test_noise_keyword_arguments_slip_and_jitter_as_the_config_says():
     env, info = easy_env(noise={"slip": 1.0})
     assert "[task.noise]\nslip = 1.0\n" in env.config_toml
@@ -267,6 +287,8 @@ BAD = [
     (dict(noise={"slip": 2.0}), ["task.noise.slip", "[0, 1]"]),
     (dict(noise={"slp": 0.1}), ["task.noise.slp"]),
     (dict(noise=0.05), ["noise", "dict"]),
+    (dict(goal="stack-all"), ["task.goal", "green-on-blue"]),
+    (dict(goal="green-on-blue", n_blocks=1), ["task.goal", "2 to 5 blocks"]),
     (dict(obs_mode="pixels"), ["obs_mode", "'bits'", "'aspects'", "'full'"]),
     (dict(render_mode="human"), ["render_mode", "'ansi'"]),
     (dict(run=-1), ["run = -1"]),

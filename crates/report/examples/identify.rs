@@ -294,6 +294,7 @@ fn learn(
     c.learner = LearnerConfig::Lion(params);
     c.task = TaskConfig::Blocks {
         generator: v.generator,
+        goal: Default::default(),
         perception: v.perception,
         goal_reward: 5000.0,
         noise: Default::default(),
@@ -402,6 +403,7 @@ fn learn_full_state(
     c.seed = seed;
     c.task = TaskConfig::Blocks {
         generator: PileGenerator::ClassUniform { n_blocks: 4 },
+        goal: Default::default(),
         perception,
         goal_reward: 5000.0,
         noise: Default::default(),
@@ -529,7 +531,7 @@ fn main() -> anyhow::Result<()> {
         screened
             .par_iter()
             .map(|(_, _, c)| {
-                let (mdp, a) = blocks_analysis(4, *c);
+                let (mdp, a) = blocks_analysis(4, *c, deictic_blocks::Goal::HoldGreen);
                 screen(&mdp, &a)
             })
             .collect()

@@ -29,7 +29,7 @@
 use crate::analysis::final_window;
 use crate::plots::{line_chart, Series};
 use crate::report::{pct, Loaded, ReportError};
-use deictic_experiments::config::names;
+use deictic_experiments::config::{goal_experiment_name, names, OTHER_GOALS};
 use deictic_experiments::output::fold_trials;
 use deictic_experiments::records::{Estimate, TrialRecord};
 use rand::{Rng, SeedableRng};
@@ -42,6 +42,10 @@ pub const LEARNERS: &[(&str, &str)] = &[
     (names::PLAIN_Q, "plain Q (Figure 2)"),
     (names::VARIANCE_SUBTRACTION, "variance subtraction (§4.3)"),
     (names::LION, "lion (Figure 7, calibrated)"),
+    (
+        names::LION_VARIABLE_CYCLE,
+        "lion, variable cycle (§4.3, note 11)",
+    ),
     (names::SARSA_LAMBDA, "Sarsa(λ), λ = 0.9"),
     (names::WINDOWED_Q_2, "windowed Q, k = 2"),
     (names::FULL_STATE_Q, "Q on the full state"),
@@ -66,9 +70,39 @@ pub const BOOTSTRAP_SEED: u64 = 2021;
 /// Bootstrap resamples per interval.
 pub const BOOTSTRAP_RESAMPLES: usize = 2000;
 
-/// Whether the folder holds one of the later learners' experiments.
+/// Whether the folder holds one of the later learners' experiments, or one of the comparison's
+/// experiments on another task.
 pub fn any(exps: &BTreeMap<String, Loaded>) -> bool {
     NEW.iter().any(|n| exps.contains_key(*n))
+        || OTHER_GOALS.iter().any(|&(_, suffix)| {
+            learners_on(Some(suffix))
+                .iter()
+                .any(|(n, _)| exps.contains_key(n))
+        })
+}
+
+/// The comparison's experiments on one task, in [`LEARNERS`] order: (experiment, what it is).
+/// `suffix` names the task ([`OTHER_GOALS`]); `None` is the paper's 4-block task.
+pub fn learners_on(suffix: Option<&str>) -> Vec<(String, &'static str)> {
+    LEARNERS
+        .iter()
+        .map(|&(name, learner)| {
+            let name = match suffix {
+                Some(s) => goal_experiment_name(name, s),
+                None => name.to_string(),
+            };
+            (name, learner)
+        })
+        .collect()
+}
+
+/// The performance-profile figure of a task: [`PROFILE_FIGURE`] for the paper's task,
+/// `compare-profiles-SUFFIX.svg` for another.
+pub fn profile_figure_name(suffix: Option<&str>) -> String {
+    match suffix {
+        None => PROFILE_FIGURE.to_string(),
+        Some(s) => format!("compare-profiles-{s}.svg"),
+    }
 }
 
 /// One run's trials, as (trial, steps, solved), in any order.
@@ -306,11 +340,19 @@ fn row_of(exp: &Loaded, learner: &str, stats: &[RunStats]) -> CompareRow {
     }
 }
 
-/// The rows of the learners present in the folder, in [`LEARNERS`] order.
+/// The rows of the learners present in the folder, in [`LEARNERS`] order, on the paper's task.
 pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<CompareRow>, ReportError> {
-    LEARNERS
+    rows_of(exps, &learners_on(None))
+}
+
+/// The rows of `learners` present in the folder, in their order.
+fn rows_of(
+    exps: &BTreeMap<String, Loaded>,
+    learners: &[(String, &'static str)],
+) -> Result<Vec<CompareRow>, ReportError> {
+    learners
         .iter()
-        .filter_map(|(name, learner)| exps.get(*name).map(|e| row(e, learner)))
+        .filter_map(|(name, learner)| exps.get(name).map(|e| row(e, learner)))
         .collect()
 }
 
@@ -347,16 +389,19 @@ pub struct SeedRow {
     pub pooled_ci: (f64, f64),
 }
 
-/// Per learner of the first group (in [`LEARNERS`] order), per group: the final failure of each
+/// Per learner of the first group (in the order given), per group: the final failure of each
 /// run, `None` where the group lacks the learner. Each folder's records are read once.
-type Failures = Vec<(&'static str, &'static str, Vec<(u64, Option<Vec<f64>>)>)>;
+type Failures = Vec<(String, &'static str, Vec<(u64, Option<Vec<f64>>)>)>;
 
-fn failures_by_seed(groups: &[SeedGroup<'_>]) -> Result<Failures, ReportError> {
+fn failures_by_seed(
+    groups: &[SeedGroup<'_>],
+    learners: &[(String, &'static str)],
+) -> Result<Failures, ReportError> {
     let Some(&(_, own)) = groups.first() else {
         return Ok(Vec::new());
     };
     let mut out = Vec::new();
-    for &(name, learner) in LEARNERS.iter().filter(|(n, _)| own.contains_key(*n)) {
+    for (name, learner) in learners.iter().filter(|(n, _)| own.contains_key(n)) {
         let mut cells = Vec::new();
         for &(seed, exps) in groups {
             let failures = match exps.get(name) {
@@ -370,7 +415,7 @@ fn failures_by_seed(groups: &[SeedGroup<'_>]) -> Result<Failures, ReportError> {
             };
             cells.push((seed, failures));
         }
-        out.push((name, learner, cells));
+        out.push((name.clone(), *learner, cells));
     }
     Ok(out)
 }
@@ -411,10 +456,10 @@ fn seed_rows_of(failures: &Failures) -> Vec<SeedRow> {
         .collect()
 }
 
-/// The rows of the table across master seeds: one per learner of the first group (the folder's
-/// own seed), in [`LEARNERS`] order, with a cell per group.
+/// The rows of the table across master seeds on the paper's task: one per learner of the first
+/// group (the folder's own seed), in [`LEARNERS`] order, with a cell per group.
 pub fn seed_rows(groups: &[SeedGroup<'_>]) -> Result<Vec<SeedRow>, ReportError> {
-    Ok(seed_rows_of(&failures_by_seed(groups)?))
+    Ok(seed_rows_of(&failures_by_seed(groups, &learners_on(None))?))
 }
 
 /// The table across master seeds, in Markdown.
@@ -466,10 +511,17 @@ fn seed_table(rows: &[SeedRow], seeds: &[u64]) -> String {
     md
 }
 
-/// Writes the performance-profile figure [`PROFILE_FIGURE`] into `dir`: per learner, the profile
-/// of its runs' final success rates (1 − final failure), pooled over the seeds present, with
-/// its 95 % stratified-bootstrap band (one stratum per seed).
-fn profile_figure(dir: &Path, failures: &Failures, seeds: &[u64]) -> Result<PathBuf, ReportError> {
+/// Writes the performance-profile figure `file` into `dir`: per learner, the profile of its
+/// runs' final success rates (1 − final failure), pooled over the seeds present, with its 95 %
+/// stratified-bootstrap band (one stratum per seed). `task` names the task in the title
+/// (empty for the paper's).
+fn profile_figure(
+    dir: &Path,
+    failures: &Failures,
+    seeds: &[u64],
+    file: &str,
+    task: &str,
+) -> Result<PathBuf, ReportError> {
     let taus = profile_taus();
     let series: Vec<Series> = failures
         .iter()
@@ -493,7 +545,7 @@ fn profile_figure(dir: &Path, failures: &Failures, seeds: &[u64]) -> Result<Path
             }
         })
         .collect();
-    let path = dir.join(PROFILE_FIGURE);
+    let path = dir.join(file);
     let seeds = seeds
         .iter()
         .map(u64::to_string)
@@ -501,7 +553,7 @@ fn profile_figure(dir: &Path, failures: &Failures, seeds: &[u64]) -> Result<Path
         .join(", ");
     line_chart(
         &path,
-        &format!("Performance profiles: final success rate, master seeds {seeds} pooled"),
+        &format!("Performance profiles{task}: final success rate, master seeds {seeds} pooled"),
         "τ (final success rate)",
         "fraction of runs with final success > τ",
         &series,
@@ -510,23 +562,64 @@ fn profile_figure(dir: &Path, failures: &Failures, seeds: &[u64]) -> Result<Path
     Ok(path)
 }
 
-/// The section's Markdown, and the figure it writes into `dir`: its introduction, the table at
-/// the folder's own seed, the learners it misses, the table across master seeds (when the seed
-/// folders hold one of the learners), and the performance-profile figure. `groups` are the
-/// experiments of each master seed, the folder's own (`exps`) first, then the seed folders'.
+/// The section's Markdown, and the figures it writes into `dir`: its introduction, then for the
+/// paper's 4-block task and for each other task ([`OTHER_GOALS`]) whose experiments the folder
+/// holds: the table at the folder's own seed, the learners it misses (the paper's task only),
+/// the table across master seeds (when the seed folders hold one of its learners), and its
+/// performance-profile figure. `groups` are the experiments of each master seed, the folder's
+/// own (`exps`) first, then the seed folders'.
 pub fn section(
     dir: &Path,
     exps: &BTreeMap<String, Loaded>,
     groups: &[SeedGroup<'_>],
 ) -> Result<(String, Vec<PathBuf>), ReportError> {
-    let failures = failures_by_seed(groups)?;
-    let rows: Vec<CompareRow> = LEARNERS
-        .iter()
-        .filter_map(|(name, learner)| exps.get(*name).map(|e| row(e, learner)))
-        .collect::<Result<_, _>>()?;
     let mut md = format!(
-        "\n## Comparison of learners\n\nThe paper's learners beside later ones (docs/compare.md explains each result), on the 4-block task at the same seed and scale. Final steps and failure are per run over the final window (the last 100 trials; the last tenth of runs shorter than 1000 trials), mean ± 95 % CI over runs. \"Trials to 90 % success\" is per run the first trial count t ≥ {SUCCESS_WINDOW} after which trials t − {SUCCESS_WINDOW} … t − 1 succeeded at least 90 % of the time; a run that never got there counts as its number of trials (so the mean is then a lower bound), and \"reached\" says how many runs got there. The IQM (interquartile mean, Agarwal et al. 2021) of the final failure drops the best and worst quarter of the runs; its interval is a 95 % stratified-bootstrap percentile interval ({BOOTSTRAP_RESAMPLES} resamples of the runs, one stratum per task, generator seed {BOOTSTRAP_SEED}).\n\n| learner | experiment | runs × trials | final steps | final failure | trials to 90 % success | reached | IQM final failure [95 % CI] |\n|---|---|---|---|---|---|---|---|\n"
+        "\n## Comparison of learners\n\nThe paper's learners beside later ones (docs/compare.md explains each result), on the 4-block task at the same seed and scale. Final steps and failure are per run over the final window (the last 100 trials; the last tenth of runs shorter than 1000 trials), mean ± 95 % CI over runs. \"Trials to 90 % success\" is per run the first trial count t ≥ {SUCCESS_WINDOW} after which trials t − {SUCCESS_WINDOW} … t − 1 succeeded at least 90 % of the time; a run that never got there counts as its number of trials (so the mean is then a lower bound), and \"reached\" says how many runs got there. The IQM (interquartile mean, Agarwal et al. 2021) of the final failure drops the best and worst quarter of the runs; its interval is a 95 % stratified-bootstrap percentile interval ({BOOTSTRAP_RESAMPLES} resamples of the runs, one stratum per task, generator seed {BOOTSTRAP_SEED}).\n\n"
     );
+    let mut figures = Vec::new();
+    let paper = learners_on(None);
+    let (tables, figure) = task_tables(dir, exps, groups, &paper, None)?;
+    md.push_str(&tables);
+    figures.extend(figure);
+    for (goal, suffix) in OTHER_GOALS {
+        let learners = learners_on(Some(suffix));
+        if !learners.iter().any(|(n, _)| exps.contains_key(n)) {
+            continue;
+        }
+        let _ = write!(
+            md,
+            "\n### On the task \"{}\"\n\nThe same learners with the same parameters on 4-block piles of the same generator, with only the goal changed (docs/model.md, \"Other blocks tasks\"): {}. Piles that already meet the goal, or cannot reach it, are redrawn; the difficulty classes count the blocks that must move before the last move.\n\n",
+            goal.name(),
+            goal_description(suffix),
+        );
+        let (tables, figure) = task_tables(dir, exps, groups, &learners, Some(suffix))?;
+        md.push_str(&tables);
+        figures.extend(figure);
+    }
+    Ok((md, figures))
+}
+
+/// What the goal of a task of [`OTHER_GOALS`] asks, in words.
+fn goal_description(suffix: &str) -> &'static str {
+    match suffix {
+        "green-on-blue" => "the green block must end up directly on a blue block",
+        _ => "the hand must be empty and neither the green block nor any red block covered",
+    }
+}
+
+/// The tables and the profile figure of one task: `learners` are its experiments (with what
+/// each is), `suffix` its goal's suffix (`None` for the paper's task). No figure when the
+/// folder holds none of the learners.
+fn task_tables(
+    dir: &Path,
+    exps: &BTreeMap<String, Loaded>,
+    groups: &[SeedGroup<'_>],
+    learners: &[(String, &'static str)],
+    suffix: Option<&str>,
+) -> Result<(String, Option<PathBuf>), ReportError> {
+    let failures = failures_by_seed(groups, learners)?;
+    let rows = rows_of(exps, learners)?;
+    let mut md = String::from("| learner | experiment | runs × trials | final steps | final failure | trials to 90 % success | reached | IQM final failure [95 % CI] |\n|---|---|---|---|---|---|---|---|\n");
     for r in &rows {
         let _ = writeln!(
             md,
@@ -547,9 +640,9 @@ pub fn section(
             100.0 * r.iqm_ci.1
         );
     }
-    let missing: Vec<String> = LEARNERS
+    let missing: Vec<String> = learners
         .iter()
-        .filter(|(n, _)| !exps.contains_key(*n))
+        .filter(|(n, _)| !exps.contains_key(n))
         .map(|(n, _)| format!("`{n}`"))
         .collect();
     if !missing.is_empty() {
@@ -558,6 +651,9 @@ pub fn section(
             "\nNot in this folder (run `cargo xtask compare`): {}.",
             missing.join(", ")
         );
+    }
+    if rows.is_empty() {
+        return Ok((md, None));
     }
     let seeds: Vec<u64> = groups.iter().map(|(s, _)| *s).collect();
     let seeded = failures
@@ -569,14 +665,17 @@ pub fn section(
             .map(u64::to_string)
             .collect::<Vec<_>>()
             .join(", ");
+        let heading = if suffix.is_some() { "####" } else { "###" };
         let _ = write!(
             md,
-            "\n### Across master seeds\n\nThe same learners at master seeds {seed_list} (the folders `NAME/` and `{prefix}S/NAME/`, the same configs but the seed). Per seed: the final failure, mean ± 95 % CI over that seed's runs, and its IQM. The spread is the lowest and the highest of the seeds' mean final failures (min–max over the seeds present). Pooled: all runs of every seed present, the IQM's interval a 95 % stratified-bootstrap percentile interval with one stratum per seed ({BOOTSTRAP_RESAMPLES} resamples, generator seed {BOOTSTRAP_SEED}).\n\n",
+            "\n{heading} Across master seeds\n\nThe same learners at master seeds {seed_list} (the folders `NAME/` and `{prefix}S/NAME/`, the same configs but the seed). Per seed: the final failure, mean ± 95 % CI over that seed's runs, and its IQM. The spread is the lowest and the highest of the seeds' mean final failures (min–max over the seeds present). Pooled: all runs of every seed present, the IQM's interval a 95 % stratified-bootstrap percentile interval with one stratum per seed ({BOOTSTRAP_RESAMPLES} resamples, generator seed {BOOTSTRAP_SEED}).\n\n",
             prefix = crate::seeds::SEED_FOLDER_PREFIX
         );
         md.push_str(&seed_table(&seed_rows_of(&failures), &seeds));
     }
-    let figure = profile_figure(dir, &failures, &seeds)?;
+    let name = profile_figure_name(suffix);
+    let task = suffix.map_or(String::new(), |s| format!(" on {s}"));
+    let figure = profile_figure(dir, &failures, &seeds, &name, &task)?;
     let shown = if seeded {
         "every master seed present pooled, one stratum per seed"
     } else {
@@ -586,9 +685,8 @@ pub fn section(
         md,
         "\nPerformance profiles (Agarwal et al. 2021): per learner, the fraction of its runs whose final success rate (1 − final failure) exceeds τ, for τ from 0 to 1 in steps of {step}, over the runs of {shown}; the band is the 95 % stratified-bootstrap percentile band of that fraction at each τ (the IQM's resamples: {BOOTSTRAP_RESAMPLES}, generator seed {BOOTSTRAP_SEED}). Where one learner's curve lies above another's, more of its runs clear that success rate.\n\n![{name}]({name})\n",
         step = 1.0 / (PROFILE_POINTS - 1) as f64,
-        name = PROFILE_FIGURE
     );
-    Ok((md, vec![figure]))
+    Ok((md, Some(figure)))
 }
 
 #[cfg(test)]

@@ -325,6 +325,7 @@ fn consistency_section() -> String {
     let (_, a) = deictic_experiments::consistency::blocks_analysis(
         4,
         deictic_perception::Figure3Config::default(),
+        deictic_blocks::Goal::HoldGreen,
     );
     let (n_dec, n_dec_ok) = a.n_decisions();
     let bad = a.unrepresentable();

@@ -6,7 +6,8 @@
 use deictic_experiments::config::{named, names};
 use deictic_experiments::run::run_and_write;
 use deictic_report::compare::{
-    profile, profile_taus, rows, seed_rows, SeedGroup, LEARNERS, PROFILE_FIGURE,
+    profile, profile_figure_name, profile_taus, rows, seed_rows, SeedGroup, LEARNERS,
+    PROFILE_FIGURE,
 };
 use deictic_report::report::{load, report_dir};
 use std::collections::BTreeMap;
@@ -40,9 +41,13 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
         assert!(after.contains(&format!("| `{name}` | 6 × 120 |")), "{name}");
     }
     assert!(after.contains(
-        "Not in this folder (run `cargo xtask compare`): `variance-subtraction`, `windowed-q-2`, \
-         `usm`."
+        "Not in this folder (run `cargo xtask compare`): `variance-subtraction`, \
+         `lion-variable-cycle`, `windowed-q-2`, `usm`."
     ));
+    assert!(
+        !after.contains("### On the task"),
+        "no other task's experiment yet"
+    );
     // The rows: in LEARNERS order, each failure the mean of the runs' final-window failures.
     let exps: BTreeMap<String, _> = [
         names::PLAIN_Q,
@@ -92,6 +97,27 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
     assert!(after.contains("over the runs of the folder's one master seed"));
     let svg = std::fs::read_to_string(dir.join(PROFILE_FIGURE)).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("Sarsa(λ), λ = 0.9 (6 runs)"));
+    // One learner on another task: its own table (and the others listed as missing) and figure.
+    let on_blue = deictic_experiments::config::goal_experiment_name(names::LION, "green-on-blue");
+    run(&on_blue);
+    report_dir(&dir).unwrap();
+    let with_task = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let heading = "### On the task \"green-on-blue\"";
+    let section = &with_task[with_task.find(heading).expect("the task's subsection")..];
+    assert!(
+        section.contains(&format!("| `{on_blue}` | 6 × 120 |")),
+        "{section}"
+    );
+    assert!(
+        section.contains("`plain-q-green-on-blue`"),
+        "listed as missing"
+    );
+    assert!(!with_task.contains("### On the task \"clear-green-and-red\""));
+    let figure = profile_figure_name(Some("green-on-blue"));
+    assert!(section.contains(&format!("![{figure}]({figure})")));
+    assert!(std::fs::read_to_string(dir.join(&figure))
+        .unwrap()
+        .contains("on green-on-blue"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -9,6 +9,7 @@ from typing import Any
 #: Keyword arguments of `deictic/Blocks-v0` that set the task, with their TOML paths.
 BLOCKS_TASK_KWARGS = {
     "generator": "task.generator",
+    "goal": "task.goal",
     "perception": "task.perception",
     "goal_reward": "task.goal_reward",
     "noise": "task.noise",

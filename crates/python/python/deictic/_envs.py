@@ -187,7 +187,7 @@ class _DeicticEnv(gym.Env):
 
 
 class BlocksEnv(_DeicticEnv):
-    """`deictic/Blocks-v0`: pick up the green block (Section 5), seen and acted on through the
+    """`deictic/Blocks-v0`: pick up the green block (Section 5; or another goal), seen and acted on through the
     two markers of Figure 3 (Section 2.3).
 
     Keyword arguments (each as in the TOML config; None keeps the config's value):
@@ -202,6 +202,8 @@ class BlocksEnv(_DeicticEnv):
         a stack placed on tips over with probability tip, the goal pays goal_reward x (1 + u), u
         uniform in [-jitter, jitter). The teacher of [task.teacher] is the runner's, not the
         environment's.
+      goal: what is rewarded (docs/model.md section 10b): "hold-green" (the paper's, the default),
+        "green-on-blue" or "clear-green-and-red" (2 to 5 blocks, no outliers).
       goal_reward, n_quit, max_actions: as in the config.
       obs_mode: "bits" (MultiBinary(20), the default), "aspects" (a Dict of the decoded fields)
         or "full" (the true world state and bindings, for oracle baselines).
