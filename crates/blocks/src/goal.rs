@@ -104,7 +104,7 @@ impl Goal {
         if self.is_met(scene) {
             return None;
         }
-        let key = (self, pile_key(scene));
+        let key = (self, scene.pile_key());
         let memo = CLASS_MEMO.get_or_init(|| RwLock::new(HashMap::new()));
         if let Some(&c) = memo.read().expect("the memo is never poisoned").get(&key) {
             return c;
@@ -127,21 +127,6 @@ type ClassMemo = RwLock<HashMap<(Goal, Vec<u8>), Option<DifficultyClass>>>;
 
 /// Difficulty classes of the searched goals, by (goal, pile notation).
 static CLASS_MEMO: OnceLock<ClassMemo> = OnceLock::new();
-
-/// The pile as bytes, the same for every labelling of its blocks: colors stack by stack (bottom
-/// to top), stacks separated by 0, the held block after a 255.
-fn pile_key(scene: &Scene) -> Vec<u8> {
-    let mut key = Vec::with_capacity(scene.n_blocks() + scene.stacks().len() + 2);
-    for stack in scene.stacks() {
-        key.extend(stack.iter().map(|&b| 1 + scene.color(b) as u8));
-        key.push(0);
-    }
-    if let Some(h) = scene.held() {
-        key.push(255);
-        key.push(1 + scene.color(h) as u8);
-    }
-    key
-}
 
 fn green_on_blue(scene: &Scene) -> bool {
     let Some((stack, height)) = scene.green_block().and_then(|g| scene.position(g)) else {

@@ -257,6 +257,29 @@ impl Scene {
         (scene, new_id)
     }
 
+    /// The pile as bytes, the same for every labelling of its blocks (like the pile notation):
+    /// colors stack by stack (bottom to top, `1 + color`), stacks separated by 0, the held
+    /// block's color after a 255. A key for memos of values that depend on the pile alone.
+    ///
+    /// ```
+    /// use deictic_blocks::Scene;
+    /// let a: Scene = "gr b".parse().unwrap();
+    /// assert_eq!(a.pile_key(), a.canonical().0.pile_key());
+    /// assert_ne!(a.pile_key(), "g rb".parse::<Scene>().unwrap().pile_key());
+    /// ```
+    pub fn pile_key(&self) -> Vec<u8> {
+        let mut key = Vec::with_capacity(self.n_blocks() + self.stacks.len() + 2);
+        for stack in &self.stacks {
+            key.extend(stack.iter().map(|&b| 1 + self.color(b) as u8));
+            key.push(0);
+        }
+        if let Some(h) = self.held {
+            key.push(255);
+            key.push(1 + self.color(h) as u8);
+        }
+        key
+    }
+
     /// A scene built from stacks of colors (left to right, bottom to top), hand empty. Block ids are
     /// given in reading order: stack by stack, bottom to top.
     pub fn from_color_stacks(stacks: &[Vec<Color>]) -> Result<Self, SceneError> {

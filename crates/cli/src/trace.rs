@@ -378,6 +378,7 @@ pub fn record(config: &Experiment, trial: u32) -> Result<Trace, String> {
     let oracle = matches!(config.learner, LearnerConfig::Lion(p) if !p.oracle.is_off());
     let Some(BlocksRun {
         mut rng,
+        task,
         sm,
         mut env,
         mut learner,
@@ -508,7 +509,7 @@ pub fn record(config: &Experiment, trial: u32) -> Result<Trace, String> {
         seed: config.seed,
         trial,
         start: start.to_string(),
-        class: start.difficulty_class().map(|c| c.name().to_string()),
+        class: task.goal.class(&start).map(|c| c.name().to_string()),
         actions: (0..sm.n_overt() + sm.n_perceptual())
             .map(|a| sm.action_name(InternalAction(a as u8)).to_string())
             .collect(),

@@ -290,21 +290,6 @@ pub const MEMO_CAPACITY: usize = 2_000_000;
 
 type MemoKey = (Figure3Config, Goal, Vec<u8>);
 
-/// The memo key of a pile: its colors stack by stack (bottom to top), stacks separated by 0 and
-/// the held block after a 255: the same for every labelling of the blocks, like pile notation.
-fn pile_key(scene: &Scene) -> Vec<u8> {
-    let mut key = Vec::with_capacity(scene.n_blocks() + scene.stacks().len() + 2);
-    for stack in scene.stacks() {
-        key.extend(stack.iter().map(|&b| 1 + scene.color(b) as u8));
-        key.push(0);
-    }
-    if let Some(h) = scene.held() {
-        key.push(255);
-        key.push(1 + scene.color(h) as u8);
-    }
-    key
-}
-
 /// Optimal steps of piles, memoized by (Figure 3 choices, goal, pile notation) and shared by every run
 /// and thread of the process: the value is a pure function of the key, so sharing changes no
 /// result, only how often the search runs.
@@ -332,7 +317,7 @@ pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
         .flatten();
     let scene = reduced.as_ref().unwrap_or(scene);
     let memo = MEMO.get_or_init(|| RwLock::new(HashMap::default()));
-    let key = (sm.config, task.goal, pile_key(scene));
+    let key = (sm.config, task.goal, scene.pile_key());
     if let Some(&s) = memo.read().expect("the memo is never poisoned").get(&key) {
         return s;
     }
