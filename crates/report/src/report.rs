@@ -303,6 +303,12 @@ fn experiment_table(exp: &Loaded) -> String {
         let class = DifficultyClass::ALL[k];
         let steps = b.steps(Window::Final, Some(class));
         let fail = b.failure(Window::Final, Some(class));
+        if steps.n == 0 {
+            // No run has a trial of this class in the window (a task without the class, such as
+            // clear-green-and-red's "most difficult" on 4 blocks): nothing to estimate.
+            let _ = writeln!(s, "| {name} | n/a (no trials) | n/a (no trials) | |");
+            continue;
+        }
         // A learner without value estimates has no overestimation fraction, and a class with
         // no overt update in the window has none either: both are n/a, not 0 %.
         let over = if has_value_estimates(&c.learner) {
