@@ -331,15 +331,14 @@ struct Recorder<'a> {
 
 impl Environment for Recorder<'_> {
     type Snapshot = <BlocksEnv as Environment>::Snapshot;
-    fn n_overt(&self) -> usize {
-        self.env.n_overt()
-    }
-    fn n_perceptual(&self) -> usize {
-        self.env.n_perceptual()
-    }
-    fn observe(&self) -> InternalState {
-        self.env.observe()
-    }
+    deictic_perception::delegate_environment!(
+        env: n_overt,
+        n_perceptual,
+        observe,
+        snapshot,
+        restore,
+        consistent_view
+    );
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
         let before = frame(self.env);
         let feedback = self.env.act(action, rng);
@@ -349,18 +348,6 @@ impl Environment for Recorder<'_> {
             after: frame(self.env),
         });
         feedback
-    }
-    fn snapshot(&self) -> Self::Snapshot {
-        self.env.snapshot()
-    }
-    fn restore(&mut self, s: &Self::Snapshot) {
-        self.env.restore(s)
-    }
-    fn consistent_view(
-        &self,
-        is_consistent: &dyn Fn(InternalState) -> bool,
-    ) -> Option<(InternalState, Self::Snapshot)> {
-        self.env.consistent_view(is_consistent)
     }
 }
 

@@ -128,23 +128,12 @@ impl<'a, E: Environment + SeesWorld> FullState<'a, E> {
 
 impl<E: Environment + SeesWorld> Environment for FullState<'_, E> {
     type Snapshot = E::Snapshot;
-    fn n_overt(&self) -> usize {
-        self.env.n_overt()
-    }
-    fn n_perceptual(&self) -> usize {
-        self.env.n_perceptual()
-    }
+    deictic_perception::delegate_environment!(env: n_overt, n_perceptual, snapshot, restore);
     fn observe(&self) -> InternalState {
         self.ids.id(self.env.scene(), self.env.bindings())
     }
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
         self.env.act(action, rng)
-    }
-    fn snapshot(&self) -> Self::Snapshot {
-        self.env.snapshot()
-    }
-    fn restore(&mut self, s: &Self::Snapshot) {
-        self.env.restore(s)
     }
 }
 

@@ -222,15 +222,14 @@ impl<'a> ClassLog<'a> {
 
 impl Environment for ClassLog<'_> {
     type Snapshot = <BlocksEnv as Environment>::Snapshot;
-    fn n_overt(&self) -> usize {
-        self.env.n_overt()
-    }
-    fn n_perceptual(&self) -> usize {
-        self.env.n_perceptual()
-    }
-    fn observe(&self) -> InternalState {
-        self.env.observe()
-    }
+    deictic_perception::delegate_environment!(
+        env: n_overt,
+        n_perceptual,
+        observe,
+        snapshot,
+        restore,
+        consistent_view
+    );
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
         if action.index() < self.env.n_overt() {
             let class = class_of(self.env.world(), self.env.state());
@@ -259,18 +258,6 @@ impl Environment for ClassLog<'_> {
             }
         }
         self.env.act(action, rng)
-    }
-    fn snapshot(&self) -> Self::Snapshot {
-        self.env.snapshot()
-    }
-    fn restore(&mut self, s: &Self::Snapshot) {
-        self.env.restore(s)
-    }
-    fn consistent_view(
-        &self,
-        is_consistent: &dyn Fn(InternalState) -> bool,
-    ) -> Option<(InternalState, Self::Snapshot)> {
-        self.env.consistent_view(is_consistent)
     }
 }
 

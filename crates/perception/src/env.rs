@@ -56,6 +56,71 @@ pub trait Environment {
     }
 }
 
+/// Implements, inside an `impl Environment for Wrapper`, the [`Environment`] methods that a
+/// wrapper passes on unchanged to the environment in its field `inner`: any of `n_overt`,
+/// `n_perceptual`, `observe`, `snapshot`, `restore` and `consistent_view`, named in the call. The
+/// wrapper writes `type Snapshot` and the methods it changes (`act`, say) itself; the wrapped
+/// environment's `Snapshot` must be the wrapper's.
+///
+/// ```
+/// use deictic_perception::{delegate_environment, Environment, Feedback, InternalAction};
+/// use rand::Rng;
+///
+/// /// Counts the internal actions of the environment it wraps.
+/// struct Counted<E> {
+///     inner: E,
+///     actions: usize,
+/// }
+///
+/// impl<E: Environment> Environment for Counted<E> {
+///     type Snapshot = E::Snapshot;
+///     delegate_environment!(inner: n_overt, n_perceptual, observe, snapshot, restore);
+///     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
+///         self.actions += 1;
+///         self.inner.act(action, rng)
+///     }
+/// }
+/// ```
+#[macro_export]
+macro_rules! delegate_environment {
+    ($inner:ident: $($method:ident),+ $(,)?) => {
+        $( $crate::delegate_environment!(@one $inner $method); )+
+    };
+    (@one $inner:ident n_overt) => {
+        fn n_overt(&self) -> usize {
+            self.$inner.n_overt()
+        }
+    };
+    (@one $inner:ident n_perceptual) => {
+        fn n_perceptual(&self) -> usize {
+            self.$inner.n_perceptual()
+        }
+    };
+    (@one $inner:ident observe) => {
+        fn observe(&self) -> $crate::InternalState {
+            self.$inner.observe()
+        }
+    };
+    (@one $inner:ident snapshot) => {
+        fn snapshot(&self) -> Self::Snapshot {
+            self.$inner.snapshot()
+        }
+    };
+    (@one $inner:ident restore) => {
+        fn restore(&mut self, snapshot: &Self::Snapshot) {
+            self.$inner.restore(snapshot)
+        }
+    };
+    (@one $inner:ident consistent_view) => {
+        fn consistent_view(
+            &self,
+            is_consistent: &dyn Fn($crate::InternalState) -> bool,
+        ) -> Option<($crate::InternalState, Self::Snapshot)> {
+            self.$inner.consistent_view(is_consistent)
+        }
+    };
+}
+
 /// A world and a sensory-motor system joined: the world state and configuration live here.
 ///
 /// # Example
