@@ -105,6 +105,16 @@ fn check_gamma(gamma: f64) -> Result<(), SolveError> {
     }
 }
 
+/// Each state's position in `states`.
+fn index_of<S: Clone + Eq + std::hash::Hash>(states: &[S]) -> HashMap<S, usize> {
+    states
+        .iter()
+        .cloned()
+        .enumerate()
+        .map(|(i, s)| (s, i))
+        .collect()
+}
+
 /// Solves a deterministic problem-solving task by backward breadth-first search from the goals.
 ///
 /// Requires every transition to have one outcome, zero reward outside goal states and the same
@@ -131,12 +141,7 @@ pub fn solve_bfs<M: FiniteMdp>(
 ) -> Result<Solution<M::State, M::Action>, SolveError> {
     check_gamma(gamma)?;
     let states = mdp.states();
-    let index: HashMap<M::State, usize> = states
-        .iter()
-        .cloned()
-        .enumerate()
-        .map(|(i, s)| (s, i))
-        .collect();
+    let index = index_of(&states);
     let n = states.len();
     let mut goal_reward = None;
     for s in &states {
@@ -249,12 +254,7 @@ pub fn value_iteration<M: FiniteMdp>(
 ) -> Result<Solution<M::State, M::Action>, SolveError> {
     check_gamma(gamma)?;
     let states = mdp.states();
-    let index: HashMap<M::State, usize> = states
-        .iter()
-        .cloned()
-        .enumerate()
-        .map(|(i, s)| (s, i))
-        .collect();
+    let index = index_of(&states);
     let n = states.len();
     let terminal: Vec<bool> = states.iter().map(|s| mdp.is_terminal(s)).collect();
     let rewards: Vec<f64> = states.iter().map(|s| mdp.reward(s)).collect();

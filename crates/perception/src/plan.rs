@@ -113,14 +113,7 @@ where
             let next_config = sensory_motor.configure(&state, action, &config);
             let next_state = world.step(&state, external, &mut rng);
             if world.is_goal(&next_state) {
-                let mut actions = vec![action];
-                let mut at = i;
-                while let Some((p, a)) = parent[at] {
-                    actions.push(a);
-                    at = p;
-                }
-                actions.reverse();
-                return Ok(Plan { actions });
+                return Ok(traced_back(&parent, i, action));
             }
             let key = (next_state, next_config);
             if index.contains_key(&key) {
@@ -266,6 +259,16 @@ where
     let Some((last, action, _)) = goal_parent else {
         return Err(PlanError::Unreachable);
     };
+    Ok(traced_back(&parent, last, action))
+}
+
+/// The plan that ends with `action` from node `last`, read back through `parent` (each node's
+/// parent node and the action from it; `None` at the root).
+fn traced_back(
+    parent: &[Option<(usize, InternalAction)>],
+    last: usize,
+    action: InternalAction,
+) -> Plan {
     let mut actions = vec![action];
     let mut at = last;
     while let Some((p, a)) = parent[at] {
@@ -273,7 +276,7 @@ where
         at = p;
     }
     actions.reverse();
-    Ok(Plan { actions })
+    Plan { actions }
 }
 
 /// An admissible lower bound on the overt steps left in the green task with the Figure 3 system
