@@ -331,14 +331,7 @@ struct Recorder<'a> {
 
 impl Environment for Recorder<'_> {
     type Snapshot = <BlocksEnv as Environment>::Snapshot;
-    deictic_perception::delegate_environment!(
-        env: n_overt,
-        n_perceptual,
-        observe,
-        snapshot,
-        restore,
-        consistent_view
-    );
+    deictic_perception::delegate_environment!(env: all);
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
         let before = frame(self.env);
         let feedback = self.env.act(action, rng);

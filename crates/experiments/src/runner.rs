@@ -222,14 +222,7 @@ impl<'a> ClassLog<'a> {
 
 impl Environment for ClassLog<'_> {
     type Snapshot = <BlocksEnv as Environment>::Snapshot;
-    deictic_perception::delegate_environment!(
-        env: n_overt,
-        n_perceptual,
-        observe,
-        snapshot,
-        restore,
-        consistent_view
-    );
+    deictic_perception::delegate_environment!(env: all);
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback {
         if action.index() < self.env.n_overt() {
             let class = class_of(self.env.world(), self.env.state());

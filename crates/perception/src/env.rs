@@ -58,7 +58,8 @@ pub trait Environment {
 
 /// Implements, inside an `impl Environment for Wrapper`, the [`Environment`] methods that a
 /// wrapper passes on unchanged to the environment in its field `inner`: any of `n_overt`,
-/// `n_perceptual`, `observe`, `snapshot`, `restore` and `consistent_view`, named in the call. The
+/// `n_perceptual`, `observe`, `snapshot`, `restore` and `consistent_view`, named in the call, or
+/// all six (`delegate_environment!(inner: all)`). The
 /// wrapper writes `type Snapshot` and the methods it changes (`act`, say) itself; the wrapped
 /// environment's `Snapshot` must be the wrapper's.
 ///
@@ -83,6 +84,16 @@ pub trait Environment {
 /// ```
 #[macro_export]
 macro_rules! delegate_environment {
+    ($inner:ident: all) => {
+        $crate::delegate_environment!(
+            $inner: n_overt,
+            n_perceptual,
+            observe,
+            snapshot,
+            restore,
+            consistent_view
+        );
+    };
     ($inner:ident: $($method:ident),+ $(,)?) => {
         $( $crate::delegate_environment!(@one $inner $method); )+
     };
