@@ -611,26 +611,46 @@ fn fold_trials_as_written<A>(
         let Some(row) = line.strip_suffix(b"\n") else {
             return Ok(false);
         };
-        let Some(rec) = std::str::from_utf8(row).ok().and_then(trial_row_as_written) else {
+        let Some(rec) = trial_row_as_written(row) else {
             return Ok(false);
         };
         step(acc, &rec);
     }
 }
 
-/// One row of `trials.csv` as [`trials_csv`] writes it (without its newline); `None` for
-/// anything else.
-fn trial_row_as_written(line: &str) -> Option<TrialRecord> {
-    let mut fields = [""; TRIAL_HEADER.len()];
-    let mut n = 0;
-    for f in line.split(',') {
-        *fields.get_mut(n)? = f;
-        n += 1;
+/// One row of `trials.csv` as [`trials_csv`] writes it (without its newline): exactly
+/// [`TRIAL_HEADER`]`.len()` fields of ASCII digits (at most 10, a `u32`), separated by commas;
+/// `None` for anything else (a sign, a space, an empty field, an overflow, a class or `solved`
+/// out of range), which the caller then reads with the csv reader. Parsed byte by byte: the
+/// report reads millions of rows, and splitting them into `&str` fields first took most of its
+/// time (docs/performance.md).
+fn trial_row_as_written(line: &[u8]) -> Option<TrialRecord> {
+    let mut numbers = [0u32; TRIAL_HEADER.len()];
+    let mut k = 0;
+    let mut value: u64 = 0;
+    let mut digits = 0u32;
+    for &b in line {
+        if b == b',' {
+            if digits == 0 {
+                return None;
+            }
+            *numbers.get_mut(k)? = u32::try_from(value).ok()?;
+            k += 1;
+            (value, digits) = (0, 0);
+        } else {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 || digits == 10 {
+                return None;
+            }
+            value = value * 10 + u64::from(d);
+            digits += 1;
+        }
     }
-    if n != fields.len() {
+    if digits == 0 || k + 1 != numbers.len() {
         return None;
     }
-    TrialRecord::from_fields(&fields).ok()
+    numbers[k] = u32::try_from(value).ok()?;
+    TrialRecord::from_numbers(numbers).ok()
 }
 
 /// Reads `chain.csv` of a result folder in one streaming pass, checked against the manifest's
@@ -721,13 +741,14 @@ fn for_each_trial_csv<R: io::Read>(
 fn read_trials_as_written(bytes: &[u8]) -> Option<Vec<TrialRecord>> {
     let header = TRIAL_HEADER.join(",");
     let rows = bytes.strip_prefix(header.as_bytes())?.strip_prefix(b"\n")?;
-    let rows = std::str::from_utf8(rows).ok()?;
-    if !rows.is_empty() && !rows.ends_with('\n') {
+    if !rows.is_empty() && !rows.ends_with(b"\n") {
         return None; // a cut-off last row could still parse, as smaller numbers
     }
     let mut out = Vec::with_capacity(rows.len() / 64);
-    for line in rows.split_terminator('\n') {
-        out.push(trial_row_as_written(line)?);
+    let mut rest = rows;
+    while let Some(end) = rest.iter().position(|&b| b == b'\n') {
+        out.push(trial_row_as_written(&rest[..end])?);
+        rest = &rest[end + 1..];
     }
     Some(out)
 }
@@ -970,5 +991,55 @@ mod tests {
         let truncated = &bytes[..bytes.len() - 5];
         assert!(read_trials_as_written(truncated).is_none());
         assert!(read_trials_bytes(truncated, path).is_err());
+        let header_only = format!("{}\n", TRIAL_HEADER.join(","));
+        assert_eq!(
+            read_trials_as_written(header_only.as_bytes()),
+            Some(Vec::new())
+        );
+    }
+
+    /// The byte-level row parser agrees with the field parser on every row it accepts, and
+    /// refuses (leaving it to the csv reader) every row not in the written form.
+    #[test]
+    fn the_row_parser_reads_written_rows_as_the_field_parser_does_and_refuses_the_rest() {
+        let row = |fields: &[&str]| fields.join(",");
+        let mut good: Vec<String> = vec![
+            "0,0,3,30,0,13,124,0,0,0,30,0,0,0,0,0,0,0,0,0,0,0,30,0,0,0,13".to_string(),
+            format!("4294967295,1,0,1,1,1,0{}", ",4294967295".repeat(20)),
+        ];
+        good.push(good[0].replacen("0,0,3", "00,000,3", 1)); // leading zeros: the same numbers
+        for line in &good {
+            let fields: Vec<&str> = line.split(',').collect();
+            let slow = TrialRecord::from_fields(&fields).unwrap();
+            assert_eq!(trial_row_as_written(line.as_bytes()), Some(slow), "{line}");
+        }
+        let base: Vec<&str> = good[0].split(',').collect();
+        let with = |i: usize, v: &str| {
+            let mut f = base.clone();
+            f[i] = v;
+            row(&f)
+        };
+        for bad in [
+            with(0, "+1"),
+            with(3, " 3"),
+            with(3, ""),
+            with(5, "4294967296"),
+            with(5, "00000000001"),
+            with(2, "4"),
+            with(4, "2"),
+            format!("{},7", good[0]),
+            row(&base[..26]),
+            String::new(),
+            format!("{}\r", good[0]),
+        ] {
+            assert_eq!(trial_row_as_written(bad.as_bytes()), None, "{bad:?}");
+        }
+        // What the csv reader makes of a signed count is what it made before: the same record.
+        let signed = with(0, "+0");
+        let fields: Vec<&str> = signed.split(',').collect();
+        assert_eq!(
+            TrialRecord::from_fields(&fields).unwrap(),
+            trial_row_as_written(good[0].as_bytes()).unwrap()
+        );
     }
 }

@@ -238,29 +238,46 @@ impl TrialRecord {
     /// Parses one CSV row in [`TRIAL_HEADER`] order.
     pub fn from_fields(fields: &[&str]) -> Result<Self, String> {
         let num = count_fields(fields, &TRIAL_HEADER)?;
-        let arr = |start: usize| -> Result<[u32; 4], String> {
-            Ok([
-                num(start)?,
-                num(start + 1)?,
-                num(start + 2)?,
-                num(start + 3)?,
-            ])
+        let mut numbers = [0u32; TRIAL_HEADER.len()];
+        for (i, n) in numbers.iter_mut().enumerate() {
+            if i != 4 {
+                *n = num(i)?;
+            }
+        }
+        numbers[4] = solved_column(fields[4])? as u32;
+        Self::from_numbers(numbers)
+    }
+
+    /// The record of a row's numbers in [`TRIAL_HEADER`] order (`solved` as 0 or 1): what
+    /// [`TrialRecord::from_fields`] gives once each field is parsed; an error naming the column
+    /// for a class outside 0..=3 or a `solved` other than 0 or 1.
+    pub fn from_numbers(numbers: [u32; TRIAL_HEADER.len()]) -> Result<Self, String> {
+        let arr = |start: usize| -> [u32; 4] {
+            [
+                numbers[start],
+                numbers[start + 1],
+                numbers[start + 2],
+                numbers[start + 3],
+            ]
         };
-        let class = class_column(num(2)?)?;
-        let solved = solved_column(fields[4])?;
+        let solved = match numbers[4] {
+            0 => false,
+            1 => true,
+            other => return Err(format!("column solved: \"{other}\" is not 0 or 1")),
+        };
         Ok(Self {
-            run: num(0)?,
-            trial: num(1)?,
-            class,
-            steps: num(3)?,
+            run: numbers[0],
+            trial: numbers[1],
+            class: class_column(numbers[2])?,
+            steps: numbers[3],
             solved,
-            optimal_steps: num(5)?,
-            perceptual_actions: num(6)?,
-            updates: arr(7)?,
-            overestimates: arr(11)?,
-            suppressions: arr(15)?,
-            labelled: arr(19)?,
-            inconsistent: arr(23)?,
+            optimal_steps: numbers[5],
+            perceptual_actions: numbers[6],
+            updates: arr(7),
+            overestimates: arr(11),
+            suppressions: arr(15),
+            labelled: arr(19),
+            inconsistent: arr(23),
         })
     }
 }
