@@ -5,12 +5,37 @@
 
 use deictic_blocks::{DifficultyClass, Goal, Object};
 pub use deictic_experiments::consistency::{analysable, MAX_BLOCKS};
-use deictic_experiments::consistency::{blocks_analysis, describe_choices, screen, BlocksScreen};
+use deictic_experiments::consistency::{
+    analysis_for, blocks_analysis, describe_choices, screen, BlocksScreen, System,
+};
 use deictic_mdp::Chain;
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
-use deictic_perception::marked::MarkedScene;
+use deictic_perception::marked::{MarkedBlocks, MarkedScene};
 use deictic_perception::{AliasedChain, Figure3, Figure3Config, InternalAction, SensoryMotor};
 use std::fmt::Write;
+
+/// The sensory-motor system of `deictic consistency blocks --system` (docs/model.md sections 3.7
+/// and 3.8).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SystemChoice {
+    /// The paper's Figure 3 system: action and attention marker, 20 bits.
+    Figure3,
+    /// Figure 3 plus a second attention marker: 31 bits, 12 perceptual actions.
+    ThirdMarker,
+    /// The whole world state (pile, hand, action marker): no aliasing.
+    Propositional,
+}
+
+impl SystemChoice {
+    /// The library's [`System`].
+    pub fn system(self) -> System {
+        match self {
+            SystemChoice::Figure3 => System::Figure3,
+            SystemChoice::ThirdMarker => System::ThirdMarker,
+            SystemChoice::Propositional => System::Propositional,
+        }
+    }
+}
 
 /// Output format of `deictic consistency --format`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -142,13 +167,65 @@ pub fn blocks(format: Format, n_blocks: u16) -> String {
 /// The blocks task with `n_blocks` blocks, the Figure 3 choices `config` and the goal `goal`.
 pub fn blocks_with(format: Format, n_blocks: u16, config: Figure3Config, goal: Goal) -> String {
     let (mdp, a) = blocks_analysis(n_blocks, config, goal);
+    report(format, System::Figure3, n_blocks, config, goal, &mdp, &a)
+}
+
+/// [`blocks_with`] through the sensory-motor system `system` (for [`System::Figure3`], exactly
+/// [`blocks_with`]). `n_blocks` must be in 1 to [`MAX_BLOCKS`] (the command line's range).
+pub fn blocks_for(
+    system: System,
+    format: Format,
+    n_blocks: u16,
+    config: Figure3Config,
+    goal: Goal,
+) -> String {
+    if system == System::Figure3 {
+        return blocks_with(format, n_blocks, config, goal);
+    }
+    let (mdp, a) = analysis_for(system, n_blocks, config, goal)
+        .expect("the command line allows 1 to MAX_BLOCKS blocks");
+    report(format, system, n_blocks, config, goal, &mdp, &a)
+}
+
+/// The system's description in the text report's first two lines: the name after the goal, and
+/// what the configuration is.
+fn system_text(system: System, config: &Figure3Config) -> (String, &'static str) {
+    let choices = describe_choices(config);
+    match system {
+        System::Figure3 => (
+            format!("Figure 3 system with {choices}"),
+            "configuration = attention-marker binding",
+        ),
+        System::ThirdMarker => (
+            format!("third-marker system (Figure 3 plus a second attention marker) with {choices}"),
+            "configuration = the bindings of both attention markers",
+        ),
+        System::Propositional => (
+            format!(
+                "propositional view (the whole world state), Figure 3 overt actions with {choices}"
+            ),
+            "configuration = none (the internal state codes the world state)",
+        ),
+    }
+}
+
+fn report(
+    format: Format,
+    system: System,
+    n_blocks: u16,
+    config: Figure3Config,
+    goal: Goal,
+    mdp: &MarkedBlocks,
+    a: &ConsistencyAnalysis<MarkedScene>,
+) -> String {
+    // Only overt actions make decisions, and every system's overt actions are Figure 3's.
     let sm = Figure3::new(config);
     match format {
-        Format::Csv => csv_rows(&a, |x| sm.action_name(x)),
+        Format::Csv => csv_rows(a, |x| sm.action_name(x)),
         Format::Summary => format!(
             "{}\n{}\n",
             BlocksScreen::CSV_HEADER,
-            screen(&mdp, &a).csv_row()
+            screen(mdp, a).csv_row()
         ),
         Format::Text => {
             // The paper's goal is not named, so that its text stays as it was.
@@ -160,14 +237,14 @@ pub fn blocks_with(format: Format, n_blocks: u16, config: Figure3Config, goal: G
                 Goal::HoldGreen => "blocks above green",
                 _ => "blocks to move before the last move",
             };
+            let (system_name, configuration) = system_text(system, &config);
             let mut out = format!(
-                "task: blocks, {n_blocks} blocks (one green){goal_text}, Figure 3 system with {}, gamma 0.9\n\
-                 world state = (pile, hand, action-marker binding); configuration = attention-marker binding\n\
+                "task: blocks, {n_blocks} blocks (one green){goal_text}, {system_name}, gamma 0.9\n\
+                 world state = (pile, hand, action-marker binding); {configuration}\n\
                  piles (pile and hand): {}\n",
-                describe_choices(&config),
                 mdp.n_piles()
             );
-            out.push_str(&summary(&a));
+            out.push_str(&summary(a));
             let _ = writeln!(out, "\nby difficulty class ({class_text}):\n  class            world states  with a consistent view  consistent views / views");
             for class in DifficultyClass::ALL {
                 let idx: Vec<usize> = (0..a.world_states.len())
@@ -189,7 +266,7 @@ pub fn blocks_with(format: Format, n_blocks: u16, config: Figure3Config, goal: G
                     views
                 );
             }
-            let sc = screen(&mdp, &a);
+            let sc = screen(mdp, a);
             let _ = writeln!(
                 out,
                 "\nmean optimal steps of the start piles (each distinct pile once): {:.2}; by class: {}",

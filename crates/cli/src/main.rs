@@ -12,11 +12,12 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Object, Scene};
+use deictic_blocks::{parse_green_task_pile, BlockId, BlocksTask, Goal, Object, Scene};
 use deictic_experiments::config::{MAX_RUNS, MAX_SEED, MAX_TRIALS};
+use deictic_experiments::consistency::System;
 use deictic_experiments::{config, output, run, runner};
 use deictic_perception::{
-    green_task_plan, view, Bindings, Embodied, Environment, Figure3, SensoryMotor,
+    green_task_plan, view, Bindings, Embodied, Environment, Figure3, Figure3Config, SensoryMotor,
 };
 use deictic_report::report;
 
@@ -98,6 +99,11 @@ enum Command {
         /// pile of that size, a superset of the generator's piles with K outliers).
         #[arg(long, requires = "config", allow_negative_numbers = true, value_parser = parse_outliers)]
         outliers: Option<u32>,
+        /// The sensory-motor system to analyse (blocks task only; default `figure3`): the paper's
+        /// Figure 3 system, Figure 3 plus a second attention marker, or the propositional view of
+        /// the whole world state.
+        #[arg(long, value_enum)]
+        system: Option<consistency::SystemChoice>,
     },
     /// Run one trial step by step and print the views, decisions, lions and suppressions.
     Trace {
@@ -361,6 +367,7 @@ fn run(cli: Cli) -> Result<()> {
             format,
             config,
             outliers,
+            system,
         } => {
             if format == consistency::Format::Summary && task != AnalysedTask::Blocks {
                 return Err(BadInput(
@@ -379,6 +386,16 @@ fn run(cli: Cli) -> Result<()> {
                 ))
                 .into());
             }
+            if system.is_some() && task != AnalysedTask::Blocks {
+                return Err(BadInput(format!(
+                    "--system applies to the blocks task only, not to \"{}\"",
+                    task.to_possible_value()
+                        .expect("no skipped variants")
+                        .get_name()
+                ))
+                .into());
+            }
+            let system = system.map_or(System::Figure3, consistency::SystemChoice::system);
             let text = match (task, config) {
                 (AnalysedTask::Chain, _) => consistency::chain(format, true),
                 (AnalysedTask::ChainTransparent, _) => consistency::chain(format, false),
@@ -386,9 +403,18 @@ fn run(cli: Cli) -> Result<()> {
                     let c = load_config(&name)?;
                     let (n, perception, goal) = consistency::analysable(&c, outliers)
                         .map_err(|e| BadInput(format!("cannot analyse {name:?}: {e}")))?;
-                    consistency::blocks_with(format, n, perception, goal)
+                    consistency::blocks_for(system, format, n, perception, goal)
                 }
-                (AnalysedTask::Blocks, None) => consistency::blocks(format, blocks),
+                (AnalysedTask::Blocks, None) if system == System::Figure3 => {
+                    consistency::blocks(format, blocks)
+                }
+                (AnalysedTask::Blocks, None) => consistency::blocks_for(
+                    system,
+                    format,
+                    blocks,
+                    Figure3Config::default(),
+                    Goal::HoldGreen,
+                ),
             };
             say_raw!("{text}");
         }

@@ -698,6 +698,24 @@ fn bad_consistency_arguments_are_refused() {
     );
     refused(
         &d,
+        &["consistency", "blocks", "--system", "four-markers"],
+        2,
+        &[
+            "--system",
+            "'four-markers'",
+            "figure3",
+            "third-marker",
+            "propositional",
+        ],
+    );
+    refused(
+        &d,
+        &["consistency", "chain", "--system", "third-marker"],
+        2,
+        &["--system", "blocks task only", "\"chain\""],
+    );
+    refused(
+        &d,
         &["consistency", "blocks", "--config", "lion-outliers"],
         2,
         &[

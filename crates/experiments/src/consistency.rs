@@ -8,11 +8,80 @@ use deictic_blocks::{Goal, PileGenerator};
 use deictic_mdp::solve_bfs;
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
 use deictic_perception::marked::{AttentionView, MarkedBlocks, MarkedScene};
-use deictic_perception::{Figure3, Figure3Config};
+use deictic_perception::propositional::{self, PropositionalView};
+use deictic_perception::third_marker::{ThirdMarker, TwoAttentionView};
+use deictic_perception::{Figure3, Figure3Config, InternalAction, SensoryMotor};
 use std::fmt::Write;
 
 /// Largest pile the exact analysis enumerates (the state count grows quickly beyond it).
 pub const MAX_BLOCKS: u16 = 6;
+
+// Every pile the analysis enumerates has a propositional code.
+const _: () = assert!(MAX_BLOCKS as usize <= propositional::MAX_BLOCKS);
+
+/// A sensory-motor system the exact analysis of the blocks task can look through (docs/model.md
+/// sections 3.7 and 3.8): each sees the same world states ([`MarkedBlocks`]: pile, hand, action
+/// marker) and acts through the same 8 overt actions of Figure 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum System {
+    /// The paper's Figure 3 system (Section 2.3); configuration = the attention marker.
+    #[default]
+    Figure3,
+    /// Figure 3 plus a second attention marker ([`ThirdMarker`]); configuration = both attention
+    /// markers.
+    ThirdMarker,
+    /// The whole world state ([`PropositionalView`]); one configuration.
+    Propositional,
+}
+
+impl System {
+    /// Every system, in the order of docs/compare.md's table.
+    pub const ALL: [System; 3] = [System::Figure3, System::ThirdMarker, System::Propositional];
+
+    /// The system's name on the command line (`--system NAME`).
+    pub fn name(self) -> &'static str {
+        match self {
+            System::Figure3 => "figure3",
+            System::ThirdMarker => "third-marker",
+            System::Propositional => "propositional",
+        }
+    }
+}
+
+/// The exact analysis of the blocks task with `n_blocks` blocks, the Figure 3 choices `config`
+/// (the overt actions' choices for every system; the bit-level choices for `figure3` and
+/// `third-marker`) and the goal `goal`, seen through `system`; for [`System::Figure3`] exactly
+/// [`blocks_analysis`]. Refuses piles of 0 or more than [`MAX_BLOCKS`] blocks.
+pub fn analysis_for(
+    system: System,
+    n_blocks: u16,
+    config: Figure3Config,
+    goal: Goal,
+) -> Result<(MarkedBlocks, ConsistencyAnalysis<MarkedScene>), AnalysisError> {
+    if !(1..=MAX_BLOCKS).contains(&n_blocks) {
+        return Err(AnalysisError::TooManyBlocks(n_blocks.into()));
+    }
+    let mdp = || MarkedBlocks::for_goal(n_blocks, config, goal, 5000.0);
+    Ok(match system {
+        System::Figure3 => blocks_analysis(n_blocks, config, goal),
+        System::ThirdMarker => through(
+            mdp(),
+            &TwoAttentionView {
+                system: ThirdMarker::new(config),
+            },
+        ),
+        System::Propositional => through(mdp(), &PropositionalView),
+    })
+}
+
+/// The analysis of `mdp` through `view` (γ = 0.9, as [`blocks_analysis`]).
+fn through<SM>(mdp: MarkedBlocks, view: &SM) -> (MarkedBlocks, ConsistencyAnalysis<MarkedScene>)
+where
+    SM: SensoryMotor<MarkedScene, External = InternalAction>,
+{
+    let a = analyze(&mdp, view, 0.9).expect("the blocks task solves");
+    (mdp, a)
+}
 
 /// The analysis of the blocks task with `n_blocks` blocks, the Figure 3 choices `config` and
 /// the goal `goal` (the paper's: [`Goal::HoldGreen`]) (goal reward 5000, γ = 0.9; which

@@ -428,7 +428,8 @@ pub struct Observation {
     pub horizontally_aligned: bool,
 }
 
-fn color_code(color: Option<Color>) -> u32 {
+/// The 2-bit color code of Figure 3's local aspects: 0 none (the table), 1 red, 2 green, 3 blue.
+pub(crate) fn color_code(color: Option<Color>) -> u32 {
     match color {
         None => 0,
         Some(Color::Red) => 1,
@@ -447,7 +448,8 @@ fn code_color(code: u32) -> Option<Color> {
 }
 
 impl MarkerAspects {
-    fn encode(&self) -> u32 {
+    /// The 7 bits (color low bits first, shape, blocks above, on table, held), bit 0 first.
+    pub(crate) fn encode(&self) -> u32 {
         color_code(self.color)
             | (self.is_block as u32) << 2
             | (self.blocks_above.min(3) as u32) << 3
@@ -455,7 +457,8 @@ impl MarkerAspects {
             | (self.held as u32) << 6
     }
 
-    fn decode(bits: u32) -> Self {
+    /// The aspects of 7 bits as [`MarkerAspects::encode`] packs them (higher bits ignored).
+    pub(crate) fn decode(bits: u32) -> Self {
         Self {
             color: code_color(bits),
             is_block: bits >> 2 & 1 == 1,
@@ -677,7 +680,7 @@ impl Figure3 {
     /// Where a marker now on `from` goes for `target`, moving along the stack of `reference`;
     /// `None` if the action fails (the binding then stays).
     #[inline]
-    fn retarget(
+    pub(crate) fn retarget(
         &self,
         scene: &Scene,
         target: Target,
@@ -712,13 +715,7 @@ impl Figure3 {
 fn bits_with(scene: &Scene, bindings: &Bindings, c: &Figure3Config) -> InternalState {
     let (action, pa) = marker_bits(scene, bindings.action, c);
     let (attention, pt) = marker_bits(scene, bindings.attention, c);
-    let same_object = c.relational == RelationalRule::SameObject;
-    let (vertical, horizontal) = match (pa, pt) {
-        (Some(Some((sa, ha))), Some(Some((st, ht)))) => (sa == st, ha == ht),
-        (Some(None), Some(None)) => (true, same_object),
-        (None, None) if same_object => (true, true),
-        _ => (false, false),
-    };
+    let (vertical, horizontal) = relation(pa, pt, c.relational);
     let in_scene = |color: Color| {
         if c.held_in_scene {
             scene.has_color(color)
@@ -741,14 +738,27 @@ fn bits_with(scene: &Scene, bindings: &Bindings, c: &Figure3Config) -> InternalS
     InternalState(bits & c.ablate.mask())
 }
 
+/// Where a marked object is, for the relational bits: `None` for the table, `Some(None)` for the
+/// held block, `Some(Some((stack, height)))` for a placed block.
+pub(crate) type Place = Option<Option<(usize, usize)>>;
+
+/// The two relational bits of Figure 3 (vertical, horizontal alignment) between two markers at
+/// places `a` and `b` under `rule` (docs/model.md §3.4); symmetric in `a` and `b`.
+#[inline(always)]
+pub(crate) fn relation(a: Place, b: Place, rule: RelationalRule) -> (bool, bool) {
+    let same_object = rule == RelationalRule::SameObject;
+    match (a, b) {
+        (Some(Some((sa, ha))), Some(Some((sb, hb)))) => (sa == sb, ha == hb),
+        (Some(None), Some(None)) => (true, same_object),
+        (None, None) if same_object => (true, true),
+        _ => (false, false),
+    }
+}
+
 /// The 7 local-aspect bits of a marker on `object` (as [`MarkerAspects::encode`]) under the height
 /// and table readings of `c`, and, for a block, its position (`None` inside if held).
 #[inline(always)]
-fn marker_bits(
-    scene: &Scene,
-    object: Object,
-    c: &Figure3Config,
-) -> (u32, Option<Option<(usize, usize)>>) {
+pub(crate) fn marker_bits(scene: &Scene, object: Object, c: &Figure3Config) -> (u32, Place) {
     match object {
         Object::Table => {
             let n = match c.table_aspects {

@@ -3,9 +3,11 @@
 //! A [`SensoryMotor`] system has a configuration `C` (marker bindings), a perceptual function
 //! `P: S_E × C → S_I`, a configuration function `I: A_I × C → C` and a motor function
 //! `M: A_I × C → A_E`, all pure, so that the consistency analysis can enumerate them.
-//! [`Figure3`] is the paper's two-marker system for the blocks world; [`AliasedChain`] is the fixed
-//! perception of Figure 5b. [`Embodied`] joins a world and a sensory-motor system into the
-//! [`Environment`] a decision subsystem sees: internal states and internal actions only.
+//! [`Figure3`] is the paper's two-marker system for the blocks world; [`ThirdMarker`] adds a second
+//! attention marker, and [`propositional::PropositionalView`] sees the whole world state of the
+//! consistency analysis; [`AliasedChain`] is the fixed perception of Figure 5b. [`Embodied`] joins
+//! a world and a sensory-motor system into the [`Environment`] a decision subsystem sees: internal
+//! states and internal actions only.
 //!
 //! This crate does not learn and does no file IO.
 
@@ -17,6 +19,8 @@ pub mod figure3;
 pub mod internal;
 pub mod marked;
 pub mod plan;
+pub mod propositional;
+pub mod third_marker;
 pub mod view;
 
 pub use chain::AliasedChain;
@@ -31,6 +35,7 @@ pub use internal::{InternalAction, InternalState, SensoryMotor};
 pub use plan::{
     green_task_lower_bound, green_task_plan, optimal_plan, optimal_plan_astar, Plan, PlanError,
 };
+pub use third_marker::{ThirdMarker, ThirdMarkerObservation, ThreeBindings};
 
 /// The code blocks of this crate's README.md, compiled and run as doctests so that they stay true.
 #[cfg(doctest)]
