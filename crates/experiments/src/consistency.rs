@@ -334,3 +334,104 @@ pub fn choices_changed(config: &Figure3Config, base: &Figure3Config) -> Vec<Stri
         .map(|(k, v)| format!("{k} = {v}"))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use deictic_perception::InternalState;
+    use std::collections::BTreeSet;
+
+    /// The 2-block task (green and one red or blue block), for each system. World states, by hand:
+    /// the 5 non-goal piles of each color ("g x", "x g", "gx", "xg", x held over "g") with the
+    /// action marker on the table or either block (the held one included) are all reachable:
+    /// 2 × 5 × 3 = 30. Figure 3 sees each through 3 attention bindings, the third marker through
+    /// 3 × 3, the propositional view through 1.
+    #[test]
+    fn the_two_block_task_through_each_system() {
+        let config = Figure3Config::default();
+        let mut screens = Vec::new();
+        for system in System::ALL {
+            let (mdp, a) = analysis_for(system, 2, config, Goal::HoldGreen).unwrap();
+            let sc = screen(&mdp, &a);
+            assert_eq!(sc.world_states, 30, "{system:?}");
+            // Easy: green clear (3 placed piles and the held one, 4 × 3 markers × 2 colors = 24);
+            // intermediate: "gx" (3 × 2 = 6).
+            assert_eq!(sc.world_by_class, [24, 6, 0, 0]);
+            assert!(a.unrepresentable().is_empty(), "{system:?}");
+            screens.push(sc);
+            // The only inconsistent internal states of the deictic systems: every marker on the
+            // table, so only the peripheral bits (red and green, 3; green and blue, 6), which see
+            // the 4 placed piles of a color alike, and "gx" is 5 steps from the goal where "g x"
+            // is 2.
+            let inconsistent: BTreeSet<u32> = a
+                .internal
+                .iter()
+                .filter(|i| !i.consistent)
+                .map(|i| i.state.0)
+                .collect();
+            let expected: BTreeSet<u32> = match system {
+                System::Propositional => BTreeSet::new(),
+                _ => [3, 6].into(),
+            };
+            assert_eq!(inconsistent, expected, "{system:?}");
+            for s in expected {
+                let info = a.internal_state(InternalState(s)).unwrap();
+                assert_eq!((info.world_states.len(), info.n_pairs), (4, 4));
+            }
+        }
+        assert_eq!(
+            screens.iter().map(|s| s.pairs).collect::<Vec<_>>(),
+            [90, 270, 30]
+        );
+        // Internal states: the propositional view one per world state; the counts of the deictic
+        // systems are what the analysis finds (not derived by hand).
+        assert_eq!(
+            screens
+                .iter()
+                .map(|s| s.internal_states)
+                .collect::<Vec<_>>(),
+            [68, 212, 30]
+        );
+        // The mean optimal steps of the starts do not depend on the system: "g x" 1 (grasp),
+        // "x g" 2 (to-green, grasp), "xg" 1, "gx" 5 (grasp, to-table, place, to-green, grasp).
+        for sc in &screens {
+            assert_eq!(sc.start_optimum, 9.0 / 4.0);
+        }
+    }
+
+    #[test]
+    fn figure3_is_the_label_analysis_and_the_others_refine_it() {
+        for goal in Goal::ALL {
+            let config = Figure3Config::default();
+            let (mdp, a) = blocks_analysis(4, config, goal);
+            let (mdp3, a3) = analysis_for(System::Figure3, 4, config, goal).unwrap();
+            // (Compared as CSV rows: a class without start piles has a NaN mean.)
+            assert_eq!(screen(&mdp, &a).csv_row(), screen(&mdp3, &a3).csv_row());
+            // The third marker's bits 0–19 are Figure 3's, so it refines Figure 3's view (with the
+            // second attention marker anywhere): a world state with a consistent Figure 3 view
+            // has a consistent third-marker view.
+            let (_, t) = analysis_for(System::ThirdMarker, 4, config, goal).unwrap();
+            assert_eq!(t.world_states, a.world_states);
+            let lost: BTreeSet<usize> = a.unrepresentable().into_iter().collect();
+            let lost3: BTreeSet<usize> = t.unrepresentable().into_iter().collect();
+            assert!(lost3.is_subset(&lost), "{goal:?}");
+            assert!(t.internal.len() > a.internal.len());
+            let (_, p) = analysis_for(System::Propositional, 4, config, goal).unwrap();
+            assert_eq!(p.internal.len(), p.world_states.len());
+            assert_eq!(p.n_consistent_states(), p.internal.len());
+            assert!(p.unrepresentable().is_empty(), "{goal:?}");
+        }
+    }
+
+    #[test]
+    fn piles_outside_the_enumerated_sizes_are_refused() {
+        for n in [0, MAX_BLOCKS + 1] {
+            for system in System::ALL {
+                let got = analysis_for(system, n, Figure3Config::default(), Goal::HoldGreen);
+                assert_eq!(got.err(), Some(AnalysisError::TooManyBlocks(n.into())));
+            }
+        }
+        let names: Vec<&str> = System::ALL.iter().map(|s| s.name()).collect();
+        assert_eq!(names, ["figure3", "third-marker", "propositional"]);
+    }
+}
