@@ -423,6 +423,82 @@ mod tests {
         }
     }
 
+    /// The numbers of docs/compare.md's table "Other sensory-motor systems" (4-block piles), so
+    /// that the table cannot drift from the code: world states, internal states, consistent ones,
+    /// world states without a consistent representation by class.
+    #[test]
+    fn the_table_of_docs_compare_md() {
+        use System::*;
+        let table: [(Goal, System, usize, usize, usize, [usize; 4]); 9] = [
+            (Goal::HoldGreen, Figure3, 1582, 960, 542, [0, 184, 78, 6]),
+            (
+                Goal::HoldGreen,
+                ThirdMarker,
+                1582,
+                7624,
+                5422,
+                [0, 126, 40, 0],
+            ),
+            (Goal::HoldGreen, Propositional, 1582, 1582, 1582, [0; 4]),
+            (
+                Goal::GreenOnBlue,
+                Figure3,
+                1233,
+                678,
+                276,
+                [324, 239, 93, 8],
+            ),
+            (
+                Goal::GreenOnBlue,
+                ThirdMarker,
+                1233,
+                5436,
+                3140,
+                [70, 121, 42, 0],
+            ),
+            (Goal::GreenOnBlue, Propositional, 1233, 1233, 1233, [0; 4]),
+            (
+                Goal::ClearGreenAndRed,
+                Figure3,
+                1267,
+                767,
+                296,
+                [434, 164, 17, 0],
+            ),
+            (
+                Goal::ClearGreenAndRed,
+                ThirdMarker,
+                1267,
+                6432,
+                3654,
+                [148, 81, 0, 0],
+            ),
+            (
+                Goal::ClearGreenAndRed,
+                Propositional,
+                1267,
+                1267,
+                1267,
+                [0; 4],
+            ),
+        ];
+        for (goal, system, world, internal, consistent, lost) in table {
+            let (mdp, a) = analysis_for(system, 4, Figure3Config::default(), goal).unwrap();
+            let sc = screen(&mdp, &a);
+            let got = (
+                sc.world_states,
+                sc.internal_states,
+                sc.consistent_states,
+                sc.unrepresentable_by_class,
+            );
+            assert_eq!(
+                got,
+                (world, internal, consistent, lost),
+                "{goal:?} {system:?}"
+            );
+        }
+    }
+
     #[test]
     fn piles_outside_the_enumerated_sizes_are_refused() {
         for n in [0, MAX_BLOCKS + 1] {
