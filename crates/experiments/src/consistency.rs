@@ -8,11 +8,80 @@ use deictic_blocks::{Goal, PileGenerator};
 use deictic_mdp::solve_bfs;
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
 use deictic_perception::marked::{AttentionView, MarkedBlocks, MarkedScene};
-use deictic_perception::{Figure3, Figure3Config};
+use deictic_perception::propositional::{self, PropositionalView};
+use deictic_perception::third_marker::{ThirdMarker, TwoAttentionView};
+use deictic_perception::{Figure3, Figure3Config, InternalAction, SensoryMotor};
 use std::fmt::Write;
 
 /// Largest pile the exact analysis enumerates (the state count grows quickly beyond it).
 pub const MAX_BLOCKS: u16 = 6;
+
+// Every pile the analysis enumerates has a propositional code.
+const _: () = assert!(MAX_BLOCKS as usize <= propositional::MAX_BLOCKS);
+
+/// A sensory-motor system the exact analysis of the blocks task can look through (docs/model.md
+/// sections 3.7 and 3.8): each sees the same world states ([`MarkedBlocks`]: pile, hand, action
+/// marker) and acts through the same 8 overt actions of Figure 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum System {
+    /// The paper's Figure 3 system (Section 2.3); configuration = the attention marker.
+    #[default]
+    Figure3,
+    /// Figure 3 plus a second attention marker ([`ThirdMarker`]); configuration = both attention
+    /// markers.
+    ThirdMarker,
+    /// The whole world state ([`PropositionalView`]); one configuration.
+    Propositional,
+}
+
+impl System {
+    /// Every system, in the order of docs/compare.md's table.
+    pub const ALL: [System; 3] = [System::Figure3, System::ThirdMarker, System::Propositional];
+
+    /// The system's name on the command line (`--system NAME`).
+    pub fn name(self) -> &'static str {
+        match self {
+            System::Figure3 => "figure3",
+            System::ThirdMarker => "third-marker",
+            System::Propositional => "propositional",
+        }
+    }
+}
+
+/// The exact analysis of the blocks task with `n_blocks` blocks, the Figure 3 choices `config`
+/// (the overt actions' choices for every system; the bit-level choices for `figure3` and
+/// `third-marker`) and the goal `goal`, seen through `system`; for [`System::Figure3`] exactly
+/// [`blocks_analysis`]. Refuses piles of 0 or more than [`MAX_BLOCKS`] blocks.
+pub fn analysis_for(
+    system: System,
+    n_blocks: u16,
+    config: Figure3Config,
+    goal: Goal,
+) -> Result<(MarkedBlocks, ConsistencyAnalysis<MarkedScene>), AnalysisError> {
+    if !(1..=MAX_BLOCKS).contains(&n_blocks) {
+        return Err(AnalysisError::TooManyBlocks(n_blocks.into()));
+    }
+    let mdp = || MarkedBlocks::for_goal(n_blocks, config, goal, 5000.0);
+    Ok(match system {
+        System::Figure3 => blocks_analysis(n_blocks, config, goal),
+        System::ThirdMarker => through(
+            mdp(),
+            &TwoAttentionView {
+                system: ThirdMarker::new(config),
+            },
+        ),
+        System::Propositional => through(mdp(), &PropositionalView),
+    })
+}
+
+/// The analysis of `mdp` through `view` (γ = 0.9, as [`blocks_analysis`]).
+fn through<SM>(mdp: MarkedBlocks, view: &SM) -> (MarkedBlocks, ConsistencyAnalysis<MarkedScene>)
+where
+    SM: SensoryMotor<MarkedScene, External = InternalAction>,
+{
+    let a = analyze(&mdp, view, 0.9).expect("the blocks task solves");
+    (mdp, a)
+}
 
 /// The analysis of the blocks task with `n_blocks` blocks, the Figure 3 choices `config` and
 /// the goal `goal` (the paper's: [`Goal::HoldGreen`]) (goal reward 5000, γ = 0.9; which
@@ -264,4 +333,181 @@ pub fn choices_changed(config: &Figure3Config, base: &Figure3Config) -> Vec<Stri
         .filter(|(k, v)| base.get(*k) != Some(v))
         .map(|(k, v)| format!("{k} = {v}"))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use deictic_perception::InternalState;
+    use std::collections::BTreeSet;
+
+    /// The 2-block task (green and one red or blue block), for each system. World states, by hand:
+    /// the 5 non-goal piles of each color ("g x", "x g", "gx", "xg", x held over "g") with the
+    /// action marker on the table or either block (the held one included) are all reachable:
+    /// 2 × 5 × 3 = 30. Figure 3 sees each through 3 attention bindings, the third marker through
+    /// 3 × 3, the propositional view through 1.
+    #[test]
+    fn the_two_block_task_through_each_system() {
+        let config = Figure3Config::default();
+        let mut screens = Vec::new();
+        for system in System::ALL {
+            let (mdp, a) = analysis_for(system, 2, config, Goal::HoldGreen).unwrap();
+            let sc = screen(&mdp, &a);
+            assert_eq!(sc.world_states, 30, "{system:?}");
+            // Easy: green clear (3 placed piles and the held one, 4 × 3 markers × 2 colors = 24);
+            // intermediate: "gx" (3 × 2 = 6).
+            assert_eq!(sc.world_by_class, [24, 6, 0, 0]);
+            assert!(a.unrepresentable().is_empty(), "{system:?}");
+            screens.push(sc);
+            // The only inconsistent internal states of the deictic systems: every marker on the
+            // table, so only the peripheral bits (red and green, 3; green and blue, 6), which see
+            // the 4 placed piles of a color alike, and "gx" is 5 steps from the goal where "g x"
+            // is 2.
+            let inconsistent: BTreeSet<u32> = a
+                .internal
+                .iter()
+                .filter(|i| !i.consistent)
+                .map(|i| i.state.0)
+                .collect();
+            let expected: BTreeSet<u32> = match system {
+                System::Propositional => BTreeSet::new(),
+                _ => [3, 6].into(),
+            };
+            assert_eq!(inconsistent, expected, "{system:?}");
+            for s in expected {
+                let info = a.internal_state(InternalState(s)).unwrap();
+                assert_eq!((info.world_states.len(), info.n_pairs), (4, 4));
+            }
+        }
+        assert_eq!(
+            screens.iter().map(|s| s.pairs).collect::<Vec<_>>(),
+            [90, 270, 30]
+        );
+        // Internal states: the propositional view one per world state; the counts of the deictic
+        // systems are what the analysis finds (not derived by hand).
+        assert_eq!(
+            screens
+                .iter()
+                .map(|s| s.internal_states)
+                .collect::<Vec<_>>(),
+            [68, 212, 30]
+        );
+        // The mean optimal steps of the starts do not depend on the system: "g x" 1 (grasp),
+        // "x g" 2 (to-green, grasp), "xg" 1, "gx" 5 (grasp, to-table, place, to-green, grasp).
+        for sc in &screens {
+            assert_eq!(sc.start_optimum, 9.0 / 4.0);
+        }
+    }
+
+    #[test]
+    fn figure3_is_the_label_analysis_and_the_others_refine_it() {
+        for goal in Goal::ALL {
+            let config = Figure3Config::default();
+            let (mdp, a) = blocks_analysis(4, config, goal);
+            let (mdp3, a3) = analysis_for(System::Figure3, 4, config, goal).unwrap();
+            // (Compared as CSV rows: a class without start piles has a NaN mean.)
+            assert_eq!(screen(&mdp, &a).csv_row(), screen(&mdp3, &a3).csv_row());
+            // The third marker's bits 0–19 are Figure 3's, so it refines Figure 3's view (with the
+            // second attention marker anywhere): a world state with a consistent Figure 3 view
+            // has a consistent third-marker view.
+            let (_, t) = analysis_for(System::ThirdMarker, 4, config, goal).unwrap();
+            assert_eq!(t.world_states, a.world_states);
+            let lost: BTreeSet<usize> = a.unrepresentable().into_iter().collect();
+            let lost3: BTreeSet<usize> = t.unrepresentable().into_iter().collect();
+            assert!(lost3.is_subset(&lost), "{goal:?}");
+            assert!(t.internal.len() > a.internal.len());
+            let (_, p) = analysis_for(System::Propositional, 4, config, goal).unwrap();
+            assert_eq!(p.internal.len(), p.world_states.len());
+            assert_eq!(p.n_consistent_states(), p.internal.len());
+            assert!(p.unrepresentable().is_empty(), "{goal:?}");
+        }
+    }
+
+    /// The numbers of docs/compare.md's table "Other sensory-motor systems" (4-block piles), so
+    /// that the table cannot drift from the code: world states, internal states, consistent ones,
+    /// world states without a consistent representation by class.
+    #[test]
+    fn the_table_of_docs_compare_md() {
+        use System::*;
+        let table: [(Goal, System, usize, usize, usize, [usize; 4]); 9] = [
+            (Goal::HoldGreen, Figure3, 1582, 960, 542, [0, 184, 78, 6]),
+            (
+                Goal::HoldGreen,
+                ThirdMarker,
+                1582,
+                7624,
+                5422,
+                [0, 126, 40, 0],
+            ),
+            (Goal::HoldGreen, Propositional, 1582, 1582, 1582, [0; 4]),
+            (
+                Goal::GreenOnBlue,
+                Figure3,
+                1233,
+                678,
+                276,
+                [324, 239, 93, 8],
+            ),
+            (
+                Goal::GreenOnBlue,
+                ThirdMarker,
+                1233,
+                5436,
+                3140,
+                [70, 121, 42, 0],
+            ),
+            (Goal::GreenOnBlue, Propositional, 1233, 1233, 1233, [0; 4]),
+            (
+                Goal::ClearGreenAndRed,
+                Figure3,
+                1267,
+                767,
+                296,
+                [434, 164, 17, 0],
+            ),
+            (
+                Goal::ClearGreenAndRed,
+                ThirdMarker,
+                1267,
+                6432,
+                3654,
+                [148, 81, 0, 0],
+            ),
+            (
+                Goal::ClearGreenAndRed,
+                Propositional,
+                1267,
+                1267,
+                1267,
+                [0; 4],
+            ),
+        ];
+        for (goal, system, world, internal, consistent, lost) in table {
+            let (mdp, a) = analysis_for(system, 4, Figure3Config::default(), goal).unwrap();
+            let sc = screen(&mdp, &a);
+            let got = (
+                sc.world_states,
+                sc.internal_states,
+                sc.consistent_states,
+                sc.unrepresentable_by_class,
+            );
+            assert_eq!(
+                got,
+                (world, internal, consistent, lost),
+                "{goal:?} {system:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn piles_outside_the_enumerated_sizes_are_refused() {
+        for n in [0, MAX_BLOCKS + 1] {
+            for system in System::ALL {
+                let got = analysis_for(system, n, Figure3Config::default(), Goal::HoldGreen);
+                assert_eq!(got.err(), Some(AnalysisError::TooManyBlocks(n.into())));
+            }
+        }
+        let names: Vec<&str> = System::ALL.iter().map(|s| s.name()).collect();
+        assert_eq!(names, ["figure3", "third-marker", "propositional"]);
+    }
 }
