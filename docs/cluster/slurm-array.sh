@@ -2,7 +2,7 @@
 # One shard of a deictic experiment per Slurm array task; a dependent job merges them.
 #
 #   jid=$(EXPERIMENT=lion SHARDS=20 sbatch --parsable --array=0-19 docs/cluster/slurm-array.sh)
-#   EXPERIMENT=lion SHARDS=20 sbatch --dependency=afterok:$jid docs/cluster/slurm-merge.sh
+#   EXPERIMENT=lion SHARDS=20 sbatch --dependency=afterok:$jid --kill-on-invalid-dep=yes docs/cluster/slurm-merge.sh
 #
 # (from the repository's root on a shared filesystem: the paths below are relative to it.)
 # Each task runs the runs r with r % SHARDS == SLURM_ARRAY_TASK_ID into shards/NAME/I. A task that

@@ -13,6 +13,8 @@
 #      has saved some of its runs and then requeued with `scontrol requeue`; the task must run again and
 #      finish its shard while leaving the runs saved before the requeue untouched (same inode and mtime).
 #      (slurm.conf says JobRequeue=0, so only a job that asks for --requeue can be requeued.)
+# Then a third time with EXTRA_ARGS="--runs 0", which every array task refuses (exit code 2): the merge
+# job must be cancelled (--kill-on-invalid-dep), not left pending.
 # Every daemon it started is stopped by process id on exit, and the temporary folder is removed
 # (kept if SLURM_TEST_KEEP=1). DEICTIC names a deictic binary to use instead of building one.
 set -euo pipefail
@@ -357,6 +359,43 @@ $(sed -E 's/.* ArrayTaskId=([^ ]*) .* JobState=([^ ]*) .* ExitCode=([^ ]*) .*/ta
   cd "$REPO"
 }
 
+# The documented lines with an override every array task refuses (--runs 0, exit code 2): the tasks
+# fail and the merge job is cancelled, not left pending.
+failed_array() {
+  local jid mjid merge_out deadline state
+  WORK="$T/failed"
+  mkdir -p "$WORK/target/release"
+  ln -s "$REPO/docs" "$WORK/docs"
+  ln -s "$BIN" "$WORK/target/release/deictic"
+  cd "$WORK"
+  export EXTRA_ARGS="--runs 0"
+  eval "${DOC[0]}" || fail "failed: the documented array submission failed"
+  unset EXTRA_ARGS
+  [[ ${jid:-} =~ ^[0-9]+$ ]] || fail "failed: sbatch --parsable gave no job id: ${jid:-}"
+  JOB_IDS+=("$jid")
+  merge_out="$(eval "${DOC[1]}")" || fail "failed: the documented merge submission failed"
+  mjid="${merge_out##* }"
+  [[ $mjid =~ ^[0-9]+$ ]] || fail "failed: sbatch said: $merge_out"
+  JOB_IDS+=("$mjid")
+  say "failed: array job $jid with EXTRA_ARGS=\"--runs 0\", merge job $mjid"
+  deadline=$((SECONDS + TIMEOUT))
+  local stuck=0 # seconds x 2 the merge job has waited on a dependency that can never be met
+  while [ -n "$(squeue -h -j "$jid,$mjid" -o %i 2>/dev/null)" ]; do
+    ((SECONDS < deadline)) || fail "failed: jobs $jid and $mjid still queued after $TIMEOUT s: $(squeue -h -j "$mjid" -o '%T %r' 2>/dev/null)"
+    if [ "$(squeue -h -j "$mjid" -o %r 2>/dev/null)" = DependencyNeverSatisfied ]; then
+      # Slurm cancels such a job at its next scheduling pass when it asked to be; 10 s is plenty.
+      ((++stuck < 20)) || fail "failed: merge job $mjid left pending (DependencyNeverSatisfied) after its array failed; does the merge line pass --kill-on-invalid-dep=yes?"
+    fi
+    sleep 0.5
+  done
+  state="$(scontrol -o show job "$mjid" | grep -o 'JobState=[^ ]*')"
+  [ "$state" = JobState=CANCELLED ] || fail "failed: merge job $mjid ended $state, not cancelled"
+  [ ! -e results/lion ] || fail "failed: a merge ran and wrote results/lion"
+  grep -q "runs" "slurm-${jid}_0.out" || fail "failed: task 0's log does not say what was wrong with --runs 0"
+  ok "failed array: every task refused --runs 0, and the merge job was cancelled, not left pending"
+  cd "$REPO"
+}
+
 # The requeued task ran twice, and its second run kept the runs saved before the requeue and added
 # the rest.
 check_resume() {
@@ -378,3 +417,4 @@ check_resume() {
 
 phase plain "$RUNS" "$TRIALS" 0
 phase requeue "$REQUEUE_RUNS" "$REQUEUE_TRIALS" 1
+failed_array
