@@ -5,7 +5,7 @@
 #
 # Installs Slurm and munge with apt-get when missing, starts munged, slurmctld and slurmd by hand (no
 # systemd) with their config, state, spool and logs in a temporary folder, and waits for the node to be
-# idle. Then, twice, it submits the array job and the dependent merge job with the two sbatch lines of
+# idle. Then, three times, it submits the array job and the dependent merge job with the two sbatch lines of
 # docs/cluster.md (read from that file, with SHARDS and --array set to K shards) and checks that the
 # merged trials.csv, summary.csv and config.toml are byte-identical to an unsharded `deictic run`:
 #   1. lion with EXTRA_ARGS="--runs N --trials N" (default 8 x 200, 4 shards);
