@@ -666,6 +666,114 @@ pub fn for_each_chain(
     })
 }
 
+/// [`for_each_chain`] as a fold into an accumulator made by `init`, with the fast path of
+/// [`fold_trials`]: a file exactly as [`chain_csv`] writes it is parsed row by row without the csv
+/// reader (the same records: the values through the same `f64` parse, the counts as integers);
+/// anything else is read a second time through the csv reader, from a fresh `init()`.
+pub fn fold_chain<A>(
+    dir: &Path,
+    manifest: &Manifest,
+    init: impl Fn() -> A,
+    mut step: impl FnMut(&mut A, ChainRecord),
+) -> Result<A, OutputError> {
+    let name = "chain.csv";
+    let fast = stream_checked(dir, manifest, name, |r, path| {
+        let mut acc = init();
+        let as_written = fold_chain_as_written(r, &mut acc, &mut step).map_err(io_err(path))?;
+        Ok(as_written.then_some(acc))
+    })?;
+    if let Some(acc) = fast {
+        return Ok(acc);
+    }
+    stream_checked(dir, manifest, name, |r, path| {
+        let mut acc = init();
+        for_each_chain_csv(csv::Reader::from_reader(r), path, |rec| step(&mut acc, rec))?;
+        Ok(acc)
+    })
+}
+
+/// Folds the rows of a `chain.csv` exactly as [`chain_csv`] writes it into `acc`; `false` (with
+/// `acc` partly folded) at the first sign of anything else.
+fn fold_chain_as_written<A>(
+    r: &mut impl io::BufRead,
+    acc: &mut A,
+    step: &mut impl FnMut(&mut A, ChainRecord),
+) -> io::Result<bool> {
+    let mut line = Vec::with_capacity(256);
+    r.read_until(b'\n', &mut line)?;
+    let Some(header) = line.strip_suffix(b"\n") else {
+        return Ok(false);
+    };
+    let n_fields = header.split(|&b| b == b',').count();
+    let len = n_fields.saturating_sub(3) / 2;
+    let mut expected = b"run,trial,steps".to_vec();
+    for t in 0..len {
+        expected.extend_from_slice(format!(",v_{t}").as_bytes());
+    }
+    for t in 0..len {
+        expected.extend_from_slice(format!(",greedy_{t}").as_bytes());
+    }
+    if header != expected.as_slice() {
+        return Ok(false);
+    }
+    loop {
+        line.clear();
+        if r.read_until(b'\n', &mut line)? == 0 {
+            return Ok(true);
+        }
+        // A cut-off last row could still parse, as smaller numbers.
+        let Some(row) = line.strip_suffix(b"\n") else {
+            return Ok(false);
+        };
+        let Some(rec) = chain_row_as_written(row, len) else {
+            return Ok(false);
+        };
+        step(acc, rec);
+    }
+}
+
+/// A field of ASCII digits (at most 9, so that it is exact as an `f64` and fits a `u32`), or
+/// `None`.
+fn digits(field: &[u8]) -> Option<u32> {
+    if field.is_empty() || field.len() > 9 {
+        return None;
+    }
+    field.iter().try_fold(0u32, |v, &b| {
+        let d = b.wrapping_sub(b'0');
+        (d <= 9).then(|| v * 10 + u32::from(d))
+    })
+}
+
+/// One row of `chain.csv` as [`chain_csv`] writes it, for a chain of `len` states: run, trial and
+/// steps as digits, `len` values as `f64` text, `len` greedy actions as digits; `None` for
+/// anything else. The record is the one [`for_each_chain_csv`] makes of the same row: the
+/// values through the same `str::parse::<f64>`, and each count `c` as `c as f64` cast back, as
+/// there.
+fn chain_row_as_written(row: &[u8], len: usize) -> Option<ChainRecord> {
+    let mut fields = row.split(|&b| b == b',');
+    let mut count = || digits(fields.next()?);
+    let (run, trial, steps) = (count()?, count()?, count()?);
+    let mut values = Vec::with_capacity(len);
+    for _ in 0..len {
+        let text = std::str::from_utf8(fields.next()?).ok()?;
+        values.push(text.parse::<f64>().ok()?);
+    }
+    let mut greedy = Vec::with_capacity(len);
+    for _ in 0..len {
+        greedy.push(f64::from(digits(fields.next()?)?) as u8);
+    }
+    if fields.next().is_some() {
+        return None;
+    }
+    Some(ChainRecord {
+        run,
+        trial,
+        steps,
+        values,
+        greedy,
+    })
+}
+
 /// Reads and checks a data file against the manifest's checksum.
 pub fn read_checked(dir: &Path, manifest: &Manifest, name: &str) -> Result<Vec<u8>, OutputError> {
     let path = dir.join(name);
@@ -953,6 +1061,39 @@ mod tests {
         for_each_chain(&dir, &m, |r| streamed.push(r)).unwrap();
         assert_eq!(streamed, records);
         assert_eq!(read_chain(&dir, &m).unwrap(), records);
+        let folded = |dir: &Path, m: &Manifest| {
+            fold_chain(dir, m, Vec::new, |v: &mut Vec<ChainRecord>, r| v.push(r))
+        };
+        assert_eq!(folded(&dir, &m).unwrap(), records);
+        // Not as written (CRLF, a signed count, a fractional count): the csv reader's records,
+        // whatever the fast path made of the rows before it gave up.
+        let text = String::from_utf8(chain_csv(&records)).unwrap();
+        for other in [
+            text.replace('\n', "\r\n"),
+            text.replacen("\n2,", "\n+2,", 1),
+            text.replacen(",7,", ",7.0,", 3),
+        ] {
+            let (dir, m) = folder_with("chain-other", "chain.csv", other.as_bytes());
+            assert_eq!(folded(&dir, &m).unwrap(), read_chain(&dir, &m).unwrap());
+            assert_eq!(folded(&dir, &m).unwrap(), records);
+        }
+        // The row parser itself: the written form only.
+        assert_eq!(
+            chain_row_as_written(b"1,2,3,0.5,-1e-7,1,0", 2).map(|r| (r.values, r.greedy)),
+            Some((vec![0.5, -1e-7], vec![1, 0]))
+        );
+        for bad in [
+            &b"1,2,3,0.5,x,1,0"[..],
+            b"1,2,3,0.5,1,1",
+            b"1,2,3,0.5,1,1,0,9",
+            b"1,,3,0.5,1,1,0",
+        ] {
+            assert!(
+                chain_row_as_written(bad, 2).is_none(),
+                "{:?}",
+                std::str::from_utf8(bad)
+            );
+        }
     }
 
     #[test]

@@ -14,8 +14,8 @@ use crate::seeds::{check_poolable, pool, seed_folders};
 use deictic_blocks::DifficultyClass;
 use deictic_experiments::config::{names, ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::output::{
-    check_streaming, fold_trials, for_each_chain, read_chain, read_manifest, write_atomic,
-    Manifest, OutputError,
+    check_streaming, fold_chain, fold_trials, read_chain, read_manifest, write_atomic, Manifest,
+    OutputError,
 };
 use deictic_experiments::records::{Estimate, SummaryRow, CLASS_NAMES};
 use deictic_mdp::{solve_bfs, Chain, ChainState};
@@ -75,8 +75,7 @@ pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
             (blocks, summary, ChainAggregates::default())
         }
         TaskConfig::Chain { .. } => {
-            let mut chain = ChainAggregates::default();
-            for_each_chain(dir, &manifest, |r| chain.add(&r))?;
+            let mut chain = fold_chain(dir, &manifest, ChainAggregates::default, |c, r| c.add(&r))?;
             if !chain.is_ordered() {
                 // Not as the toolkit writes it (each run's records in trial order): from all the
                 // records at once.
