@@ -18,6 +18,11 @@ pub enum ChainAction {
     Left,
     /// a_r: one step toward the goal.
     Right,
+    /// Leave the world as it is: not an action of the task (`A_E` is {a_l, a_r}: [`ChainAction::ALL`]
+    /// and `FiniteMdp::actions` list only those two), but what a perceptual action of a chain
+    /// perception maps to (the "look" of `deictic_perception::RevealingChain`), since a perceptual
+    /// action must leave the world unchanged.
+    Stay,
 }
 
 impl ChainAction {
@@ -74,6 +79,7 @@ impl Chain {
         match action {
             ChainAction::Left => ChainState(state.0.saturating_sub(1)),
             ChainAction::Right => ChainState(state.0 + 1),
+            ChainAction::Stay => state,
         }
     }
 }
@@ -183,6 +189,18 @@ mod tests {
             SolveError::Gamma(1.0)
         );
         assert!(value_iteration(&Chain::paper(), -0.1, 1e-9, 10).is_err());
+    }
+
+    #[test]
+    fn stay_leaves_every_state_and_is_not_an_action_of_the_task() {
+        let chain = Chain::new(12, 5000.0);
+        for k in 0..=12 {
+            assert_eq!(chain.next(ChainState(k), ChainAction::Stay), ChainState(k));
+        }
+        assert_eq!(
+            chain.actions(&ChainState(3)),
+            [ChainAction::Left, ChainAction::Right]
+        );
     }
 
     use crate::solve::SolveError;

@@ -344,4 +344,43 @@ mod tests {
         assert_eq!(transparent.n_consistent_states(), 7);
         assert!(transparent.unrepresentable().is_empty());
     }
+
+    #[test]
+    fn with_reveal_every_world_state_has_a_consistent_view() {
+        // Length 12, s2~s5 and s7~s10, γ = 0.8. Without look: the two merged states are
+        // inconsistent and their four world states have no consistent view.
+        use crate::chain::{RevealingChain, REVEALED};
+        let chain = Chain::new(12, 5000.0);
+        let pairs = [(2, 5), (7, 10)];
+        let plain = RevealingChain::new(AliasedChain::merging(12, &pairs), false);
+        let a = analyze(&chain, &plain, 0.8).unwrap();
+        assert_eq!(a.internal.len(), 10);
+        assert_eq!(a.n_consistent_states(), 8);
+        let lost: Vec<ChainState> = a.unrepresentable().iter().map(|&i| a.world_states[i]).collect();
+        assert_eq!(lost, [2, 5, 7, 10].map(ChainState));
+        // Q*(s5, a_r) = 5000·0.8^6 and Q*(s2, a_r) = 5000·0.8^9, so s'2,5's a_r is inconsistent.
+        let right = &a.internal_state(InternalState(2)).unwrap().decisions[1];
+        assert!(same_value(right.q_min, 5000.0 * 0.8f64.powi(9)));
+        assert!(same_value(right.q_max, 5000.0 * 0.8f64.powi(6)));
+        // With look: 10 aliased views plus 12 revealed ones; every revealed view is consistent,
+        // so every world state has one; the merged views stay inconsistent.
+        let look = RevealingChain::new(AliasedChain::merging(12, &pairs), true);
+        let b = analyze(&chain, &look, 0.8).unwrap();
+        assert_eq!(b.n_pairs(), 24);
+        assert_eq!(b.internal.len(), 22);
+        assert_eq!(b.n_consistent_states(), 20);
+        assert!(b.unrepresentable().is_empty());
+        for k in 0..12u32 {
+            let revealed = b.internal_state(InternalState(REVEALED | k)).unwrap();
+            assert!(revealed.consistent, "s{k}'s revealed view");
+            assert_eq!(revealed.world_states.len(), 1);
+            assert_eq!(revealed.optimal_consistent_actions(), [InternalAction(1)]);
+        }
+        for merged in [2, 7] {
+            assert!(!b.internal_state(InternalState(merged)).unwrap().consistent);
+        }
+        assert_eq!(b.world[2].n_views, 2);
+        assert_eq!(b.world[2].n_consistent_views, 1);
+        assert_eq!(b.world[3].n_consistent_views, 2);
+    }
 }

@@ -4,7 +4,8 @@
 //! `P: S_E × C → S_I`, a configuration function `I: A_I × C → C` and a motor function
 //! `M: A_I × C → A_E`, all pure, so that the consistency analysis can enumerate them.
 //! [`Figure3`] is the paper's two-marker system for the blocks world; [`AliasedChain`] is the fixed
-//! perception of Figure 5b. [`Embodied`] joins a world and a sensory-motor system into the
+//! perception of Figure 5b, and [`RevealingChain`] adds to it a perceptual action that reveals the
+//! hidden state (beyond the paper). [`Embodied`] joins a world and a sensory-motor system into the
 //! [`Environment`] a decision subsystem sees: internal states and internal actions only.
 //!
 //! This crate does not learn and does no file IO.
@@ -19,7 +20,7 @@ pub mod marked;
 pub mod plan;
 pub mod view;
 
-pub use chain::AliasedChain;
+pub use chain::{AliasedChain, ChainView, RevealingChain};
 pub use conformance::{check_embodied, CheckOptions, ConformanceError, ConformanceReport};
 pub use env::{Embodied, Environment, Feedback};
 pub use figure3::{

@@ -1,14 +1,14 @@
 //! The conformance checker (`deictic_perception::check_embodied`, Gymnasium's `check_env` for
 //! this toolkit) run on every shipped world and sensory-motor system: the blocks world with the
 //! Figure 3 system under each choice of `Figure3Config` and each pile generator, and the chain
-//! with its aliased perception. Deliberately broken systems show that each check can fail, and
+//! with its aliased perception, with and without the look action of `RevealingChain`. Deliberately broken systems show that each check can fail, and
 //! fails with the error that names the problem rather than a panic.
 
 use deictic_blocks::{BlockId, BlocksTask, Object, PhysicalAction, PileGenerator, Scene};
 use deictic_mdp::{Chain, ChainAction, ChainState, World};
 use deictic_perception::{
     check_embodied, Ablation, AliasedChain, Bindings, CheckOptions, ColorChoice, ConformanceError,
-    ConformanceReport, Embodied, Environment, Figure3, Figure3Action, Figure3Config, HeightAspect,
+    ConformanceReport, Embodied, RevealingChain, Environment, Figure3, Figure3Action, Figure3Config, HeightAspect,
     InternalAction, InternalState, RelationalRule, ScanOrder, SensoryMotor, StackReference,
     StartBindings, TableAspects,
 };
@@ -178,6 +178,24 @@ fn chain_with_the_papers_aliasing_conforms() {
             // A reflecting random walk of 200 steps reaches g = s7 in most trials.
             assert!(report.goals_reached > 0, "{report:?}");
         }
+    }
+}
+
+#[test]
+fn chain_with_the_look_action_conforms() {
+    let options = CheckOptions {
+        seed: 11,
+        n_resets: 16,
+        n_steps: 300,
+    };
+    let sm = RevealingChain::new(AliasedChain::merging(12, &[(2, 5), (7, 10)]), true);
+    for start in [0, 5, 10] {
+        let env = Embodied::new(Chain::new(12, 5000.0), sm.clone(), ChainState(start));
+        let report = check_embodied(&env, &options)
+            .unwrap_or_else(|e| panic!("revealing chain from s{start} does not conform: {e}"));
+        assert_did_real_work(&report, &options, "revealing chain");
+        assert!(report.perceptual_executed > 0, "{report:?}");
+        assert!(report.overt_executed > 0, "{report:?}");
     }
 }
 
