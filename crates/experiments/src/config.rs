@@ -215,17 +215,93 @@ pub enum TaskConfig {
         #[serde(default, skip_serializing_if = "TeacherConfig::is_off")]
         teacher: TeacherConfig,
     },
-    /// The chain of Figure 5, seen through the aliased (or transparent) perception.
+    /// The chain of Figure 5, seen through the aliased (or transparent) perception, optionally
+    /// with a perceptual action that reveals the hidden state (docs/model.md section 8b). Which
+    /// states are aliased is given by exactly one of `aliased` (the paper's pair or none) and
+    /// `aliased_pairs` (any pairs); [`TaskConfig::chain_pairs`] reads either.
     Chain {
         /// Non-goal states (the paper's 7).
         length: u8,
-        /// Whether s2 and s5 are seen as one internal state.
-        aliased: bool,
+        /// Whether s2 and s5 are seen as one internal state (`true` is `aliased_pairs = [[2, 5]]`,
+        /// `false` is `aliased_pairs = []`). Give this or `aliased_pairs`, not both.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        aliased: Option<bool>,
         /// Reward on entering the goal.
         goal_reward: f64,
         /// Whether the policy is held at a_r (Figure 6b) or free to adapt (§3 instability).
         fixed_policy: bool,
+        /// Beyond the paper: the pairs of world states seen as one internal state, e.g.
+        /// `[[2, 5], [7, 10]]` (in each pair `[a, b]`, a < b < length, and s_b is seen as s_a's
+        /// internal state a; no state in two pairs). Give this or `aliased`, not both.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        aliased_pairs: Option<AliasedPairs>,
+        /// Beyond the paper: the perceptual action "look" that reveals the hidden state
+        /// (`deictic_perception::RevealingChain`); off by default and then not written.
+        #[serde(default, skip_serializing_if = "is_false")]
+        reveal: bool,
     },
+}
+
+/// Whether a flag is off (its default, left out of written configs).
+fn is_false(v: &bool) -> bool {
+    !*v
+}
+
+/// Most pairs in `task.aliased_pairs`: a chain has at most 255 non-goal states, and no state may
+/// be in two pairs.
+pub const MAX_ALIASED_PAIRS: usize = 127;
+
+/// The pairs of chain states seen as one internal state (`task.aliased_pairs`), in the order
+/// given: a fixed-capacity list, so that [`TaskConfig`] stays `Copy`. Written and read in TOML as
+/// an array of two-element arrays. Its ranges are checked by [`ExperimentConfig::validate`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "Vec<(u8, u8)>", into = "Vec<(u8, u8)>")]
+pub struct AliasedPairs {
+    len: u8,
+    pairs: [(u8, u8); MAX_ALIASED_PAIRS],
+}
+
+impl AliasedPairs {
+    /// The pairs as a list (at most [`MAX_ALIASED_PAIRS`]; more is an error naming the count).
+    pub fn new(pairs: &[(u8, u8)]) -> Result<Self, String> {
+        if pairs.len() > MAX_ALIASED_PAIRS {
+            return Err(format!(
+                "task.aliased_pairs has {} pairs; at most {MAX_ALIASED_PAIRS} (no state may be in \
+                 two pairs of a chain of at most 255 non-goal states)",
+                pairs.len()
+            ));
+        }
+        let mut out = Self {
+            len: pairs.len() as u8,
+            pairs: [(0, 0); MAX_ALIASED_PAIRS],
+        };
+        out.pairs[..pairs.len()].copy_from_slice(pairs);
+        Ok(out)
+    }
+
+    /// The pairs, in the order given.
+    pub fn as_slice(&self) -> &[(u8, u8)] {
+        &self.pairs[..self.len as usize]
+    }
+}
+
+impl std::fmt::Debug for AliasedPairs {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.as_slice()).finish()
+    }
+}
+
+impl TryFrom<Vec<(u8, u8)>> for AliasedPairs {
+    type Error = String;
+    fn try_from(pairs: Vec<(u8, u8)>) -> Result<Self, String> {
+        Self::new(&pairs)
+    }
+}
+
+impl From<AliasedPairs> for Vec<(u8, u8)> {
+    fn from(p: AliasedPairs) -> Self {
+        p.as_slice().to_vec()
+    }
 }
 
 impl TaskConfig {
@@ -236,6 +312,24 @@ impl TaskConfig {
         match self {
             TaskConfig::Blocks { noise, teacher, .. } => noise.is_off() && !teacher.is_active(),
             TaskConfig::Chain { .. } => true,
+        }
+    }
+
+    /// The aliased pairs of a chain task: `aliased_pairs` if given, else `[(2, 5)]` for
+    /// `aliased = true` and none for `aliased = false` (or neither, which `validate` refuses);
+    /// `None` for a blocks task.
+    pub fn chain_pairs(&self) -> Option<Vec<(u8, u8)>> {
+        match self {
+            TaskConfig::Chain {
+                aliased,
+                aliased_pairs,
+                ..
+            } => Some(match (aliased_pairs, aliased) {
+                (Some(p), _) => p.as_slice().to_vec(),
+                (None, Some(true)) => vec![(2, 5)],
+                (None, _) => Vec::new(),
+            }),
+            TaskConfig::Blocks { .. } => None,
         }
     }
 }
@@ -415,9 +509,11 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
     let four = PileGenerator::ClassUniform { n_blocks: 4 };
     let chain = |fixed| TaskConfig::Chain {
         length: 7,
-        aliased: true,
+        aliased: Some(true),
         goal_reward: 5000.0,
         fixed_policy: fixed,
+        aliased_pairs: None,
+        reveal: false,
     };
     let chain_q = PlainQParams {
         alpha: 0.1,
@@ -1069,14 +1165,14 @@ fn written_name(path: &[String]) -> Vec<String> {
     path
 }
 
-/// The blocks task's tables that a written config leaves out when off: `[task.noise]` (every
-/// field 0) and `[task.teacher]` (K = 0 and h = 0).
-const TASK_TABLES_SKIPPED_WHEN_OFF: [&str; 2] = ["noise", "teacher"];
+/// The task's fields that a written config leaves out when off: the blocks task's `[task.noise]`
+/// (every field 0) and `[task.teacher]` (K = 0 and h = 0), and the chain task's `reveal = false`.
+const TASK_TABLES_SKIPPED_WHEN_OFF: [&str; 3] = ["noise", "teacher", "reveal"];
 
 /// Whether `path` of `doc` is in one of [`TASK_TABLES_SKIPPED_WHEN_OFF`] given explicitly at
-/// its default: the config written back (`back`) with that table of `doc` put in reads as the
-/// same `config`. Both are fields of the blocks task (a chain task refuses them as unknown), so a
-/// table that changes nothing is one at its default, not one that is ignored.
+/// its default: the config written back (`back`) with that field of `doc` put in reads as the
+/// same `config`. Each is a field of one task kind (the other refuses it as unknown), so a
+/// field that changes nothing is one at its default, not one that is ignored.
 fn explicit_task_default(
     doc: &toml::Table,
     back: &toml::Table,
@@ -1356,26 +1452,35 @@ impl ExperimentConfig {
             }
             TaskConfig::Chain {
                 length,
+                aliased,
                 goal_reward,
+                fixed_policy,
+                aliased_pairs,
                 ..
             } => {
-                if length < MIN_CHAIN_LENGTH {
-                    return Err(field(
-                        "task.length",
-                        length,
-                        &format!(
-                            "must be in {MIN_CHAIN_LENGTH}..=255 (the aliasing merges s2 and s5)"
-                        ),
-                    ));
-                }
+                check_chain_aliasing(length, aliased, aliased_pairs)?;
                 if !reward_ok(goal_reward) {
                     return Err(field("task.goal_reward", num(goal_reward), &reward_range));
                 }
-                if !matches!(self.learner, LearnerConfig::PlainQ(_)) {
+                if matches!(self.learner, LearnerConfig::Random) {
                     return Err(field(
                         "learner.kind",
                         format!("{:?}", self.learner.kind()),
-                        "the chain experiments use kind = \"plain-q\"",
+                        "a chain experiment records action values (chain.csv), which the random \
+                         agent has none of; use \"plain-q\", \"lion\", \
+                         \"variance-subtraction\", \"sarsa-lambda\", \"windowed-q\", \
+                         \"full-state-q\" or \"usm\"",
+                    ));
+                }
+                if fixed_policy && !matches!(self.learner, LearnerConfig::PlainQ(_)) {
+                    return Err(field(
+                        "task.fixed_policy",
+                        fixed_policy,
+                        &format!(
+                            "only kind = \"plain-q\" can hold its policy at a_r (Figure 6b); \
+                             with kind = {:?} set fixed_policy = false",
+                            self.learner.kind()
+                        ),
                     ));
                 }
             }
@@ -1461,6 +1566,78 @@ impl ExperimentConfig {
         }
         Ok(())
     }
+}
+
+/// Checks which chain states are aliased: exactly one of `task.aliased` and
+/// `task.aliased_pairs`; with `aliased`, the length the paper's pair needs; with `aliased_pairs`,
+/// every pair `[a, b]` with a < b < length and no state in two pairs.
+fn check_chain_aliasing(
+    length: u8,
+    aliased: Option<bool>,
+    pairs: Option<AliasedPairs>,
+) -> Result<(), ConfigError> {
+    let pairs = match (aliased, pairs) {
+        (Some(_), Some(p)) => {
+            return Err(field(
+                "task.aliased_pairs",
+                format!("{:?}", p.as_slice()),
+                "give either task.aliased or task.aliased_pairs, not both (aliased = true is \
+                 aliased_pairs = [[2, 5]], aliased = false is aliased_pairs = [])",
+            ))
+        }
+        (None, None) => {
+            return Err(field(
+                "task.aliased",
+                "(missing)",
+                "a chain task needs task.aliased = true or false, or task.aliased_pairs = \
+                 [[a, b], ...]",
+            ))
+        }
+        (Some(_), None) => {
+            if length < MIN_CHAIN_LENGTH {
+                return Err(field(
+                    "task.length",
+                    length,
+                    &format!("must be in {MIN_CHAIN_LENGTH}..=255 (the aliasing merges s2 and s5)"),
+                ));
+            }
+            return Ok(());
+        }
+        (None, Some(p)) => p,
+    };
+    if length == 0 {
+        return Err(field("task.length", length, "must be in 1..=255"));
+    }
+    let mut first_pair: Vec<Option<usize>> = vec![None; length as usize];
+    for (i, &(a, b)) in pairs.as_slice().iter().enumerate() {
+        let name = format!("task.aliased_pairs[{i}]");
+        let shown = format!("[{a}, {b}]");
+        if a >= b || b >= length {
+            return Err(field(
+                &name,
+                shown,
+                &format!(
+                    "must be [a, b] with a < b < length = {length}: two non-goal states \
+                     s0..s{}, the smaller first (s_b is seen as s_a)",
+                    length - 1
+                ),
+            ));
+        }
+        for state in [a, b] {
+            if let Some(j) = first_pair[state as usize] {
+                return Err(field(
+                    &name,
+                    shown,
+                    &format!(
+                        "s{state} is already in task.aliased_pairs[{j}]; a state may be in one \
+                         pair only"
+                    ),
+                ));
+            }
+            first_pair[state as usize] = Some(i);
+        }
+    }
+    Ok(())
 }
 
 impl ExperimentConfig {

@@ -13,7 +13,7 @@ pub use crate::labels::{has_labels, DecisionLabels, MAX_LABELLED_BLOCKS};
 use crate::records::{EvaluationRecord, TrialRecord};
 use crate::shaping::RewardRule;
 use deictic_blocks::{BlocksTask, DifficultyClass, Scene};
-use deictic_learners::table::StateHasher;
+use deictic_learners::table::{max_of, StateHasher};
 use deictic_learners::{
     Learner, Lion, ParamError, QLearner, QTable, RandomAgent, SarsaLambda, TrialLimits, TrialMode,
     TrialReport, UtileSuffixMemory, VarianceSubtraction, WindowedQ,
@@ -22,7 +22,7 @@ use deictic_mdp::{Chain, ChainState};
 use deictic_perception::plan::without_inert_outliers;
 use deictic_perception::{
     green_task_plan, AliasedChain, Embodied, Environment, Feedback, Figure3, Figure3Config,
-    InternalAction, InternalState,
+    InternalAction, InternalState, RevealingChain, SensoryMotor,
 };
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -173,6 +173,19 @@ impl Learner for AnyLearner {
             AnyLearner::WindowedQ(l) => l.table(),
             AnyLearner::FullStateQ(l) => l.table(),
             AnyLearner::Usm(l) => l.table(),
+        }
+    }
+
+    fn values_after(&self, history: &[u32]) -> Option<Vec<f64>> {
+        match self {
+            AnyLearner::Lion(l) => l.values_after(history),
+            AnyLearner::PlainQ(l) => l.values_after(history),
+            AnyLearner::Variance(l) => l.values_after(history),
+            AnyLearner::Random(l) => l.values_after(history),
+            AnyLearner::SarsaLambda(l) => l.values_after(history),
+            AnyLearner::WindowedQ(l) => l.values_after(history),
+            AnyLearner::FullStateQ(l) => l.values_after(history),
+            AnyLearner::Usm(l) => l.values_after(history),
         }
     }
 }
@@ -789,6 +802,12 @@ pub fn run_chain_run(
 
 /// [`run_chain_run`] that checks `stop` before each trial and gives up (`Ok(None)`) once it is
 /// set.
+///
+/// Every learner kind but the random agent runs (the config refuses it): on the chain seen
+/// through [`RevealingChain`] (the config's aliased pairs, and the look action with `reveal`),
+/// with 2 overt actions and 0 or 1 perceptual ones. The full-state baseline sees the chain with
+/// no pair merged. After each trial the record reads the learner's values along the optimal
+/// trajectory ([`ChainTrajectory`], docs/model.md section 8b).
 pub fn run_chain_run_until(
     config: &Experiment,
     run: u32,
@@ -797,52 +816,43 @@ pub fn run_chain_run_until(
 ) -> Result<Option<Vec<ChainRecord>>, WrongTask> {
     let TaskConfig::Chain {
         length,
-        aliased,
         goal_reward,
         fixed_policy,
+        ..
     } = config.task
     else {
         return Err(WrongTask::new("run_chain_run", "chain", &config.task));
-    };
-    let LearnerConfig::PlainQ(params) = config.learner else {
-        unreachable!("ExperimentConfig::check gives a chain task only plain Q");
     };
     let limits = TrialLimits {
         n_quit: config.n_quit,
         max_actions: config.max_actions,
     };
     let mut rng = run_rng(config.seed, run);
-    let chain = Chain::new(length, goal_reward);
-    let perception = if aliased {
-        AliasedChain::merging(length, &[(2, 5)])
-    } else {
-        AliasedChain::identity(length)
-    };
-    let mut env = Embodied::new(chain, perception.clone(), ChainState(0));
-    let mut learner = QLearner::new(params, 2, 0).expect("checked");
+    let perception = chain_perception(config).expect("a chain task");
+    let mut env = Embodied::new(
+        Chain::new(length, goal_reward),
+        perception.clone(),
+        ChainState(0),
+    );
+    let n_perceptual = perception.n_perceptual();
+    let mut learner = AnyLearner::new(&config.learner, 2, n_perceptual)
+        .expect("an Experiment's learner parameters are checked");
     if fixed_policy {
-        learner = learner.with_fixed_action(InternalAction(1));
+        let AnyLearner::PlainQ(q) = learner else {
+            unreachable!("ExperimentConfig::check holds only plain Q's policy fixed");
+        };
+        learner = AnyLearner::PlainQ(q.with_fixed_action(InternalAction(1)));
     }
+    let trajectory = ChainTrajectory::new(&perception, length);
     let mut report = TrialReport::default();
     let mut out = Vec::with_capacity(config.trials as usize);
-    let internal: Vec<InternalState> = (0..length)
-        .map(|k| {
-            use deictic_perception::SensoryMotor;
-            perception.perceive(&ChainState(k), &())
-        })
-        .collect();
     for trial in 0..config.trials {
         if stop.load(Ordering::Relaxed) {
             return Ok(None);
         }
         env.reset(&mut rng);
         learner.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
-        let values = internal.iter().map(|&s| learner.state_value(s)).collect();
-        let t = learner.table().expect("plain Q has a table");
-        let greedy = internal
-            .iter()
-            .map(|&s| (t.get(s, InternalAction(1)) >= t.get(s, InternalAction(0))) as u8)
-            .collect();
+        let (values, greedy) = trajectory.read(&learner, fixed_policy);
         out.push(ChainRecord {
             run,
             trial,
@@ -853,6 +863,90 @@ pub fn run_chain_run_until(
         progress.fetch_add(1, Ordering::Relaxed);
     }
     Ok(Some(out))
+}
+
+/// The sensory-motor system of a chain experiment: the chain seen through its aliased pairs
+/// (none for the full-state baseline, which sees the world state), with the look action when
+/// `reveal`; `None` for a blocks task.
+pub fn chain_perception(config: &Experiment) -> Option<RevealingChain> {
+    let TaskConfig::Chain { length, reveal, .. } = config.task else {
+        return None;
+    };
+    let pairs = config.task.chain_pairs()?;
+    let aliased = if matches!(config.learner, LearnerConfig::FullStateQ(_)) {
+        AliasedChain::identity(length)
+    } else {
+        AliasedChain::merging(length, &pairs)
+    };
+    Some(RevealingChain::new(aliased, reveal))
+}
+
+/// The histories a chain record reads the learner at (docs/model.md section 8b): the trial that
+/// starts in s0 and takes a_r in every state, looking once in each state before it when the
+/// perception has the look action. For each trajectory step t = 0..length−1 it holds one history
+/// per view of s_t: the one ending in the aliased view `x_t` and, with look, the one ending in
+/// the revealed view `y_t` after it. Histories are `[x_0, a_0, x_1, …]` as in
+/// [`Learner::values_after`].
+#[derive(Clone, Debug)]
+pub struct ChainTrajectory {
+    /// Per trajectory step, the histories of its views.
+    views: Vec<Vec<Vec<u32>>>,
+}
+
+impl ChainTrajectory {
+    /// The trajectory of a chain of `length` non-goal states seen through `perception`.
+    pub fn new(perception: &RevealingChain, length: u8) -> Self {
+        let right = 1;
+        let mut prefix: Vec<u32> = Vec::new();
+        let mut views = Vec::with_capacity(length as usize);
+        for k in 0..length {
+            let state = ChainState(k);
+            let seen = perception.views(&state);
+            prefix.push(seen[0].0);
+            let mut of_step = vec![prefix.clone()];
+            if let (Some(look), Some(revealed)) = (perception.look(), seen.get(1)) {
+                prefix.extend([look.0 as u32, revealed.0]);
+                of_step.push(prefix.clone());
+            }
+            views.push(of_step);
+            prefix.push(right);
+        }
+        Self { views }
+    }
+
+    /// The histories of step `t`'s views (aliased first).
+    pub fn views(&self, t: usize) -> &[Vec<u32>] {
+        &self.views[t]
+    }
+
+    /// The record's `values` and `greedy` columns for `learner`: at each step t, the largest
+    /// value of a view of s_t, a view's value being the largest action value over the overt
+    /// actions (Q(·, a_r) when the policy is held at a_r); and the greedy action, a_r (1) if the
+    /// largest Q(·, a_r) over the views is at least the largest Q(·, a_l), else a_l (0). With one
+    /// view (no look) these are plain Q's V(x) and greedy action of the paper's chain. A learner
+    /// with no action values gets NaN and 0 (the config refuses the one such learner).
+    pub fn read<L: Learner>(&self, learner: &L, fixed_policy: bool) -> (Vec<f64>, Vec<u8>) {
+        let mut values = Vec::with_capacity(self.views.len());
+        let mut greedy = Vec::with_capacity(self.views.len());
+        for of_step in &self.views {
+            let mut best = f64::NEG_INFINITY;
+            let (mut left, mut right) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+            let mut any = false;
+            for history in of_step {
+                let Some(q) = learner.values_after(history) else {
+                    continue;
+                };
+                any = true;
+                let v = if fixed_policy { q[1] } else { max_of(&q[..2]) };
+                best = max_of(&[best, v]);
+                left = max_of(&[left, q[0]]);
+                right = max_of(&[right, q[1]]);
+            }
+            values.push(if any { best } else { f64::NAN });
+            greedy.push((any && right >= left) as u8);
+        }
+        (values, greedy)
+    }
 }
 
 /// Runs the given runs of a chain experiment on `threads` threads; records in run order.

@@ -767,7 +767,7 @@ fn blocks_task() -> impl Strategy<Value = TaskConfig> {
         )
 }
 
-/// A chain of 6 to 12 states, aliased or not, under plain Q (the only learner of a chain).
+/// A chain of 6 to 12 states, aliased or not, with the look action or not, under plain Q.
 fn chain_task() -> impl Strategy<Value = (TaskConfig, LearnerConfig)> {
     (
         6u8..=12,
@@ -775,13 +775,16 @@ fn chain_task() -> impl Strategy<Value = (TaskConfig, LearnerConfig)> {
         log_uniform(1e-6, MAX_GOAL_REWARD),
         any::<bool>(),
         plain_q(),
+        any::<bool>(),
     )
-        .prop_map(|(length, aliased, goal_reward, fixed_policy, q)| {
+        .prop_map(|(length, aliased, goal_reward, fixed_policy, q, reveal)| {
             let task = TaskConfig::Chain {
                 length,
-                aliased,
+                aliased: Some(aliased),
                 goal_reward,
                 fixed_policy,
+                aliased_pairs: None,
+                reveal,
             };
             (task, LearnerConfig::PlainQ(q))
         })

@@ -52,7 +52,7 @@ pub use usm::UtileSuffixMemory;
 pub use variance::VarianceSubtraction;
 pub use windowed::WindowedQ;
 
-use deictic_perception::Environment;
+use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
 
 /// Whether a trial learns (the paper's trials) or is a greedy evaluation trial (our option beside
@@ -83,6 +83,26 @@ pub trait Learner {
 
     /// The learner's action-value table, if it has one.
     fn table(&self) -> Option<&QTable>;
+
+    /// The learner's action values, one per internal action, after a history played from a
+    /// trial's start, read without learning: what the chain records report along the optimal
+    /// trajectory (docs/model.md section 8b). `history` is `[x_0, a_0, x_1, …, a_{t−1}, x_t]`,
+    /// oldest first: internal states and the internal actions between them, as their indices.
+    /// `None` if the learner has no action values (the random agent) or `history` is empty.
+    ///
+    /// The default reads the row of `x_t` in [`Learner::table`] (a state never updated reads as
+    /// the initial value), right for every learner whose table is keyed by internal state. The
+    /// learners with memory override it: windowed Q reads the window the history ends in, USM the
+    /// leaf its suffix reaches.
+    fn values_after(&self, history: &[u32]) -> Option<Vec<f64>> {
+        let table = self.table()?;
+        let x = InternalState(*history.last()?);
+        Some(
+            (0..table.n_actions())
+                .map(|a| table.get(x, InternalAction(a as u8)))
+                .collect(),
+        )
+    }
 }
 
 /// The code blocks of this crate's README.md, compiled and run as doctests so that they stay true.

@@ -819,6 +819,21 @@ impl Learner for UtileSuffixMemory {
     fn table(&self) -> Option<&QTable> {
         None
     }
+
+    /// The values of the leaf the history's suffix reaches ([`UtileSuffixMemory::leaf_of`] of the
+    /// history read newest first); a history with no leaf yet reads as the initial values, as in
+    /// a greedy trial.
+    fn values_after(&self, history: &[u32]) -> Option<Vec<f64>> {
+        if history.is_empty() {
+            return None;
+        }
+        let newest_first: Vec<u32> = history.iter().rev().copied().collect();
+        let values = self
+            .leaf_of(&newest_first)
+            .and_then(|leaf| self.values(leaf))
+            .unwrap_or(&self.initial);
+        Some(values.to_vec())
+    }
 }
 
 #[cfg(test)]

@@ -226,6 +226,23 @@ impl Learner for WindowedQ {
     fn table(&self) -> Option<&QTable> {
         Some(&self.table)
     }
+
+    /// The row of the window the history ends in (its last 2k − 1 elements, padded with [`PAD`]
+    /// before the trial's start); a window never interned reads as the initial value.
+    fn values_after(&self, history: &[u32]) -> Option<Vec<f64>> {
+        if history.is_empty() {
+            return None;
+        }
+        let n = 2 * self.params.window as usize - 1;
+        let mut key = vec![PAD; n.saturating_sub(history.len())];
+        key.extend_from_slice(&history[history.len().saturating_sub(n)..]);
+        let id = self.id_of(&key).unwrap_or(UNSEEN);
+        Some(
+            (0..self.n_actions)
+                .map(|a| self.table.get(id, InternalAction(a as u8)))
+                .collect(),
+        )
+    }
 }
 
 #[cfg(test)]

@@ -208,7 +208,12 @@ impl SensoryMotor<ChainState> for RevealingChain {
         }
     }
 
-    fn configure(&self, _state: &ChainState, action: InternalAction, _config: &ChainView) -> ChainView {
+    fn configure(
+        &self,
+        _state: &ChainState,
+        action: InternalAction,
+        _config: &ChainView,
+    ) -> ChainView {
         if self.reveal && action.0 == 2 {
             ChainView::Revealed
         } else {
@@ -273,7 +278,13 @@ mod tests {
                 assert_eq!(sm.motor(look, &c), ChainAction::Stay);
             }
             assert_eq!(sm.perceive(&s, &ChainView::Revealed).0, 256 + k as u32);
-            assert_eq!(sm.views(&s), [InternalState(aliased[k as usize]), InternalState(256 + k as u32)]);
+            assert_eq!(
+                sm.views(&s),
+                [
+                    InternalState(aliased[k as usize]),
+                    InternalState(256 + k as u32)
+                ]
+            );
         }
         assert_eq!((sm.n_overt(), sm.n_perceptual()), (2, 1));
         assert_eq!(sm.action_name(InternalAction(2)), "look");
@@ -288,7 +299,10 @@ mod tests {
         for k in 0..=9u8 {
             let s = ChainState(k);
             assert_eq!(sm.configurations(&s), [ChainView::Aliased]);
-            assert_eq!(sm.perceive(&s, &ChainView::Aliased), inner.perceive(&s, &()));
+            assert_eq!(
+                sm.perceive(&s, &ChainView::Aliased),
+                inner.perceive(&s, &())
+            );
         }
     }
 }

@@ -356,7 +356,11 @@ mod tests {
         let a = analyze(&chain, &plain, 0.8).unwrap();
         assert_eq!(a.internal.len(), 10);
         assert_eq!(a.n_consistent_states(), 8);
-        let lost: Vec<ChainState> = a.unrepresentable().iter().map(|&i| a.world_states[i]).collect();
+        let lost: Vec<ChainState> = a
+            .unrepresentable()
+            .iter()
+            .map(|&i| a.world_states[i])
+            .collect();
         assert_eq!(lost, [2, 5, 7, 10].map(ChainState));
         // Q*(s5, a_r) = 5000·0.8^6 and Q*(s2, a_r) = 5000·0.8^9, so s'2,5's a_r is inconsistent.
         let right = &a.internal_state(InternalState(2)).unwrap().decisions[1];

@@ -1,16 +1,17 @@
 //! The conformance checker (`deictic_perception::check_embodied`, Gymnasium's `check_env` for
 //! this toolkit) run on every shipped world and sensory-motor system: the blocks world with the
 //! Figure 3 system under each choice of `Figure3Config` and each pile generator, and the chain
-//! with its aliased perception, with and without the look action of `RevealingChain`. Deliberately broken systems show that each check can fail, and
-//! fails with the error that names the problem rather than a panic.
+//! with its aliased perception, with and without the look action of `RevealingChain`.
+//! Deliberately broken systems show that each check can fail, and fails with the error that
+//! names the problem rather than a panic.
 
 use deictic_blocks::{BlockId, BlocksTask, Object, PhysicalAction, PileGenerator, Scene};
 use deictic_mdp::{Chain, ChainAction, ChainState, World};
 use deictic_perception::{
     check_embodied, Ablation, AliasedChain, Bindings, CheckOptions, ColorChoice, ConformanceError,
-    ConformanceReport, Embodied, RevealingChain, Environment, Figure3, Figure3Action, Figure3Config, HeightAspect,
-    InternalAction, InternalState, RelationalRule, ScanOrder, SensoryMotor, StackReference,
-    StartBindings, TableAspects,
+    ConformanceReport, Embodied, Environment, Figure3, Figure3Action, Figure3Config, HeightAspect,
+    InternalAction, InternalState, RelationalRule, RevealingChain, ScanOrder, SensoryMotor,
+    StackReference, StartBindings, TableAspects,
 };
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;

@@ -51,7 +51,7 @@ fn c3_the_free_policy_at_s3_is_unstable() {
     // On the transparent chain the same learner never turns away at s3.
     let mut transparent = c.clone();
     if let deictic_experiments::config::TaskConfig::Chain { aliased, .. } = &mut transparent.task {
-        *aliased = false;
+        *aliased = Some(false);
     }
     let recs = run_chain(
         &checked(&transparent),
