@@ -502,6 +502,36 @@ pub mod names {
     pub const FULL_STATE_Q: &str = "full-state-q";
     /// Beyond the paper: Utile Suffix Memory (McCallum 1995).
     pub const USM: &str = "usm";
+    /// Beyond the paper: plain Q on the 12-state chain with s2~s5 and s7~s10 aliased, no look.
+    pub const CHAIN_LONG_Q: &str = "chain-long-q";
+    /// Beyond the paper: plain Q on the long chain with the look action that reveals the state.
+    pub const CHAIN_LONG_Q_REVEAL: &str = "chain-long-q-reveal";
+    /// Beyond the paper: the lion on the long chain with the look action.
+    pub const CHAIN_LONG_LION: &str = "chain-long-lion";
+    /// Beyond the paper: the lion on the long chain without the look action (one view per state).
+    pub const CHAIN_LONG_LION_NO_REVEAL: &str = "chain-long-lion-no-reveal";
+    /// Beyond the paper: variance subtraction on the long chain with the look action.
+    pub const CHAIN_LONG_VARIANCE: &str = "chain-long-variance";
+    /// Beyond the paper: Sarsa(λ) on the long chain with the look action.
+    pub const CHAIN_LONG_SARSA: &str = "chain-long-sarsa";
+    /// Beyond the paper: windowed Q (k = 2) on the long chain with the look action.
+    pub const CHAIN_LONG_WINDOWED: &str = "chain-long-windowed";
+    /// Beyond the paper: USM on the long chain with the look action.
+    pub const CHAIN_LONG_USM: &str = "chain-long-usm";
+    /// Beyond the paper: plain Q on the long chain's world state (no aliasing), with the look.
+    pub const CHAIN_LONG_FULL_STATE: &str = "chain-long-full-state";
+    /// The long-chain experiments, in table order (`cargo xtask chain-long`, docs/beyond.md).
+    pub const CHAIN_LONG: [&str; 9] = [
+        CHAIN_LONG_Q,
+        CHAIN_LONG_Q_REVEAL,
+        CHAIN_LONG_LION_NO_REVEAL,
+        CHAIN_LONG_LION,
+        CHAIN_LONG_VARIANCE,
+        CHAIN_LONG_SARSA,
+        CHAIN_LONG_WINDOWED,
+        CHAIN_LONG_USM,
+        CHAIN_LONG_FULL_STATE,
+    ];
 }
 
 /// Every named experiment (README, "The CLI"), in report order.
@@ -627,6 +657,7 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
     out.extend(noise_experiments());
     out.extend(cycle_experiments());
     out.extend(learner_experiments());
+    out.extend(chain_long_experiments());
     for c in &mut out {
         debug_assert!(c.validate().is_ok(), "{} is valid", c.name);
     }
@@ -708,6 +739,130 @@ fn learner_experiments() -> Vec<ExperimentConfig> {
                 p: plain.p,
                 ..UsmParams::default()
             }),
+        ),
+    ]
+}
+
+/// The long chain of the `chain-long-*` experiments (docs/model.md section 8b): 12 non-goal
+/// states, s2~s5 and s7~s10 aliased, reward 5000, the policy free; with or without the look.
+pub fn long_chain(reveal: bool) -> TaskConfig {
+    TaskConfig::Chain {
+        length: 12,
+        aliased: None,
+        goal_reward: 5000.0,
+        fixed_policy: false,
+        aliased_pairs: Some(
+            AliasedPairs::new(&[(2, 5), (7, 10)]).expect("two pairs fit"),
+        ),
+        reveal,
+    }
+}
+
+/// The `chain-long-*` experiments (beyond the paper; docs/beyond.md, "The long chain"): every
+/// learner on [`long_chain`], 200 runs × 2000 trials at seed 1991, `n_quit` = 100 overt actions,
+/// `max_actions` = 500 (room for the looks). The chain's plain Q values (α = 0.1, γ = 0.8,
+/// p = 0.99) are every learner's; the lion and variance subtraction add α' = 0.05, p' = 0.99
+/// and a perceptual cycle of one action (one look shows all there is to see), and the lion is
+/// otherwise the calibrated one.
+fn chain_long_experiments() -> Vec<ExperimentConfig> {
+    let q = PlainQParams {
+        alpha: 0.1,
+        gamma: 0.8,
+        p: 0.99,
+        ..PlainQParams::default()
+    };
+    let lion = LionParams {
+        alpha: q.alpha,
+        gamma: q.gamma,
+        p: q.p,
+        p_prime: 0.99,
+        cycle_length: 1,
+        ..calibrated_lion()
+    };
+    let experiment = |name: &str, description: &str, reveal: bool, learner| ExperimentConfig {
+        trials: 2000,
+        n_quit: 100,
+        max_actions: 500,
+        ..base(name, description, long_chain(reveal), learner)
+    };
+    vec![
+        experiment(
+            names::CHAIN_LONG_Q,
+            "Beyond the paper: plain Q on a 12-state chain with s2~s5 and s7~s10 aliased, no look",
+            false,
+            LearnerConfig::PlainQ(q),
+        ),
+        experiment(
+            names::CHAIN_LONG_Q_REVEAL,
+            "Beyond the paper: plain Q on the long chain with a look that reveals the state",
+            true,
+            LearnerConfig::PlainQ(q),
+        ),
+        experiment(
+            names::CHAIN_LONG_LION_NO_REVEAL,
+            "Beyond the paper: the lion on the long chain without the look (one view per state)",
+            false,
+            LearnerConfig::Lion(lion),
+        ),
+        experiment(
+            names::CHAIN_LONG_LION,
+            "Beyond the paper: the lion on the long chain with a look that reveals the state",
+            true,
+            LearnerConfig::Lion(lion),
+        ),
+        experiment(
+            names::CHAIN_LONG_VARIANCE,
+            "Beyond the paper: variance subtraction on the long chain with the look",
+            true,
+            LearnerConfig::VarianceSubtraction(VarianceParams {
+                alpha: q.alpha,
+                alpha_prime: lion.alpha_prime,
+                gamma: q.gamma,
+                p: q.p,
+                p_prime: lion.p_prime,
+                cycle_length: 1,
+                ..VarianceParams::default()
+            }),
+        ),
+        experiment(
+            names::CHAIN_LONG_SARSA,
+            "Beyond the paper: Sarsa(lambda), lambda 0.9, on the long chain with the look",
+            true,
+            LearnerConfig::SarsaLambda(SarsaLambdaParams {
+                alpha: q.alpha,
+                gamma: q.gamma,
+                p: q.p,
+                lambda: 0.9,
+                ..SarsaLambdaParams::default()
+            }),
+        ),
+        experiment(
+            names::CHAIN_LONG_WINDOWED,
+            "Beyond the paper: windowed Q (k = 2) on the long chain with the look",
+            true,
+            LearnerConfig::WindowedQ(WindowedQParams {
+                alpha: q.alpha,
+                gamma: q.gamma,
+                p: q.p,
+                window: 2,
+                ..WindowedQParams::default()
+            }),
+        ),
+        experiment(
+            names::CHAIN_LONG_USM,
+            "Beyond the paper: Utile Suffix Memory on the long chain with the look",
+            true,
+            LearnerConfig::Usm(UsmParams {
+                gamma: q.gamma,
+                p: q.p,
+                ..UsmParams::default()
+            }),
+        ),
+        experiment(
+            names::CHAIN_LONG_FULL_STATE,
+            "Beyond the paper: plain Q on the long chain's world state (no aliasing), with the look",
+            true,
+            LearnerConfig::FullStateQ(q),
         ),
     ]
 }
