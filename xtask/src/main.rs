@@ -31,6 +31,12 @@ const TASKS: &[(&str, &str)] = &[
          (docs/compare.md)",
     ),
     (
+        "chain-long [--quick] [--out DIR] [--threads T] [--force]",
+        "beyond the paper: every learner on a 12-state chain with two aliased pairs, with and \
+         without a look that reveals the state, at three master seeds (the others into \
+         DIR/seed-S/NAME), then the table of docs/beyond.md (\"The long chain\")",
+    ),
+    (
         "calibrate [--runs N] [--trials N] [--out DIR]",
         "the calibration study of the lion's open readings (docs/reproduction.md)",
     ),
@@ -453,6 +459,64 @@ fn compare(args: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// The experiments of `cargo xtask chain-long` (docs/beyond.md, "The long chain"), in table
+/// order: `deictic_experiments::config::names::CHAIN_LONG`, named here too because xtask calls
+/// the binary and does not link the crates.
+const CHAIN_LONG: &[&str] = &[
+    "chain-long-q",
+    "chain-long-q-reveal",
+    "chain-long-lion-no-reveal",
+    "chain-long-lion",
+    "chain-long-variance",
+    "chain-long-sarsa",
+    "chain-long-windowed",
+    "chain-long-usm",
+    "chain-long-full-state",
+];
+
+/// Every run of `cargo xtask chain-long`: each [`CHAIN_LONG`] experiment at its own seed, then at
+/// each of the [`EXTRA_SEEDS`] (into `DIR/seed-S/NAME`).
+fn chain_long_jobs() -> Vec<Job> {
+    let own = CHAIN_LONG.iter().map(|&name| Job { name, seed: None });
+    let seeded = EXTRA_SEEDS.iter().flat_map(|&s| {
+        CHAIN_LONG.iter().map(move |&name| Job {
+            name,
+            seed: Some(s),
+        })
+    });
+    own.chain(seeded).collect()
+}
+
+/// `chain-long`: every [`CHAIN_LONG`] experiment at three master seeds (see
+/// [`chain_long_jobs`]), then the table of `deictic-report`'s example `chain_long` on DIR.
+fn chain_long(args: &[String]) -> Result<()> {
+    let start = std::time::Instant::now();
+    let runs = Runs::parse(args, "chain-long")?;
+    let jobs = chain_long_jobs();
+    runs.all(&jobs)?;
+    let mut table = cargo();
+    table.args([
+        "run",
+        "--release",
+        "-q",
+        "-p",
+        "deictic-report",
+        "--example",
+        "chain_long",
+        "--",
+    ]);
+    table.arg(&runs.out);
+    run(table)?;
+    println!(
+        "the long chain: {} experiments at {} master seeds in {:.0} s (docs/beyond.md, \"The long \
+         chain\")",
+        CHAIN_LONG.len(),
+        EXTRA_SEEDS.len() + 1,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
 /// `reproduce-figures`: each experiment into `DIR/NAME`, then those of claims C4–C10 at the
 /// other master seeds into `DIR/seed-S/NAME` (see [`jobs`]), then `deictic report DIR`. Without `--force`, `deictic run` resumes
 /// an experiment whose runs are partly saved and leaves a complete one alone, so an interrupted
@@ -524,6 +588,7 @@ fn task() -> Result<()> {
         Some("reproduce-figures") => reproduce(&args[1..]),
         Some("beyond") => beyond(&args[1..]),
         Some("compare") => compare(&args[1..]),
+        Some("chain-long") => chain_long(&args[1..]),
         Some("calibrate-figure3") => calibrate::figure3(&args[1..]),
         Some("check") => check(),
         Some("slurm-test") => slurm_test(&args[1..]),
@@ -554,8 +619,22 @@ mod tests {
     use std::path::PathBuf;
 
     use super::{
-        compare_jobs, jobs, top_level_number, COMPARE, EXPERIMENTS, EXTRA_SEEDS, SEEDED_EXPERIMENTS,
+        chain_long_jobs, compare_jobs, jobs, top_level_number, CHAIN_LONG, COMPARE, EXPERIMENTS,
+        EXTRA_SEEDS, SEEDED_EXPERIMENTS,
     };
+
+    #[test]
+    fn chain_long_runs_its_experiments_at_three_seeds_and_none_is_in_the_reproduction() {
+        let jobs = chain_long_jobs();
+        assert_eq!(jobs.len(), CHAIN_LONG.len() * (EXTRA_SEEDS.len() + 1));
+        let out = std::path::Path::new("results");
+        for (job, name) in jobs.iter().zip(CHAIN_LONG) {
+            assert_eq!(job.folder(out), out.join(name));
+        }
+        assert!(CHAIN_LONG
+            .iter()
+            .all(|n| !EXPERIMENTS.contains(n) && !COMPARE.contains(n)));
+    }
 
     #[test]
     fn compare_runs_every_learner_at_three_seeds_into_the_reproductions_folders() {

@@ -751,9 +751,7 @@ pub fn long_chain(reveal: bool) -> TaskConfig {
         aliased: None,
         goal_reward: 5000.0,
         fixed_policy: false,
-        aliased_pairs: Some(
-            AliasedPairs::new(&[(2, 5), (7, 10)]).expect("two pairs fit"),
-        ),
+        aliased_pairs: Some(AliasedPairs::new(&[(2, 5), (7, 10)]).expect("two pairs fit")),
         reveal,
     }
 }
