@@ -1,15 +1,21 @@
-//! `deictic consistency TASK`: the exact analysis of Section 3 run on the chain or on the blocks
-//! task (with the default Figure 3 system or the task of any experiment config), printed as text,
+//! `deictic consistency TASK`: the exact analysis of Section 3 run on the chain (the paper's, or
+//! the chain task of any experiment config) or on the blocks task (with the default Figure 3
+//! system or the task of any experiment config), printed as text,
 //! as CSV (one row per internal state) or as one summary row (`BlocksScreen`, what
 //! `cargo xtask identify` tabulates).
 
 use deictic_blocks::{DifficultyClass, Object};
+use deictic_experiments::config::ExperimentConfig;
 pub use deictic_experiments::consistency::{analysable, MAX_BLOCKS};
-use deictic_experiments::consistency::{blocks_analysis, describe_choices, screen, BlocksScreen};
-use deictic_mdp::Chain;
+use deictic_experiments::consistency::{
+    blocks_analysis, chain_config_analysis, describe_choices, screen, AnalysisError, BlocksScreen,
+};
+use deictic_mdp::{Chain, ChainState};
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
 use deictic_perception::marked::MarkedScene;
-use deictic_perception::{AliasedChain, Figure3, Figure3Config, InternalAction, SensoryMotor};
+use deictic_perception::{
+    AliasedChain, Figure3, Figure3Config, InternalAction, RevealingChain, SensoryMotor,
+};
 use std::fmt::Write;
 
 /// Output format of `deictic consistency --format`.
@@ -68,25 +74,65 @@ fn summary<S>(a: &ConsistencyAnalysis<S>) -> String {
 
 /// The chain of Figure 5 through the aliased perception (`aliased = false`: transparent).
 pub fn chain(format: Format, aliased: bool) -> String {
-    let perception = if aliased {
-        AliasedChain::paper()
-    } else {
-        AliasedChain::identity(7)
-    };
+    let perception = RevealingChain::new(
+        if aliased {
+            AliasedChain::paper()
+        } else {
+            AliasedChain::identity(7)
+        },
+        false,
+    );
     let a = analyze(&Chain::paper(), &perception, 0.8).expect("the chain solves");
+    let description = format!(
+        "task: chain of Figure 5, {} perception, gamma 0.8\n",
+        if aliased {
+            "aliased (s2 and s5 seen as s'2,5)"
+        } else {
+            "transparent"
+        }
+    );
+    chain_text(format, &perception, &a, description)
+}
+
+/// The chain task of an experiment config (`deictic consistency chain --config`): its length,
+/// aliased pairs and look, at its learner's γ (docs/model.md section 8b).
+pub fn chain_config(format: Format, config: &ExperimentConfig) -> Result<String, AnalysisError> {
+    let (perception, gamma, a) = chain_config_analysis(config)?;
+    let pairs = config.task.chain_pairs().unwrap_or_default();
+    let pairs = if pairs.is_empty() {
+        "none".to_string()
+    } else {
+        pairs
+            .iter()
+            .map(|(x, y)| format!("s{x}~s{y}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let description = format!(
+        "task: chain of {} non-goal states ({}), aliased pairs: {pairs}, {}, gamma {gamma}\n",
+        a.world_states.len(),
+        config.name,
+        if perception.reveals() {
+            "with the look (internal state 256 + k is s_k revealed)"
+        } else {
+            "no look"
+        }
+    );
+    Ok(chain_text(format, &perception, &a, description))
+}
+
+fn chain_text(
+    format: Format,
+    perception: &RevealingChain,
+    a: &ConsistencyAnalysis<ChainState>,
+    description: String,
+) -> String {
     match format {
-        Format::Csv => csv_rows(&a, |x| perception.action_name(x)),
-        Format::Summary => summary(&a),
+        Format::Csv => csv_rows(a, |x| perception.action_name(x)),
+        Format::Summary => summary(a),
         Format::Text => {
-            let mut out = format!(
-                "task: chain of Figure 5, {} perception, gamma 0.8\n",
-                if aliased {
-                    "aliased (s2 and s5 seen as s'2,5)"
-                } else {
-                    "transparent"
-                }
-            );
-            out.push_str(&summary(&a));
+            let mut out = description;
+            out.push_str(&summary(a));
             for i in a.unrepresentable() {
                 let _ = writeln!(out, "  s{}", a.world_states[i].0);
             }

@@ -89,9 +89,10 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = consistency::Format::Text)]
         format: consistency::Format,
-        /// Analyse the task and Figure 3 choices of this experiment (a named experiment or a TOML
-        /// config with a blocks task of 1 to 6 blocks, no outliers) instead of `--blocks` with the
-        /// default choices.
+        /// Analyse the task of this experiment (a named experiment or a TOML config): for `blocks`
+        /// a blocks task of 1 to 6 blocks, no outliers, with its Figure 3 choices, instead of
+        /// `--blocks` with the default choices; for `chain` a chain task, with its length, aliased
+        /// pairs and look, at its learner's gamma, instead of the paper's chain.
         #[arg(long, conflicts_with = "blocks")]
         config: Option<String>,
         /// With `--config` and an `outliers` generator: analyse piles of n_blocks + K blocks (every
@@ -370,17 +371,27 @@ fn run(cli: Cli) -> Result<()> {
                 )
                 .into());
             }
-            if config.is_some() && task != AnalysedTask::Blocks {
+            if config.is_some() && task == AnalysedTask::ChainTransparent {
                 return Err(BadInput(format!(
-                    "--config applies to the blocks task only, not to \"{}\"",
+                    "--config applies to the tasks \"blocks\" and \"chain\", not to \"{}\"",
                     task.to_possible_value()
                         .expect("no skipped variants")
                         .get_name()
                 ))
                 .into());
             }
+            if outliers.is_some() && task != AnalysedTask::Blocks {
+                return Err(
+                    BadInput("--outliers applies to the blocks task only".to_string()).into(),
+                );
+            }
             let text = match (task, config) {
-                (AnalysedTask::Chain, _) => consistency::chain(format, true),
+                (AnalysedTask::Chain, Some(name)) => {
+                    let c = load_config(&name)?;
+                    consistency::chain_config(format, &c)
+                        .map_err(|e| BadInput(format!("cannot analyse {name:?}: {e}")))?
+                }
+                (AnalysedTask::Chain, None) => consistency::chain(format, true),
                 (AnalysedTask::ChainTransparent, _) => consistency::chain(format, false),
                 (AnalysedTask::Blocks, Some(name)) => {
                     let c = load_config(&name)?;

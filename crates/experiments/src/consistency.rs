@@ -1,14 +1,15 @@
 //! The exact consistency analysis (Section 3, `deictic_perception::consistency`) of an
 //! experiment's blocks task: [`blocks_analysis`] for a pile size and Figure 3 system (the source of
 //! the runner's decision labels, the `labelled`/`inconsistent` columns), [`config_analysis`] for
-//! any experiment config, and the numbers of the identification screen ([`BlocksScreen`]).
+//! any experiment config, and the numbers of the identification screen ([`BlocksScreen`]); and
+//! of a chain experiment's task, [`chain_config_analysis`] (docs/model.md section 8b).
 
 use crate::config::{ExperimentConfig, TaskConfig};
 use deictic_blocks::PileGenerator;
-use deictic_mdp::solve_bfs;
+use deictic_mdp::{solve_bfs, Chain, ChainState};
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
 use deictic_perception::marked::{AttentionView, MarkedBlocks, MarkedScene};
-use deictic_perception::{Figure3, Figure3Config};
+use deictic_perception::{Figure3, Figure3Config, RevealingChain};
 use std::fmt::Write;
 
 /// Largest pile the exact analysis enumerates (the state count grows quickly beyond it).
@@ -143,6 +144,9 @@ pub enum AnalysisError {
     /// The config's task is not the blocks task.
     #[error("task.kind: the exact blocks analysis needs a `blocks` task, got a chain task (use `deictic consistency chain`)")]
     NotBlocks,
+    /// The config's task is not the chain task.
+    #[error("task.kind: the exact chain analysis needs a `chain` task, got a blocks task (use `deictic consistency blocks`)")]
+    NotChain,
     /// The generator adds a random number of outlying blocks and no count was chosen.
     #[error("task.generator.kind = \"outliers\": the exact analysis needs piles of one size; choose the number of outliers with --outliers K ({min} to {max}, with n_blocks + K at most {MAX_BLOCKS})")]
     OutliersNeedCount {
@@ -171,6 +175,32 @@ pub enum AnalysisError {
         "task.generator.n_blocks: the exact analysis allows 1 to {MAX_BLOCKS} blocks in a pile, got {0}"
     )]
     TooManyBlocks(u32),
+}
+
+/// The paper's discount for the chain (Figure 6a's V*), used for a chain analysis when the
+/// learner has none.
+pub const CHAIN_GAMMA: f64 = 0.8;
+
+/// The exact analysis of a chain experiment's task (docs/model.md section 8b): its chain (length,
+/// goal reward) seen through what its learner sees ([`crate::runner::chain_perception`]: the
+/// aliased pairs, and the look with `reveal`), at the learner's γ ([`CHAIN_GAMMA`] if it has
+/// none). Returns the perception, γ and the analysis.
+pub fn chain_config_analysis(
+    config: &ExperimentConfig,
+) -> Result<(RevealingChain, f64, ConsistencyAnalysis<ChainState>), AnalysisError> {
+    let TaskConfig::Chain {
+        length,
+        goal_reward,
+        ..
+    } = config.task
+    else {
+        return Err(AnalysisError::NotChain);
+    };
+    let perception = crate::runner::chain_perception(config).ok_or(AnalysisError::NotChain)?;
+    let gamma = config.learner.gamma().unwrap_or(CHAIN_GAMMA);
+    let analysis = analyze(&Chain::new(length, goal_reward), &perception, gamma)
+        .expect("a chain with a checked gamma solves");
+    Ok((perception, gamma, analysis))
 }
 
 /// The pile size and Figure 3 choices of an experiment config whose task can be analysed exactly:

@@ -7,7 +7,7 @@
 //! the task's payoff jitter and teacher ([`crate::shaping`]) to the rewards.
 
 use crate::compiled::CompiledEnv;
-use crate::config::{Experiment, LearnerConfig, TaskConfig};
+use crate::config::{Experiment, ExperimentConfig, LearnerConfig, TaskConfig};
 use crate::full_state::{FullState, FullStateIds, SeesWorld};
 pub use crate::labels::{has_labels, DecisionLabels, MAX_LABELLED_BLOCKS};
 use crate::records::{EvaluationRecord, TrialRecord};
@@ -868,7 +868,7 @@ pub fn run_chain_run_until(
 /// The sensory-motor system of a chain experiment: the chain seen through its aliased pairs
 /// (none for the full-state baseline, which sees the world state), with the look action when
 /// `reveal`; `None` for a blocks task.
-pub fn chain_perception(config: &Experiment) -> Option<RevealingChain> {
+pub fn chain_perception(config: &ExperimentConfig) -> Option<RevealingChain> {
     let TaskConfig::Chain { length, reveal, .. } = config.task else {
         return None;
     };
