@@ -342,11 +342,89 @@ fn out_of_range_fields_of_other_learners_and_tasks_are_refused() {
         "{}{lion_learner}",
         &chain[..chain.find("[learner]").unwrap()]
     );
+    // chain-fixed holds its policy at a_r, which only plain Q can.
     config_refused(
         &d,
         "chain-with-lion",
         &chain_lion,
-        &["learner.kind = \"lion\"", "plain-q"],
+        &["task.fixed_policy = true", "plain-q", "\"lion\""],
+    );
+    let random_dumped = dump("random");
+    let random_learner = &random_dumped[random_dumped.find("[learner]").unwrap()..];
+    let chain_random = format!(
+        "{}{random_learner}",
+        &chain[..chain.find("[learner]").unwrap()]
+    );
+    config_refused(
+        &d,
+        "chain-with-random",
+        &chain_random,
+        &["learner.kind = \"random\"", "action values", "chain.csv"],
+    );
+    // Which states are aliased: exactly one of aliased and aliased_pairs, every pair in range,
+    // no state in two pairs.
+    let pairs = |list: &str| {
+        with(
+            &chain,
+            "\naliased = true\n",
+            &format!("\naliased_pairs = {list}\n"),
+        )
+    };
+    config_refused(
+        &d,
+        "chain-both-aliasings",
+        &with(
+            &chain,
+            "\naliased = true\n",
+            "\naliased = true\naliased_pairs = [[2, 5]]\n",
+        ),
+        &[
+            "task.aliased_pairs",
+            "either task.aliased or task.aliased_pairs",
+        ],
+    );
+    config_refused(
+        &d,
+        "chain-no-aliasing",
+        &with(&chain, "\naliased = true\n", "\n"),
+        &["task.aliased = (missing)", "aliased_pairs"],
+    );
+    config_refused(
+        &d,
+        "chain-pair-out-of-range",
+        &pairs("[[2, 5], [3, 7]]"),
+        &["task.aliased_pairs[1] = [3, 7]", "a < b < length = 7"],
+    );
+    config_refused(
+        &d,
+        "chain-pair-reversed",
+        &pairs("[[5, 2]]"),
+        &["task.aliased_pairs[0] = [5, 2]", "the smaller first"],
+    );
+    config_refused(
+        &d,
+        "chain-state-in-two-pairs",
+        &pairs("[[2, 5], [1, 5]]"),
+        &[
+            "task.aliased_pairs[1] = [1, 5]",
+            "s5 is already in task.aliased_pairs[0]",
+        ],
+    );
+    config_refused(
+        &d,
+        "chain-pair-not-a-pair",
+        &pairs("[[2, 5, 6]]"),
+        &["task.aliased_pairs"],
+    );
+    config_refused(
+        &d,
+        "chain-reveal-not-a-bool",
+        &with(
+            &chain,
+            "\nfixed_policy = true\n",
+            "\nfixed_policy = true\nreveal = 1\n",
+        ),
+        &["task.reveal = 1", "true or false"],
     );
     let random = dump("random");
     config_refused(
@@ -694,7 +772,18 @@ fn bad_consistency_arguments_are_refused() {
         &d,
         &["consistency", "chain", "--config", "lion"],
         2,
-        &["--config", "blocks task only", "\"chain\""],
+        &["cannot analyse \"lion\"", "needs a `chain` task"],
+    );
+    refused(
+        &d,
+        &[
+            "consistency",
+            "chain-transparent",
+            "--config",
+            "chain-fixed",
+        ],
+        2,
+        &["--config", "\"chain-transparent\""],
     );
     refused(
         &d,

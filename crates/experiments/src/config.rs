@@ -1885,6 +1885,7 @@ mod tests {
             12 + noise_experiments().len()
                 + cycle_experiments().len()
                 + learner_experiments().len()
+                + chain_long_experiments().len()
         );
         for c in all {
             c.validate().unwrap();
@@ -2172,5 +2173,107 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("unknown field") && e.contains("learner."), "{e}");
+    }
+
+    #[test]
+    fn chain_aliasing_reads_either_field_and_writes_only_what_was_given() {
+        // The paper's configs are written as before: `aliased`, no pairs, no reveal.
+        let fixed = named("chain-fixed").unwrap();
+        let text = fixed.to_toml();
+        assert!(text.contains("\naliased = true\n"), "{text}");
+        assert!(
+            !text.contains("aliased_pairs") && !text.contains("reveal"),
+            "{text}"
+        );
+        assert_eq!(fixed.task.chain_pairs(), Some(vec![(2, 5)]));
+        // aliased = true is aliased_pairs = [[2, 5]]; aliased = false is [].
+        let as_pairs = text.replace("\naliased = true\n", "\naliased_pairs = [[2, 5]]\n");
+        let c = ExperimentConfig::from_toml(&as_pairs).unwrap();
+        assert_eq!(c.task.chain_pairs(), fixed.task.chain_pairs());
+        assert!(c.to_toml().contains("\naliased_pairs = [[2, 5]]\n"));
+        let none = text.replace("\naliased = true\n", "\naliased = false\n");
+        let c = ExperimentConfig::from_toml(&none).unwrap();
+        assert_eq!(c.task.chain_pairs(), Some(vec![]));
+        // reveal = false given explicitly is read (the default), not refused as ignored.
+        let explicit = text.replace(
+            "\nfixed_policy = true\n",
+            "\nfixed_policy = true\nreveal = false\n",
+        );
+        assert_eq!(ExperimentConfig::from_toml(&explicit).unwrap(), fixed);
+        // The long chain: pairs and reveal written and read back.
+        let long = named("chain-long-lion").unwrap();
+        let text = long.to_toml();
+        assert!(
+            text.contains("\naliased_pairs = [[2, 5], [7, 10]]\nreveal = true\n"),
+            "{text}"
+        );
+        assert!(!text.contains("\naliased = "), "{text}");
+        assert_eq!(long.task.chain_pairs(), Some(vec![(2, 5), (7, 10)]));
+        assert_eq!(ExperimentConfig::from_toml(&text).unwrap(), long);
+    }
+
+    #[test]
+    fn bad_chain_aliasing_is_refused_by_field() {
+        let err = |c: ExperimentConfig| c.validate().unwrap_err().to_string();
+        let with = |aliased: Option<bool>, pairs: Option<&[(u8, u8)]>, length: u8| {
+            let mut c = named("chain-free").unwrap();
+            c.task = TaskConfig::Chain {
+                length,
+                aliased,
+                goal_reward: 5000.0,
+                fixed_policy: false,
+                aliased_pairs: pairs.map(|p| AliasedPairs::new(p).unwrap()),
+                reveal: true,
+            };
+            c
+        };
+        let e = err(with(Some(true), Some(&[(2, 5)]), 7));
+        assert!(
+            e.starts_with("task.aliased_pairs = [(2, 5)]: give either"),
+            "{e}"
+        );
+        let e = err(with(None, None, 7));
+        assert!(e.starts_with("task.aliased = (missing)"), "{e}");
+        let e = err(with(None, Some(&[(2, 5), (3, 7)]), 7));
+        assert!(
+            e.starts_with("task.aliased_pairs[1] = [3, 7]: must be [a, b] with a < b < length = 7"),
+            "{e}"
+        );
+        let e = err(with(None, Some(&[(4, 4)]), 7));
+        assert!(e.starts_with("task.aliased_pairs[0] = [4, 4]"), "{e}");
+        let e = err(with(None, Some(&[(0, 1), (2, 3), (3, 6)]), 7));
+        assert!(
+            e.starts_with("task.aliased_pairs[2] = [3, 6]: s3 is already in task.aliased_pairs[1]"),
+            "{e}"
+        );
+        let e = err(with(None, Some(&[]), 0));
+        assert!(e.starts_with("task.length = 0: must be in 1..=255"), "{e}");
+        // With `aliased` the paper's pair needs 6 states, as before; with pairs any length goes.
+        let e = err(with(Some(false), None, 5));
+        assert!(e.starts_with("task.length = 5: must be in 6..=255"), "{e}");
+        with(None, Some(&[]), 1).validate().unwrap();
+        with(None, Some(&[(0, 1), (2, 3)]), 4).validate().unwrap();
+        // More pairs than any chain can hold is refused while reading.
+        let many: Vec<(u8, u8)> = (0..128).map(|k| (k, k)).collect();
+        assert!(AliasedPairs::new(&many)
+            .unwrap_err()
+            .contains("at most 127"));
+        // Learners: every kind runs on the chain but the random agent; only plain Q holds its
+        // policy fixed.
+        let mut c = with(None, Some(&[(2, 5)]), 7);
+        c.learner = LearnerConfig::Random;
+        let e = err(c);
+        assert!(e.starts_with("learner.kind = \"random\""), "{e}");
+        let mut c = named("chain-fixed").unwrap();
+        c.learner = LearnerConfig::Lion(LionParams::default());
+        let e = err(c.clone());
+        assert!(
+            e.starts_with("task.fixed_policy = true: only kind = \"plain-q\""),
+            "{e}"
+        );
+        if let TaskConfig::Chain { fixed_policy, .. } = &mut c.task {
+            *fixed_policy = false;
+        }
+        c.validate().unwrap();
     }
 }

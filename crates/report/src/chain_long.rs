@@ -112,8 +112,13 @@ pub struct Row {
     pub all_steps: Estimate,
     /// Greedy-a_r fraction over the pooled runs.
     pub greedy_right: Estimate,
+    /// The fraction of the pooled runs whose own final steps are at most [`COPES_STEPS`]
+    /// (described, not decided on).
+    pub runs_coping: Estimate,
     /// The verdict at each seed on its own, in `seeds` order.
     pub per_seed: Vec<Verdict>,
+    /// The mean final steps at each seed on its own, in `seeds` order.
+    pub per_seed_steps: Vec<f64>,
 }
 
 impl Row {
@@ -154,6 +159,7 @@ pub fn rows(dir: &Path) -> Result<Vec<Row>, ReportError> {
         let mut pooled: Vec<RunMeasures> = Vec::new();
         let mut seeds = Vec::new();
         let mut per_seed = Vec::new();
+        let mut per_seed_steps = Vec::new();
         let mut kind = ("", false);
         for folder in folders(dir, name) {
             let manifest = read_manifest(&folder)?;
@@ -166,9 +172,9 @@ pub fn rows(dir: &Path) -> Result<Vec<Row>, ReportError> {
             };
             kind = (config.learner.kind(), reveal);
             let runs = run_measures(&read_chain(&folder, &manifest)?, config.trials);
-            per_seed.push(Verdict::of(&Estimate::of(
-                runs.iter().map(|m| m.final_steps),
-            )));
+            let own = Estimate::of(runs.iter().map(|m| m.final_steps));
+            per_seed.push(Verdict::of(&own));
+            per_seed_steps.push(own.mean);
             seeds.push(config.seed);
             pooled.extend(runs);
         }
@@ -183,7 +189,13 @@ pub fn rows(dir: &Path) -> Result<Vec<Row>, ReportError> {
             final_steps: Estimate::of(pooled.iter().map(|m| m.final_steps)),
             all_steps: Estimate::of(pooled.iter().map(|m| m.all_steps)),
             greedy_right: Estimate::of(pooled.iter().map(|m| m.greedy_right)),
+            runs_coping: Estimate::of(
+                pooled
+                    .iter()
+                    .map(|m| (m.final_steps <= COPES_STEPS) as u8 as f64),
+            ),
             per_seed,
+            per_seed_steps,
         });
     }
     Ok(out)
@@ -193,7 +205,8 @@ pub fn rows(dir: &Path) -> Result<Vec<Row>, ReportError> {
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::from(
         "| experiment | learner | look | runs (seeds) | final steps | all steps | greedy a_r | \
-         verdict |\n|---|---|---|---|---|---|---|---|\n",
+         runs ≤ 15 steps | final steps per seed | verdict |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let seeds: Vec<String> = r.seeds.iter().map(u64::to_string).collect();
@@ -210,7 +223,8 @@ pub fn table(rows: &[Row]) -> String {
         };
         let _ = writeln!(
             s,
-            "| `{}` | {} | {} | {} ({}) | {:.2} ± {:.2} | {:.2} ± {:.2} | {:.1} % ± {:.1} | {} |",
+            "| `{}` | {} | {} | {} ({}) | {:.2} ± {:.2} | {:.2} ± {:.2} | {:.1} % ± {:.1} | \
+             {:.1} % ± {:.1} | {} | {} |",
             r.name,
             r.learner,
             if r.reveal { "yes" } else { "no" },
@@ -222,6 +236,13 @@ pub fn table(rows: &[Row]) -> String {
             r.all_steps.ci95,
             100.0 * r.greedy_right.mean,
             100.0 * r.greedy_right.ci95,
+            100.0 * r.runs_coping.mean,
+            100.0 * r.runs_coping.ci95,
+            r.per_seed_steps
+                .iter()
+                .map(|v| format!("{v:.2}"))
+                .collect::<Vec<_>>()
+                .join(", "),
             verdict
         );
     }
@@ -286,7 +307,9 @@ mod tests {
             final_steps: e(12.5, 0.5),
             all_steps: e(20.0, 1.0),
             greedy_right: e(1.0, 0.0),
+            runs_coping: e(1.0, 0.0),
             per_seed,
+            per_seed_steps: vec![12.5, 12.5],
         };
         assert_eq!(
             row(vec![Verdict::Copes, Verdict::Copes]).verdict(),
