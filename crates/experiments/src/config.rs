@@ -196,6 +196,9 @@ impl TeacherConfig {
 }
 
 /// The task an experiment runs.
+// The chain's `aliased_pairs` is a fixed array (about 256 bytes), so that the config stays `Copy`;
+// a task is copied once per run, never per step, so the size costs nothing measurable.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum TaskConfig {

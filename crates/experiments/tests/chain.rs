@@ -82,10 +82,26 @@ fn the_lions_perceptual_cycle_on_the_long_chain_is_one_look_per_overt_step() {
         n_quit: config.n_quit,
         max_actions: config.max_actions,
     };
-    env.reset(&mut rng);
-    lion.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
-    // Perceptual cycles: one on the start state and one after each overt step but the last.
-    assert_eq!(report.perceptual_actions, report.steps);
+    // Perceptual cycles: one on the start state and one after each overt step, except after
+    // the step that enters the goal (a truncated trial bootstraps from the views after its
+    // last step, so it has one more).
+    let (mut solved, mut truncated) = (0, 0);
+    for _ in 0..30 {
+        env.reset(&mut rng);
+        lion.run_trial(&mut env, limits, &mut rng, &mut report, TrialMode::Learn);
+        if report.solved {
+            solved += 1;
+            assert_eq!(report.perceptual_actions, report.steps);
+        } else {
+            truncated += 1;
+            assert_eq!(report.steps, config.n_quit);
+            assert_eq!(report.perceptual_actions, report.steps + 1);
+        }
+    }
+    assert!(
+        solved > 0 && truncated > 0,
+        "{solved} solved, {truncated} truncated"
+    );
 }
 
 /// A learner whose values are a function of the history it is asked about: the sum of the

@@ -188,19 +188,15 @@ impl ChainCore {
     pub fn new(config: &ExperimentConfig) -> Option<Self> {
         let TaskConfig::Chain {
             length,
-            aliased,
             goal_reward,
             ..
         } = config.task
         else {
             return None;
         };
-        // The perception of `runner::run_chain_run`.
-        let perception = if aliased {
-            AliasedChain::merging(length, &[(2, 5)])
-        } else {
-            AliasedChain::identity(length)
-        };
+        // The aliasing of `runner::run_chain_run` (its look, `task.reveal`, is refused by
+        // `env_config`).
+        let perception = AliasedChain::merging(length, &config.task.chain_pairs()?);
         Some(Self {
             env: Embodied::new(Chain::new(length, goal_reward), perception, ChainState(0)),
             rng: run_rng(config.seed, 0),

@@ -52,7 +52,14 @@ fn env_config(
         )));
     }
     // A generator given as a table replaces the config's (its fields depend on its kind).
-    with_overrides(&base, overrides, &["task.generator"])
+    let config = with_overrides(&base, overrides, &["task.generator"])?;
+    if let TaskConfig::Chain { reveal: true, .. } = config.task {
+        return Err(PyValueError::new_err(
+            "task.reveal = true: the Python chain environment offers the overt actions a_l and \
+             a_r only; the look (docs/model.md section 8b) is not offered through Python yet",
+        ));
+    }
+    Ok(config)
 }
 
 fn core_of(config: ExperimentConfig) -> Core {

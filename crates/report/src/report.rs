@@ -141,8 +141,8 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
             fixed_policy,
             ..
         } => {
-            // Figure 6a's reference values for this experiment's own discount (config checks
-            // hold chain experiments to plain Q, which has one; the paper's γ otherwise).
+            // Figure 6a's reference values for this experiment's own discount (every learner a
+            // chain config accepts has one; the paper's γ otherwise).
             let gamma = learner_gamma(&config.learner).unwrap_or(PAPER_CHAIN_GAMMA);
             let v_star = v_star_chain(length, goal_reward, gamma);
             let v_i = exp.chain.final_values();
