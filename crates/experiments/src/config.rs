@@ -1734,12 +1734,17 @@ fn check_chain_aliasing(
 ) -> Result<(), ConfigError> {
     let pairs = match (aliased, pairs) {
         (Some(_), Some(p)) => {
+            let shown: Vec<String> = p
+                .as_slice()
+                .iter()
+                .map(|(a, b)| format!("[{a}, {b}]"))
+                .collect();
             return Err(field(
                 "task.aliased_pairs",
-                format!("{:?}", p.as_slice()),
+                format!("[{}]", shown.join(", ")),
                 "give either task.aliased or task.aliased_pairs, not both (aliased = true is \
                  aliased_pairs = [[2, 5]], aliased = false is aliased_pairs = [])",
-            ))
+            ));
         }
         (None, None) => {
             return Err(field(
@@ -2232,7 +2237,7 @@ mod tests {
         };
         let e = err(with(Some(true), Some(&[(2, 5)]), 7));
         assert!(
-            e.starts_with("task.aliased_pairs = [(2, 5)]: give either"),
+            e.starts_with("task.aliased_pairs = [[2, 5]]: give either"),
             "{e}"
         );
         let e = err(with(None, None, 7));
