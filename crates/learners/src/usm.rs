@@ -912,6 +912,30 @@ mod tests {
         (a - b).abs() < 1e-12
     }
 
+    /// `values_after` reads the leaf of the history's newest element (the tree has depth one
+    /// here): after A → B → goal (10), Q(A) = 9 and Q(B) = 10, whatever came before; an unseen
+    /// state reads as the initial values, and an empty history as none.
+    #[test]
+    fn values_after_reads_the_leaf_of_the_newest_element() {
+        let mut usm = UtileSuffixMemory::new(params(), 1, 0).unwrap();
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+        let mut report = TrialReport::default();
+        let mut env = Scripted::new(&[InternalState(A), InternalState(B)], 10.0);
+        usm.run_trial(
+            &mut env,
+            limits(10),
+            &mut rng,
+            &mut report,
+            TrialMode::Learn,
+        );
+        let value = |h: &[u32]| usm.values_after(h).unwrap()[0];
+        assert!(close(value(&[A]), 9.0));
+        assert!(close(value(&[A, 0, B]), 10.0));
+        assert!(close(value(&[C, 0, B, 0, A]), 9.0));
+        assert_eq!(usm.values_after(&[C]).unwrap(), [params().initial_value]);
+        assert_eq!(usm.values_after(&[]), None);
+    }
+
     /// Two trials, one action, γ = 0.9. First A → B → goal (10): the instance of A goes on to B
     /// (reward 0), that of B pays 10. At once Q(A) = 0 + 0.9·U(B) = 0 (B's value is still 0) and
     /// Q(B) = 10; the backward pass at the trial's end gives Q(A) = 0.9·10 = 9. Then A → C → goal

@@ -253,6 +253,31 @@ mod tests {
     use crate::QLearner;
     use rand::SeedableRng;
 
+    /// `values_after` reads the row of the window a history ends in: its last 2k − 1 elements,
+    /// padded before the trial's start; a window never interned reads as the initial value.
+    #[test]
+    fn values_after_reads_the_window_the_history_ends_in() {
+        let params = WindowedQParams {
+            window: 2,
+            initial_value: 0.5,
+            ..WindowedQParams::default()
+        };
+        let mut q = WindowedQ::new(params, 2, 1).unwrap();
+        q.window.start(InternalState(0));
+        let first = q.current_id(true);
+        q.window.push(InternalAction(1), InternalState(1));
+        let second = q.current_id(true);
+        q.table.row_mut(first)[0] = 3.0;
+        q.table.row_mut(second)[1] = 7.0;
+        assert_eq!(q.values_after(&[0]).unwrap(), [3.0, 0.5, 0.5]);
+        assert_eq!(q.values_after(&[0, 1, 1]).unwrap(), [0.5, 7.0, 0.5]);
+        // Older elements fall out of the window: the same window as [0, 1, 1].
+        assert_eq!(q.values_after(&[4, 0, 0, 1, 1]).unwrap(), [0.5, 7.0, 0.5]);
+        // Another action between the same states is another window, never seen.
+        assert_eq!(q.values_after(&[0, 0, 1]).unwrap(), [0.5; 3]);
+        assert_eq!(q.values_after(&[]), None);
+    }
+
     #[test]
     fn a_window_shifts_by_one_state_and_action_and_restarts_empty() {
         let mut w = Window::new(3);
