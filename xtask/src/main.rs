@@ -31,6 +31,12 @@ const TASKS: &[(&str, &str)] = &[
          (docs/compare.md)",
     ),
     (
+        "chain-long [--quick] [--out DIR] [--threads T] [--force]",
+        "beyond the paper: every learner on a 12-state chain with two aliased pairs, with and \
+         without a look that reveals the state, at three master seeds (the others into \
+         DIR/seed-S/NAME), then the table of docs/beyond.md (\"The long chain\")",
+    ),
+    (
         "calibrate [--runs N] [--trials N] [--out DIR]",
         "the calibration study of the lion's open readings (docs/reproduction.md)",
     ),
@@ -108,17 +114,23 @@ impl Job {
 /// Every run of a reproduction, in order: each experiment at its own seed, then the
 /// [`SEEDED_EXPERIMENTS`] at each of the [`EXTRA_SEEDS`].
 fn jobs() -> Vec<Job> {
-    let own = EXPERIMENTS.iter().map(|&name| Job {
-        name: name.to_string(),
-        seed: None,
-    });
-    let seeded = EXTRA_SEEDS.iter().flat_map(|&s| {
-        SEEDED_EXPERIMENTS.iter().map(move |&name| Job {
-            name: name.to_string(),
-            seed: Some(s),
-        })
-    });
-    own.chain(seeded).collect()
+    own_then_seeded(EXPERIMENTS, SEEDED_EXPERIMENTS)
+}
+
+/// Each experiment of `own` at its config's seed, then each of `seeded` at every one of the
+/// [`EXTRA_SEEDS`], in that order.
+fn own_then_seeded<S: AsRef<str>>(own: &[S], seeded: &[S]) -> Vec<Job> {
+    let job = |name: &S, seed| Job {
+        name: name.as_ref().to_string(),
+        seed,
+    };
+    let at_seeds = EXTRA_SEEDS
+        .iter()
+        .flat_map(|&s| seeded.iter().map(move |name| job(name, Some(s))));
+    own.iter()
+        .map(|name| job(name, None))
+        .chain(at_seeds)
+        .collect()
 }
 
 fn cargo() -> Command {
@@ -445,17 +457,7 @@ fn compare_names() -> Vec<String> {
 /// `reproduce-figures` writes, so the experiments both run are run once).
 fn compare_jobs() -> Vec<Job> {
     let names = compare_names();
-    let own = names.iter().map(|name| Job {
-        name: name.clone(),
-        seed: None,
-    });
-    let seeded = EXTRA_SEEDS.iter().flat_map(|&s| {
-        names.iter().map(move |name| Job {
-            name: name.clone(),
-            seed: Some(s),
-        })
-    });
-    own.chain(seeded).collect()
+    own_then_seeded(&names, &names)
 }
 
 /// `compare`: every [`COMPARE`] experiment into `DIR/NAME` and, at the other master seeds, into
@@ -476,6 +478,57 @@ fn compare(args: &[String]) -> Result<()> {
         EXTRA_SEEDS.len() + 1,
         start.elapsed().as_secs_f64(),
         runs.out.join("report.md").display()
+    );
+    Ok(())
+}
+
+/// The experiments of `cargo xtask chain-long` (docs/beyond.md, "The long chain"), in table
+/// order: `deictic_experiments::config::names::CHAIN_LONG`, named here too because xtask calls
+/// the binary and does not link the crates.
+const CHAIN_LONG: &[&str] = &[
+    "chain-long-q",
+    "chain-long-q-reveal",
+    "chain-long-lion-no-reveal",
+    "chain-long-lion",
+    "chain-long-variance",
+    "chain-long-sarsa",
+    "chain-long-windowed",
+    "chain-long-usm",
+    "chain-long-full-state",
+];
+
+/// Every run of `cargo xtask chain-long`: each [`CHAIN_LONG`] experiment at its own seed, then at
+/// each of the [`EXTRA_SEEDS`] (into `DIR/seed-S/NAME`).
+fn chain_long_jobs() -> Vec<Job> {
+    own_then_seeded(CHAIN_LONG, CHAIN_LONG)
+}
+
+/// `chain-long`: every [`CHAIN_LONG`] experiment at three master seeds (see
+/// [`chain_long_jobs`]), then the table of `deictic-report`'s example `chain_long` on DIR.
+fn chain_long(args: &[String]) -> Result<()> {
+    let start = std::time::Instant::now();
+    let runs = Runs::parse(args, "chain-long")?;
+    let jobs = chain_long_jobs();
+    runs.all(&jobs)?;
+    let mut table = cargo();
+    table.args([
+        "run",
+        "--release",
+        "-q",
+        "-p",
+        "deictic-report",
+        "--example",
+        "chain_long",
+        "--",
+    ]);
+    table.arg(&runs.out);
+    run(table)?;
+    println!(
+        "the long chain: {} experiments at {} master seeds in {:.0} s (docs/beyond.md, \"The long \
+         chain\")",
+        CHAIN_LONG.len(),
+        EXTRA_SEEDS.len() + 1,
+        start.elapsed().as_secs_f64()
     );
     Ok(())
 }
@@ -551,6 +604,7 @@ fn task() -> Result<()> {
         Some("reproduce-figures") => reproduce(&args[1..]),
         Some("beyond") => beyond(&args[1..]),
         Some("compare") => compare(&args[1..]),
+        Some("chain-long") => chain_long(&args[1..]),
         Some("calibrate-figure3") => calibrate::figure3(&args[1..]),
         Some("check") => check(),
         Some("slurm-test") => slurm_test(&args[1..]),
@@ -581,9 +635,22 @@ mod tests {
     use std::path::PathBuf;
 
     use super::{
-        compare_jobs, compare_names, jobs, top_level_number, COMPARE, COMPARE_GOALS, EXPERIMENTS,
-        EXTRA_SEEDS, SEEDED_EXPERIMENTS,
+        chain_long_jobs, compare_jobs, compare_names, jobs, top_level_number, CHAIN_LONG, COMPARE,
+        COMPARE_GOALS, EXPERIMENTS, EXTRA_SEEDS, SEEDED_EXPERIMENTS,
     };
+
+    #[test]
+    fn chain_long_runs_its_experiments_at_three_seeds_and_none_is_in_the_reproduction() {
+        let jobs = chain_long_jobs();
+        assert_eq!(jobs.len(), CHAIN_LONG.len() * (EXTRA_SEEDS.len() + 1));
+        let out = std::path::Path::new("results");
+        for (job, name) in jobs.iter().zip(CHAIN_LONG) {
+            assert_eq!(job.folder(out), out.join(name));
+        }
+        assert!(CHAIN_LONG
+            .iter()
+            .all(|n| !EXPERIMENTS.contains(n) && !COMPARE.contains(n)));
+    }
 
     #[test]
     fn compare_runs_every_learner_at_three_seeds_into_the_reproductions_folders() {

@@ -201,6 +201,9 @@ impl TeacherConfig {
 }
 
 /// The task an experiment runs.
+// The chain's `aliased_pairs` is a fixed array (about 256 bytes), so that the config stays `Copy`;
+// a task is copied once per run, never per step, so the size costs nothing measurable.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum TaskConfig {
@@ -225,17 +228,93 @@ pub enum TaskConfig {
         #[serde(default, skip_serializing_if = "TeacherConfig::is_off")]
         teacher: TeacherConfig,
     },
-    /// The chain of Figure 5, seen through the aliased (or transparent) perception.
+    /// The chain of Figure 5, seen through the aliased (or transparent) perception, optionally
+    /// with a perceptual action that reveals the hidden state (docs/model.md section 8b). Which
+    /// states are aliased is given by exactly one of `aliased` (the paper's pair or none) and
+    /// `aliased_pairs` (any pairs); [`TaskConfig::chain_pairs`] reads either.
     Chain {
         /// Non-goal states (the paper's 7).
         length: u8,
-        /// Whether s2 and s5 are seen as one internal state.
-        aliased: bool,
+        /// Whether s2 and s5 are seen as one internal state (`true` is `aliased_pairs = [[2, 5]]`,
+        /// `false` is `aliased_pairs = []`). Give this or `aliased_pairs`, not both.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        aliased: Option<bool>,
         /// Reward on entering the goal.
         goal_reward: f64,
         /// Whether the policy is held at a_r (Figure 6b) or free to adapt (§3 instability).
         fixed_policy: bool,
+        /// Beyond the paper: the pairs of world states seen as one internal state, e.g.
+        /// `[[2, 5], [7, 10]]` (in each pair `[a, b]`, a < b < length, and s_b is seen as s_a's
+        /// internal state a; no state in two pairs). Give this or `aliased`, not both.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        aliased_pairs: Option<AliasedPairs>,
+        /// Beyond the paper: the perceptual action "look" that reveals the hidden state
+        /// (`deictic_perception::RevealingChain`); off by default and then not written.
+        #[serde(default, skip_serializing_if = "is_false")]
+        reveal: bool,
     },
+}
+
+/// Whether a flag is off (its default, left out of written configs).
+fn is_false(v: &bool) -> bool {
+    !*v
+}
+
+/// Most pairs in `task.aliased_pairs`: a chain has at most 255 non-goal states, and no state may
+/// be in two pairs.
+pub const MAX_ALIASED_PAIRS: usize = 127;
+
+/// The pairs of chain states seen as one internal state (`task.aliased_pairs`), in the order
+/// given: a fixed-capacity list, so that [`TaskConfig`] stays `Copy`. Written and read in TOML as
+/// an array of two-element arrays. Its ranges are checked by [`ExperimentConfig::validate`].
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "Vec<(u8, u8)>", into = "Vec<(u8, u8)>")]
+pub struct AliasedPairs {
+    len: u8,
+    pairs: [(u8, u8); MAX_ALIASED_PAIRS],
+}
+
+impl AliasedPairs {
+    /// The pairs as a list (at most [`MAX_ALIASED_PAIRS`]; more is an error naming the count).
+    pub fn new(pairs: &[(u8, u8)]) -> Result<Self, String> {
+        if pairs.len() > MAX_ALIASED_PAIRS {
+            return Err(format!(
+                "task.aliased_pairs has {} pairs; at most {MAX_ALIASED_PAIRS} (no state may be in \
+                 two pairs of a chain of at most 255 non-goal states)",
+                pairs.len()
+            ));
+        }
+        let mut out = Self {
+            len: pairs.len() as u8,
+            pairs: [(0, 0); MAX_ALIASED_PAIRS],
+        };
+        out.pairs[..pairs.len()].copy_from_slice(pairs);
+        Ok(out)
+    }
+
+    /// The pairs, in the order given.
+    pub fn as_slice(&self) -> &[(u8, u8)] {
+        &self.pairs[..self.len as usize]
+    }
+}
+
+impl std::fmt::Debug for AliasedPairs {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.as_slice()).finish()
+    }
+}
+
+impl TryFrom<Vec<(u8, u8)>> for AliasedPairs {
+    type Error = String;
+    fn try_from(pairs: Vec<(u8, u8)>) -> Result<Self, String> {
+        Self::new(&pairs)
+    }
+}
+
+impl From<AliasedPairs> for Vec<(u8, u8)> {
+    fn from(p: AliasedPairs) -> Self {
+        p.as_slice().to_vec()
+    }
 }
 
 impl TaskConfig {
@@ -246,6 +325,24 @@ impl TaskConfig {
         match self {
             TaskConfig::Blocks { noise, teacher, .. } => noise.is_off() && !teacher.is_active(),
             TaskConfig::Chain { .. } => true,
+        }
+    }
+
+    /// The aliased pairs of a chain task: `aliased_pairs` if given, else `[(2, 5)]` for
+    /// `aliased = true` and none for `aliased = false` (or neither, which `validate` refuses);
+    /// `None` for a blocks task.
+    pub fn chain_pairs(&self) -> Option<Vec<(u8, u8)>> {
+        match self {
+            TaskConfig::Chain {
+                aliased,
+                aliased_pairs,
+                ..
+            } => Some(match (aliased_pairs, aliased) {
+                (Some(p), _) => p.as_slice().to_vec(),
+                (None, Some(true)) => vec![(2, 5)],
+                (None, _) => Vec::new(),
+            }),
+            TaskConfig::Blocks { .. } => None,
         }
     }
 }
@@ -419,6 +516,36 @@ pub mod names {
     pub const FULL_STATE_Q: &str = "full-state-q";
     /// Beyond the paper: Utile Suffix Memory (McCallum 1995).
     pub const USM: &str = "usm";
+    /// Beyond the paper: plain Q on the 12-state chain with s2~s5 and s7~s10 aliased, no look.
+    pub const CHAIN_LONG_Q: &str = "chain-long-q";
+    /// Beyond the paper: plain Q on the long chain with the look action that reveals the state.
+    pub const CHAIN_LONG_Q_REVEAL: &str = "chain-long-q-reveal";
+    /// Beyond the paper: the lion on the long chain with the look action.
+    pub const CHAIN_LONG_LION: &str = "chain-long-lion";
+    /// Beyond the paper: the lion on the long chain without the look action (one view per state).
+    pub const CHAIN_LONG_LION_NO_REVEAL: &str = "chain-long-lion-no-reveal";
+    /// Beyond the paper: variance subtraction on the long chain with the look action.
+    pub const CHAIN_LONG_VARIANCE: &str = "chain-long-variance";
+    /// Beyond the paper: Sarsa(λ) on the long chain with the look action.
+    pub const CHAIN_LONG_SARSA: &str = "chain-long-sarsa";
+    /// Beyond the paper: windowed Q (k = 2) on the long chain with the look action.
+    pub const CHAIN_LONG_WINDOWED: &str = "chain-long-windowed";
+    /// Beyond the paper: USM on the long chain with the look action.
+    pub const CHAIN_LONG_USM: &str = "chain-long-usm";
+    /// Beyond the paper: plain Q on the long chain's world state (no aliasing), with the look.
+    pub const CHAIN_LONG_FULL_STATE: &str = "chain-long-full-state";
+    /// The long-chain experiments, in table order (`cargo xtask chain-long`, docs/beyond.md).
+    pub const CHAIN_LONG: [&str; 9] = [
+        CHAIN_LONG_Q,
+        CHAIN_LONG_Q_REVEAL,
+        CHAIN_LONG_LION_NO_REVEAL,
+        CHAIN_LONG_LION,
+        CHAIN_LONG_VARIANCE,
+        CHAIN_LONG_SARSA,
+        CHAIN_LONG_WINDOWED,
+        CHAIN_LONG_USM,
+        CHAIN_LONG_FULL_STATE,
+    ];
 }
 
 /// Every named experiment (README, "The CLI"), in report order.
@@ -426,9 +553,11 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
     let four = PileGenerator::ClassUniform { n_blocks: 4 };
     let chain = |fixed| TaskConfig::Chain {
         length: 7,
-        aliased: true,
+        aliased: Some(true),
         goal_reward: 5000.0,
         fixed_policy: fixed,
+        aliased_pairs: None,
+        reveal: false,
     };
     let chain_q = PlainQParams {
         alpha: 0.1,
@@ -544,6 +673,7 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
     out.extend(learner_experiments());
     let on_other_goals = goal_experiments(&out);
     out.extend(on_other_goals);
+    out.extend(chain_long_experiments());
     for c in &mut out {
         debug_assert!(c.validate().is_ok(), "{} is valid", c.name);
     }
@@ -679,6 +809,128 @@ fn goal_experiments(named: &[ExperimentConfig]) -> Vec<ExperimentConfig> {
         }
     }
     out
+}
+
+/// The long chain of the `chain-long-*` experiments (docs/model.md section 8b): 12 non-goal
+/// states, s2~s5 and s7~s10 aliased, reward 5000, the policy free; with or without the look.
+pub fn long_chain(reveal: bool) -> TaskConfig {
+    TaskConfig::Chain {
+        length: 12,
+        aliased: None,
+        goal_reward: 5000.0,
+        fixed_policy: false,
+        aliased_pairs: Some(AliasedPairs::new(&[(2, 5), (7, 10)]).expect("two pairs fit")),
+        reveal,
+    }
+}
+
+/// The `chain-long-*` experiments (beyond the paper; docs/beyond.md, "The long chain"): every
+/// learner on [`long_chain`], 200 runs × 2000 trials at seed 1991, `n_quit` = 100 overt actions,
+/// `max_actions` = 500 (room for the looks). The chain's plain Q values (α = 0.1, γ = 0.8,
+/// p = 0.99) are every learner's; the lion and variance subtraction add α' = 0.05, p' = 0.99
+/// and a perceptual cycle of one action (one look shows all there is to see), and the lion is
+/// otherwise the calibrated one.
+fn chain_long_experiments() -> Vec<ExperimentConfig> {
+    let q = PlainQParams {
+        alpha: 0.1,
+        gamma: 0.8,
+        p: 0.99,
+        ..PlainQParams::default()
+    };
+    let lion = LionParams {
+        alpha: q.alpha,
+        gamma: q.gamma,
+        p: q.p,
+        p_prime: 0.99,
+        cycle_length: 1,
+        ..calibrated_lion()
+    };
+    let experiment = |name: &str, description: &str, reveal: bool, learner| ExperimentConfig {
+        trials: 2000,
+        n_quit: 100,
+        max_actions: 500,
+        ..base(name, description, long_chain(reveal), learner)
+    };
+    vec![
+        experiment(
+            names::CHAIN_LONG_Q,
+            "Beyond the paper: plain Q on a 12-state chain with s2~s5 and s7~s10 aliased, no look",
+            false,
+            LearnerConfig::PlainQ(q),
+        ),
+        experiment(
+            names::CHAIN_LONG_Q_REVEAL,
+            "Beyond the paper: plain Q on the long chain with a look that reveals the state",
+            true,
+            LearnerConfig::PlainQ(q),
+        ),
+        experiment(
+            names::CHAIN_LONG_LION_NO_REVEAL,
+            "Beyond the paper: the lion on the long chain without the look (one view per state)",
+            false,
+            LearnerConfig::Lion(lion),
+        ),
+        experiment(
+            names::CHAIN_LONG_LION,
+            "Beyond the paper: the lion on the long chain with a look that reveals the state",
+            true,
+            LearnerConfig::Lion(lion),
+        ),
+        experiment(
+            names::CHAIN_LONG_VARIANCE,
+            "Beyond the paper: variance subtraction on the long chain with the look",
+            true,
+            LearnerConfig::VarianceSubtraction(VarianceParams {
+                alpha: q.alpha,
+                alpha_prime: lion.alpha_prime,
+                gamma: q.gamma,
+                p: q.p,
+                p_prime: lion.p_prime,
+                cycle_length: 1,
+                ..VarianceParams::default()
+            }),
+        ),
+        experiment(
+            names::CHAIN_LONG_SARSA,
+            "Beyond the paper: Sarsa(lambda), lambda 0.9, on the long chain with the look",
+            true,
+            LearnerConfig::SarsaLambda(SarsaLambdaParams {
+                alpha: q.alpha,
+                gamma: q.gamma,
+                p: q.p,
+                lambda: 0.9,
+                ..SarsaLambdaParams::default()
+            }),
+        ),
+        experiment(
+            names::CHAIN_LONG_WINDOWED,
+            "Beyond the paper: windowed Q (k = 2) on the long chain with the look",
+            true,
+            LearnerConfig::WindowedQ(WindowedQParams {
+                alpha: q.alpha,
+                gamma: q.gamma,
+                p: q.p,
+                window: 2,
+                ..WindowedQParams::default()
+            }),
+        ),
+        experiment(
+            names::CHAIN_LONG_USM,
+            "Beyond the paper: Utile Suffix Memory on the long chain with the look",
+            true,
+            LearnerConfig::Usm(UsmParams {
+                gamma: q.gamma,
+                p: q.p,
+                ..UsmParams::default()
+            }),
+        ),
+        experiment(
+            names::CHAIN_LONG_FULL_STATE,
+            "Beyond the paper: plain Q on the long chain's world state (no aliasing), with the look",
+            true,
+            LearnerConfig::FullStateQ(q),
+        ),
+    ]
 }
 
 /// Greedy evaluation trials as `lion-evaluated` has them: 20 after every 50 learning trials.
@@ -1135,14 +1387,14 @@ fn written_name(path: &[String]) -> Vec<String> {
     path
 }
 
-/// The blocks task's tables that a written config leaves out when off: `[task.noise]` (every
-/// field 0) and `[task.teacher]` (K = 0 and h = 0).
-const TASK_TABLES_SKIPPED_WHEN_OFF: [&str; 2] = ["noise", "teacher"];
+/// The task's fields that a written config leaves out when off: the blocks task's `[task.noise]`
+/// (every field 0) and `[task.teacher]` (K = 0 and h = 0), and the chain task's `reveal = false`.
+const TASK_TABLES_SKIPPED_WHEN_OFF: [&str; 3] = ["noise", "teacher", "reveal"];
 
 /// Whether `path` of `doc` is in one of [`TASK_TABLES_SKIPPED_WHEN_OFF`] given explicitly at
-/// its default: the config written back (`back`) with that table of `doc` put in reads as the
-/// same `config`. Both are fields of the blocks task (a chain task refuses them as unknown), so a
-/// table that changes nothing is one at its default, not one that is ignored.
+/// its default: the config written back (`back`) with that field of `doc` put in reads as the
+/// same `config`. Each is a field of one task kind (the other refuses it as unknown), so a
+/// field that changes nothing is one at its default, not one that is ignored.
 fn explicit_task_default(
     doc: &toml::Table,
     back: &toml::Table,
@@ -1442,26 +1694,35 @@ impl ExperimentConfig {
             }
             TaskConfig::Chain {
                 length,
+                aliased,
                 goal_reward,
+                fixed_policy,
+                aliased_pairs,
                 ..
             } => {
-                if length < MIN_CHAIN_LENGTH {
-                    return Err(field(
-                        "task.length",
-                        length,
-                        &format!(
-                            "must be in {MIN_CHAIN_LENGTH}..=255 (the aliasing merges s2 and s5)"
-                        ),
-                    ));
-                }
+                check_chain_aliasing(length, aliased, aliased_pairs)?;
                 if !reward_ok(goal_reward) {
                     return Err(field("task.goal_reward", num(goal_reward), &reward_range));
                 }
-                if !matches!(self.learner, LearnerConfig::PlainQ(_)) {
+                if matches!(self.learner, LearnerConfig::Random) {
                     return Err(field(
                         "learner.kind",
                         format!("{:?}", self.learner.kind()),
-                        "the chain experiments use kind = \"plain-q\"",
+                        "a chain experiment records action values (chain.csv), which the random \
+                         agent has none of; use \"plain-q\", \"lion\", \
+                         \"variance-subtraction\", \"sarsa-lambda\", \"windowed-q\", \
+                         \"full-state-q\" or \"usm\"",
+                    ));
+                }
+                if fixed_policy && !matches!(self.learner, LearnerConfig::PlainQ(_)) {
+                    return Err(field(
+                        "task.fixed_policy",
+                        fixed_policy,
+                        &format!(
+                            "only kind = \"plain-q\" can hold its policy at a_r (Figure 6b); \
+                             with kind = {:?} set fixed_policy = false",
+                            self.learner.kind()
+                        ),
                     ));
                 }
             }
@@ -1547,6 +1808,83 @@ impl ExperimentConfig {
         }
         Ok(())
     }
+}
+
+/// Checks which chain states are aliased: exactly one of `task.aliased` and
+/// `task.aliased_pairs`; with `aliased`, the length the paper's pair needs; with `aliased_pairs`,
+/// every pair `[a, b]` with a < b < length and no state in two pairs.
+fn check_chain_aliasing(
+    length: u8,
+    aliased: Option<bool>,
+    pairs: Option<AliasedPairs>,
+) -> Result<(), ConfigError> {
+    let pairs = match (aliased, pairs) {
+        (Some(_), Some(p)) => {
+            let shown: Vec<String> = p
+                .as_slice()
+                .iter()
+                .map(|(a, b)| format!("[{a}, {b}]"))
+                .collect();
+            return Err(field(
+                "task.aliased_pairs",
+                format!("[{}]", shown.join(", ")),
+                "give either task.aliased or task.aliased_pairs, not both (aliased = true is \
+                 aliased_pairs = [[2, 5]], aliased = false is aliased_pairs = [])",
+            ));
+        }
+        (None, None) => {
+            return Err(field(
+                "task.aliased",
+                "(missing)",
+                "a chain task needs task.aliased = true or false, or task.aliased_pairs = \
+                 [[a, b], ...]",
+            ))
+        }
+        (Some(_), None) => {
+            if length < MIN_CHAIN_LENGTH {
+                return Err(field(
+                    "task.length",
+                    length,
+                    &format!("must be in {MIN_CHAIN_LENGTH}..=255 (the aliasing merges s2 and s5)"),
+                ));
+            }
+            return Ok(());
+        }
+        (None, Some(p)) => p,
+    };
+    if length == 0 {
+        return Err(field("task.length", length, "must be in 1..=255"));
+    }
+    let mut first_pair: Vec<Option<usize>> = vec![None; length as usize];
+    for (i, &(a, b)) in pairs.as_slice().iter().enumerate() {
+        let name = format!("task.aliased_pairs[{i}]");
+        let shown = format!("[{a}, {b}]");
+        if a >= b || b >= length {
+            return Err(field(
+                &name,
+                shown,
+                &format!(
+                    "must be [a, b] with a < b < length = {length}: two non-goal states \
+                     s0..s{}, the smaller first (s_b is seen as s_a)",
+                    length - 1
+                ),
+            ));
+        }
+        for state in [a, b] {
+            if let Some(j) = first_pair[state as usize] {
+                return Err(field(
+                    &name,
+                    shown,
+                    &format!(
+                        "s{state} is already in task.aliased_pairs[{j}]; a state may be in one \
+                         pair only"
+                    ),
+                ));
+            }
+            first_pair[state as usize] = Some(i);
+        }
+    }
+    Ok(())
 }
 
 impl ExperimentConfig {
@@ -1642,6 +1980,7 @@ mod tests {
                 + cycle_experiments().len()
                 + learner_experiments().len()
                 + OTHER_GOALS.len() * COMPARED_LEARNERS.len()
+                + chain_long_experiments().len()
         );
         for c in all {
             c.validate().unwrap();
@@ -1936,5 +2275,107 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("unknown field") && e.contains("learner."), "{e}");
+    }
+
+    #[test]
+    fn chain_aliasing_reads_either_field_and_writes_only_what_was_given() {
+        // The paper's configs are written as before: `aliased`, no pairs, no reveal.
+        let fixed = named("chain-fixed").unwrap();
+        let text = fixed.to_toml();
+        assert!(text.contains("\naliased = true\n"), "{text}");
+        assert!(
+            !text.contains("aliased_pairs") && !text.contains("reveal"),
+            "{text}"
+        );
+        assert_eq!(fixed.task.chain_pairs(), Some(vec![(2, 5)]));
+        // aliased = true is aliased_pairs = [[2, 5]]; aliased = false is [].
+        let as_pairs = text.replace("\naliased = true\n", "\naliased_pairs = [[2, 5]]\n");
+        let c = ExperimentConfig::from_toml(&as_pairs).unwrap();
+        assert_eq!(c.task.chain_pairs(), fixed.task.chain_pairs());
+        assert!(c.to_toml().contains("\naliased_pairs = [[2, 5]]\n"));
+        let none = text.replace("\naliased = true\n", "\naliased = false\n");
+        let c = ExperimentConfig::from_toml(&none).unwrap();
+        assert_eq!(c.task.chain_pairs(), Some(vec![]));
+        // reveal = false given explicitly is read (the default), not refused as ignored.
+        let explicit = text.replace(
+            "\nfixed_policy = true\n",
+            "\nfixed_policy = true\nreveal = false\n",
+        );
+        assert_eq!(ExperimentConfig::from_toml(&explicit).unwrap(), fixed);
+        // The long chain: pairs and reveal written and read back.
+        let long = named("chain-long-lion").unwrap();
+        let text = long.to_toml();
+        assert!(
+            text.contains("\naliased_pairs = [[2, 5], [7, 10]]\nreveal = true\n"),
+            "{text}"
+        );
+        assert!(!text.contains("\naliased = "), "{text}");
+        assert_eq!(long.task.chain_pairs(), Some(vec![(2, 5), (7, 10)]));
+        assert_eq!(ExperimentConfig::from_toml(&text).unwrap(), long);
+    }
+
+    #[test]
+    fn bad_chain_aliasing_is_refused_by_field() {
+        let err = |c: ExperimentConfig| c.validate().unwrap_err().to_string();
+        let with = |aliased: Option<bool>, pairs: Option<&[(u8, u8)]>, length: u8| {
+            let mut c = named("chain-free").unwrap();
+            c.task = TaskConfig::Chain {
+                length,
+                aliased,
+                goal_reward: 5000.0,
+                fixed_policy: false,
+                aliased_pairs: pairs.map(|p| AliasedPairs::new(p).unwrap()),
+                reveal: true,
+            };
+            c
+        };
+        let e = err(with(Some(true), Some(&[(2, 5)]), 7));
+        assert!(
+            e.starts_with("task.aliased_pairs = [[2, 5]]: give either"),
+            "{e}"
+        );
+        let e = err(with(None, None, 7));
+        assert!(e.starts_with("task.aliased = (missing)"), "{e}");
+        let e = err(with(None, Some(&[(2, 5), (3, 7)]), 7));
+        assert!(
+            e.starts_with("task.aliased_pairs[1] = [3, 7]: must be [a, b] with a < b < length = 7"),
+            "{e}"
+        );
+        let e = err(with(None, Some(&[(4, 4)]), 7));
+        assert!(e.starts_with("task.aliased_pairs[0] = [4, 4]"), "{e}");
+        let e = err(with(None, Some(&[(0, 1), (2, 3), (3, 6)]), 7));
+        assert!(
+            e.starts_with("task.aliased_pairs[2] = [3, 6]: s3 is already in task.aliased_pairs[1]"),
+            "{e}"
+        );
+        let e = err(with(None, Some(&[]), 0));
+        assert!(e.starts_with("task.length = 0: must be in 1..=255"), "{e}");
+        // With `aliased` the paper's pair needs 6 states, as before; with pairs any length goes.
+        let e = err(with(Some(false), None, 5));
+        assert!(e.starts_with("task.length = 5: must be in 6..=255"), "{e}");
+        with(None, Some(&[]), 1).validate().unwrap();
+        with(None, Some(&[(0, 1), (2, 3)]), 4).validate().unwrap();
+        // More pairs than any chain can hold is refused while reading.
+        let many: Vec<(u8, u8)> = (0..128).map(|k| (k, k)).collect();
+        assert!(AliasedPairs::new(&many)
+            .unwrap_err()
+            .contains("at most 127"));
+        // Learners: every kind runs on the chain but the random agent; only plain Q holds its
+        // policy fixed.
+        let mut c = with(None, Some(&[(2, 5)]), 7);
+        c.learner = LearnerConfig::Random;
+        let e = err(c);
+        assert!(e.starts_with("learner.kind = \"random\""), "{e}");
+        let mut c = named("chain-fixed").unwrap();
+        c.learner = LearnerConfig::Lion(LionParams::default());
+        let e = err(c.clone());
+        assert!(
+            e.starts_with("task.fixed_policy = true: only kind = \"plain-q\""),
+            "{e}"
+        );
+        if let TaskConfig::Chain { fixed_policy, .. } = &mut c.task {
+            *fixed_policy = false;
+        }
+        c.validate().unwrap();
     }
 }

@@ -819,6 +819,21 @@ impl Learner for UtileSuffixMemory {
     fn table(&self) -> Option<&QTable> {
         None
     }
+
+    /// The values of the leaf the history's suffix reaches ([`UtileSuffixMemory::leaf_of`] of the
+    /// history read newest first); a history with no leaf yet reads as the initial values, as in
+    /// a greedy trial.
+    fn values_after(&self, history: &[u32]) -> Option<Vec<f64>> {
+        if history.is_empty() {
+            return None;
+        }
+        let newest_first: Vec<u32> = history.iter().rev().copied().collect();
+        let values = self
+            .leaf_of(&newest_first)
+            .and_then(|leaf| self.values(leaf))
+            .unwrap_or(&self.initial);
+        Some(values.to_vec())
+    }
 }
 
 #[cfg(test)]
@@ -895,6 +910,30 @@ mod tests {
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
+    }
+
+    /// `values_after` reads the leaf of the history's newest element (the tree has depth one
+    /// here): after A → B → goal (10), Q(A) = 9 and Q(B) = 10, whatever came before; an unseen
+    /// state reads as the initial values, and an empty history as none.
+    #[test]
+    fn values_after_reads_the_leaf_of_the_newest_element() {
+        let mut usm = UtileSuffixMemory::new(params(), 1, 0).unwrap();
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+        let mut report = TrialReport::default();
+        let mut env = Scripted::new(&[InternalState(A), InternalState(B)], 10.0);
+        usm.run_trial(
+            &mut env,
+            limits(10),
+            &mut rng,
+            &mut report,
+            TrialMode::Learn,
+        );
+        let value = |h: &[u32]| usm.values_after(h).unwrap()[0];
+        assert!(close(value(&[A]), 9.0));
+        assert!(close(value(&[A, 0, B]), 10.0));
+        assert!(close(value(&[C, 0, B, 0, A]), 9.0));
+        assert_eq!(usm.values_after(&[C]).unwrap(), [params().initial_value]);
+        assert_eq!(usm.values_after(&[]), None);
     }
 
     /// Two trials, one action, γ = 0.9. First A → B → goal (10): the instance of A goes on to B

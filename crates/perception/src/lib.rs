@@ -5,9 +5,10 @@
 //! `M: A_I × C → A_E`, all pure, so that the consistency analysis can enumerate them.
 //! [`Figure3`] is the paper's two-marker system for the blocks world; [`ThirdMarker`] adds a second
 //! attention marker, and [`propositional::PropositionalView`] sees the whole world state of the
-//! consistency analysis; [`AliasedChain`] is the fixed perception of Figure 5b. [`Embodied`] joins
-//! a world and a sensory-motor system into the [`Environment`] a decision subsystem sees: internal
-//! states and internal actions only.
+//! consistency analysis; [`AliasedChain`] is the fixed perception of Figure 5b, and
+//! [`RevealingChain`] adds to it a perceptual action that reveals the hidden state (beyond the
+//! paper). [`Embodied`] joins a world and a sensory-motor system into the [`Environment`] a
+//! decision subsystem sees: internal states and internal actions only.
 //!
 //! This crate does not learn and does no file IO.
 
@@ -23,7 +24,7 @@ pub mod propositional;
 pub mod third_marker;
 pub mod view;
 
-pub use chain::AliasedChain;
+pub use chain::{AliasedChain, ChainView, RevealingChain};
 pub use conformance::{check_embodied, CheckOptions, ConformanceError, ConformanceReport};
 pub use env::{Embodied, Environment, Feedback};
 pub use figure3::{
