@@ -133,6 +133,23 @@ fn own_then_seeded<S: AsRef<str>>(own: &[S], seeded: &[S]) -> Vec<Job> {
         .collect()
 }
 
+/// `cargo run --release -q -p deictic-report --example NAME --`, to which the caller adds the
+/// example's arguments.
+fn report_example(name: &str) -> Command {
+    let mut cmd = cargo();
+    cmd.args([
+        "run",
+        "--release",
+        "-q",
+        "-p",
+        "deictic-report",
+        "--example",
+        name,
+        "--",
+    ]);
+    cmd
+}
+
 fn cargo() -> Command {
     Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string()))
 }
@@ -510,17 +527,7 @@ fn chain_long(args: &[String]) -> Result<()> {
     let runs = Runs::parse(args, "chain-long")?;
     let jobs = chain_long_jobs();
     runs.all(&jobs)?;
-    let mut table = cargo();
-    table.args([
-        "run",
-        "--release",
-        "-q",
-        "-p",
-        "deictic-report",
-        "--example",
-        "chain_long",
-        "--",
-    ]);
+    let mut table = report_example("chain_long");
     table.arg(&runs.out);
     run(table)?;
     println!(
@@ -609,17 +616,7 @@ fn task() -> Result<()> {
         Some("check") => check(),
         Some("slurm-test") => slurm_test(&args[1..]),
         Some(task @ ("calibrate" | "identify")) => {
-            let mut cmd = cargo();
-            cmd.args([
-                "run",
-                "--release",
-                "-q",
-                "-p",
-                "deictic-report",
-                "--example",
-                task,
-                "--",
-            ]);
+            let mut cmd = report_example(task);
             cmd.args(&args[1..]);
             run(cmd)
         }

@@ -570,20 +570,49 @@ pub fn fold_trials<A>(
     init: impl Fn() -> A,
     mut step: impl FnMut(&mut A, &TrialRecord),
 ) -> Result<A, OutputError> {
-    let name = "trials.csv";
-    let fast = stream_checked(dir, manifest, name, |r, path| {
+    fold_as_written_or_csv(
+        dir,
+        manifest,
+        "trials.csv",
+        init,
+        &mut step,
+        |r, acc, step| fold_trials_as_written(r, acc, step),
+        |r, path, acc, step| for_each_trial_csv(r, path, |rec| step(acc, &rec)),
+    )
+}
+
+/// A data file as the reader of [`stream_checked`] gives it.
+type CheckedReader<'a> = io::BufReader<&'a mut Hashing<fs::File>>;
+
+/// The two passes of [`fold_trials`] and [`fold_chain`] over the data file `name`: `fast` folds
+/// the file as written into a fresh `init()` and says whether it was (each pass checks the
+/// manifest's checksum); if it was not, `slow` folds it through the csv reader into another
+/// fresh `init()`.
+fn fold_as_written_or_csv<A, S>(
+    dir: &Path,
+    manifest: &Manifest,
+    name: &str,
+    init: impl Fn() -> A,
+    step: &mut S,
+    fast: impl FnOnce(&mut CheckedReader<'_>, &mut A, &mut S) -> io::Result<bool>,
+    slow: impl FnOnce(
+        csv::Reader<&mut CheckedReader<'_>>,
+        &Path,
+        &mut A,
+        &mut S,
+    ) -> Result<(), OutputError>,
+) -> Result<A, OutputError> {
+    let as_written = stream_checked(dir, manifest, name, |r, path| {
         let mut acc = init();
-        let as_written = fold_trials_as_written(r, &mut acc, &mut step).map_err(io_err(path))?;
+        let as_written = fast(r, &mut acc, step).map_err(io_err(path))?;
         Ok(as_written.then_some(acc))
     })?;
-    if let Some(acc) = fast {
+    if let Some(acc) = as_written {
         return Ok(acc);
     }
     stream_checked(dir, manifest, name, |r, path| {
         let mut acc = init();
-        for_each_trial_csv(csv::Reader::from_reader(r), path, |rec| {
-            step(&mut acc, &rec)
-        })?;
+        slow(csv::Reader::from_reader(r), path, &mut acc, step)?;
         Ok(acc)
     })
 }
@@ -676,20 +705,15 @@ pub fn fold_chain<A>(
     init: impl Fn() -> A,
     mut step: impl FnMut(&mut A, ChainRecord),
 ) -> Result<A, OutputError> {
-    let name = "chain.csv";
-    let fast = stream_checked(dir, manifest, name, |r, path| {
-        let mut acc = init();
-        let as_written = fold_chain_as_written(r, &mut acc, &mut step).map_err(io_err(path))?;
-        Ok(as_written.then_some(acc))
-    })?;
-    if let Some(acc) = fast {
-        return Ok(acc);
-    }
-    stream_checked(dir, manifest, name, |r, path| {
-        let mut acc = init();
-        for_each_chain_csv(csv::Reader::from_reader(r), path, |rec| step(&mut acc, rec))?;
-        Ok(acc)
-    })
+    fold_as_written_or_csv(
+        dir,
+        manifest,
+        "chain.csv",
+        init,
+        &mut step,
+        |r, acc, step| fold_chain_as_written(r, acc, step),
+        |r, path, acc, step| for_each_chain_csv(r, path, |rec| step(acc, rec)),
+    )
 }
 
 /// Folds the rows of a `chain.csv` exactly as [`chain_csv`] writes it into `acc`; `false` (with
