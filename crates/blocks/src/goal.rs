@@ -48,6 +48,17 @@ impl Goal {
         }
     }
 
+    /// What the goal asks, in words (for reports).
+    pub fn description(self) -> &'static str {
+        match self {
+            Goal::HoldGreen => "the hand must hold the green block",
+            Goal::GreenOnBlue => "the green block must end up directly on a blue block",
+            Goal::ClearGreenAndRed => {
+                "the hand must be empty and neither the green block nor any red block covered"
+            }
+        }
+    }
+
     /// Whether `scene` is a goal state.
     #[inline]
     pub fn is_met(self, scene: &Scene) -> bool {

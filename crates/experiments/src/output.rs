@@ -372,6 +372,19 @@ pub fn chain_csv(records: &[ChainRecord]) -> Vec<u8> {
     collect(|sink| chain_csv_into(records, sink))
 }
 
+/// The header of `chain.csv` for a chain of `len` states (without its newline):
+/// `run,trial,steps,v_0,…,v_{len−1},greedy_0,…,greedy_{len−1}`.
+fn chain_header(len: usize) -> Vec<u8> {
+    let mut header = b"run,trial,steps".to_vec();
+    let names = (0..len)
+        .map(|t| format!(",v_{t}"))
+        .chain((0..len).map(|t| format!(",greedy_{t}")));
+    for name in names {
+        header.extend_from_slice(name.as_bytes());
+    }
+    header
+}
+
 /// [`chain_csv`] in pieces, in order, to `sink`.
 pub fn chain_csv_into(records: &[ChainRecord], sink: &mut Sink<'_>) -> std::io::Result<()> {
     use std::io::Write as _;
@@ -379,14 +392,7 @@ pub fn chain_csv_into(records: &[ChainRecord], sink: &mut Sink<'_>) -> std::io::
     // csv crate's writer, without a String per field; tested below).
     let len = records.first().map_or(0, |r| r.values.len());
     let row_bytes = 16 * (3 + 2 * len);
-    let mut header = Vec::with_capacity(row_bytes);
-    header.extend_from_slice(b"run,trial,steps");
-    for t in 0..len {
-        write!(header, ",v_{t}")?;
-    }
-    for t in 0..len {
-        write!(header, ",greedy_{t}")?;
-    }
+    let mut header = chain_header(len);
     header.push(b'\n');
     sink(&header)?;
     write_rows(sink, records, row_bytes, |r, row| {
@@ -631,19 +637,30 @@ fn fold_trials_as_written<A>(
     if line.strip_suffix(b"\n") != Some(header.as_bytes()) {
         return Ok(false);
     }
+    fold_rows_as_written(r, &mut line, |row| {
+        let rec = trial_row_as_written(row)?;
+        step(acc, &rec);
+        Some(())
+    })
+}
+
+/// The rows after the header of a file as written: each, without its newline, to `row`, which
+/// folds it (`None` if it is not as written); `false` at the first row that is not, or a last row
+/// without its newline (a cut-off row could still parse, as smaller numbers); `true` at the end.
+fn fold_rows_as_written(
+    r: &mut impl io::BufRead,
+    line: &mut Vec<u8>,
+    mut row: impl FnMut(&[u8]) -> Option<()>,
+) -> io::Result<bool> {
     loop {
         line.clear();
-        if r.read_until(b'\n', &mut line)? == 0 {
+        if r.read_until(b'\n', line)? == 0 {
             return Ok(true);
         }
-        // A cut-off last row could still parse, as smaller numbers.
-        let Some(row) = line.strip_suffix(b"\n") else {
+        let folded = line.strip_suffix(b"\n").and_then(&mut row);
+        if folded.is_none() {
             return Ok(false);
-        };
-        let Some(rec) = trial_row_as_written(row) else {
-            return Ok(false);
-        };
-        step(acc, &rec);
+        }
     }
 }
 
@@ -730,30 +747,13 @@ fn fold_chain_as_written<A>(
     };
     let n_fields = header.split(|&b| b == b',').count();
     let len = n_fields.saturating_sub(3) / 2;
-    let mut expected = b"run,trial,steps".to_vec();
-    for t in 0..len {
-        expected.extend_from_slice(format!(",v_{t}").as_bytes());
-    }
-    for t in 0..len {
-        expected.extend_from_slice(format!(",greedy_{t}").as_bytes());
-    }
-    if header != expected.as_slice() {
+    if header != chain_header(len).as_slice() {
         return Ok(false);
     }
-    loop {
-        line.clear();
-        if r.read_until(b'\n', &mut line)? == 0 {
-            return Ok(true);
-        }
-        // A cut-off last row could still parse, as smaller numbers.
-        let Some(row) = line.strip_suffix(b"\n") else {
-            return Ok(false);
-        };
-        let Some(rec) = chain_row_as_written(row, len) else {
-            return Ok(false);
-        };
-        step(acc, rec);
-    }
+    fold_rows_as_written(r, &mut line, |row| {
+        step(acc, chain_row_as_written(row, len)?);
+        Some(())
+    })
 }
 
 /// A field of ASCII digits (at most 9, so that it is exact as an `f64` and fits a `u32`), or

@@ -590,21 +590,13 @@ pub fn section(
             md,
             "\n### On the task \"{}\"\n\nThe same learners with the same parameters on 4-block piles of the same generator, with only the goal changed (docs/model.md, \"Other blocks tasks\"): {}. Piles that already meet the goal, or cannot reach it, are redrawn; the difficulty classes count the blocks that must move before the last move.\n\n",
             goal.name(),
-            goal_description(suffix),
+            goal.description(),
         );
         let (tables, figure) = task_tables(dir, exps, groups, &learners, Some(suffix))?;
         md.push_str(&tables);
         figures.extend(figure);
     }
     Ok((md, figures))
-}
-
-/// What the goal of a task of [`OTHER_GOALS`] asks, in words.
-fn goal_description(suffix: &str) -> &'static str {
-    match suffix {
-        "green-on-blue" => "the green block must end up directly on a blue block",
-        _ => "the hand must be empty and neither the green block nor any red block covered",
-    }
 }
 
 /// The tables and the profile figure of one task: `learners` are its experiments (with what
