@@ -4,7 +4,8 @@ CI (it needs PyTorch): pip install stable-baselines3 sb3-contrib, then
 
     python examples/python/sb3_agents.py [dqn|recurrent-ppo] [--steps N]
 
-Prints the share of the last 200 training trials solved and their mean overt steps."""
+Prints the share of the last 200 training trials solved and their mean internal actions (overt and
+perceptual: Gymnasium counts every step)."""
 
 import argparse
 

@@ -321,5 +321,8 @@ def test_bad_chain_arguments_and_actions_raise_value_error():
             env.step(bad)
     with pytest.raises(ValueError, match="reset options: unknown keyword argument 'runs'"):
         env.reset(options={"runs": 1})
+    for bad in (-1, 2**63, 2**64, 1.5, True, "7"):
+        with pytest.raises(ValueError, match=r"seed = .*: must be an integer in 0..2\*\*63"):
+            env.reset(seed=bad)
     with pytest.raises(ValueError, match=r"action = 2: must be an integer in 0..2"):
         deictic.ChainEnv().step(2)

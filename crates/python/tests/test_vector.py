@@ -90,3 +90,6 @@ def test_bad_vector_input_raises_value_error():
         vec.step(np.array([0.5, 1.0]))
     with pytest.raises(ValueError, match="a list of 3 seeds for 2"):
         vec.reset(seed=[1, 2, 3])
+    for bad in (-1, 2**64, [0, -1]):
+        with pytest.raises(ValueError, match=r"seed = .*: must be an integer in 0..2\*\*63"):
+            vec.reset(seed=bad)

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 #: Keyword arguments of `deictic/Blocks-v0` that set the task, with their TOML paths.
 BLOCKS_TASK_KWARGS = {
     "generator": "task.generator",
@@ -86,3 +88,12 @@ def unknown(kwargs: dict[str, Any], allowed: list[str], where: str) -> None:
         raise ValueError(
             f"{where}: unknown keyword argument {name!r}; allowed: {', '.join(sorted(allowed))}"
         )
+
+
+def check_seed(seed: Any) -> int:
+    """A master seed as the configs allow it: an integer in 0..2**63 (at most 2**63 - 1)."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise ValueError(f"seed = {seed!r}: must be an integer in 0..2**63")
+    if not 0 <= int(seed) < 2**63:
+        raise ValueError(f"seed = {seed!r}: must be an integer in 0..2**63")
+    return int(seed)

@@ -15,6 +15,7 @@ from ._config import (
     BLOCKS_TASK_KWARGS,
     CHAIN_TASK_KWARGS,
     check_config_source,
+    check_seed as _check_seed,
     overrides,
     unknown,
 )
@@ -118,6 +119,8 @@ class _DeicticEnv(gym.Env):
         as `BlocksRun::new` does), so the piles of the following resets are that run's piles in
         order; `reset()` draws the next pile. Without any seed, the first reset takes one from
         `self.np_random`."""
+        if seed is not None:
+            seed = _check_seed(seed)
         super().reset(seed=seed)
         run = self._run
         if options:

@@ -18,6 +18,7 @@ from ._config import (
     BLOCKS_TASK_KWARGS,
     CHAIN_TASK_KWARGS,
     check_config_source,
+    check_seed as _check_seed,
     overrides,
     unknown,
 )
@@ -122,10 +123,10 @@ class VectorEnv(gym.vector.VectorEnv):
                     f"run_offset = {run_offset!r}: must be an integer in 0..2**32 - num_envs"
                 )
         if isinstance(seed, (list, tuple, np.ndarray)):
-            seeds = [int(s) for s in seed]
+            seeds = [_check_seed(s) for s in seed]
             super().reset(seed=seeds[0] if seeds else None)
         elif seed is not None:
-            super().reset(seed=int(seed))
+            super().reset(seed=_check_seed(seed))
             seeds = [int(seed)] * self.num_envs
         elif self._seeds is not None and not options:
             seeds = None
@@ -134,8 +135,6 @@ class VectorEnv(gym.vector.VectorEnv):
         else:
             seeds = [int(self.np_random.integers(0, 2**63 - 1))] * self.num_envs
         if seeds is not None:
-            if any(not 0 <= s < 2**64 for s in seeds):
-                raise ValueError(f"seed = {seed!r}: each seed must be an integer in 0..2**64")
             self._seeds = seeds
         obs, _, _, _, info = self._unpack(self._core.reset(seeds, int(run_offset)))
         del info["overt"]
