@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # One shard of a deictic experiment per Slurm array task; a dependent job merges them.
 #
-#   jid=$(EXPERIMENT=lion SHARDS=20 sbatch --parsable --array=0-19 docs/cluster/slurm-array.sh)
-#   EXPERIMENT=lion SHARDS=20 sbatch --dependency=afterok:$jid --kill-on-invalid-dep=yes docs/cluster/slurm-merge.sh
-#
-# (from the repository's root on a shared filesystem: the paths below are relative to it.)
+# Submit it and the merge job (docs/cluster/slurm-merge.sh) with the two sbatch lines of
+# docs/cluster.md, "Slurm: one shard per array task" (the ones `cargo xtask slurm-test` runs), from the
+# repository's root on a shared filesystem: the paths below are relative to it.
 # Each task runs the runs r with r % SHARDS == SLURM_ARRAY_TASK_ID into shards/NAME/I. A task that
 # is preempted or killed can simply be requeued: it resumes from the runs it already saved, and its
 # log (slurm-JOB_TASK.out) keeps what each attempt wrote.

@@ -90,6 +90,21 @@ cleanup() {
       fi
     done
   done
+  # A stopped job's slurmstepd can outlive the daemons for a moment, and as a zombie its environ
+  # is unreadable (the scan above skips it): wait up to 10 s for every slurmstepd to be gone.
+  local steps=()
+  for ((i = 0; i < 50; i++)); do
+    steps=()
+    for p in /proc/[0-9]*; do
+      [ "$(cat "$p/comm" 2>/dev/null)" = slurmstepd ] && steps+=("${p#/proc/}")
+    done
+    ((${#steps[@]})) || break
+    sleep 0.2
+  done
+  if ((${#steps[@]})); then
+    kill -KILL "${steps[@]}" 2>/dev/null
+    left+=("${steps[@]/%/ (slurmstepd)}")
+  fi
   if ((${#left[@]})); then
     CHECKS+=("FAIL processes left running after the daemons stopped (killed): ${left[*]}")
     status=1

@@ -196,16 +196,23 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     }
 }
 
+/// The workspace this xtask was run in: the parent of `CARGO_MANIFEST_DIR` as `cargo xtask` sets
+/// it when it runs the tool (so that a build shared between checkouts through `CARGO_TARGET_DIR`
+/// still uses the scripts and docs of the checkout it was called from), else the one it was
+/// compiled in.
+fn workspace_root() -> PathBuf {
+    let manifest = std::env::var_os("CARGO_MANIFEST_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
+    manifest.join("..")
+}
+
 /// The release `deictic` binary built by `reproduce` (in `$CARGO_TARGET_DIR` or the workspace's
 /// `target/`), called directly to spare a cargo freshness check per experiment.
 fn deictic(args: &[String]) -> Command {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("..")
-                .join("target")
-        });
+        .unwrap_or_else(|| workspace_root().join("target"));
     let exe = target
         .join("release")
         .join(format!("deictic{}", std::env::consts::EXE_SUFFIX));
@@ -273,8 +280,7 @@ fn options(
 /// a typo is refused with exit code 2 before anything is installed or started).
 fn slurm_test(args: &[String]) -> Result<()> {
     options(args, &["--runs", "--trials", "--shards"], &[])?;
-    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
+    let script = workspace_root()
         .join("docs")
         .join("cluster")
         .join("slurm-test.sh");

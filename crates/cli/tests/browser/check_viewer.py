@@ -1,11 +1,13 @@
 """Drives the trace viewer (`deictic trace NAME --html FILE`) in headless Chromium through Selenium.
 
 Opens the page from a file:// URL, steps through every event with the keyboard (and checks the
-buttons, the slider and Home/End), and at every step checks that what is drawn and shown matches
-the trace's own JSON embedded in the page: each marker's bound object and its position over that
-object, the pile's blocks, the 20 bits and every decoded field of the input vector (Figure 3), and
-the event's action, lion, error and suppression. Saves screenshots (PNG) to the output folder.
-Exits non-zero on the first mismatch.
+buttons, the slider by script and by its arrow keys, Home/End and play/pause), and at every step
+checks that what is drawn and shown matches the trace data embedded in the page: each marker's
+bound object and its position over that object, the pile's blocks, the 20 bits and every decoded
+field of the input vector (Figure 3), and the event's action, lion, error and suppression. That
+data is written from the same trace as the text of `deictic trace` (crates/cli/tests/
+trace_html.rs checks that both have the same events in the same order); this test checks the
+drawing against the data, not the data itself. Saves screenshots (PNG) to the output folder. Exits non-zero on the first mismatch.
 
 Usage: check_viewer.py PAGE.html OUT_DIR [--chromium PATH] [--chromedriver PATH]
 """
@@ -238,6 +240,8 @@ def main():
             body.send_keys(Keys.ARROW_LEFT)
             check_step(driver, trace, i)
         # Home, End, the buttons and the slider.
+        body.send_keys(Keys.END)
+        check_step(driver, trace, n - 1)
         body.send_keys(Keys.HOME)
         check_step(driver, trace, 0)
         driver.find_element(By.ID, "next").click()
@@ -253,6 +257,23 @@ def main():
             "const s = document.getElementById('slider'); s.value = arguments[0];"
             "s.dispatchEvent(new Event('input'));", middle)
         check_step(driver, trace, middle)
+        # The slider as a user moves it: focused, then the arrow keys (the browser steps it).
+        slider = driver.find_element(By.ID, "slider")
+        slider.send_keys(Keys.ARROW_RIGHT)
+        check_step(driver, trace, middle + 1)
+        slider.send_keys(Keys.ARROW_LEFT, Keys.ARROW_LEFT)
+        check_step(driver, trace, middle - 1)
+        # Play (the space key) steps on by itself, one event per 0.7 s; space again pauses.
+        body.send_keys(Keys.HOME)
+        body.send_keys(" ")
+        time.sleep(1.6)
+        body.send_keys(" ")
+        played = driver.execute_script("return window.viewer.index()")
+        expect(played >= 1, f"play did not step on: still at event {played}")
+        time.sleep(0.9)
+        expect(driver.execute_script("return window.viewer.index()") == played,
+               "the second space did not pause")
+        check_step(driver, trace, played)
         # A timeline tick jumps too.
         driver.find_element(By.CSS_SELECTOR, f'#timeline .tick[data-i="{n - 3}"]').click()
         check_step(driver, trace, n - 3)

@@ -42,6 +42,11 @@ browser_pids() {
   return 0
 }
 before="$(browser_pids | sort)"
+# However the test ends (a failed check, or CI's timeout sending SIGTERM), the browser processes it
+# started are killed on the way out; on success the check below has already found none.
+started_pids() { comm -13 <(echo "$before") <(browser_pids | sort); }
+trap 'kill -KILL $(started_pids) 2>/dev/null || true' EXIT
+trap 'exit 143' TERM INT
 
 page="$out/trace-lion-999.html"
 "$bin" trace lion --trial 999 --html "$page"
@@ -57,7 +62,7 @@ done
 # after driver.quit(), then fail (killing them) if any is left.
 left=""
 for _ in $(seq 50); do
-  left="$(comm -13 <(echo "$before") <(browser_pids | sort))"
+  left="$(started_pids)"
   [[ -z "$left" ]] && break
   sleep 0.1
 done
