@@ -699,6 +699,23 @@ pub fn full_state_ids(config: &Experiment) -> Option<FullStateIds> {
 }
 
 /// Runs the given runs of a blocks experiment on a pool of `threads` threads; records in run order.
+///
+/// # Example
+///
+/// Two short runs of the paper's lion (the `lion` experiment), one record per trial:
+///
+/// ```
+/// use deictic_experiments::config::named;
+/// use deictic_experiments::runner::run_blocks;
+/// use std::sync::atomic::AtomicU64;
+///
+/// let mut config = named("lion").unwrap();
+/// config.trials = 50;
+/// let experiment = config.check().unwrap();
+/// let records = run_blocks(&experiment, 0..2, 1, &AtomicU64::new(0)).unwrap();
+/// assert_eq!(records.len(), 2 * 50);
+/// assert!(records.iter().all(|r| r.steps <= 30), "n_quit = 30 overt steps a trial");
+/// ```
 pub fn run_blocks(
     config: &Experiment,
     runs: std::ops::Range<u32>,
