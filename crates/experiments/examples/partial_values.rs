@@ -5,7 +5,7 @@
 //! exact values of the noisy task (`deictic_experiments::values`).
 //!
 //! ```sh
-//! cargo run --release -p deictic-experiments --example partial_values -- [--runs N] [NAME ...]
+//! cargo run --release -p deictic-experiments --example partial_values -- [--runs N] [--seed S] [NAME ...]
 //! ```
 
 use deictic_experiments::config::{named, names};
@@ -17,6 +17,11 @@ fn main() {
     let mut runs = None;
     if let Some(i) = args.iter().position(|a| a == "--runs") {
         runs = Some(args[i + 1].parse::<u32>().expect("--runs N"));
+        args.drain(i..=i + 1);
+    }
+    let mut seed = None;
+    if let Some(i) = args.iter().position(|a| a == "--seed") {
+        seed = Some(args[i + 1].parse::<u64>().expect("--seed S"));
         args.drain(i..=i + 1);
     }
     if args.is_empty() {
@@ -42,6 +47,9 @@ fn main() {
         let mut c = named(name).unwrap_or_else(|e| panic!("{e}"));
         if let Some(r) = runs {
             c.runs = r;
+        }
+        if let Some(s) = seed {
+            c.seed = s;
         }
         let c = c.check().expect("a named experiment is valid");
         let v = compare_values(&c, 0..c.runs, 100, threads).unwrap_or_else(|e| panic!("{e}"));

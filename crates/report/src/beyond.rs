@@ -388,6 +388,20 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
         if !controls.is_empty() {
             let _ = write!(measured, "; without noise: {}", controls.join(", "));
         }
+        // B3 at the smaller slip too (shown; the verdict is the rule's, at ε = 0.05).
+        if id == "B3" {
+            let small: Vec<String> = [
+                names::LION_SLIP_1,
+                names::LION_THRESHOLD_SLIP_1,
+                names::LION_PARTIAL_SLIP_1,
+            ]
+            .iter()
+            .filter_map(|c| get(c).map(|e| format!("`{c}` {}", pct(&final_failure(e)))))
+            .collect();
+            if !small.is_empty() {
+                let _ = write!(measured, "; at ε = 0.01: {}", small.join(", "));
+            }
+        }
         rows.push(BeyondRow {
             id,
             prediction,
