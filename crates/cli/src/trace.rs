@@ -366,7 +366,7 @@ pub fn record(config: &Experiment, trial: u32) -> Result<Trace, String> {
         ..
     }) = BlocksRun::new(config, 0)
         .ok()
-        .map(|r| r.with_labels(labels.as_ref().filter(|_| oracle)))
+        .map(|r| r.with_labels(config, labels.as_ref().filter(|_| oracle)))
     else {
         return Err(format!(
             "experiment {:?} has a chain task; trace works on blocks tasks",

@@ -1507,9 +1507,13 @@ impl ExperimentConfig {
         Ok(config)
     }
 
-    /// The config as TOML (what `--dump-config` prints). Every checked config serializes.
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("checked configs serialize (seed <= i64::MAX)")
+    /// The config as TOML (what `--dump-config` prints), after checking it
+    /// ([`ExperimentConfig::validate`]): an unchecked config may not serialize (TOML integers
+    /// stop at `i64::MAX`), so a bad field is an error here. [`Experiment::to_toml`] is the
+    /// infallible form for a checked config.
+    pub fn to_toml(&self) -> Result<String, ConfigError> {
+        self.validate()?;
+        Ok(serialize_checked(self))
     }
 
     /// Checks the config and, if every field is in range, makes it an [`Experiment`], the only
@@ -1957,6 +1961,17 @@ impl Experiment {
     pub fn into_config(self) -> ExperimentConfig {
         self.0
     }
+
+    /// The checked config as TOML (what `--dump-config` prints and `config.toml` holds).
+    pub fn to_toml(&self) -> String {
+        serialize_checked(&self.0)
+    }
+}
+
+/// The TOML of a config that passed [`ExperimentConfig::validate`]: every checked field fits TOML
+/// (the seed is at most `i64::MAX`).
+fn serialize_checked(config: &ExperimentConfig) -> String {
+    toml::to_string(config).expect("checked configs serialize (seed <= i64::MAX)")
 }
 
 impl std::ops::Deref for Experiment {
@@ -1984,7 +1999,7 @@ mod tests {
         );
         for c in all {
             c.validate().unwrap();
-            let back = ExperimentConfig::from_toml(&c.to_toml()).unwrap();
+            let back = ExperimentConfig::from_toml(&c.to_toml().unwrap()).unwrap();
             assert_eq!(back, c);
         }
     }
@@ -2017,12 +2032,14 @@ mod tests {
         let text = named("lion")
             .unwrap()
             .to_toml()
+            .unwrap()
             .replace("n_quit = 30", "n_quit = 30\nbogus = 1");
         let e = ExperimentConfig::from_toml(&text).unwrap_err().to_string();
         assert!(e.contains("bogus"), "{e}");
         let text = named("lion")
             .unwrap()
             .to_toml()
+            .unwrap()
             .replace("[learner]\n", "[learner]\nalfa = 1\n");
         let e = ExperimentConfig::from_toml(&text).unwrap_err().to_string();
         assert!(e.contains("alfa"), "{e}");
@@ -2037,10 +2054,11 @@ mod tests {
         let lion = named("lion").unwrap();
         let text = lion
             .to_toml()
+            .unwrap()
             .replace("[learner]\n", "[learner]\noracle = \"off\"\n");
         assert_eq!(ExperimentConfig::from_toml(&text).unwrap(), lion);
         // Under kind = "random" a non-default oracle is still a field that would be ignored.
-        let random = named("random").unwrap().to_toml();
+        let random = named("random").unwrap().to_toml().unwrap();
         let bad = random.replace("[learner]\n", "[learner]\noracle = \"both\"\n");
         let e = ExperimentConfig::from_toml(&bad).unwrap_err().to_string();
         assert!(
@@ -2054,13 +2072,16 @@ mod tests {
         let lion = named("lion").unwrap();
         let off = format!(
             "{}\n[task.noise]\nslip = 0.0\njitter = 0.0\n\n[task.teacher]\ntrials = 0\nreward = 0.0\n",
-            lion.to_toml()
+            lion.to_toml().unwrap()
         );
         assert_eq!(ExperimentConfig::from_toml(&off).unwrap(), lion);
-        let on = format!("{}\n[task.noise]\nslip = 0.5\n", lion.to_toml());
+        let on = format!("{}\n[task.noise]\nslip = 0.5\n", lion.to_toml().unwrap());
         let noisy = ExperimentConfig::from_toml(&on).unwrap();
-        assert!(noisy.to_toml().contains("[task.noise]\nslip = 0.5\n"));
-        let typo = format!("{}\n[task.noise]\nslp = 0.0\n", lion.to_toml());
+        assert!(noisy
+            .to_toml()
+            .unwrap()
+            .contains("[task.noise]\nslip = 0.5\n"));
+        let typo = format!("{}\n[task.noise]\nslp = 0.0\n", lion.to_toml().unwrap());
         let e = ExperimentConfig::from_toml(&typo).unwrap_err().to_string();
         assert!(e.contains("slp"), "{e}");
     }
@@ -2070,7 +2091,7 @@ mod tests {
     #[test]
     fn cycle_and_exploration_are_written_only_when_set_and_checked_by_name() {
         for c in named_experiments() {
-            let text = c.to_toml();
+            let text = c.to_toml().unwrap();
             let set = [names::LION_VARIABLE_CYCLE, names::LION_SINGLE_CYCLE];
             // The comparison's runs on other goals carry their base experiment's learner.
             let base = OTHER_GOALS
@@ -2091,15 +2112,18 @@ mod tests {
                 c.name
             );
         }
-        let variable = named(names::LION_VARIABLE_CYCLE).unwrap().to_toml();
+        let variable = named(names::LION_VARIABLE_CYCLE)
+            .unwrap()
+            .to_toml()
+            .unwrap();
         assert!(
             variable
                 .ends_with("[learner.cycle]\nkind = \"variable\"\nmin = 0\ncap = 8\nwindow = 3\n"),
             "{variable}"
         );
-        let single = named(names::LION_SINGLE_CYCLE).unwrap().to_toml();
+        let single = named(names::LION_SINGLE_CYCLE).unwrap().to_toml().unwrap();
         assert!(single.ends_with("[learner.cycle]\nkind = \"single\"\ncap = 8\n"));
-        let decaying = named(names::LION_DECAYING).unwrap().to_toml();
+        let decaying = named(names::LION_DECAYING).unwrap().to_toml().unwrap();
         assert!(decaying.contains(
             "[learner.exploration]\nkind = \"linear\"\ntrials = 500\np_end = 1.0\np_prime_end = 1.0\n"
         ));
@@ -2108,6 +2132,7 @@ mod tests {
         let explicit = format!(
             "{}\n[learner.cycle]\nkind = \"fixed\"\n\n[learner.exploration]\nkind = \"constant\"\n",
             lion.to_toml()
+                .unwrap()
                 .replace("[learner]\n", "[learner]\noracle = \"off\"\n")
         );
         assert_eq!(ExperimentConfig::from_toml(&explicit).unwrap(), lion);
@@ -2194,13 +2219,13 @@ mod tests {
     #[test]
     fn evaluation_is_left_out_when_absent_and_its_ranges_are_checked() {
         let lion = named("lion").unwrap();
-        assert!(!lion.to_toml().contains("evaluation"));
+        assert!(!lion.to_toml().unwrap().contains("evaluation"));
         let with = |every, trials| ExperimentConfig {
             evaluation: Some(EvaluationConfig { every, trials }),
             ..lion.clone()
         };
         let c = with(250, 20);
-        let text = c.to_toml();
+        let text = c.to_toml().unwrap();
         assert!(
             text.contains("[evaluation]\nevery = 250\ntrials = 20\n"),
             "{text}"
@@ -2238,7 +2263,7 @@ mod tests {
     fn old_field_names_and_bool_readings_still_read() {
         for name in ["lion", "lion-literal", "variance-subtraction"] {
             let c = named(name).unwrap();
-            let text = c.to_toml();
+            let text = c.to_toml().unwrap();
             assert!(text.contains("\ncycle_length = 4\n"), "{text}");
             let old = text.replace("\ncycle_length = ", "\nn_perceptual = ");
             assert_eq!(ExperimentConfig::from_toml(&old).unwrap(), c, "{name}");
@@ -2257,7 +2282,7 @@ mod tests {
                 "{name}"
             );
         }
-        let lion = named("lion").unwrap().to_toml();
+        let lion = named("lion").unwrap().to_toml().unwrap();
         let e = ExperimentConfig::from_toml(
             &lion.replace("restore_view = true", "restore_view = \"yes\""),
         )
@@ -2281,7 +2306,7 @@ mod tests {
     fn chain_aliasing_reads_either_field_and_writes_only_what_was_given() {
         // The paper's configs are written as before: `aliased`, no pairs, no reveal.
         let fixed = named("chain-fixed").unwrap();
-        let text = fixed.to_toml();
+        let text = fixed.to_toml().unwrap();
         assert!(text.contains("\naliased = true\n"), "{text}");
         assert!(
             !text.contains("aliased_pairs") && !text.contains("reveal"),
@@ -2292,7 +2317,10 @@ mod tests {
         let as_pairs = text.replace("\naliased = true\n", "\naliased_pairs = [[2, 5]]\n");
         let c = ExperimentConfig::from_toml(&as_pairs).unwrap();
         assert_eq!(c.task.chain_pairs(), fixed.task.chain_pairs());
-        assert!(c.to_toml().contains("\naliased_pairs = [[2, 5]]\n"));
+        assert!(c
+            .to_toml()
+            .unwrap()
+            .contains("\naliased_pairs = [[2, 5]]\n"));
         let none = text.replace("\naliased = true\n", "\naliased = false\n");
         let c = ExperimentConfig::from_toml(&none).unwrap();
         assert_eq!(c.task.chain_pairs(), Some(vec![]));
@@ -2304,7 +2332,7 @@ mod tests {
         assert_eq!(ExperimentConfig::from_toml(&explicit).unwrap(), fixed);
         // The long chain: pairs and reveal written and read back.
         let long = named("chain-long-lion").unwrap();
-        let text = long.to_toml();
+        let text = long.to_toml().unwrap();
         assert!(
             text.contains("\naliased_pairs = [[2, 5], [7, 10]]\nreveal = true\n"),
             "{text}"

@@ -4,7 +4,7 @@
 //! any experiment config, and the numbers of the identification screen ([`BlocksScreen`]); and
 //! of a chain experiment's task, [`chain_config_analysis`] (docs/model.md section 8b).
 
-use crate::config::{ExperimentConfig, TaskConfig};
+use crate::config::{ConfigError, ExperimentConfig, TaskConfig};
 use deictic_blocks::{Goal, PileGenerator};
 use deictic_mdp::{solve_bfs, Chain, ChainState};
 use deictic_perception::consistency::{analyze, ConsistencyAnalysis};
@@ -211,7 +211,7 @@ pub fn screen(mdp: &MarkedBlocks, a: &ConsistencyAnalysis<MarkedScene>) -> Block
 }
 
 /// Why an experiment config cannot be analysed exactly.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AnalysisError {
     /// The config's task is not the blocks task.
     #[error("task.kind: the exact blocks analysis needs a `blocks` task, got a chain task (use `deictic consistency chain`)")]
@@ -247,6 +247,9 @@ pub enum AnalysisError {
         "task.generator.n_blocks: the exact analysis allows 1 to {MAX_BLOCKS} blocks in a pile, got {0}"
     )]
     TooManyBlocks(u32),
+    /// The config does not pass [`ExperimentConfig::validate`] (a field out of its range).
+    #[error("invalid config: {0}")]
+    Config(#[from] ConfigError),
 }
 
 /// The paper's discount for the chain (Figure 6a's V*), used for a chain analysis when the
@@ -268,6 +271,7 @@ pub fn chain_config_analysis(
     else {
         return Err(AnalysisError::NotChain);
     };
+    config.validate()?;
     let perception = crate::runner::chain_perception(config).ok_or(AnalysisError::NotChain)?;
     let gamma = config.learner.gamma().unwrap_or(CHAIN_GAMMA);
     let analysis = analyze(&Chain::new(length, goal_reward), &perception, gamma)
@@ -294,6 +298,7 @@ pub fn analysable(
     else {
         return Err(AnalysisError::NotBlocks);
     };
+    config.validate()?;
     let n = match (generator, outliers) {
         (PileGenerator::ClassUniform { n_blocks } | PileGenerator::Unbiased { n_blocks }, None) => {
             u32::from(n_blocks)

@@ -4,7 +4,7 @@
 //! derivation, crate version, code fingerprint, git revision, wall time, thread count, peak memory
 //! and a checksum of each data file.
 
-use crate::config::ExperimentConfig;
+use crate::config::{Experiment, ExperimentConfig};
 use crate::records::{
     summarize, EvaluationRecord, SummaryRow, TrialRecord, EVALUATION_HEADER, TRIAL_HEADER,
 };
@@ -423,7 +423,7 @@ pub enum RunData {
 /// Writes a whole result folder (creating it). Data files first, the manifest last.
 pub fn write_results(
     dir: &Path,
-    config: &ExperimentConfig,
+    config: &Experiment,
     data: &RunData,
     wall_time_s: f64,
     threads: usize,
@@ -480,7 +480,7 @@ pub fn write_results(
     };
     let manifest = Manifest {
         name: config.name.clone(),
-        config: config.clone(),
+        config: config.config().clone(),
         seed_derivation:
             "run i uses Pcg64Mcg::seed_from_u64(splitmix64(seed ^ i·0x9E3779B97F4A7C15))"
                 .to_string(),

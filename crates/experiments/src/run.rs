@@ -162,7 +162,7 @@ pub enum RunError {
 }
 
 /// Why the saved runs in `runs_dir` must not be resumed by this build for `config`, if so.
-fn saved_runs_mismatch(runs_dir: &Path, config: &ExperimentConfig) -> Option<String> {
+fn saved_runs_mismatch(runs_dir: &Path, config: &Experiment) -> Option<String> {
     let text = std::fs::read_to_string(runs_dir.join("config.toml")).ok()?;
     if text != config.to_toml() {
         return Some("of a different config".to_string());
@@ -522,7 +522,10 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Manifest, RunError> {
             }
         }
     }
-    let config = config.ok_or_else(|| RunError::Merge("no shard folders given".into()))?;
+    let config = config
+        .ok_or_else(|| RunError::Merge("no shard folders given".into()))?
+        .check()
+        .map_err(|e| RunError::Merge(format!("the shards' config is invalid: {e}")))?;
     // The merged manifest names this build's code, so every shard must have been run by it.
     let now = CodeStamp::current();
     for dir in shards {

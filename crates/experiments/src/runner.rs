@@ -396,16 +396,16 @@ impl BlocksRun {
     }
 
     /// Attaches `labels` to an oracle lion (a lion whose `oracle` is not off); any other learner
-    /// is left as it is.
-    ///
-    /// # Panics
-    /// For an oracle lion without labels (`ExperimentConfig::check` refuses such a config).
-    pub fn with_labels(mut self, labels: Option<&DecisionLabels>) -> Self {
+    /// is left as it is. Without `labels`, an oracle lion gets the labels of `config`'s task,
+    /// computed here ([`DecisionLabels::for_task`]; `ExperimentConfig::check` makes sure an oracle
+    /// lion's task has them, and a task without them gives the empty labels, which know no state).
+    pub fn with_labels(mut self, config: &Experiment, labels: Option<&DecisionLabels>) -> Self {
         if let AnyLearner::Lion(lion) = &self.learner {
             if !lion.params().oracle.is_off() {
-                let labels = labels
-                    .expect("an oracle lion needs decision labels (checked in the config)")
-                    .clone();
+                let labels = match labels {
+                    Some(l) => l.clone(),
+                    None => DecisionLabels::for_task(&config.task).unwrap_or_default(),
+                };
                 self.learner = AnyLearner::Lion(lion.clone().with_oracle(Arc::new(labels)));
             }
         }
@@ -571,7 +571,7 @@ pub fn run_blocks_run_records(
     stop: &AtomicBool,
 ) -> Result<Option<BlocksRecords>, WrongTask> {
     let start = BlocksRun::new(config, run)?
-        .with_labels(labels)
+        .with_labels(config, labels)
         .compiled(config);
     Ok(run_trials(config, run, start, labels, progress, stop))
 }

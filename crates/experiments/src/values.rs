@@ -163,7 +163,7 @@ pub fn train_run(
     labels: Option<&DecisionLabels>,
     from: u32,
 ) -> Result<(BlocksRun, HashSet<(u32, u8)>), WrongTask> {
-    let mut start = BlocksRun::new(config, run)?.with_labels(labels);
+    let mut start = BlocksRun::new(config, run)?.with_labels(config, labels);
     let mut report = TrialReport::default();
     let mut updated = HashSet::new();
     for trial in 0..config.trials {

@@ -99,3 +99,94 @@ fn a_learner_built_from_bad_parameters_is_an_error_not_a_panic() {
         .expect_err("gamma 1.5 is refused");
     assert_eq!((e.field(), e.value()), ("gamma", 1.5));
 }
+
+#[test]
+fn public_functions_given_an_unchecked_config_return_an_error_not_a_panic() {
+    use deictic_experiments::consistency::{analysable, chain_config_analysis, AnalysisError};
+    use deictic_experiments::output::{write_results, RunData};
+    // to_toml of an unchecked config checks it first: TOML cannot hold a seed above i64::MAX.
+    let mut huge_seed = named("lion").unwrap();
+    huge_seed.seed = u64::MAX;
+    let e = huge_seed.to_toml().expect_err("seed above i64::MAX");
+    assert!(e.to_string().starts_with("seed"), "{e}");
+    // write_results takes only a checked config; a checked one writes.
+    let out = std::env::temp_dir().join(format!("deictic-checked-write-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let data = RunData::Blocks {
+        trials: vec![],
+        evaluation: vec![],
+    };
+    write_results(
+        &out,
+        &named("lion").unwrap().check().unwrap(),
+        &data,
+        0.0,
+        1,
+    )
+    .unwrap();
+    std::fs::remove_dir_all(&out).unwrap();
+    // The chain analysis of a chain with γ = 1.5 or no states, the blocks analysis of a bad
+    // config: errors naming the field.
+    let spoil_chain: Vec<(&str, Spoil)> = vec![
+        (
+            "learner.gamma",
+            Box::new(|c| match &mut c.learner {
+                LearnerConfig::PlainQ(p) => p.gamma = 1.5,
+                LearnerConfig::Lion(p) => p.gamma = 1.5,
+                other => panic!("chain-free runs {other:?}"),
+            }),
+        ),
+        (
+            "task.length",
+            Box::new(|c| {
+                if let TaskConfig::Chain { length, .. } = &mut c.task {
+                    *length = 0;
+                }
+            }),
+        ),
+    ];
+    for (field, spoil) in spoil_chain {
+        let mut c = named("chain-free").unwrap();
+        spoil(&mut c);
+        let e = chain_config_analysis(&c).map(|_| ()).expect_err(field);
+        assert!(matches!(e, AnalysisError::Config(_)), "{field}: {e}");
+        assert!(e.to_string().contains(field), "{field}: {e}");
+    }
+    let mut c = named("lion").unwrap();
+    c.n_quit = 0;
+    let e = analysable(&c, None).expect_err("n_quit = 0");
+    assert!(e.to_string().contains("n_quit"), "{e}");
+}
+
+#[test]
+fn an_oracle_lion_run_without_labels_computes_them() {
+    use deictic_experiments::runner::{run_blocks_run_records, DecisionLabels};
+    use deictic_experiments::values::train_run;
+    use deictic_learners::OracleMode;
+    let mut c = named("lion").unwrap();
+    c.runs = 1;
+    c.trials = 3;
+    if let LearnerConfig::Lion(p) = &mut c.learner {
+        p.oracle = OracleMode::Both;
+    }
+    let exp = c.check().unwrap();
+    let progress = AtomicU64::new(0);
+    let stop = AtomicBool::new(false);
+    let labels = DecisionLabels::for_task(&exp.task).unwrap();
+    let given = run_blocks_run(&exp, 0, Some(&labels), &progress).unwrap();
+    let own = run_blocks_run(&exp, 0, None, &progress).unwrap();
+    // The same decisions; the labelled/inconsistent columns are filled only when labels are given.
+    let decisions = |r: &Vec<deictic_experiments::records::TrialRecord>| {
+        r.iter()
+            .map(|t| (t.steps, t.perceptual_actions, t.updates, t.suppressions))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(decisions(&given), decisions(&own));
+    assert!(run_blocks_run_until(&exp, 0, None, &progress, &stop)
+        .unwrap()
+        .is_some());
+    assert!(run_blocks_run_records(&exp, 0, None, &progress, &stop)
+        .unwrap()
+        .is_some());
+    train_run(&exp, 0, None, 0).unwrap();
+}

@@ -262,7 +262,7 @@ fn from_toml_holds(text: &str) -> Result<bool, TestCaseError> {
     match ExperimentConfig::from_toml(text) {
         Ok(config) => {
             prop_assert_eq!(config.validate(), Ok(()), "accepted {:?}", text);
-            let back = ExperimentConfig::from_toml(&config.to_toml());
+            let back = ExperimentConfig::from_toml(&config.to_toml().unwrap());
             prop_assert_eq!(
                 back.as_ref(),
                 Ok(&config),
@@ -307,7 +307,7 @@ fn from_toml_never_panics_on_mutated_configs_and_accepts_only_valid_ones() {
     let names: Vec<String> = named_experiments().into_iter().map(|c| c.name).collect();
     let (accepted, refused) = (Cell::new(0), Cell::new(0));
     check(4400, (select(names), edits()), |(name, edits)| {
-        let text = apply(&named(&name).unwrap().to_toml(), &edits);
+        let text = apply(&named(&name).unwrap().to_toml().unwrap(), &edits);
         let counter = if from_toml_holds(&text)? {
             &accepted
         } else {
@@ -856,7 +856,7 @@ fn assert_finite_csv(
                 what,
                 i + 1,
                 field,
-                config.to_toml()
+                config.to_toml().unwrap()
             );
         }
     }
@@ -866,7 +866,7 @@ fn assert_finite_csv(
 /// Runs `config` (valid by construction) and checks its records and CSVs. Whether it is a
 /// blocks task.
 fn runs_cleanly(config: ExperimentConfig) -> Result<bool, TestCaseError> {
-    let toml = config.to_toml();
+    let toml = config.to_toml().unwrap();
     prop_assert_eq!(
         config.validate(),
         Ok(()),

@@ -134,6 +134,7 @@ fn a_goal_beyond_the_papers_refuses_piles_it_cannot_take() {
     }
     let text = lion
         .to_toml()
+        .unwrap()
         .replace("[task]\n", "[task]\ngoal = \"stack-everything\"\n");
     let e = ExperimentConfig::from_toml(&text).unwrap_err().to_string();
     assert!(e.contains("goal") && e.contains("green-on-blue"), "{e}");

@@ -149,7 +149,7 @@ fn each_new_parameter_out_of_range_is_refused_naming_its_field() {
         (names::USM, "initial_value = -1e13", "learner.initial_value"),
     ];
     for (name, line, field) in cases {
-        let text = named(name).unwrap().to_toml();
+        let text = named(name).unwrap().to_toml().unwrap();
         let key = line.split(' ').next().unwrap();
         // Replace the learner's line for `key`, or add it under [learner].
         let mut replaced = false;
@@ -191,13 +191,14 @@ fn the_new_kinds_round_trip_through_toml_and_a_stray_field_is_refused() {
         names::USM,
     ] {
         let c = named(name).unwrap();
-        let text = c.to_toml();
+        let text = c.to_toml().unwrap();
         assert!(text.contains(&format!("kind = \"{}\"", c.learner.kind())));
         assert_eq!(ExperimentConfig::from_toml(&text).unwrap(), c);
     }
     let text = named(names::FULL_STATE_Q)
         .unwrap()
         .to_toml()
+        .unwrap()
         .replace("[learner]\n", "[learner]\nlambda = 0.5\n");
     let e = ExperimentConfig::from_toml(&text).unwrap_err().to_string();
     assert!(e.contains("lambda"), "{e}");
@@ -208,6 +209,7 @@ fn usm_has_no_learning_rate_and_refuses_one() {
     let text = named(names::USM)
         .unwrap()
         .to_toml()
+        .unwrap()
         .replace("[learner]\n", "[learner]\nalpha = 0.5\n");
     let e = ExperimentConfig::from_toml(&text).unwrap_err().to_string();
     assert!(e.contains("alpha"), "{e}");

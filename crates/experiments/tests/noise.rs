@@ -64,7 +64,7 @@ fn with_everything_off_the_records_are_the_base_configs() {
     assert!(!mute.task.is_plain());
     assert_eq!(records(&mute), expected);
     // The written config of the base is unchanged by the new fields: none of them appears.
-    let text = base.to_toml();
+    let text = base.to_toml().unwrap();
     assert!(
         !text.contains("noise") && !text.contains("teacher"),
         "{text}"
@@ -182,7 +182,7 @@ fn noise_and_teacher_fields_out_of_range_are_refused_by_name() {
         "{e}"
     );
     // In TOML: an unknown field of [task.noise] and a wrong type are named.
-    let slip = named(names::LION_SLIP_1).unwrap().to_toml();
+    let slip = named(names::LION_SLIP_1).unwrap().to_toml().unwrap();
     let e = ExperimentConfig::from_toml(&slip.replace("slip = 0.01", "slip = 0.01\nslipp = 1"))
         .unwrap_err()
         .to_string();

@@ -99,7 +99,8 @@ pub fn with_overrides(
     overrides: &Bound<'_, PyDict>,
     replace: &[&str],
 ) -> PyResult<ExperimentConfig> {
-    let mut doc: toml::Table = toml::from_str(&base.to_toml()).expect("a checked config reparses");
+    let mut doc: toml::Table =
+        toml::from_str(&base.to_toml().map_err(value_error)?).expect("a checked config reparses");
     for (k, v) in overrides.iter() {
         if v.is_none() {
             continue;

@@ -7,7 +7,7 @@
 mod config;
 mod env;
 
-use crate::config::{base_config, with_overrides};
+use crate::config::{base_config, value_error, with_overrides};
 use crate::env::{
     draw, marker_place, notation, write_bits, BlocksCore, ChainCore, Core, Step, BITS,
 };
@@ -106,8 +106,8 @@ impl Env {
     }
 
     /// The checked config as TOML.
-    fn config_toml(&self) -> String {
-        self.config.to_toml()
+    fn config_toml(&self) -> PyResult<String> {
+        self.config.to_toml().map_err(value_error)
     }
 
     /// Number of internal actions.
@@ -772,7 +772,9 @@ fn experiments() -> Vec<(String, String)> {
 /// The config of a named experiment, a TOML file or TOML text, with overrides, as TOML.
 #[pyfunction]
 fn config_toml(config: &str, overrides: &Bound<'_, PyDict>) -> PyResult<String> {
-    Ok(with_overrides(&base_config(config)?, overrides, &["task.generator"])?.to_toml())
+    with_overrides(&base_config(config)?, overrides, &["task.generator"])?
+        .to_toml()
+        .map_err(value_error)
 }
 
 /// The names of the 14 Figure 3 internal actions, by index (docs/model.md section 4.1).
