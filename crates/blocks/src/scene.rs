@@ -99,7 +99,7 @@ impl DifficultyClass {
     }
 
     /// A short lowercase name: `easy`, `intermediate`, `difficult`, `most_difficult`.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             DifficultyClass::Easy => "easy",
             DifficultyClass::Intermediate => "intermediate",

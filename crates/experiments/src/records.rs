@@ -5,8 +5,14 @@
 use deictic_blocks::DifficultyClass;
 use serde::{Deserialize, Serialize};
 
-/// Names of the four difficulty classes, easiest first, as used in column names and figures.
-pub const CLASS_NAMES: [&str; 4] = ["easy", "intermediate", "difficult", "most_difficult"];
+/// Names of the four difficulty classes, easiest first, as used in column names and figures
+/// ([`DifficultyClass::name`] of [`DifficultyClass::ALL`]).
+pub const CLASS_NAMES: [&str; 4] = [
+    DifficultyClass::ALL[0].name(),
+    DifficultyClass::ALL[1].name(),
+    DifficultyClass::ALL[2].name(),
+    DifficultyClass::ALL[3].name(),
+];
 
 /// One trial of one run (a row of `trials.csv`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

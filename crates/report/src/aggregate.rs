@@ -356,10 +356,11 @@ impl BlocksAggregates {
         self.ratio_per_run(window, |s| (s.steps[0], s.count_optimum))
     }
 
-    /// [`overestimation_estimate`](crate::analysis::overestimation_estimate) of class index
-    /// `class` over `window`.
-    pub fn overestimation(&self, window: Window, class: usize) -> Estimate {
-        self.ratio_per_run(window, |s| (s.overestimates[class], s.updates[class]))
+    /// [`overestimation_estimate`](crate::analysis::overestimation_estimate) of `class` over
+    /// `window`.
+    pub fn overestimation(&self, window: Window, class: DifficultyClass) -> Estimate {
+        let k = class.index();
+        self.ratio_per_run(window, |s| (s.overestimates[k], s.updates[k]))
     }
 }
 
@@ -526,7 +527,7 @@ mod tests {
                 a.ratio_to_count_optimum(w),
                 ratio_to_count_optimum(recs, range.clone())
             );
-            for c in 0..4 {
+            for c in DifficultyClass::ALL {
                 assert_eq!(
                     a.overestimation(w, c),
                     overestimation_estimate(recs, range.clone(), c)

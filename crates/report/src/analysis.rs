@@ -114,14 +114,10 @@ fn per_run_ratio(
 pub fn overestimation_estimate(
     records: &[TrialRecord],
     window: Range<u32>,
-    class: usize,
+    class: DifficultyClass,
 ) -> Estimate {
-    per_run_ratio(
-        records,
-        window,
-        |r| r.overestimates[class],
-        |r| r.updates[class],
-    )
+    let k = class.index();
+    per_run_ratio(records, window, |r| r.overestimates[k], |r| r.updates[k])
 }
 
 /// Per run, the fraction of labelled lion updates of world states of class `class` in `window`
@@ -129,14 +125,10 @@ pub fn overestimation_estimate(
 pub fn inconsistency_estimate(
     records: &[TrialRecord],
     window: Range<u32>,
-    class: usize,
+    class: DifficultyClass,
 ) -> Estimate {
-    per_run_ratio(
-        records,
-        window,
-        |r| r.inconsistent[class],
-        |r| r.labelled[class],
-    )
+    let k = class.index();
+    per_run_ratio(records, window, |r| r.inconsistent[k], |r| r.labelled[k])
 }
 
 /// Per run, the ratio of total steps to total optimal steps over `window`; across runs.
@@ -303,13 +295,16 @@ mod tests {
             .n,
             0
         );
-        let o = overestimation_estimate(&r, 0..2, 0);
+        let o = overestimation_estimate(&r, 0..2, DifficultyClass::Easy);
         assert_eq!(o.mean, 0.25);
         let q = ratio_to_optimal(&r, 0..2);
         // Run 0: 6/4 = 1.5; run 1: 10/2 = 5.
         assert_eq!(q.mean, 3.25);
         // Labelled 4, inconsistent 1 per trial: 1/4 in each run.
-        assert_eq!(inconsistency_estimate(&r, 0..2, 0).mean, 0.25);
+        assert_eq!(
+            inconsistency_estimate(&r, 0..2, DifficultyClass::Easy).mean,
+            0.25
+        );
     }
 
     #[test]

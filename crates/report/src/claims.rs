@@ -12,7 +12,7 @@ use crate::report::{
 };
 use deictic_blocks::DifficultyClass;
 use deictic_experiments::config::names;
-use deictic_experiments::records::{Estimate, CLASS_NAMES};
+use deictic_experiments::records::Estimate;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::ops::RangeInclusive;
@@ -349,7 +349,15 @@ fn times_in_words(n: f64) -> String {
 pub(crate) struct Final {
     pub(crate) steps: Estimate,
     pub(crate) failure: Estimate,
+    /// By class, easiest first ([`DifficultyClass::ALL`]).
     pub(crate) class_failure: Vec<Estimate>,
+}
+
+impl Final {
+    /// The failure fraction of the most difficult class.
+    pub(crate) fn most_difficult_failure(&self) -> &Estimate {
+        &self.class_failure[DifficultyClass::MostDifficult.index()]
+    }
 }
 
 pub(crate) fn final_of(exp: &Loaded) -> Final {
@@ -679,12 +687,12 @@ fn c5(exps: &[&Loaded]) -> Outcome {
     let &[l] = exps else {
         unreachable!("C5 needs one experiment")
     };
-    let onsets: Vec<Option<u32>> = CLASS_NAMES
+    let onsets: Vec<Option<u32>> = DifficultyClass::ALL
         .iter()
-        .map(|g| onset(&l.summary, g, C5_ONSET_DROP))
+        .map(|c| onset(&l.summary, c.name(), C5_ONSET_DROP))
         .collect();
     let f = final_of(l);
-    let test = C5Test::of(&onsets, f.class_failure[3].mean);
+    let test = C5Test::of(&onsets, f.most_difficult_failure().mean);
     let yes_no = |b: bool| if b { "yes" } else { "no" };
     Outcome {
         measured: format!(
@@ -712,7 +720,7 @@ fn c5(exps: &[&Loaded]) -> Outcome {
                 .map(|o| o.map_or("never".to_string(), |t| t.to_string()))
                 .collect::<Vec<_>>()
                 .join(" / "),
-            pct(&f.class_failure[3])
+            pct(f.most_difficult_failure())
         ),
     }
 }
@@ -739,12 +747,17 @@ fn c6(exps: &[&Loaded]) -> Outcome {
     let &[l] = exps else {
         unreachable!("C6 needs one experiment")
     };
-    let over: Vec<Estimate> = (0..4)
-        .map(|c| l.blocks.overestimation(Window::Final, c))
+    let over: Vec<Estimate> = DifficultyClass::ALL
+        .iter()
+        .map(|&c| l.blocks.overestimation(Window::Final, c))
         .collect();
-    let ok = over[0].mean <= C6_EASY_MAX
-        && over.iter().skip(1).all(|e| e.mean >= over[0].mean)
-        && C6_MOST_DIFFICULT.contains(&over[3].mean);
+    let (easy, most_difficult) = (
+        &over[DifficultyClass::Easy.index()],
+        &over[DifficultyClass::MostDifficult.index()],
+    );
+    let ok = easy.mean <= C6_EASY_MAX
+        && over.iter().all(|e| e.mean >= easy.mean)
+        && C6_MOST_DIFFICULT.contains(&most_difficult.mean);
     Outcome {
         measured: format!("final overestimation: {}", by_class(&over, pct)),
         passed: ok,
@@ -786,7 +799,7 @@ fn c7(exps: &[&Loaded]) -> Outcome {
     Outcome {
         measured: format!(
             "final steps {} vs lion {} (Δ {ds:+.2}); failure {} vs {} (Δ {:+.1} points); most-difficult failure {}",
-            est(&fo.steps), est(&fl.steps), pct(&fo.failure), pct(&fl.failure), 100.0 * df, pct(&fo.class_failure[3])
+            est(&fo.steps), est(&fl.steps), pct(&fo.failure), pct(&fl.failure), 100.0 * df, pct(fo.most_difficult_failure())
         ),
         passed: C7_STEPS_ABOVE.contains(&ds) && C7_FAILURE_ABOVE.contains(&df),
         config: describe_loaded(o),
@@ -880,12 +893,12 @@ fn c10(exps: &[&Loaded]) -> Outcome {
     Outcome {
         measured: format!(
             "final most-difficult failure {}; all classes {}",
-            pct(&f.class_failure[3]),
+            pct(f.most_difficult_failure()),
             pct(&f.failure)
         ),
-        passed: f.class_failure[3].mean <= C10_MOST_DIFFICULT_MAX,
+        passed: f.most_difficult_failure().mean <= C10_MOST_DIFFICULT_MAX,
         config: describe_loaded(e),
-        headline: format!("most-difficult failure {}", pct(&f.class_failure[3])),
+        headline: format!("most-difficult failure {}", pct(f.most_difficult_failure())),
     }
 }
 

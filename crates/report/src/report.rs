@@ -298,8 +298,8 @@ fn experiment_table(exp: &Loaded) -> String {
     let all_steps = b.steps(Window::Final, None);
     let all_fail = b.failure(Window::Final, None);
     let _ = writeln!(s, "| all | {} | {} | |", est(&all_steps), pct(&all_fail));
-    for (k, name) in CLASS_NAMES.iter().enumerate() {
-        let class = DifficultyClass::ALL[k];
+    for class in DifficultyClass::ALL {
+        let name = class.name();
         let steps = b.steps(Window::Final, Some(class));
         let fail = b.failure(Window::Final, Some(class));
         if steps.n == 0 {
@@ -311,7 +311,7 @@ fn experiment_table(exp: &Loaded) -> String {
         // A learner without value estimates has no overestimation fraction, and a class with
         // no overt update in the window has none either: both are n/a, not 0 %.
         let over = if has_value_estimates(&c.learner) {
-            let e = b.overestimation(Window::Final, k);
+            let e = b.overestimation(Window::Final, class);
             if e.n > 0 {
                 pct(&e)
             } else {
