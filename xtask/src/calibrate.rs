@@ -246,17 +246,7 @@ pub fn figure3(args: &[String]) -> Result<()> {
     let out = PathBuf::from(get("--out", "results/calibration-figure3"));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
 
-    let mut build = super::cargo();
-    build.args([
-        "build",
-        "--release",
-        "-q",
-        "-p",
-        "deictic-cli",
-        "--bin",
-        "deictic",
-    ]);
-    super::run(build)?;
+    super::build_deictic()?;
     let dump = super::deictic(&["run".into(), "lion".into(), "--dump-config".into()])
         .output()
         .context("running deictic run lion --dump-config")?;

@@ -196,8 +196,23 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     }
 }
 
-/// The release `deictic` binary built by `reproduce` (in `$CARGO_TARGET_DIR` or the workspace's
-/// `target/`), called directly to spare a cargo freshness check per experiment.
+/// Builds the release binary that [`deictic`] runs.
+fn build_deictic() -> Result<()> {
+    let mut build = cargo();
+    build.args([
+        "build",
+        "--release",
+        "-q",
+        "-p",
+        "deictic-cli",
+        "--bin",
+        "deictic",
+    ]);
+    run(build)
+}
+
+/// The release `deictic` binary built by [`build_deictic`] (in `$CARGO_TARGET_DIR` or the
+/// workspace's `target/`), called directly to spare a cargo freshness check per experiment.
 fn deictic(args: &[String]) -> Command {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
@@ -313,17 +328,7 @@ impl Runs {
             quick: opts.iter().any(|(k, _)| k == "--quick"),
             force: opts.iter().any(|(k, _)| k == "--force"),
         };
-        let mut build = cargo();
-        build.args([
-            "build",
-            "--release",
-            "-q",
-            "-p",
-            "deictic-cli",
-            "--bin",
-            "deictic",
-        ]);
-        run(build)?;
+        build_deictic()?;
         Ok(runs)
     }
 

@@ -10,8 +10,8 @@
 
 use deictic_blocks::{FailureModel, Goal, PileGenerator};
 use deictic_learners::{
-    Cycle, Exploration, LionParams, NonLionError, ParamError, PlainQParams, RestoreView,
-    SarsaLambdaParams, Suppression, UsmParams, VarianceParams, WindowedQParams,
+    Cycle, Exploration, LionParams, ParamError, PlainQParams, SarsaLambdaParams, Suppression,
+    UsmParams, VarianceParams, WindowedQParams,
 };
 use deictic_perception::Figure3Config;
 use serde::{Deserialize, Serialize};
@@ -394,14 +394,7 @@ pub struct EvaluationConfig {
 /// literal one: non-lion views move by their own error, and the view the lion saw is restored
 /// before the overt action.
 pub fn calibrated_lion() -> LionParams {
-    LionParams {
-        alpha: 0.1,
-        alpha_prime: 0.05,
-        gamma: 0.95,
-        non_lion_error: NonLionError::Own,
-        restore_view: RestoreView::LionsView,
-        ..LionParams::default()
-    }
+    LionParams::calibrated()
 }
 
 /// Figure 7 read literally (the lion's error moves the non-lions; no view restored), with

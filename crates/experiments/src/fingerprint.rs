@@ -111,7 +111,9 @@ pub fn fingerprint(sources: &RecordSources) -> io::Result<String> {
 /// The FNV-1a 64 offset basis, the start value of [`fnv1a64`].
 pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
-/// FNV-1a 64 of `bytes`, continuing from `h` ([`FNV_OFFSET`] to start).
+/// FNV-1a 64 of `bytes`, continuing from `h` ([`FNV_OFFSET`] to start). Also the checksum of
+/// the result files (`output::Fnv1a`).
+#[inline]
 pub fn fnv1a64(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= b as u64;

@@ -106,17 +106,12 @@ impl Default for Fnv1a {
 impl Fnv1a {
     /// The hash of no bytes.
     pub fn new() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
+        Self(crate::fingerprint::FNV_OFFSET)
     }
 
-    /// Feeds `bytes`.
+    /// Feeds `bytes` ([`crate::fingerprint::fnv1a64`], the one FNV-1a of the crate).
     pub fn update(&mut self, bytes: &[u8]) {
-        let mut h = self.0;
-        for &b in bytes {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        self.0 = h;
+        self.0 = crate::fingerprint::fnv1a64(self.0, bytes);
     }
 
     /// The hash of the bytes fed so far, as 16 hex digits (the form of [`checksum`]).

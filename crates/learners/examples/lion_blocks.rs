@@ -5,9 +5,7 @@
 //! Run with `cargo run --release -p deictic-learners --example lion_blocks`.
 
 use deictic_blocks::BlocksTask;
-use deictic_learners::{
-    Learner, Lion, LionParams, NonLionError, RestoreView, TrialLimits, TrialMode, TrialReport,
-};
+use deictic_learners::{Learner, Lion, LionParams, TrialLimits, TrialMode, TrialReport};
 use deictic_perception::{Embodied, Environment, Figure3};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -20,17 +18,10 @@ fn main() {
     // Section 5: piles of 4 blocks, reward 5000 on picking up a green block; Figure 3 perception.
     let task = BlocksTask::default();
     let mut rng = Pcg64Mcg::seed_from_u64(1991);
-    // The toolkit's calibrated lion (docs/model.md; `calibrated_lion()` of deictic-experiments):
-    // α = 0.1, α' = 0.05, γ = 0.95, non-lions moved by their own error, the lion's view restored
-    // before the overt action. Everything else (p = p' = 0.9, n = 4, full suppression) is Figure 7's.
-    let params = LionParams {
-        alpha: 0.1,
-        alpha_prime: 0.05,
-        gamma: 0.95,
-        non_lion_error: NonLionError::Own,
-        restore_view: RestoreView::LionsView,
-        ..LionParams::default()
-    };
+    // The toolkit's calibrated lion (`LionParams::calibrated`, docs/reproduction.md): α = 0.1,
+    // α' = 0.05, γ = 0.95, non-lions moved by their own error, the lion's view restored before the
+    // overt action. Everything else (p = p' = 0.9, n = 4, full suppression) is Figure 7's.
+    let params = LionParams::calibrated();
     // Section 5: a pile is abandoned after n_quit = 30 overt actions; max_actions is the
     // toolkit's cap on all internal actions, which never binds for the lion at these values.
     let limits = TrialLimits {

@@ -6,7 +6,7 @@
 
 use crate::params::{RestoreView, TieBreak, Truncation};
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
-use crate::table::{argmax_row, Located, QTable};
+use crate::table::{argmax_row, Argmax, Located, QTable};
 use crate::TrialMode;
 use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, InternalAction, InternalState};
@@ -74,16 +74,29 @@ pub(crate) fn perceptual_cycle<E, R, V>(
             &mut s_c,
             pact,
         );
-        // iv) S_t ← S_t ∪ {s'}.
-        if !views.iter().any(|v| v.state == s_next.state) {
-            views.push(View {
-                state: s_next.state,
-                snapshot: keep.then(|| env.snapshot()),
-            });
-        }
-        // v) s_c ← s'.
-        s_c = s_c.moved_to(s_next);
+        // iv) S_t ← S_t ∪ {s'}; v) s_c ← s'.
+        collect_view(views, &mut s_c, s_next, || keep.then(|| env.snapshot()));
     }
+}
+
+/// Steps iv) and v) of a Perceptual Cycle: `S_t ← S_t ∪ {s'}` (with the snapshot `snapshot`
+/// gives, taken only if `s'` is new), then `s_c ← s'`. Returns whether `s'` was new to `S_t`.
+#[inline(always)]
+pub(crate) fn collect_view<S>(
+    views: &mut Vec<View<S>>,
+    s_c: &mut Located,
+    s_next: Located,
+    snapshot: impl FnOnce() -> Option<S>,
+) -> bool {
+    let new = !views.iter().any(|v| v.state == s_next.state);
+    if new {
+        views.push(View {
+            state: s_next.state,
+            snapshot: snapshot(),
+        });
+    }
+    *s_c = s_c.moved_to(s_next);
+    new
 }
 
 /// Step 1) of a Perceptual Cycle: `S_t ← {s_c}`, with `s_c` the current internal state, located.
@@ -237,14 +250,10 @@ pub(crate) fn variable_perceptual_cycle<E, R, V, T>(
             pact,
         );
         taken += 1;
-        if !views.iter().any(|v| v.state == s_next.state) {
-            found = found || trusted(table, s_next.state);
-            views.push(View {
-                state: s_next.state,
-                snapshot: keep.then(|| env.snapshot()),
-            });
+        let state = s_next.state;
+        if collect_view(views, &mut s_c, s_next, || keep.then(|| env.snapshot())) {
+            found = found || trusted(table, state);
         }
-        s_c = s_c.moved_to(s_next);
     }
 }
 
@@ -265,9 +274,7 @@ where
     R: Rng + ?Sized,
     Q: FnMut(InternalState, &mut [f64]),
 {
-    let mut best = (0usize, InternalAction(0));
-    let mut best_q = f64::NEG_INFINITY;
-    let mut n_best = 0u32;
+    let mut best = Argmax::below_all((0usize, InternalAction(0)));
     // A stack buffer for the usual few overt actions (a 2 KiB one cost a memset per step).
     let mut small = [0.0f64; SMALL_OVERT];
     let mut large = Vec::new();
@@ -280,20 +287,10 @@ where
     for (i, v) in views.iter().enumerate() {
         scores(v.state, out);
         for (a, &q) in out.iter().enumerate() {
-            let action = InternalAction(a as u8);
-            if q > best_q {
-                best_q = q;
-                best = (i, action);
-                n_best = 1;
-            } else if q == best_q && ties == TieBreak::Random {
-                n_best += 1;
-                if rng.random_range(0..n_best) == 0 {
-                    best = (i, action);
-                }
-            }
+            best.offer((i, InternalAction(a as u8)), q, ties, rng);
         }
     }
-    best
+    best.best
 }
 
 /// The view with the largest `score(s, action)` (Equation 18's lion for `action`).
@@ -308,23 +305,11 @@ where
     R: Rng + ?Sized,
     Q: Fn(InternalState, InternalAction) -> f64,
 {
-    let mut best = 0;
-    let mut best_q = f64::NEG_INFINITY;
-    let mut n_best = 0u32;
+    let mut best = Argmax::below_all(0);
     for (i, v) in views.iter().enumerate() {
-        let q = score(v.state, action);
-        if q > best_q {
-            best_q = q;
-            best = i;
-            n_best = 1;
-        } else if q == best_q && ties == TieBreak::Random {
-            n_best += 1;
-            if rng.random_range(0..n_best) == 0 {
-                best = i;
-            }
-        }
+        best.offer(i, score(v.state, action), ties, rng);
     }
-    best
+    best.best
 }
 
 /// The largest `value` over the views: `V_E(x_t) = max_{s ∈ S_t} V_I(s)`.

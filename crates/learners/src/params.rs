@@ -982,6 +982,24 @@ impl UsmParams {
 }
 
 impl LionParams {
+    /// The toolkit's calibrated lion, the outcome of the calibration study (docs/reproduction.md,
+    /// "The calibration study"; `cargo xtask calibrate`): α = 0.1, α' = 0.05, γ = 0.95, and two
+    /// readings of Figure 7 that differ from the literal one: non-lion views move by their own
+    /// 1-step error ([`NonLionError::Own`]), and the view the lion saw is restored before the
+    /// overt action ([`RestoreView::LionsView`]). Everything else (p = p' = 0.9, n = 4, full
+    /// suppression) is Figure 7's, as in [`LionParams::default`], which stays the literal reading.
+    /// The learner of the `lion` experiments of deictic-experiments.
+    pub fn calibrated() -> Self {
+        LionParams {
+            alpha: 0.1,
+            alpha_prime: 0.05,
+            gamma: 0.95,
+            non_lion_error: NonLionError::Own,
+            restore_view: RestoreView::LionsView,
+            ..LionParams::default()
+        }
+    }
+
     /// Checks every field against its range.
     pub fn check(&self) -> Result<(), ParamError> {
         check_common(self.alpha, self.gamma, self.p)?;

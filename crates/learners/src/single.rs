@@ -3,7 +3,7 @@
 //! or perceptual) with the highest utility is chosen"), for the lion ([`crate::Cycle::Single`]).
 //! docs/model.md section 9.18 defines it; the steps below are numbered as there.
 
-use crate::cycle::{perceptual_step, world_value, OvertCycle, Target, View};
+use crate::cycle::{collect_view, perceptual_step, world_value, OvertCycle, Target, View};
 use crate::lion::Lion;
 use crate::params::TieBreak;
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
@@ -101,13 +101,7 @@ pub(crate) fn run_single_cycle<E, R>(
                 action,
             );
             looks += 1;
-            if !views.iter().any(|v| v.state == s_next.state) {
-                views.push(View {
-                    state: s_next.state,
-                    snapshot: None,
-                });
-            }
-            s_c = s_c.moved_to(s_next);
+            collect_view(&mut views, &mut s_c, s_next, || None);
             if limits.end(false, report).is_some() {
                 // max_actions reached on a perceptual action: the pending decision gets the
                 // truncation rule, bootstrapping from S_t as collected.

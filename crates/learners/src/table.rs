@@ -366,29 +366,74 @@ pub fn max_of(values: &[f64]) -> f64 {
     best
 }
 
+/// The running maximum of a scan, with the tie-break of the action choices: a larger value
+/// replaces the best; an equal one, under [`TieBreak::Random`], replaces it with probability
+/// 1/(number of equal maxima so far) (one draw per tie, so that each of the tied items ends up
+/// chosen uniformly). Every argmax of the learners scans through this, so they draw alike.
+#[derive(Clone, Copy)]
+pub(crate) struct Argmax<T> {
+    /// The best item so far.
+    pub(crate) best: T,
+    /// Its value.
+    value: f64,
+    /// How many items share that value so far.
+    n_best: u32,
+}
+
+impl<T> Argmax<T> {
+    /// Before any item: `default` with a value below every item (−∞, no tie yet).
+    #[inline(always)]
+    pub(crate) fn below_all(default: T) -> Self {
+        Self {
+            best: default,
+            value: f64::NEG_INFINITY,
+            n_best: 0,
+        }
+    }
+
+    /// After a first item `item` of value `value`.
+    #[inline(always)]
+    pub(crate) fn starting_at(item: T, value: f64) -> Self {
+        Self {
+            best: item,
+            value,
+            n_best: 1,
+        }
+    }
+
+    /// Offers the next item of the scan.
+    #[inline(always)]
+    pub(crate) fn offer<R: Rng + ?Sized>(
+        &mut self,
+        item: T,
+        value: f64,
+        ties: TieBreak,
+        rng: &mut R,
+    ) {
+        if value > self.value {
+            self.value = value;
+            self.best = item;
+            self.n_best = 1;
+        } else if value == self.value && ties == TieBreak::Random {
+            self.n_best += 1;
+            if rng.random_range(0..self.n_best) == 0 {
+                self.best = item;
+            }
+        }
+    }
+}
+
 /// Index of a maximal element; among equal maxima the first, or one uniformly at random.
 #[inline(always)]
 pub fn argmax_slice<R: Rng + ?Sized>(values: &[f64], ties: TieBreak, rng: &mut R) -> usize {
     let Some((&first, rest)) = values.split_first() else {
         return 0;
     };
-    let mut best = 0;
-    let mut best_v = first;
-    let mut n_best = 1u32;
+    let mut best = Argmax::starting_at(0, first);
     for (i, &v) in rest.iter().enumerate() {
-        let i = i + 1;
-        if v > best_v {
-            best = i;
-            best_v = v;
-            n_best = 1;
-        } else if v == best_v && ties == TieBreak::Random {
-            n_best += 1;
-            if rng.random_range(0..n_best) == 0 {
-                best = i;
-            }
-        }
+        best.offer(i + 1, v, ties, rng);
     }
-    best
+    best.best
 }
 
 #[cfg(test)]

@@ -7,9 +7,7 @@
 #![allow(dead_code)] // each bench binary uses part of this module
 
 use deictic_blocks::{PileGenerator, Scene};
-use deictic_learners::{
-    LionParams, NonLionError, PlainQParams, RestoreView, TrialLimits, VarianceParams,
-};
+use deictic_learners::{LionParams, PlainQParams, TrialLimits, VarianceParams};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
@@ -23,17 +21,9 @@ pub const LIMITS: TrialLimits = TrialLimits {
     max_actions: 300,
 };
 
-/// `calibrated_lion()` of crates/experiments/src/config.rs, the learner of the `lion` and
-/// `lion-outliers` experiments.
+/// [`LionParams::calibrated`], the learner of the `lion` and `lion-outliers` experiments.
 pub fn calibrated_lion() -> LionParams {
-    LionParams {
-        alpha: 0.1,
-        alpha_prime: 0.05,
-        gamma: 0.95,
-        non_lion_error: NonLionError::Own,
-        restore_view: RestoreView::LionsView,
-        ..LionParams::default()
-    }
+    LionParams::calibrated()
 }
 
 /// The `plain-q` experiment of crates/experiments/src/config.rs (α = 0.5, γ = 0.9, p = 0.9).
