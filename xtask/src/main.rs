@@ -62,7 +62,9 @@ const TASKS: &[(&str, &str)] = &[
     ),
 ];
 
-/// The experiments of the paper, in report order.
+/// The experiments of the paper, in report order: `deictic_experiments::config::names::PAPER`,
+/// named here too because xtask calls the binary and does not link the crates (the test
+/// `crates/report/tests/xtask_lists.rs` compares this list and the others below with theirs).
 const EXPERIMENTS: &[&str] = &[
     "chain-fixed",
     "chain-free",
@@ -82,7 +84,8 @@ const EXPERIMENTS: &[&str] = &[
 const EXTRA_SEEDS: &[u64] = &[777, 4242];
 
 /// The experiments claims C4–C10 need (not `lion-long`, whose table stays at one seed, and not
-/// the chain, whose claims C1–C3 do not depend on the blocks seeds), run at [`EXTRA_SEEDS`] too.
+/// the chain, whose claims C1–C3 do not depend on the blocks seeds), run at [`EXTRA_SEEDS`] too:
+/// the experiments of the report's claims marked `pooled` (`deictic_report::claims::CLAIMS`).
 const SEEDED_EXPERIMENTS: &[&str] = &[
     "lion",
     "random",

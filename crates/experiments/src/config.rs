@@ -527,6 +527,21 @@ pub mod names {
     pub const CHAIN_LONG_USM: &str = "chain-long-usm";
     /// Beyond the paper: plain Q on the long chain's world state (no aliasing), with the look.
     pub const CHAIN_LONG_FULL_STATE: &str = "chain-long-full-state";
+    /// The experiments of the paper, in report order (the first of [`super::named_experiments`];
+    /// `cargo xtask reproduce-figures`).
+    pub const PAPER: [&str; 11] = [
+        CHAIN_FIXED,
+        CHAIN_FREE,
+        LION,
+        LION_LONG,
+        LION_LITERAL,
+        LION_OUTLIERS,
+        LION_NQUIT40,
+        PLAIN_Q,
+        VARIANCE_SUBTRACTION,
+        LION_NO_SUPPRESSION,
+        RANDOM,
+    ];
     /// The long-chain experiments, in table order (`cargo xtask chain-long`, docs/beyond.md).
     pub const CHAIN_LONG: [&str; 9] = [
         CHAIN_LONG_Q,
