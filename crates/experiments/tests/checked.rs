@@ -2,6 +2,8 @@
 //! `ExperimentConfig::check` with an error naming the field; and every public runner function
 //! given an experiment of the other task kind returns `WrongTask` instead of panicking.
 
+mod support;
+
 use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::run::{run_and_write_with, RunOptions};
 use deictic_experiments::runner::{
@@ -75,12 +77,7 @@ fn runner_functions_given_the_other_task_kind_return_an_error() {
     assert_eq!(run_blocks(&blocks, 0..1, 1, &progress).unwrap().len(), 2);
     assert_eq!(run_chain(&chain, 0..1, 1, &progress).unwrap().len(), 2);
     for exp in [&blocks, &chain] {
-        let out = std::env::temp_dir().join(format!(
-            "deictic-checked-{}-{}",
-            exp.name,
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&out);
+        let out = support::temp_dir("checked", &exp.name);
         let manifest = run_and_write_with(exp, &out, RunOptions::default())
             .unwrap()
             .unwrap();
@@ -110,8 +107,7 @@ fn public_functions_given_an_unchecked_config_return_an_error_not_a_panic() {
     let e = huge_seed.to_toml().expect_err("seed above i64::MAX");
     assert!(e.to_string().starts_with("seed"), "{e}");
     // write_results takes only a checked config; a checked one writes.
-    let out = std::env::temp_dir().join(format!("deictic-checked-write-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = support::temp_dir("checked", "write");
     let data = RunData::Blocks {
         trials: vec![],
         evaluation: vec![],

@@ -1,6 +1,8 @@
 //! Greedy evaluation trials (`[evaluation]`): they leave the learning trials bit-identical, come
 //! where `every` says, are greedy, and survive threads, shards, merges and resumes byte for byte.
 
+mod support;
+
 use deictic_experiments::config::{named, EvaluationConfig, Experiment};
 use deictic_experiments::output::{read_evaluation, read_manifest};
 use deictic_experiments::run::{merge, run_and_write, run_and_write_with, RunOptions, Shard};
@@ -17,9 +19,7 @@ fn experiment(name: &str, runs: u32, trials: u32, evaluation: Option<(u32, u32)>
 }
 
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("deictic-evaluation-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    support::temp_dir("evaluation", name)
 }
 
 fn bytes(dir: &Path, file: &str) -> Vec<u8> {

@@ -6,7 +6,7 @@
 //! edges of their checked ranges never panic.
 //!
 //! Deterministic: every property runs from one fixed seed with no failure file
-//! ([`deterministic`]), so a failure repeats on every run and every machine, and proptest prints
+//! (`support::deterministic`), so a failure repeats on every run and every machine, and proptest prints
 //! the input it shrank it to. Tests of the learners themselves are in `crates/learners/tests/`.
 
 use deictic_blocks::{parse_green_task_pile, parse_pile, Color, Goal, PileGenerator};
@@ -26,28 +26,17 @@ use deictic_perception::{
     Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
     StartBindings, TableAspects,
 };
+mod support;
+
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::sample::{select, Index};
-use proptest::test_runner::{RngAlgorithm, RngSeed, TestCaseError, TestRunner};
+use proptest::test_runner::{TestCaseError, TestRunner};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use std::cell::Cell;
 use std::sync::atomic::AtomicU64;
-
-/// `cases` cases drawn from one fixed seed, and no failure file: the same cases on every run and
-/// machine, so a failure found once is found again without a saved seed (a regressions file would
-/// only repeat what the seed repeats, and the tests would write into the source tree). Editing a
-/// strategy changes the cases: a failure worth keeping for good becomes a plain `#[test]`.
-fn deterministic(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        rng_algorithm: RngAlgorithm::ChaCha,
-        rng_seed: RngSeed::Fixed(0x00de_1c71c),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
+use support::deterministic;
 
 /// Runs `test` on `cases` inputs of `strategy` (for properties that also count their inputs),
 /// failing with proptest's report of the shrunk input.

@@ -12,6 +12,7 @@
 #[allow(dead_code)]
 #[path = "../examples/own_task.rs"]
 mod own_task;
+mod support;
 
 use deictic_mdp::{solve_bfs, FiniteMdp};
 use deictic_perception::consistency::{analyze, same_value, TOLERANCE};
@@ -36,7 +37,7 @@ fn views(eyes: &Eyes) -> BTreeMap<u32, Vec<(Hall, own_task::Gaze)>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(support::deterministic(64))]
 
     #[test]
     fn the_analysis_matches_the_definitions(

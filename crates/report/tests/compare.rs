@@ -3,6 +3,8 @@
 //! folder once one of them is there, its statistics computed from the records; its table across
 //! master seeds only when seed folders hold the learners; its performance-profile figure.
 
+mod support;
+
 use deictic_experiments::config::{named, names};
 use deictic_experiments::run::run_and_write;
 use deictic_report::compare::{
@@ -14,8 +16,7 @@ use std::collections::BTreeMap;
 
 #[test]
 fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
-    let dir = std::env::temp_dir().join(format!("deictic-test-compare-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = support::temp_dir("test", "compare");
     let run = |name: &str| {
         let mut c = named(name).unwrap();
         c.runs = 6;
@@ -139,8 +140,7 @@ fn failures_of(dir: &std::path::Path) -> Vec<f64> {
 
 #[test]
 fn the_table_across_seeds_appears_with_seed_folders_and_follows_each_seeds_records() {
-    let dir = std::env::temp_dir().join(format!("deictic-test-seeds-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = support::temp_dir("test", "seeds");
     let run = |name: &str, seed: Option<u64>| {
         let mut c = named(name).unwrap();
         c.runs = 6;

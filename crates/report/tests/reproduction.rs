@@ -2,6 +2,8 @@
 //! for a seed whatever the thread count, and a quick reproduction's report has all ten claim rows,
 //! with C4–C10 pooled over the seed folders when they are there and one seed's when not.
 
+mod support;
+
 use deictic_experiments::config::{named, named_experiments, names, Experiment, ExperimentConfig};
 use deictic_experiments::output::{chain_csv, trials_csv};
 use deictic_experiments::run::run_and_write;
@@ -15,13 +17,6 @@ use std::sync::atomic::AtomicU64;
 /// `config` checked, for the runner.
 fn checked(config: &ExperimentConfig) -> Experiment {
     config.clone().check().unwrap()
-}
-
-fn temp_dir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("deictic-test-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 #[test]
@@ -95,7 +90,7 @@ fn the_same_seed_gives_the_same_bytes_for_any_thread_count() {
 
 #[test]
 fn a_quick_reproduction_reports_all_ten_claims() {
-    let dir = temp_dir("quick");
+    let dir = support::temp_dir("test", "quick");
     for mut c in named_experiments() {
         c.runs = 4;
         c.trials = if c.name.starts_with("chain") { 300 } else { 60 };

@@ -107,3 +107,15 @@ pub fn greedy_lion(oracle: OracleMode) -> LionParams {
         ..LionParams::default()
     }
 }
+
+/// `cases` proptest cases drawn from one fixed seed, and no failure file: the same cases on every
+/// run and machine (as in the deictic-experiments tests' `support::deterministic`).
+pub fn deterministic(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x00de_1c71c),
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
+    }
+}
