@@ -264,8 +264,8 @@ impl CompiledWorld {
         // its relabelling (the attention marker stays on its block).
         // Flat vectors, small enough to stay below the allocator's mmap threshold: freeing a
         // large temporary block raises glibc's threshold, and a run's records then land in the
-        // fragmenting heap (lion-long's peak grew from 197 to 235 MiB when this was a vector of
-        // (u32, Vec<u8>) pairs; the worlds are kept as pile codes for the same reason).
+        // fragmenting heap (not a vector of (u32, Vec<u8>) pairs; the worlds are kept as pile
+        // codes for the same reason; docs/performance.md, "Why the code is shaped so").
         let mut overt_to: Vec<u32> = Vec::new();
         let mut overt_perm: Vec<u8> = Vec::new();
         let mut w = 0;

@@ -426,8 +426,7 @@ pub fn write_results(
     fs::create_dir_all(dir).map_err(io_err(dir))?;
     let mut files = BTreeMap::new();
     // Each file is written as it is formatted, in bounded pieces (`write_atomic_streamed`), and
-    // checksummed on the way: the data files of `lion-long` are 58 MB, and holding them whole
-    // beside the records was the peak of the process.
+    // checksummed on the way, so that a large data file is never held whole beside the records.
     let put = |files: &mut BTreeMap<String, String>,
                name: &str,
                fill: &dyn Fn(&mut Sink<'_>) -> std::io::Result<()>|
@@ -441,7 +440,7 @@ pub fn write_results(
         sink(config_toml.as_bytes())
     })?;
     // The rows are formatted in parallel on the pool of the caller (`--threads`), and the
-    // summary is computed meanwhile: for `lion-long` this was most of the serial tail of a run.
+    // summary is computed meanwhile, so that writing is no serial tail of a long run.
     let internal_actions = match data {
         RunData::Blocks {
             trials: records,

@@ -275,7 +275,8 @@ where
     Q: FnMut(InternalState, &mut [f64]),
 {
     let mut best = Argmax::below_all((0usize, InternalAction(0)));
-    // A stack buffer for the usual few overt actions (a 2 KiB one cost a memset per step).
+    // A stack buffer just large enough for the usual few overt actions (a larger one would be
+    // cleared on every step).
     let mut small = [0.0f64; SMALL_OVERT];
     let mut large = Vec::new();
     let out = if n_overt <= SMALL_OVERT {

@@ -353,8 +353,8 @@ impl Located {
 }
 
 /// The largest of `values` (−∞ for none). Action values are never NaN (parameters and rewards are
-/// checked finite), so a plain comparison does: `f64::max`'s NaN handling cost about 12
-/// instructions per element here (docs/performance.md).
+/// checked finite), so a plain comparison does, without `f64::max`'s NaN handling
+/// (docs/performance.md).
 #[inline]
 pub fn max_of(values: &[f64]) -> f64 {
     let mut best = f64::NEG_INFINITY;

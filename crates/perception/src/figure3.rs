@@ -591,8 +591,8 @@ impl Figure3 {
     /// The first block of `color` in scan order, if any (the held block last, if findable).
     #[inline]
     pub fn find_color(&self, scene: &Scene, color: Color) -> Option<BlockId> {
-        // Plain loops: the `flat_map` iterator chain cost about twice as many instructions, and a
-        // closure-taking scan about 20 more per to-color action (callgrind).
+        // Plain loops, not a `flat_map` iterator chain or a closure-taking scan: this is on every
+        // to-color action (docs/performance.md).
         let colors = scene.colors();
         let matches = |b: &BlockId| colors.get(b.0 as usize) == Some(&color);
         let stacks = scene.stacks();
@@ -660,7 +660,7 @@ impl Figure3 {
     /// The first placed block in scan order for which `hit` holds.
     #[inline]
     fn scan(&self, scene: &Scene, mut hit: impl FnMut(BlockId) -> bool) -> Option<BlockId> {
-        // Plain loops: the `flat_map` iterator chain cost about twice as many instructions.
+        // Plain loops, not a `flat_map` iterator chain (docs/performance.md).
         let stacks = scene.stacks();
         let mut in_stack = |s: &Vec<BlockId>, top_down: bool| {
             if top_down {
