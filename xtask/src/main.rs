@@ -62,7 +62,9 @@ const TASKS: &[(&str, &str)] = &[
     ),
 ];
 
-/// The experiments of the paper, in report order.
+/// The experiments of the paper, in report order: `deictic_experiments::config::names::PAPER`,
+/// named here too because xtask calls the binary and does not link the crates (the test
+/// `crates/report/tests/xtask_lists.rs` compares this list and the others below with theirs).
 const EXPERIMENTS: &[&str] = &[
     "chain-fixed",
     "chain-free",
@@ -82,7 +84,8 @@ const EXPERIMENTS: &[&str] = &[
 const EXTRA_SEEDS: &[u64] = &[777, 4242];
 
 /// The experiments claims C4–C10 need (not `lion-long`, whose table stays at one seed, and not
-/// the chain, whose claims C1–C3 do not depend on the blocks seeds), run at [`EXTRA_SEEDS`] too.
+/// the chain, whose claims C1–C3 do not depend on the blocks seeds), run at [`EXTRA_SEEDS`] too:
+/// the experiments of the report's claims marked `pooled` (`deictic_report::claims::CLAIMS`).
 const SEEDED_EXPERIMENTS: &[&str] = &[
     "lion",
     "random",
@@ -207,8 +210,23 @@ fn workspace_root() -> PathBuf {
     manifest.join("..")
 }
 
-/// The release `deictic` binary built by `reproduce` (in `$CARGO_TARGET_DIR` or the workspace's
-/// `target/`), called directly to spare a cargo freshness check per experiment.
+/// Builds the release binary that [`deictic`] runs.
+fn build_deictic() -> Result<()> {
+    let mut build = cargo();
+    build.args([
+        "build",
+        "--release",
+        "-q",
+        "-p",
+        "deictic-cli",
+        "--bin",
+        "deictic",
+    ]);
+    run(build)
+}
+
+/// The release `deictic` binary built by [`build_deictic`] (in `$CARGO_TARGET_DIR` or the
+/// workspace's `target/`), called directly to spare a cargo freshness check per experiment.
 fn deictic(args: &[String]) -> Command {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
@@ -319,17 +337,7 @@ impl Runs {
             quick: opts.iter().any(|(k, _)| k == "--quick"),
             force: opts.iter().any(|(k, _)| k == "--force"),
         };
-        let mut build = cargo();
-        build.args([
-            "build",
-            "--release",
-            "-q",
-            "-p",
-            "deictic-cli",
-            "--bin",
-            "deictic",
-        ]);
-        run(build)?;
+        build_deictic()?;
         Ok(runs)
     }
 

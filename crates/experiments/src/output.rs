@@ -4,7 +4,7 @@
 //! derivation, crate version, code fingerprint, git revision, wall time, thread count, peak memory
 //! and a checksum of each data file.
 
-use crate::config::ExperimentConfig;
+use crate::config::{Experiment, ExperimentConfig};
 use crate::records::{
     summarize, EvaluationRecord, SummaryRow, TrialRecord, EVALUATION_HEADER, TRIAL_HEADER,
 };
@@ -106,17 +106,12 @@ impl Default for Fnv1a {
 impl Fnv1a {
     /// The hash of no bytes.
     pub fn new() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
+        Self(crate::fingerprint::FNV_OFFSET)
     }
 
-    /// Feeds `bytes`.
+    /// Feeds `bytes` ([`crate::fingerprint::fnv1a64`], the one FNV-1a of the crate).
     pub fn update(&mut self, bytes: &[u8]) {
-        let mut h = self.0;
-        for &b in bytes {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        self.0 = h;
+        self.0 = crate::fingerprint::fnv1a64(self.0, bytes);
     }
 
     /// The hash of the bytes fed so far, as 16 hex digits (the form of [`checksum`]).
@@ -423,7 +418,7 @@ pub enum RunData {
 /// Writes a whole result folder (creating it). Data files first, the manifest last.
 pub fn write_results(
     dir: &Path,
-    config: &ExperimentConfig,
+    config: &Experiment,
     data: &RunData,
     wall_time_s: f64,
     threads: usize,
@@ -431,8 +426,7 @@ pub fn write_results(
     fs::create_dir_all(dir).map_err(io_err(dir))?;
     let mut files = BTreeMap::new();
     // Each file is written as it is formatted, in bounded pieces (`write_atomic_streamed`), and
-    // checksummed on the way: the data files of `lion-long` are 58 MB, and holding them whole
-    // beside the records was the peak of the process.
+    // checksummed on the way, so that a large data file is never held whole beside the records.
     let put = |files: &mut BTreeMap<String, String>,
                name: &str,
                fill: &dyn Fn(&mut Sink<'_>) -> std::io::Result<()>|
@@ -446,7 +440,7 @@ pub fn write_results(
         sink(config_toml.as_bytes())
     })?;
     // The rows are formatted in parallel on the pool of the caller (`--threads`), and the
-    // summary is computed meanwhile: for `lion-long` this was most of the serial tail of a run.
+    // summary is computed meanwhile, so that writing is no serial tail of a long run.
     let internal_actions = match data {
         RunData::Blocks {
             trials: records,
@@ -480,7 +474,7 @@ pub fn write_results(
     };
     let manifest = Manifest {
         name: config.name.clone(),
-        config: config.clone(),
+        config: config.config().clone(),
         seed_derivation:
             "run i uses Pcg64Mcg::seed_from_u64(splitmix64(seed ^ i·0x9E3779B97F4A7C15))"
                 .to_string(),

@@ -6,7 +6,7 @@
 //! edges of their checked ranges never panic.
 //!
 //! Deterministic: every property runs from one fixed seed with no failure file
-//! ([`deterministic`]), so a failure repeats on every run and every machine, and proptest prints
+//! (`support::deterministic`), so a failure repeats on every run and every machine, and proptest prints
 //! the input it shrank it to. Tests of the learners themselves are in `crates/learners/tests/`.
 
 use deictic_blocks::{parse_green_task_pile, parse_pile, Color, Goal, PileGenerator};
@@ -26,28 +26,17 @@ use deictic_perception::{
     Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
     StartBindings, TableAspects,
 };
+mod support;
+
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::sample::{select, Index};
-use proptest::test_runner::{RngAlgorithm, RngSeed, TestCaseError, TestRunner};
+use proptest::test_runner::{TestCaseError, TestRunner};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use std::cell::Cell;
 use std::sync::atomic::AtomicU64;
-
-/// `cases` cases drawn from one fixed seed, and no failure file: the same cases on every run and
-/// machine, so a failure found once is found again without a saved seed (a regressions file would
-/// only repeat what the seed repeats, and the tests would write into the source tree). Editing a
-/// strategy changes the cases: a failure worth keeping for good becomes a plain `#[test]`.
-fn deterministic(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        rng_algorithm: RngAlgorithm::ChaCha,
-        rng_seed: RngSeed::Fixed(0x00de_1c71c),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
-}
+use support::deterministic;
 
 /// Runs `test` on `cases` inputs of `strategy` (for properties that also count their inputs),
 /// failing with proptest's report of the shrunk input.
@@ -262,7 +251,7 @@ fn from_toml_holds(text: &str) -> Result<bool, TestCaseError> {
     match ExperimentConfig::from_toml(text) {
         Ok(config) => {
             prop_assert_eq!(config.validate(), Ok(()), "accepted {:?}", text);
-            let back = ExperimentConfig::from_toml(&config.to_toml());
+            let back = ExperimentConfig::from_toml(&config.to_toml().unwrap());
             prop_assert_eq!(
                 back.as_ref(),
                 Ok(&config),
@@ -307,7 +296,7 @@ fn from_toml_never_panics_on_mutated_configs_and_accepts_only_valid_ones() {
     let names: Vec<String> = named_experiments().into_iter().map(|c| c.name).collect();
     let (accepted, refused) = (Cell::new(0), Cell::new(0));
     check(4400, (select(names), edits()), |(name, edits)| {
-        let text = apply(&named(&name).unwrap().to_toml(), &edits);
+        let text = apply(&named(&name).unwrap().to_toml().unwrap(), &edits);
         let counter = if from_toml_holds(&text)? {
             &accepted
         } else {
@@ -856,7 +845,7 @@ fn assert_finite_csv(
                 what,
                 i + 1,
                 field,
-                config.to_toml()
+                config.to_toml().unwrap()
             );
         }
     }
@@ -866,7 +855,7 @@ fn assert_finite_csv(
 /// Runs `config` (valid by construction) and checks its records and CSVs. Whether it is a
 /// blocks task.
 fn runs_cleanly(config: ExperimentConfig) -> Result<bool, TestCaseError> {
-    let toml = config.to_toml();
+    let toml = config.to_toml().unwrap();
     prop_assert_eq!(
         config.validate(),
         Ok(()),
