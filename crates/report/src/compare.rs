@@ -562,6 +562,19 @@ fn profile_figure(
     Ok(path)
 }
 
+/// What [`section`] makes: its Markdown, the figures it wrote and the rows of each task's table
+/// at the folder's own seed (for the consistency section's comparison, [`crate::consistency`]).
+#[derive(Clone, Debug)]
+pub struct Section {
+    /// The section's Markdown.
+    pub markdown: String,
+    /// The figures it wrote.
+    pub figures: Vec<PathBuf>,
+    /// The rows of each task's first table, by task: the goal's name (`hold-green`, …), or
+    /// `chain` for the long chain; only tasks with a row.
+    pub rows: BTreeMap<String, Vec<CompareRow>>,
+}
+
 /// The section's Markdown, and the figures it writes into `dir`: its introduction, then for the
 /// paper's 4-block task and for each other task ([`OTHER_GOALS`]) whose experiments the folder
 /// holds: the table at the folder's own seed, the learners it misses (the paper's task only),
@@ -572,15 +585,19 @@ pub fn section(
     dir: &Path,
     exps: &BTreeMap<String, Loaded>,
     groups: &[SeedGroup<'_>],
-) -> Result<(String, Vec<PathBuf>), ReportError> {
+) -> Result<Section, ReportError> {
     let mut md = format!(
         "\n## Comparison of learners\n\nThe paper's learners beside later ones (docs/compare.md explains each result), on the 4-block task at the same seed and scale. Final steps and failure are per run over the final window (the last 100 trials; the last tenth of runs shorter than 1000 trials), mean ± 95 % CI over runs. \"Trials to 90 % success\" is per run the first trial count t ≥ {SUCCESS_WINDOW} after which trials t − {SUCCESS_WINDOW} … t − 1 succeeded at least 90 % of the time; a run that never got there counts as its number of trials (so the mean is then a lower bound), and \"reached\" says how many runs got there. The IQM (interquartile mean, Agarwal et al. 2021) of the final failure drops the best and worst quarter of the runs; its interval is a 95 % stratified-bootstrap percentile interval ({BOOTSTRAP_RESAMPLES} resamples of the runs, one stratum per task, generator seed {BOOTSTRAP_SEED}).\n\n"
     );
     let mut figures = Vec::new();
+    let mut by_task = BTreeMap::new();
     let paper = learners_on(None);
-    let (tables, figure) = task_tables(dir, exps, groups, &paper, None)?;
+    let (tables, figure, rows) = task_tables(dir, exps, groups, &paper, None)?;
     md.push_str(&tables);
     figures.extend(figure);
+    if !rows.is_empty() {
+        by_task.insert(deictic_blocks::Goal::HoldGreen.name().to_string(), rows);
+    }
     for (goal, suffix) in OTHER_GOALS {
         let learners = learners_on(Some(suffix));
         if !learners.iter().any(|(n, _)| exps.contains_key(n)) {
@@ -592,14 +609,21 @@ pub fn section(
             goal.name(),
             goal.description(),
         );
-        let (tables, figure) = task_tables(dir, exps, groups, &learners, Some(suffix))?;
+        let (tables, figure, rows) = task_tables(dir, exps, groups, &learners, Some(suffix))?;
         md.push_str(&tables);
         figures.extend(figure);
+        if !rows.is_empty() {
+            by_task.insert(goal.name().to_string(), rows);
+        }
     }
-    Ok((md, figures))
+    Ok(Section {
+        markdown: md,
+        figures,
+        rows: by_task,
+    })
 }
 
-/// The tables and the profile figure of one task: `learners` are its experiments (with what
+/// The tables, the profile figure and the first table's rows of one task: `learners` are its experiments (with what
 /// each is), `suffix` its goal's suffix (`None` for the paper's task). No figure when the
 /// folder holds none of the learners.
 fn task_tables(
@@ -608,7 +632,7 @@ fn task_tables(
     groups: &[SeedGroup<'_>],
     learners: &[(String, &'static str)],
     suffix: Option<&str>,
-) -> Result<(String, Option<PathBuf>), ReportError> {
+) -> Result<(String, Option<PathBuf>, Vec<CompareRow>), ReportError> {
     let failures = failures_by_seed(groups, learners)?;
     let rows = rows_of(exps, learners)?;
     let mut md = String::from("| learner | experiment | runs × trials | final steps | final failure | trials to 90 % success | reached | IQM final failure [95 % CI] |\n|---|---|---|---|---|---|---|---|\n");
@@ -645,7 +669,7 @@ fn task_tables(
         );
     }
     if rows.is_empty() {
-        return Ok((md, None));
+        return Ok((md, None, rows));
     }
     let seeds: Vec<u64> = groups.iter().map(|(s, _)| *s).collect();
     let seeded = failures
@@ -678,7 +702,7 @@ fn task_tables(
         "\nPerformance profiles (Agarwal et al. 2021): per learner, the fraction of its runs whose final success rate (1 − final failure) exceeds τ, for τ from 0 to 1 in steps of {step}, over the runs of {shown}; the band is the 95 % stratified-bootstrap percentile band of that fraction at each τ (the IQM's resamples: {BOOTSTRAP_RESAMPLES}, generator seed {BOOTSTRAP_SEED}). Where one learner's curve lies above another's, more of its runs clear that success rate.\n\n![{name}]({name})\n",
         step = 1.0 / (PROFILE_POINTS - 1) as f64,
     );
-    Ok((md, Some(figure)))
+    Ok((md, Some(figure), rows))
 }
 
 #[cfg(test)]

@@ -27,11 +27,51 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
     report_dir(&dir).unwrap();
     let before = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(!before.contains("## Comparison of learners"));
+    // The consistency section's table of every blocks task and system is there regardless, its
+    // rows those of docs/compare.md ("Other sensory-motor systems"); no comparison yet, so no
+    // sentence relating it to the learners.
+    for row in [
+        "| `hold-green` | figure3 | 1582 | 960 | 542 (56.5 %) | 268 (16.9 %) | fails |",
+        "| `hold-green` | third-marker | 1582 | 7624 | 5422 (71.1 %) | 166 (10.5 %) | fails |",
+        "| `hold-green` | propositional | 1582 | 1582 | 1582 (100.0 %) | 0 (0.0 %) | holds |",
+        "| `green-on-blue` | third-marker | 1233 | 5436 | 3140 (57.8 %) | 233 (18.9 %) | fails |",
+        "| `clear-green-and-red` | figure3 | 1267 | 767 | 296 (38.6 %) | 615 (48.5 %) | fails |",
+    ] {
+        assert!(before.contains(row), "{row}");
+    }
+    assert!(!before.contains("How this relates to which learners succeed"));
     run(names::SARSA_LAMBDA);
     run(names::FULL_STATE_Q);
     report_dir(&dir).unwrap();
     let after = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(after.contains("## Comparison of learners"), "{after}");
+    // Now the consistency section names the best learner of the paper's task beside its share
+    // of world states without a consistent view (the lowest mean final failure of the rows).
+    let best = {
+        let exps: BTreeMap<String, _> = [
+            names::PLAIN_Q,
+            names::LION,
+            names::SARSA_LAMBDA,
+            names::FULL_STATE_Q,
+        ]
+        .iter()
+        .map(|n| (n.to_string(), load(&dir.join(n)).unwrap()))
+        .collect();
+        let rows = rows(&exps).unwrap();
+        rows.iter()
+            .min_by(|a, b| a.final_failure.mean.total_cmp(&b.final_failure.mean))
+            .unwrap()
+            .name
+            .clone()
+    };
+    let relation = "on `hold-green` Figure 3 leaves 16.9 % of the world states without a \
+                    consistent representation, and the best learner, ";
+    let at = after.find(relation).expect("the relation sentence");
+    assert!(
+        after[at..].contains(&format!("(`{best}`), ends at ")),
+        "{best}"
+    );
+    assert!(at < after.find("## Comparison of learners").unwrap());
     for name in [
         names::PLAIN_Q,
         names::LION,
