@@ -26,9 +26,9 @@ const TASKS: &[(&str, &str)] = &[
     (
         "compare [--quick] [--out DIR] [--threads T] [--force]",
         "plain Q, variance subtraction and the lion beside Sarsa(lambda), windowed Q, the \
-         full-state baseline and USM on the 4-block task, at three master seeds (the others into \
-         DIR/seed-S/NAME), then report.md with its \"Comparison of learners\" section \
-         (docs/compare.md)",
+         full-state baseline and USM on the three blocks tasks, and the chain-long experiments, \
+         at three master seeds (the others into DIR/seed-S/NAME), then report.md with its \
+         \"Comparison of learners\" section (docs/compare.md)",
     ),
     (
         "chain-long [--quick] [--out DIR] [--threads T] [--force]",
@@ -477,16 +477,20 @@ fn compare_names() -> Vec<String> {
 
 /// Every run of `cargo xtask compare`, in order: each experiment of [`compare_names`] at its own
 /// seed, then each at every one of the [`EXTRA_SEEDS`] (into `DIR/seed-S/NAME`, the folders
-/// `reproduce-figures` writes, so the experiments both run are run once).
+/// `reproduce-figures` writes, so the experiments both run are run once), then the long chain's
+/// runs ([`chain_long_jobs`], the folders `chain-long` writes).
 fn compare_jobs() -> Vec<Job> {
     let names = compare_names();
-    own_then_seeded(&names, &names)
+    let mut jobs = own_then_seeded(&names, &names);
+    jobs.extend(chain_long_jobs());
+    jobs
 }
 
-/// `compare`: every [`COMPARE`] experiment into `DIR/NAME` and, at the other master seeds, into
-/// `DIR/seed-S/NAME` (see [`compare_jobs`]; those already there are left alone), then `deictic
-/// report DIR`, whose "Comparison of learners" section reads them. The same folder as
-/// `reproduce-figures` by default, so the report has both.
+/// `compare`: every [`COMPARE`] experiment on every blocks task and every [`CHAIN_LONG`]
+/// experiment into `DIR/NAME` and, at the other master seeds, into `DIR/seed-S/NAME` (see
+/// [`compare_jobs`]; those already there are left alone), then `deictic report DIR`, whose
+/// "Comparison of learners" section reads them. The same folder as `reproduce-figures` by
+/// default, so the report has both.
 fn compare(args: &[String]) -> Result<()> {
     let start = std::time::Instant::now();
     let runs = Runs::parse(args, "compare")?;
@@ -494,10 +498,11 @@ fn compare(args: &[String]) -> Result<()> {
     runs.all(&jobs)?;
     runs.report()?;
     println!(
-        "comparison of learners: {} experiments on {} tasks at {} master seeds in {:.0} s: open {} \
-         (section \"Comparison of learners\")",
+        "comparison of learners: {} experiments on {} blocks tasks and {} on the long chain, at {} \
+         master seeds, in {:.0} s: open {} (section \"Comparison of learners\")",
         COMPARE.len(),
         COMPARE_GOALS.len() + 1,
+        CHAIN_LONG.len(),
         EXTRA_SEEDS.len() + 1,
         start.elapsed().as_secs_f64(),
         runs.out.join("report.md").display()
@@ -659,7 +664,21 @@ mod tests {
     fn compare_runs_every_learner_at_three_seeds_into_the_reproductions_folders() {
         let jobs = compare_jobs();
         let tasks = COMPARE_GOALS.len() + 1;
-        assert_eq!(jobs.len(), tasks * COMPARE.len() * (EXTRA_SEEDS.len() + 1));
+        let seeds = EXTRA_SEEDS.len() + 1;
+        assert_eq!(
+            jobs.len(),
+            (tasks * COMPARE.len() + CHAIN_LONG.len()) * seeds
+        );
+        // The long chain's runs come last, the same folders as `cargo xtask chain-long`'s.
+        let chain: Vec<PathBuf> = jobs[tasks * COMPARE.len() * seeds..]
+            .iter()
+            .map(|j| j.folder(std::path::Path::new("results")))
+            .collect();
+        let own: Vec<PathBuf> = chain_long_jobs()
+            .iter()
+            .map(|j| j.folder(std::path::Path::new("results")))
+            .collect();
+        assert_eq!(chain, own);
         let out = std::path::Path::new("results");
         let names = compare_names();
         assert_eq!(&names[..COMPARE.len()], COMPARE);
@@ -670,7 +689,7 @@ mod tests {
         // The reproduction's seeded runs of plain-q, variance-subtraction and lion are the
         // comparison's: the same folders.
         let reproduction: Vec<PathBuf> = super::jobs().iter().map(|j| j.folder(out)).collect();
-        for job in &jobs[names.len()..] {
+        for job in &jobs[names.len()..tasks * COMPARE.len() * seeds] {
             let folder = job.folder(out);
             assert_eq!(
                 folder,

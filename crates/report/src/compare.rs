@@ -25,13 +25,19 @@
 //! ([`PROFILE_FIGURE`]; Agarwal et al.'s run-score distributions) show, per learner, the fraction
 //! of its runs, pooled over the seeds present, whose final success rate exceeds τ, with a
 //! stratified-bootstrap band from the same resamples as the IQM's interval.
+//!
+//! The same tables and figure follow for each other blocks task ([`OTHER_GOALS`]) and for the
+//! long chain ([`CHAIN_LEARNERS`], the `chain-long-*` experiments), the chain's runs read from
+//! `chain.csv`, where a trial fails if it takes its `n_quit` overt steps
+//! ([`chain_trial_reached`]).
 
 use crate::analysis::final_window;
 use crate::plots::{line_chart, Series};
 use crate::report::{pct, Loaded, ReportError};
-use deictic_experiments::config::{goal_experiment_name, names, OTHER_GOALS};
-use deictic_experiments::output::fold_trials;
+use deictic_experiments::config::{goal_experiment_name, names, TaskConfig, OTHER_GOALS};
+use deictic_experiments::output::{fold_chain, fold_trials};
 use deictic_experiments::records::{Estimate, TrialRecord};
+use deictic_experiments::runner::ChainRecord;
 use rand::{Rng, SeedableRng};
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -52,6 +58,50 @@ pub const LEARNERS: &[(&str, &str)] = &[
     (names::USM, "Utile Suffix Memory"),
 ];
 
+/// The long chain's experiments of the comparison (docs/beyond.md, "The long chain"), in table
+/// order: (experiment, what it is) — every `chain-long-*` experiment.
+pub const CHAIN_LEARNERS: &[(&str, &str)] = &[
+    (names::CHAIN_LONG_Q, "plain Q, no look"),
+    (names::CHAIN_LONG_Q_REVEAL, "plain Q, with the look"),
+    (names::CHAIN_LONG_LION_NO_REVEAL, "lion, no look"),
+    (names::CHAIN_LONG_LION, "lion, with the look"),
+    (
+        names::CHAIN_LONG_VARIANCE,
+        "variance subtraction, with the look",
+    ),
+    (names::CHAIN_LONG_SARSA, "Sarsa(λ), λ = 0.9, with the look"),
+    (
+        names::CHAIN_LONG_WINDOWED,
+        "windowed Q, k = 2, with the look",
+    ),
+    (names::CHAIN_LONG_USM, "Utile Suffix Memory, with the look"),
+    (
+        names::CHAIN_LONG_FULL_STATE,
+        "Q on the full state, with the look",
+    ),
+];
+
+/// The long chain's task name in [`Section::rows`] and its profile figure's suffix
+/// ([`profile_figure_name`]: `compare-profiles-chain.svg`).
+pub const CHAIN_TASK: &str = "chain";
+
+/// The long chain's experiments, as [`learners_on`] gives a blocks task's.
+pub fn chain_learners() -> Vec<(String, &'static str)> {
+    CHAIN_LEARNERS
+        .iter()
+        .map(|&(name, learner)| (name.to_string(), learner))
+        .collect()
+}
+
+/// Whether a chain trial of `steps` overt steps reached the goal within the trial's limit of
+/// `n_quit` overt steps. `chain.csv` records the overt steps, not how the trial ended, so a trial
+/// that took `n_quit` steps counts as failed (also if its last step entered the goal), and every
+/// shorter one as reached (also one cut off by `max_actions`, which at the `chain-long-*`
+/// values, 500 actions for 100 overt steps, would take 400 looks).
+pub fn chain_trial_reached(steps: u32, n_quit: u32) -> bool {
+    steps < n_quit
+}
+
 /// The experiments whose presence turns the section on: the later learners (the others are in
 /// every reproduction).
 const NEW: &[&str] = &[
@@ -70,10 +120,11 @@ pub const BOOTSTRAP_SEED: u64 = 2021;
 /// Bootstrap resamples per interval.
 pub const BOOTSTRAP_RESAMPLES: usize = 2000;
 
-/// Whether the folder holds one of the later learners' experiments, or one of the comparison's
-/// experiments on another task.
+/// Whether the folder holds one of the later learners' experiments, one of the comparison's
+/// experiments on another task, or one of the long chain's.
 pub fn any(exps: &BTreeMap<String, Loaded>) -> bool {
     NEW.iter().any(|n| exps.contains_key(*n))
+        || CHAIN_LEARNERS.iter().any(|(n, _)| exps.contains_key(*n))
         || OTHER_GOALS.iter().any(|&(_, suffix)| {
             learners_on(Some(suffix))
                 .iter()
@@ -297,20 +348,40 @@ pub struct CompareRow {
     pub iqm_ci: (f64, f64),
 }
 
-/// The statistics of each run of one experiment, read from its folder, by run number.
+/// The statistics of each run of one experiment, read from its folder, by run number: a blocks
+/// experiment's trials from `trials.csv`, a chain experiment's from `chain.csv`, a trial counted
+/// as solved by [`chain_trial_reached`].
 pub fn experiment_stats(exp: &Loaded) -> Result<Vec<RunStats>, ReportError> {
-    let n_trials = exp.manifest.config.trials;
-    let runs: BTreeMap<u32, RunTrials> = fold_trials(
-        &exp.dir,
-        &exp.manifest,
-        BTreeMap::new,
-        |m: &mut BTreeMap<u32, RunTrials>, r: &TrialRecord| {
-            m.entry(r.run)
-                .or_default()
-                .0
-                .push((r.trial, r.steps, r.solved))
-        },
-    )?;
+    let config = &exp.manifest.config;
+    let n_trials = config.trials;
+    let runs: BTreeMap<u32, RunTrials> = match config.task {
+        TaskConfig::Blocks { .. } => fold_trials(
+            &exp.dir,
+            &exp.manifest,
+            BTreeMap::new,
+            |m: &mut BTreeMap<u32, RunTrials>, r: &TrialRecord| {
+                m.entry(r.run)
+                    .or_default()
+                    .0
+                    .push((r.trial, r.steps, r.solved))
+            },
+        )?,
+        TaskConfig::Chain { .. } => {
+            let n_quit = config.n_quit;
+            fold_chain(
+                &exp.dir,
+                &exp.manifest,
+                BTreeMap::new,
+                |m: &mut BTreeMap<u32, RunTrials>, r: ChainRecord| {
+                    m.entry(r.run).or_default().0.push((
+                        r.trial,
+                        r.steps,
+                        chain_trial_reached(r.steps, n_quit),
+                    ))
+                },
+            )?
+        }
+    };
     Ok(runs
         .into_values()
         .map(|mut t| run_stats(&mut t.0, n_trials))
@@ -616,6 +687,23 @@ pub fn section(
             by_task.insert(goal.name().to_string(), rows);
         }
     }
+    let chain = chain_learners();
+    if let Some(first) = chain.iter().find_map(|(n, _)| exps.get(n)) {
+        let c = &first.manifest.config;
+        let _ = write!(
+            md,
+            "\n### On the long chain\n\nThe `chain-long-*` experiments (docs/beyond.md, \"The long chain\"; `cargo xtask compare` runs them too): every learner on a 12-state chain with s2~s5 and s7~s10 aliased, with the look that reveals the state or without it, the chain's learning parameters for all, {} trials per run. The same measures as on the blocks tasks, where they apply: final steps are overt steps per trial (the optimum is 12), and a trial fails if it takes its `n_quit` = {} overt steps without reaching the goal (`chain.csv` records a trial's overt steps, not how it ended, so a trial of {} steps counts as failed and every shorter one as reached). The difficulty classes and overestimation of the blocks tables do not apply. docs/beyond.md's long-chain table adds all steps, the greedy-a_r fraction and the verdict of its decision rule.\n\n",
+            c.trials,
+            c.n_quit,
+            c.n_quit,
+        );
+        let (tables, figure, rows) = task_tables(dir, exps, groups, &chain, Some(CHAIN_TASK))?;
+        md.push_str(&tables);
+        figures.extend(figure);
+        if !rows.is_empty() {
+            by_task.insert(CHAIN_TASK.to_string(), rows);
+        }
+    }
     Ok(Section {
         markdown: md,
         figures,
@@ -690,7 +778,11 @@ fn task_tables(
         md.push_str(&seed_table(&seed_rows_of(&failures), &seeds));
     }
     let name = profile_figure_name(suffix);
-    let task = suffix.map_or(String::new(), |s| format!(" on {s}"));
+    let task = match suffix {
+        None => String::new(),
+        Some(CHAIN_TASK) => " on the long chain".to_string(),
+        Some(s) => format!(" on {s}"),
+    };
     let figure = profile_figure(dir, &failures, &seeds, &name, &task)?;
     let shown = if seeded {
         "every master seed present pooled, one stratum per seed"
@@ -708,6 +800,19 @@ fn task_tables(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_chain_learners_are_the_long_chain_experiments_in_order() {
+        let names: Vec<&str> = CHAIN_LEARNERS.iter().map(|(n, _)| *n).collect();
+        assert_eq!(names, names::CHAIN_LONG);
+        assert_eq!(
+            profile_figure_name(Some(CHAIN_TASK)),
+            "compare-profiles-chain.svg"
+        );
+        // n_quit = 100: a trial of 100 overt steps was given up, one of 99 reached the goal.
+        assert!(chain_trial_reached(12, 100) && chain_trial_reached(99, 100));
+        assert!(!chain_trial_reached(100, 100));
+    }
 
     #[test]
     fn the_iqm_drops_a_quarter_at_each_end() {

@@ -230,10 +230,9 @@ pub fn relation(
         };
         let b = best(rows).expect("not empty");
         parts.push(format!(
-            "on `{}` Figure 3 leaves {:.1} % of the world states without a consistent representation, and the best learner, {} (`{}`), ends at {} final failure",
+            "on `{}` Figure 3 leaves {:.1} % of the world states without a consistent representation, and the best learner, `{}`, ends at {} final failure",
             r.task,
             100.0 * r.unrepresentable_share(),
-            b.learner,
             b.name,
             pct(&b.final_failure)
         ));

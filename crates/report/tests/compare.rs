@@ -68,7 +68,7 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
                     consistent representation, and the best learner, ";
     let at = after.find(relation).expect("the relation sentence");
     assert!(
-        after[at..].contains(&format!("(`{best}`), ends at ")),
+        after[at..].contains(&format!("`{best}`, ends at ")),
         "{best}"
     );
     assert!(at < after.find("## Comparison of learners").unwrap());
@@ -291,5 +291,111 @@ fn the_table_across_seeds_appears_with_seed_folders_and_follows_each_seeds_recor
         profile(&successes, &profile_taus())[0],
         successes.iter().filter(|&&s| s > 1e-9).count() as f64 / 18.0
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_long_chain_has_its_table_figure_and_consistency_rows() {
+    use deictic_report::compare::{row, CHAIN_LEARNERS, CHAIN_TASK};
+    let dir = std::env::temp_dir().join(format!("deictic-test-chain-cmp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |name: &str, seed: Option<u64>| {
+        let mut c = named(name).unwrap();
+        c.runs = 6;
+        c.trials = 120;
+        let folder = match seed {
+            Some(s) => {
+                c.seed = s;
+                dir.join(format!("seed-{s}")).join(name)
+            }
+            None => dir.join(name),
+        };
+        run_and_write(&c.check().unwrap(), &folder, 2).unwrap();
+    };
+    for name in [
+        names::CHAIN_LONG_Q,
+        names::CHAIN_LONG_LION,
+        names::CHAIN_LONG_FULL_STATE,
+    ] {
+        run(name, None);
+    }
+    run(names::CHAIN_LONG_Q, Some(777));
+    report_dir(&dir).unwrap();
+    let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let heading = "### On the long chain";
+    let section = &md[md.find(heading).expect("the chain's subsection")..];
+    for name in [
+        names::CHAIN_LONG_Q,
+        names::CHAIN_LONG_LION,
+        names::CHAIN_LONG_FULL_STATE,
+    ] {
+        let learner = CHAIN_LEARNERS.iter().find(|(n, _)| *n == name).unwrap().1;
+        assert!(
+            section.contains(&format!("| {learner} | `{name}` | 6 × 120 |")),
+            "{section}"
+        );
+    }
+    assert!(section.contains("`chain-long-usm`"), "listed as missing");
+    assert!(section.contains("#### Across master seeds"), "{section}");
+    let figure = profile_figure_name(Some(CHAIN_TASK));
+    assert_eq!(figure, "compare-profiles-chain.svg");
+    assert!(section.contains(&format!("![{figure}]({figure})")));
+    assert!(std::fs::read_to_string(dir.join(&figure))
+        .unwrap()
+        .contains("on the long chain"));
+    // The row's failure: per run, the share of the final tenth's trials that took n_quit = 100
+    // overt steps, from chain.csv.
+    let exp = load(&dir.join(names::CHAIN_LONG_Q)).unwrap();
+    let records = deictic_experiments::output::read_chain(&exp.dir, &exp.manifest).unwrap();
+    let per_run: Vec<f64> = (0..6)
+        .map(|run| {
+            let last: Vec<_> = records
+                .iter()
+                .filter(|r| r.run == run && r.trial >= 108)
+                .collect();
+            assert_eq!(last.len(), 12);
+            last.iter().filter(|r| r.steps >= 100).count() as f64 / 12.0
+        })
+        .collect();
+    let steps: f64 = records
+        .iter()
+        .filter(|r| r.trial >= 108)
+        .map(|r| r.steps as f64)
+        .sum::<f64>()
+        / 72.0;
+    let r = row(&exp, "plain Q, no look").unwrap();
+    assert!((r.final_failure.mean - per_run.iter().sum::<f64>() / 6.0).abs() < 1e-12);
+    assert!((r.final_steps.mean - steps).abs() < 1e-9);
+    // The consistency section: one row per perception of the experiments present, each with its
+    // experiments, and a sentence on the chain relating them.
+    let consistency = &md[md.find("## Consistency, computed exactly").unwrap()..];
+    let consistency = &consistency[..consistency.find("## Comparison of learners").unwrap()];
+    for (row, name) in [
+        (
+            "| `chain, 12 states` | aliased s2~s5, s7~s10, no look | 12 |",
+            names::CHAIN_LONG_Q,
+        ),
+        (
+            "| `chain, 12 states` | aliased s2~s5, s7~s10, with the look | 12 |",
+            names::CHAIN_LONG_LION,
+        ),
+        (
+            "| `chain, 12 states` | full state, with the look | 12 |",
+            names::CHAIN_LONG_FULL_STATE,
+        ),
+    ] {
+        let at = consistency
+            .find(row)
+            .unwrap_or_else(|| panic!("{row}\n{consistency}"));
+        let line = consistency[at..].lines().next().unwrap();
+        assert!(line.ends_with(&format!("| `{name}` |")), "{line}");
+    }
+    assert!(
+        consistency.contains(
+            "| aliased s2~s5, s7~s10, no look | 12 | 10 | 8 (80.0 %) | 4 (33.3 %) | fails |"
+        ),
+        "{consistency}"
+    );
+    assert!(consistency.contains("On the chain (a trial fails if it takes `n_quit` overt steps)"));
     let _ = std::fs::remove_dir_all(&dir);
 }
