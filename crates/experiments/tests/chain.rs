@@ -1,7 +1,7 @@
-//! The generalised chain through the runner (docs/model.md section 8b): every learner kind runs
-//! on the long chain with and without the look, seeded, the same bits on one thread or two; the
-//! trajectory the records read is the one documented, by hand; and the records of the paper's
-//! chain keep plain Q's values.
+//! The generalised chain through the runner (docs/model.md section 8b): every learner kind runs on
+//! the long chain with and without the look, seeded, the same bits on one thread or two and in a
+//! shard; the trajectory the records read is the one documented, by hand; and the records of the
+//! paper's chain keep plain Q's values.
 
 use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::runner::{chain_perception, run_chain, ChainTrajectory};
@@ -20,7 +20,7 @@ fn small(name: &str, runs: u32, trials: u32) -> ExperimentConfig {
 }
 
 #[test]
-fn every_learner_runs_on_the_long_chain_seeded_and_the_same_on_any_thread_count() {
+fn every_learner_runs_on_the_long_chain_seeded_and_the_same_on_any_thread_count_and_shard() {
     let progress = AtomicU64::new(0);
     for name in deictic_experiments::config::names::CHAIN_LONG {
         let config = small(name, 6, 60).check().unwrap();
@@ -29,6 +29,9 @@ fn every_learner_runs_on_the_long_chain_seeded_and_the_same_on_any_thread_count(
         assert_eq!(one.len(), 6 * 60, "{name}");
         // Bit for bit (NaN would make == fail, and no learner here has none).
         assert_eq!(one, two, "{name}");
+        // Runs 1..3 alone (a shard) are the same as in the whole.
+        let shard = run_chain(&config, 1..3, 2, &progress).unwrap();
+        assert_eq!(&one[60..180], &shard[..], "{name}: a shard");
         for r in &one {
             assert_eq!((r.values.len(), r.greedy.len()), (12, 12), "{name}");
             assert!(

@@ -1,7 +1,8 @@
 //! The blocks tasks beyond the paper's goal (docs/model.md section 10b) through the runner: every
 //! trial starts on a pile the goal admits, its class and optimal steps are the goal's, a solved
-//! trial ends in a goal state, the records are the same bits for any thread count, and the oracle
-//! lion and the teacher run on them; a goal with piles it cannot take is refused naming the field.
+//! trial ends in a goal state, the records are the same bits for any thread count and shard, and
+//! the oracle lion and the teacher run on them; a goal with piles it cannot take is refused naming
+//! the field.
 
 use deictic_blocks::{Goal, PileGenerator};
 use deictic_experiments::config::{
@@ -65,7 +66,7 @@ fn every_trial_starts_on_an_admitted_pile_with_the_goals_class_and_optimum() {
 }
 
 #[test]
-fn the_goals_experiments_give_the_same_records_for_any_thread_count() {
+fn the_goals_experiments_give_the_same_records_for_any_thread_count_and_shard() {
     let progress = AtomicU64::new(0);
     for (_, suffix) in OTHER_GOALS {
         for base in COMPARED_LEARNERS {
@@ -76,6 +77,9 @@ fn the_goals_experiments_give_the_same_records_for_any_thread_count() {
             let two = run_blocks(&c, 0..3, 2, &progress).unwrap();
             assert_eq!(one, two, "{}", c.name);
             assert_eq!(one.len(), 120);
+            // Runs 1..3 alone (a shard) are the same as in the whole.
+            let shard = run_blocks(&c, 1..3, 2, &progress).unwrap();
+            assert_eq!(&one[40..], &shard[..], "{}: a shard", c.name);
             let paper =
                 run_blocks(&small(base, 3, 40).check().unwrap(), 0..3, 1, &progress).unwrap();
             assert_ne!(one, paper, "{}: another task, other records", c.name);
