@@ -1,15 +1,18 @@
-//! The overt/perceptual architecture of Figure 7, shared by the lion and variance subtraction:
-//! the overt cycle ([`run_overt_cycle`]), the perceptual cycle ([`perceptual_cycle`]), the policy
-//! decision over `S_t × A_O` (Equation 17) and the lion for a given overt action (Equation 18).
-//! What differs between the two learners (how a decision is scored, `V_I`, and
-//! Update-Overt-Q-Estimates) is the [`OvertCycle`] trait.
+//! The overt/perceptual architecture of Figure 7, shared by the lion, variance subtraction and the
+//! overt Sarsa(λ): the overt cycle ([`run_overt_cycle`]), the perceptual cycle
+//! ([`perceptual_cycle`]), the policy decision over `S_t × A_O` (Equation 17) and the lion for a
+//! given overt action (Equation 18), with the overt decision and its execution
+//! ([`overt_decision`], [`execute_decision`]). What differs between the learners (how a decision is
+//! scored, `V_I`) is the [`OvertArchitecture`] trait; Update-Overt-Q-Estimates, which the lion and
+//! variance subtraction have and the overt Sarsa(λ) replaces by its traced update
+//! (`sarsa_overt.rs`), is the [`OvertCycle`] trait over it.
 
 use crate::params::{RestoreView, TieBreak, Truncation};
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
 use crate::table::{argmax_row, Located, QTable};
 use crate::TrialMode;
 use deictic_mdp::TrialEnd;
-use deictic_perception::{Environment, InternalAction, InternalState};
+use deictic_perception::{Environment, Feedback, InternalAction, InternalState};
 use rand::Rng;
 
 /// A view collected by the perceptual cycle, with the configuration that produced it.
@@ -365,9 +368,11 @@ impl OvertSettings {
     }
 }
 
-/// What the overt cycle of Figure 7 needs from a learner: its settings, its perceptual cycle, how
-/// it scores decisions, `V_I`, and its Update-Overt-Q-Estimates.
-pub(crate) trait OvertCycle {
+/// What the overt/perceptual architecture of Figure 7 needs from a learner to collect `S_t` and
+/// make an overt decision: its settings, its perceptual cycle, and how it scores decisions and
+/// views. Shared by [`run_overt_cycle`] (through [`OvertCycle`]) and the overt Sarsa(λ)
+/// (`sarsa_overt.rs`), which updates its decisions by its own rule.
+pub(crate) trait OvertArchitecture {
     /// The cycle's settings for a learning trial.
     fn overt_settings(&self) -> OvertSettings;
     /// The perceptual cycle with `settings`: fills `views` with `S_t`.
@@ -385,6 +390,11 @@ pub(crate) trait OvertCycle {
     fn score(&self, state: InternalState, action: InternalAction) -> f64;
     /// `V_I(s)`.
     fn value(&self, state: InternalState) -> f64;
+}
+
+/// What the overt cycle of Figure 7 ([`run_overt_cycle`]) needs beyond the architecture: its
+/// Update-Overt-Q-Estimates toward a 1-step target.
+pub(crate) trait OvertCycle: OvertArchitecture {
     /// Updates the decision `(chosen, action)` taken among `views` toward `target`.
     fn update<S>(
         &mut self,
@@ -395,6 +405,119 @@ pub(crate) trait OvertCycle {
         target: f64,
         report: &mut TrialReport,
     );
+}
+
+/// An overt decision of the Overt Cycle (Figure 7, steps 4 and 5), as indices into `S_t`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct OvertDecision {
+    /// The policy decision `(s_π, a_π)` (Equation 17): its view's index and its action.
+    pub policy: (usize, InternalAction),
+    /// Whether the action was drawn at random instead of following the policy.
+    pub random: bool,
+    /// The index of the view the decision is taken in: the policy decision's, or after a random
+    /// action the view with the largest score for it (Equation 18's lion).
+    pub view: usize,
+    /// The overt action executed.
+    pub action: InternalAction,
+}
+
+/// Steps 4) and 5) of the Overt Cycle: with probability `settings.p` the policy decision over
+/// `S_t × A_O` (Equation 17), otherwise a random overt action; and the view of the decision, the
+/// policy decision's or after a random action the best view for it (Equation 18).
+#[inline(always)]
+pub(crate) fn overt_decision<L, S, R>(
+    learner: &L,
+    views: &[View<S>],
+    settings: &OvertSettings,
+    rng: &mut R,
+) -> OvertDecision
+where
+    L: OvertArchitecture + ?Sized,
+    R: Rng + ?Sized,
+{
+    // 4) Choose the next overt action: with probability p the policy decision (Equation 17),
+    // otherwise one at random.
+    let (policy_view, policy_action) = policy_decision(
+        views,
+        settings.n_overt,
+        settings.ties,
+        |s, out| learner.scores(s, out),
+        rng,
+    );
+    let random = rng.random::<f64>() >= settings.p;
+    let action = if random {
+        InternalAction(rng.random_range(0..settings.n_overt) as u8)
+    } else {
+        policy_action
+    };
+    // 5) Select the lion: the policy decision, or after a random action the view with the
+    // largest Q for it (Equation 18).
+    let view = if random {
+        best_view(
+            views,
+            action,
+            settings.ties,
+            |s, a| learner.score(s, a),
+            rng,
+        )
+    } else {
+        policy_view
+    };
+    OvertDecision {
+        policy: (policy_view, policy_action),
+        random,
+        view,
+        action,
+    }
+}
+
+/// Records an overt decision among `views` in the report's trace (if it records one).
+#[inline(always)]
+pub(crate) fn trace_decision<L, S>(
+    learner: &L,
+    views: &[View<S>],
+    decision: &OvertDecision,
+    report: &mut TrialReport,
+) where
+    L: OvertArchitecture + ?Sized,
+{
+    if report.record_trace {
+        let chosen = views[decision.view].state;
+        report.trace.push(TraceEvent::Overt {
+            views: views.iter().map(|v| v.state).collect(),
+            view_values: views.iter().map(|v| learner.value(v.state)).collect(),
+            value_estimate: world_value(views, |s| learner.value(s)),
+            policy: (views[decision.policy.0].state, decision.policy.1),
+            random: decision.random,
+            lion: (chosen, decision.action),
+            lion_value: learner.score(chosen, decision.action),
+        });
+    }
+}
+
+/// Step 6) of the Overt Cycle: executes the decision's action, from the configuration its view
+/// was seen in when `settings.restore_view` says so, and counts one overt step.
+#[inline(always)]
+pub(crate) fn execute_decision<E, R>(
+    env: &mut E,
+    views: &[View<E::Snapshot>],
+    decision: &OvertDecision,
+    settings: &OvertSettings,
+    rng: &mut R,
+    report: &mut TrialReport,
+) -> Feedback
+where
+    E: Environment,
+    R: Rng + ?Sized,
+{
+    if settings.restore_view == RestoreView::LionsView {
+        if let Some(s) = &views[decision.view].snapshot {
+            env.restore(s);
+        }
+    }
+    let feedback = env.act(decision.action, rng);
+    report.steps += 1;
+    feedback
 }
 
 /// What the 1-step target of an update needs after an action (Figure 2 step 4; Figure 7,
@@ -471,48 +594,12 @@ pub(crate) fn run_overt_cycle<L, E, R>(
     learner.perceive(env, rng, report, &mut views, settings.cycle);
     loop {
         let step = report.steps;
-        // 4) Choose the next overt action: with probability p the policy decision (Equation 17),
-        // otherwise one at random.
-        let (policy_view, policy_action) = policy_decision(
-            &views,
-            settings.n_overt,
-            settings.ties,
-            |s, out| learner.scores(s, out),
-            rng,
-        );
-        let random = rng.random::<f64>() >= settings.p;
-        let oact = if random {
-            InternalAction(rng.random_range(0..settings.n_overt) as u8)
-        } else {
-            policy_action
-        };
-        // 5) Select the lion: the policy decision, or after a random action the view with the
-        // largest Q for it (Equation 18).
-        let lion_index = if random {
-            best_view(&views, oact, settings.ties, |s, a| learner.score(s, a), rng)
-        } else {
-            policy_view
-        };
-        let lion = views[lion_index].state;
-        if report.record_trace {
-            report.trace.push(TraceEvent::Overt {
-                views: views.iter().map(|v| v.state).collect(),
-                view_values: views.iter().map(|v| learner.value(v.state)).collect(),
-                value_estimate: world_value(&views, |s| learner.value(s)),
-                policy: (views[policy_view].state, policy_action),
-                random,
-                lion: (lion, oact),
-                lion_value: learner.score(lion, oact),
-            });
-        }
+        // 4)–5) The overt action and the lion.
+        let decision = overt_decision(learner, &views, &settings, rng);
+        let (lion, oact) = (views[decision.view].state, decision.action);
+        trace_decision(learner, &views, &decision, report);
         // 6) Execute oact (from the lion's view, with `restore_view`) to obtain a new world state.
-        if settings.restore_view == RestoreView::LionsView {
-            if let Some(s) = &views[lion_index].snapshot {
-                env.restore(s);
-            }
-        }
-        let feedback = env.act(oact, rng);
-        report.steps += 1;
+        let feedback = execute_decision(env, &views, &decision, &settings, rng, report);
         let end = limits.end(feedback.goal, report);
         let target = Target::after(end, settings.truncation, mode);
         // 1) The Perceptual Cycle on the new state gives S_{t+1}: when the trial goes on, and at a

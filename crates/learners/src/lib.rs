@@ -12,6 +12,9 @@
 //!   Q-learning over the last k internal states and actions (Lin & Mitchell 1992), and
 //!   [`UtileSuffixMemory`], McCallum's (1995) suffix tree of past instances, split where a
 //!   Kolmogorov–Smirnov test says a distinction of history matters.
+//! - Beyond the paper, in the lion's overt/perceptual architecture: [`OvertSarsa`], Sarsa(λ) with
+//!   replacing traces over the chosen (view, overt action) pairs, with the lion's perceptual cycle
+//!   and policy decision and no suppression.
 //!
 //! An oracle lion ([`OracleMode`], [`Oracle`]) is the one exception to "never sees the world": a
 //! diagnostic given the task's exact consistency labels, not a learner of the paper.
@@ -27,6 +30,7 @@ pub mod plain;
 pub mod random;
 pub mod report;
 pub mod sarsa;
+pub mod sarsa_overt;
 mod single;
 pub mod table;
 #[cfg(test)]
@@ -38,15 +42,16 @@ pub mod windowed;
 pub use lion::Lion;
 pub use oracle::Oracle;
 pub use params::{
-    Cycle, Exploration, LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode, ParamError,
-    PlainQParams, RestoreView, SarsaLambdaParams, Spread, Suppression, TieBreak, Truncation,
-    UsmParams, ValueOver, VarianceParams, WindowedQParams, MAX_FRINGE_DEPTH, MAX_USM_INSTANCES,
-    MAX_WINDOW,
+    Cycle, Exploration, LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode,
+    OvertSarsaParams, ParamError, PlainQParams, RestoreView, SarsaLambdaParams, Spread,
+    Suppression, TieBreak, Truncation, UsmParams, ValueOver, VarianceParams, WindowedQParams,
+    MAX_FRINGE_DEPTH, MAX_USM_INSTANCES, MAX_WINDOW,
 };
 pub use plain::QLearner;
 pub use random::RandomAgent;
 pub use report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
 pub use sarsa::SarsaLambda;
+pub use sarsa_overt::OvertSarsa;
 pub use table::QTable;
 pub use usm::UtileSuffixMemory;
 pub use variance::VarianceSubtraction;

@@ -11,8 +11,8 @@
 //! lets p and p' change over the learning trials.
 
 use crate::cycle::{
-    perceptual_cycle, run_overt_cycle, variable_perceptual_cycle, CycleSettings, OvertCycle,
-    OvertSettings, VariableLength, View,
+    perceptual_cycle, run_overt_cycle, variable_perceptual_cycle, CycleSettings, OvertArchitecture,
+    OvertCycle, OvertSettings, VariableLength, View,
 };
 use crate::oracle::Oracle;
 use crate::params::{
@@ -196,7 +196,7 @@ impl Lion {
     }
 }
 
-impl OvertCycle for Lion {
+impl OvertArchitecture for Lion {
     fn overt_settings(&self) -> OvertSettings {
         let p = &self.params;
         let (p_now, p_prime_now) = self.exploration();
@@ -277,7 +277,9 @@ impl OvertCycle for Lion {
     fn value(&self, state: InternalState) -> f64 {
         self.state_value(state)
     }
+}
 
+impl OvertCycle for Lion {
     /// Update-Overt-Q-Estimates (Figure 7) for the lion `(lion, action)` chosen among `views`,
     /// toward `target = r + γ·V_E` (or `r` at a goal).
     fn update<S>(

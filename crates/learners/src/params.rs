@@ -735,6 +735,17 @@ pub(crate) fn check_alpha_prime(alpha_prime: f64, alpha: f64) -> Result<(), Para
     Ok(())
 }
 
+/// λ in [0, 1] and the trace cutoff in [0, 1), for both Sarsa(λ)s.
+pub(crate) fn check_trace(lambda: f64, min_trace: f64) -> Result<(), ParamError> {
+    if !(0.0..=1.0).contains(&lambda) {
+        return Err(ParamError::Lambda(lambda));
+    }
+    if !(0.0..1.0).contains(&min_trace) {
+        return Err(ParamError::MinTrace(min_trace));
+    }
+    Ok(())
+}
+
 pub(crate) fn check_p_prime(p_prime: f64) -> Result<(), ParamError> {
     if !(0.0..=1.0).contains(&p_prime) {
         return Err(ParamError::PPrime(p_prime));
@@ -798,12 +809,72 @@ impl SarsaLambdaParams {
     /// Checks every field against its range.
     pub fn check(&self) -> Result<(), ParamError> {
         check_common(self.alpha, self.gamma, self.p)?;
-        if !(0.0..=1.0).contains(&self.lambda) {
-            return Err(ParamError::Lambda(self.lambda));
+        check_trace(self.lambda, self.min_trace)?;
+        if !self.initial_value.is_finite() {
+            return Err(ParamError::InitialValue(self.initial_value));
         }
-        if !(0.0..1.0).contains(&self.min_trace) {
-            return Err(ParamError::MinTrace(self.min_trace));
+        Ok(())
+    }
+}
+
+/// Parameters of Sarsa(λ) with replacing traces in the overt/perceptual architecture of Figure 7
+/// ([`crate::OvertSarsa`], docs/model.md section 9.19a): the lion's perceptual cycle and policy
+/// decision (Equation 17), with the traced Sarsa(λ) update of the chosen (view, overt action)
+/// pairs in place of Update-Overt-Q-Estimates. The defaults are the calibrated lion's α, γ, p, p',
+/// n and restored view, with the flat Sarsa(λ)'s λ and trace cutoff (none of them tuned for it).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OvertSarsaParams {
+    /// Learning rate α of the overt update and of perceptual decisions, in (0, 1].
+    pub alpha: f64,
+    /// Discount γ, in [0, 1).
+    pub gamma: f64,
+    /// Trace decay λ, in [0, 1]: every trace is multiplied by γλ per overt step; λ = 0 is 1-step
+    /// Sarsa on the chosen views.
+    pub lambda: f64,
+    /// Probability p of following the overt policy (the policy decision, Equation 17).
+    pub p: f64,
+    /// Probability p' of following the perceptual policy.
+    pub p_prime: f64,
+    /// The perceptual cycle's length: perceptual actions per cycle (the paper's n).
+    pub cycle_length: u32,
+    /// Initial action value.
+    pub initial_value: f64,
+    /// Tie-breaking.
+    pub ties: TieBreak,
+    /// Target at a truncated step.
+    pub truncation: Truncation,
+    /// Whether the configuration the chosen view was seen in is restored before the overt action
+    /// (the lion's `restore_view`, with the chosen view in the lion's place).
+    pub restore_view: RestoreView,
+    /// Traces that decay below this are dropped, in [0, 1) (as [`SarsaLambdaParams::min_trace`]).
+    pub min_trace: f64,
+}
+
+impl Default for OvertSarsaParams {
+    fn default() -> Self {
+        Self {
+            alpha: 0.1,
+            gamma: 0.95,
+            lambda: 0.9,
+            p: 0.9,
+            p_prime: 0.9,
+            cycle_length: 4,
+            initial_value: 0.0,
+            ties: TieBreak::Random,
+            truncation: Truncation::Bootstrap,
+            restore_view: RestoreView::LionsView,
+            min_trace: 1e-6,
         }
+    }
+}
+
+impl OvertSarsaParams {
+    /// Checks every field against its range.
+    pub fn check(&self) -> Result<(), ParamError> {
+        check_common(self.alpha, self.gamma, self.p)?;
+        check_p_prime(self.p_prime)?;
+        check_trace(self.lambda, self.min_trace)?;
         if !self.initial_value.is_finite() {
             return Err(ParamError::InitialValue(self.initial_value));
         }
@@ -1114,7 +1185,7 @@ mod tests {
     }
 
     #[test]
-    fn sarsa_lambda_and_windowed_q_refuse_each_bad_value_by_name() {
+    fn the_sarsa_lambdas_and_windowed_q_refuse_each_bad_value_by_name() {
         assert_eq!(SarsaLambdaParams::default().check(), Ok(()));
         let sarsa = |f: fn(&mut SarsaLambdaParams)| {
             let mut p = SarsaLambdaParams::default();
@@ -1139,6 +1210,19 @@ mod tests {
             Ok(()),
             "both ends of lambda's range and min_trace 0"
         );
+        assert_eq!(OvertSarsaParams::default().check(), Ok(()));
+        let overt = |f: fn(&mut OvertSarsaParams)| {
+            let mut p = OvertSarsaParams::default();
+            f(&mut p);
+            p.check().unwrap_err().field()
+        };
+        assert_eq!(overt(|p| p.lambda = 1.5), "lambda");
+        assert_eq!(overt(|p| p.min_trace = 1.0), "min_trace");
+        assert_eq!(overt(|p| p.alpha = 1.5), "alpha");
+        assert_eq!(overt(|p| p.gamma = -0.1), "gamma");
+        assert_eq!(overt(|p| p.p = -0.1), "p");
+        assert_eq!(overt(|p| p.p_prime = 1.5), "p_prime");
+        assert_eq!(overt(|p| p.initial_value = f64::INFINITY), "initial_value");
         assert_eq!(WindowedQParams::default().check(), Ok(()));
         let windowed = |window| WindowedQParams {
             window,

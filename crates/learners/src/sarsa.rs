@@ -70,7 +70,7 @@ pub struct SarsaLambda {
     table: QTable,
     n_overt: usize,
     n_actions: usize,
-    traces: Vec<Trace>,
+    traces: Traces,
 }
 
 impl SarsaLambda {
@@ -86,7 +86,7 @@ impl SarsaLambda {
             table: QTable::new(n_overt + n_perceptual, params.initial_value),
             n_overt,
             n_actions: n_overt + n_perceptual,
-            traces: Vec::with_capacity(64),
+            traces: Traces::with_capacity(64),
         })
     }
 
@@ -97,7 +97,7 @@ impl SarsaLambda {
 
     /// The eligibility traces left after the last update (cleared when a trial starts).
     pub fn traces(&self) -> &[Trace] {
-        &self.traces
+        self.traces.as_slice()
     }
 
     /// The exploring policy: with probability p (always, in a greedy trial, which draws no
@@ -119,24 +119,69 @@ impl SarsaLambda {
     /// its trace, move every traced value by `α·δ·e`, then decay the traces by γλ and drop those
     /// below `min_trace` (and those that reach 0).
     pub fn update(&mut self, state: InternalState, action: InternalAction, delta: f64) {
+        let p = &self.params;
+        self.traces.update(
+            &mut self.table,
+            state,
+            action,
+            p.alpha * delta,
+            p.gamma * p.lambda,
+            p.min_trace,
+        );
+    }
+}
+
+/// Replacing eligibility traces over the decisions of a [`QTable`], shared by the flat Sarsa(λ)
+/// ([`SarsaLambda`]) and the overt one ([`crate::OvertSarsa`]), whose decisions are (view, overt
+/// action) pairs.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Traces(Vec<Trace>);
+
+impl Traces {
+    /// No trace, room for `n`.
+    pub(crate) fn with_capacity(n: usize) -> Self {
+        Self(Vec::with_capacity(n))
+    }
+
+    /// Drops every trace (a trial's start).
+    pub(crate) fn clear(&mut self) {
+        self.0.clear();
+    }
+
+    /// The traces, oldest first.
+    pub(crate) fn as_slice(&self) -> &[Trace] {
+        &self.0
+    }
+
+    /// Steps 2–4 of the update for the decision `(state, action)`, with `step` = α·δ: replace its
+    /// trace (`e(state, action) ← 1`, the other actions of `state` cleared), move every traced
+    /// value of `table` by `step·e`, then multiply every trace by `decay` (γλ) and drop those
+    /// below `min_trace` (and those that reach 0).
+    #[inline]
+    pub(crate) fn update(
+        &mut self,
+        table: &mut QTable,
+        state: InternalState,
+        action: InternalAction,
+        step: f64,
+        decay: f64,
+        min_trace: f64,
+    ) {
         // 2) Replacing trace: e(x, a) = 1, the other actions of x cleared.
-        self.traces.retain(|t| t.state != state);
-        self.traces.push(Trace {
+        self.0.retain(|t| t.state != state);
+        self.0.push(Trace {
             state,
             action,
             eligibility: 1.0,
         });
         // 3) Q(s, b) += α·δ·e(s, b).
-        let step = self.params.alpha * delta;
-        for t in &self.traces {
-            self.table.row_mut(t.state)[t.action.index()] += step * t.eligibility;
+        for t in &self.0 {
+            table.row_mut(t.state)[t.action.index()] += step * t.eligibility;
         }
         // 4) e ← γλ·e.
-        let decay = self.params.gamma * self.params.lambda;
-        let min = self.params.min_trace;
-        self.traces.retain_mut(|t| {
+        self.0.retain_mut(|t| {
             t.eligibility *= decay;
-            t.eligibility > 0.0 && t.eligibility >= min
+            t.eligibility > 0.0 && t.eligibility >= min_trace
         });
     }
 }

@@ -3,7 +3,7 @@
 //! or perceptual) with the highest utility is chosen"), for the lion ([`crate::Cycle::Single`]).
 //! docs/model.md section 9.18 defines it; the steps below are numbered as there.
 
-use crate::cycle::{perceptual_step, world_value, OvertCycle, Target, View};
+use crate::cycle::{perceptual_step, world_value, OvertArchitecture, OvertCycle, Target, View};
 use crate::lion::Lion;
 use crate::params::TieBreak;
 use crate::report::{TraceEvent, TrialLimits, TrialReport};

@@ -59,3 +59,77 @@ impl Environment for Scripted {
         self.at = *s;
     }
 }
+
+/// Worlds `script[0]`, `script[1]`, …, then the goal (with a given reward), each seen as view 10 or
+/// view 11 of it: internal state `100·world + view` ([`seen`]). The one perceptual action (index
+/// `n_overt`) toggles the view; every overt action moves to the next world, seen as view 10. A
+/// snapshot is the view.
+pub(crate) struct Looking {
+    script: Vec<u32>,
+    at: usize,
+    view: u32,
+    reward: f64,
+    n_overt: usize,
+}
+
+/// The internal state of `view` in world `world` of a [`Looking`] script.
+pub(crate) fn seen(world: u32, view: u32) -> InternalState {
+    InternalState(100 * world + view)
+}
+
+impl Looking {
+    /// `n_overt` overt actions, all moving along the script; the goal pays `reward`.
+    pub(crate) fn new(script: &[u32], reward: f64, n_overt: usize) -> Self {
+        Self {
+            script: script.to_vec(),
+            at: 0,
+            view: 10,
+            reward,
+            n_overt,
+        }
+    }
+
+    /// Back to the script's start (a new trial).
+    pub(crate) fn reset(&mut self) {
+        self.at = 0;
+        self.view = 10;
+    }
+}
+
+impl Environment for Looking {
+    type Snapshot = u32;
+    fn n_overt(&self) -> usize {
+        self.n_overt
+    }
+    fn n_perceptual(&self) -> usize {
+        1
+    }
+    fn observe(&self) -> InternalState {
+        match self.script.get(self.at) {
+            Some(&w) => seen(w, self.view),
+            None => AFTER_GOAL,
+        }
+    }
+    fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, _: &mut R) -> Feedback {
+        if action.index() == self.n_overt {
+            self.view = if self.view == 10 { 11 } else { 10 };
+            return Feedback {
+                reward: 0.0,
+                goal: false,
+            };
+        }
+        self.at += 1;
+        self.view = 10;
+        let goal = self.at == self.script.len();
+        Feedback {
+            reward: if goal { self.reward } else { 0.0 },
+            goal,
+        }
+    }
+    fn snapshot(&self) -> u32 {
+        self.view
+    }
+    fn restore(&mut self, v: &u32) {
+        self.view = *v;
+    }
+}

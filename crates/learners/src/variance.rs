@@ -11,7 +11,8 @@
 //! the lion algorithm, toward `V_I(s') = max_a strength`. Untried decisions have strength 0.
 
 use crate::cycle::{
-    perceptual_cycle, run_overt_cycle, CycleSettings, OvertCycle, OvertSettings, View,
+    perceptual_cycle, run_overt_cycle, CycleSettings, OvertArchitecture, OvertCycle, OvertSettings,
+    View,
 };
 use crate::params::{ParamError, RestoreView, Spread, VarianceParams};
 use crate::report::{TrialLimits, TrialReport, UpdateEvent};
@@ -173,7 +174,7 @@ impl VarianceSubtraction {
     }
 }
 
-impl OvertCycle for VarianceSubtraction {
+impl OvertArchitecture for VarianceSubtraction {
     fn overt_settings(&self) -> OvertSettings {
         let p = &self.params;
         OvertSettings {
@@ -234,7 +235,9 @@ impl OvertCycle for VarianceSubtraction {
     fn value(&self, state: InternalState) -> f64 {
         self.state_value(state)
     }
+}
 
+impl OvertCycle for VarianceSubtraction {
     /// The chosen view's statistics move at α, the other views' at α', toward `target`.
     fn update<S>(
         &mut self,
