@@ -10,8 +10,8 @@
 
 use deictic_blocks::{FailureModel, Goal, PileGenerator};
 use deictic_learners::{
-    Cycle, Exploration, LionParams, NonLionError, ParamError, PlainQParams, RestoreView,
-    SarsaLambdaParams, Suppression, UsmParams, VarianceParams, WindowedQParams,
+    Cycle, Exploration, LionParams, NonLionError, OvertSarsaParams, ParamError, PlainQParams,
+    RestoreView, SarsaLambdaParams, Suppression, UsmParams, VarianceParams, WindowedQParams,
 };
 use deictic_perception::Figure3Config;
 use serde::{Deserialize, Serialize};
@@ -88,6 +88,9 @@ pub enum LearnerConfig {
     /// Beyond the paper: Sarsa(λ) with replacing traces over all internal actions (Loch & Singh
     /// 1998).
     SarsaLambda(SarsaLambdaParams),
+    /// Beyond the paper: Sarsa(λ) with replacing traces in the overt/perceptual architecture of
+    /// Figure 7 (the lion's perceptual cycle and policy decision, no suppression).
+    SarsaLambdaOvert(OvertSarsaParams),
     /// Beyond the paper: Q-learning over the last k internal states and actions (Lin & Mitchell
     /// 1992).
     WindowedQ(WindowedQParams),
@@ -100,7 +103,7 @@ pub enum LearnerConfig {
 
 impl LearnerConfig {
     /// The `kind` written in TOML: `lion`, `plain-q`, `variance-subtraction`, `random`,
-    /// `sarsa-lambda`, `windowed-q`, `full-state-q` or `usm`.
+    /// `sarsa-lambda`, `sarsa-lambda-overt`, `windowed-q`, `full-state-q` or `usm`.
     pub fn kind(&self) -> &'static str {
         match self {
             LearnerConfig::Lion(_) => "lion",
@@ -108,6 +111,7 @@ impl LearnerConfig {
             LearnerConfig::VarianceSubtraction(_) => "variance-subtraction",
             LearnerConfig::Random => "random",
             LearnerConfig::SarsaLambda(_) => "sarsa-lambda",
+            LearnerConfig::SarsaLambdaOvert(_) => "sarsa-lambda-overt",
             LearnerConfig::WindowedQ(_) => "windowed-q",
             LearnerConfig::FullStateQ(_) => "full-state-q",
             LearnerConfig::Usm(_) => "usm",
@@ -122,6 +126,7 @@ impl LearnerConfig {
             LearnerConfig::VarianceSubtraction(p) => Some(p.gamma),
             LearnerConfig::Random => None,
             LearnerConfig::SarsaLambda(p) => Some(p.gamma),
+            LearnerConfig::SarsaLambdaOvert(p) => Some(p.gamma),
             LearnerConfig::WindowedQ(p) => Some(p.gamma),
             LearnerConfig::Usm(p) => Some(p.gamma),
         }
@@ -510,6 +515,9 @@ pub mod names {
     pub const LION_TEACHER_PARTIAL: &str = "lion-teacher-partial";
     /// Beyond the paper: Sarsa(λ) with replacing traces, λ = 0.9.
     pub const SARSA_LAMBDA: &str = "sarsa-lambda";
+    /// Beyond the paper: Sarsa(λ), λ = 0.9, in the overt/perceptual architecture of Figure 7, on
+    /// the task and with the calibrated lion's α, γ, p, p' and n of `lion`.
+    pub const SARSA_LAMBDA_OVERT: &str = "sarsa-lambda-overt";
     /// Beyond the paper: Q-learning over a window of the last 2 internal states.
     pub const WINDOWED_Q_2: &str = "windowed-q-2";
     /// Beyond the paper: Q-learning on the full state, fully observed.
@@ -671,6 +679,7 @@ pub fn named_experiments() -> Vec<ExperimentConfig> {
     out.extend(noise_experiments());
     out.extend(cycle_experiments());
     out.extend(learner_experiments());
+    out.push(sarsa_lambda_overt());
     let on_other_goals = goal_experiments(&out);
     out.extend(on_other_goals);
     out.extend(chain_long_experiments());
@@ -757,6 +766,35 @@ fn learner_experiments() -> Vec<ExperimentConfig> {
             }),
         ),
     ]
+}
+
+/// `sarsa-lambda-overt` (beyond the paper; docs/model.md section 9.19a, docs/compare.md): Sarsa(λ)
+/// in the overt/perceptual architecture on the task of `lion`, with the calibrated lion's α = 0.1,
+/// γ = 0.95, p = p' = 0.9, n = 4 and restored view, and the λ = 0.9 of `sarsa-lambda` (traces
+/// below 1e-6 dropped); 200 runs × 1000 trials at seed 1991. None of these was tuned for it. Not
+/// one of [`COMPARED_LEARNERS`], so the comparison's tables do not change.
+fn sarsa_lambda_overt() -> ExperimentConfig {
+    let lion = calibrated_lion();
+    base(
+        names::SARSA_LAMBDA_OVERT,
+        "Beyond the paper: Sarsa(lambda), lambda 0.9, with replacing traces over the chosen (view, \
+         overt action) pairs of Figure 7's overt cycle, with the lion's perceptual cycle (the \
+         calibrated lion's alpha, gamma, p, p' and n; no suppression)",
+        blocks(PileGenerator::ClassUniform { n_blocks: 4 }),
+        LearnerConfig::SarsaLambdaOvert(OvertSarsaParams {
+            alpha: lion.alpha,
+            gamma: lion.gamma,
+            lambda: 0.9,
+            p: lion.p,
+            p_prime: lion.p_prime,
+            cycle_length: lion.cycle_length,
+            initial_value: lion.initial_value,
+            ties: lion.ties,
+            truncation: lion.truncation,
+            restore_view: lion.restore_view,
+            min_trace: 1e-6,
+        }),
+    )
 }
 
 /// The experiments that the comparison of learners runs on the blocks tasks beyond the paper's
@@ -1710,7 +1748,8 @@ impl ExperimentConfig {
                         format!("{:?}", self.learner.kind()),
                         "a chain experiment records action values (chain.csv), which the random \
                          agent has none of; use \"plain-q\", \"lion\", \
-                         \"variance-subtraction\", \"sarsa-lambda\", \"windowed-q\", \
+                         \"variance-subtraction\", \"sarsa-lambda\", \"sarsa-lambda-overt\", \
+                         \"windowed-q\", \
                          \"full-state-q\" or \"usm\"",
                     ));
                 }
@@ -1744,6 +1783,10 @@ impl ExperimentConfig {
             LearnerConfig::SarsaLambda(p) => {
                 p.check().map_err(learner_error)?;
                 (Some(p.initial_value), None)
+            }
+            LearnerConfig::SarsaLambdaOvert(p) => {
+                p.check().map_err(learner_error)?;
+                (Some(p.initial_value), Some(p.cycle_length))
             }
             LearnerConfig::WindowedQ(p) => {
                 p.check().map_err(learner_error)?;

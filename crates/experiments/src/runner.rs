@@ -15,8 +15,8 @@ use crate::shaping::RewardRule;
 use deictic_blocks::{BlocksTask, DifficultyClass, Goal, Scene};
 use deictic_learners::table::{max_of, StateHasher};
 use deictic_learners::{
-    Learner, Lion, ParamError, QLearner, QTable, RandomAgent, SarsaLambda, TrialLimits, TrialMode,
-    TrialReport, UtileSuffixMemory, VarianceSubtraction, WindowedQ,
+    Learner, Lion, OvertSarsa, ParamError, QLearner, QTable, RandomAgent, SarsaLambda, TrialLimits,
+    TrialMode, TrialReport, UtileSuffixMemory, VarianceSubtraction, WindowedQ,
 };
 use deictic_mdp::{Chain, ChainState};
 use deictic_perception::plan::without_inert_outliers;
@@ -100,6 +100,8 @@ pub enum AnyLearner {
     Random(RandomAgent),
     /// Sarsa(λ) with replacing traces (beyond the paper).
     SarsaLambda(SarsaLambda),
+    /// Sarsa(λ) in the overt/perceptual architecture (beyond the paper).
+    SarsaLambdaOvert(OvertSarsa),
     /// Windowed Q (beyond the paper; boxed: it holds a table and the window ids).
     WindowedQ(Box<WindowedQ>),
     /// Plain Q on the full state: the runner hands it a [`FullState`] view of the environment
@@ -129,6 +131,9 @@ impl AnyLearner {
             LearnerConfig::SarsaLambda(p) => {
                 AnyLearner::SarsaLambda(SarsaLambda::new(p, n_overt, n_perceptual)?)
             }
+            LearnerConfig::SarsaLambdaOvert(p) => {
+                AnyLearner::SarsaLambdaOvert(OvertSarsa::new(p, n_overt, n_perceptual)?)
+            }
             LearnerConfig::WindowedQ(p) => {
                 AnyLearner::WindowedQ(Box::new(WindowedQ::new(p, n_overt, n_perceptual)?))
             }
@@ -157,6 +162,7 @@ impl Learner for AnyLearner {
             AnyLearner::Variance(l) => l.run_trial(env, limits, rng, report, mode),
             AnyLearner::Random(l) => l.run_trial(env, limits, rng, report, mode),
             AnyLearner::SarsaLambda(l) => l.run_trial(env, limits, rng, report, mode),
+            AnyLearner::SarsaLambdaOvert(l) => l.run_trial(env, limits, rng, report, mode),
             AnyLearner::WindowedQ(l) => l.run_trial(env, limits, rng, report, mode),
             AnyLearner::FullStateQ(l) => l.run_trial(env, limits, rng, report, mode),
             AnyLearner::Usm(l) => l.run_trial(env, limits, rng, report, mode),
@@ -170,6 +176,7 @@ impl Learner for AnyLearner {
             AnyLearner::Variance(l) => l.table(),
             AnyLearner::Random(l) => l.table(),
             AnyLearner::SarsaLambda(l) => l.table(),
+            AnyLearner::SarsaLambdaOvert(l) => l.table(),
             AnyLearner::WindowedQ(l) => l.table(),
             AnyLearner::FullStateQ(l) => l.table(),
             AnyLearner::Usm(l) => l.table(),
@@ -183,6 +190,7 @@ impl Learner for AnyLearner {
             AnyLearner::Variance(l) => l.values_after(history),
             AnyLearner::Random(l) => l.values_after(history),
             AnyLearner::SarsaLambda(l) => l.values_after(history),
+            AnyLearner::SarsaLambdaOvert(l) => l.values_after(history),
             AnyLearner::WindowedQ(l) => l.values_after(history),
             AnyLearner::FullStateQ(l) => l.values_after(history),
             AnyLearner::Usm(l) => l.values_after(history),

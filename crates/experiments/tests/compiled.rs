@@ -92,6 +92,7 @@ fn every_named_blocks_experiment_gives_the_same_records_compiled_or_direct() {
         "lion-single-cycle",
         "lion-decaying",
         "sarsa-lambda",
+        "sarsa-lambda-overt",
         "windowed-q-2",
         "usm",
     ] {

@@ -18,9 +18,10 @@ use deictic_experiments::output::{chain_csv, summary_csv, trials_csv};
 use deictic_experiments::records::summarize;
 use deictic_experiments::runner::{run_blocks, run_chain};
 use deictic_learners::{
-    Cycle, Exploration, LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode, PlainQParams,
-    RestoreView, SarsaLambdaParams, Spread, Suppression, TieBreak, Truncation, UsmParams,
-    ValueOver, VarianceParams, WindowedQParams, MAX_FRINGE_DEPTH, MAX_WINDOW,
+    Cycle, Exploration, LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode,
+    OvertSarsaParams, PlainQParams, RestoreView, SarsaLambdaParams, Spread, Suppression, TieBreak,
+    Truncation, UsmParams, ValueOver, VarianceParams, WindowedQParams, MAX_FRINGE_DEPTH,
+    MAX_WINDOW,
 };
 use deictic_perception::{
     Ablation, ColorChoice, Figure3Config, HeightAspect, RelationalRule, ScanOrder, StackReference,
@@ -614,6 +615,42 @@ fn learner() -> impl Strategy<Value = LearnerConfig> {
             })
         },
     );
+    // Sarsa(λ) in the overt/perceptual architecture: the lion's shared fields (no α'), λ, the
+    // trace cutoff and the restored view.
+    let sarsa_overt = (
+        shared(),
+        initial_value(),
+        ties(),
+        truncation(),
+        in_range(0.0, 1.0),
+        select(&[0.0, 1e-6, 0.5][..]),
+        select(&[RestoreView::Off, RestoreView::LionsView][..]),
+    )
+        .prop_map(
+            |(
+                ((alpha, gamma), _, p, p_prime, cycle_length),
+                initial_value,
+                ties,
+                truncation,
+                lambda,
+                min_trace,
+                restore_view,
+            )| {
+                LearnerConfig::SarsaLambdaOvert(OvertSarsaParams {
+                    alpha,
+                    gamma,
+                    lambda,
+                    p,
+                    p_prime,
+                    cycle_length,
+                    initial_value,
+                    ties,
+                    truncation,
+                    restore_view,
+                    min_trace,
+                })
+            },
+        );
     let windowed = (plain_q(), 1u32..=MAX_WINDOW).prop_map(|(q, window)| {
         LearnerConfig::WindowedQ(WindowedQParams {
             alpha: q.alpha,
@@ -665,6 +702,7 @@ fn learner() -> impl Strategy<Value = LearnerConfig> {
         variance,
         Just(LearnerConfig::Random),
         sarsa,
+        sarsa_overt,
         windowed,
         plain_q().prop_map(LearnerConfig::FullStateQ),
         usm,
@@ -816,7 +854,8 @@ fn valid_config() -> impl Strategy<Value = ExperimentConfig> {
         .prop_map(
             |((n_quit, max_actions), (task, mut learner), n, description, runs, trials, seed)| {
                 if let LearnerConfig::Lion(LionParams { cycle_length, .. })
-                | LearnerConfig::VarianceSubtraction(VarianceParams { cycle_length, .. }) =
+                | LearnerConfig::VarianceSubtraction(VarianceParams { cycle_length, .. })
+                | LearnerConfig::SarsaLambdaOvert(OvertSarsaParams { cycle_length, .. }) =
                     &mut learner
                 {
                     *cycle_length = (*cycle_length).min(max_actions);

@@ -8,7 +8,7 @@ use deictic_experiments::config::{named, names, ExperimentConfig, LearnerConfig}
 use deictic_experiments::full_state::{FullState, FullStateIds};
 use deictic_experiments::runner::{run_blocks, BlocksRun};
 use deictic_learners::{
-    Learner, QLearner, TrialMode, TrialReport, UtileSuffixMemory, WindowedQParams,
+    Learner, OvertSarsa, QLearner, TrialMode, TrialReport, UtileSuffixMemory, WindowedQParams,
 };
 use std::sync::atomic::AtomicU64;
 
@@ -58,6 +58,7 @@ fn the_new_learners_give_the_same_records_for_any_thread_count_and_differ_from_p
     .unwrap();
     for name in [
         names::SARSA_LAMBDA,
+        names::SARSA_LAMBDA_OVERT,
         names::WINDOWED_Q_2,
         names::FULL_STATE_Q,
         names::USM,
@@ -122,6 +123,29 @@ fn each_new_parameter_out_of_range_is_refused_naming_its_field() {
         (names::SARSA_LAMBDA, "lambda = -0.5", "learner.lambda"),
         (names::SARSA_LAMBDA, "min_trace = 1.0", "learner.min_trace"),
         (names::SARSA_LAMBDA, "alpha = 0.0", "learner.alpha"),
+        (names::SARSA_LAMBDA_OVERT, "lambda = 1.5", "learner.lambda"),
+        (
+            names::SARSA_LAMBDA_OVERT,
+            "min_trace = -0.1",
+            "learner.min_trace",
+        ),
+        (
+            names::SARSA_LAMBDA_OVERT,
+            "p_prime = 1.5",
+            "learner.p_prime",
+        ),
+        (names::SARSA_LAMBDA_OVERT, "alpha = 2.0", "learner.alpha"),
+        (names::SARSA_LAMBDA_OVERT, "gamma = 1.0", "learner.gamma"),
+        (
+            names::SARSA_LAMBDA_OVERT,
+            "cycle_length = 301",
+            "learner.cycle_length",
+        ),
+        (
+            names::SARSA_LAMBDA_OVERT,
+            "initial_value = 1e13",
+            "learner.initial_value",
+        ),
         (names::WINDOWED_Q_2, "window = 0", "learner.window"),
         (names::WINDOWED_Q_2, "window = 17", "learner.window"),
         (names::WINDOWED_Q_2, "gamma = 1.0", "learner.gamma"),
@@ -186,6 +210,7 @@ fn each_new_parameter_out_of_range_is_refused_naming_its_field() {
 fn the_new_kinds_round_trip_through_toml_and_a_stray_field_is_refused() {
     for name in [
         names::SARSA_LAMBDA,
+        names::SARSA_LAMBDA_OVERT,
         names::WINDOWED_Q_2,
         names::FULL_STATE_Q,
         names::USM,
@@ -254,4 +279,38 @@ fn usm_on_the_blocks_task_splits_within_its_caps_and_its_events_get_labels() {
         "history matters somewhere in the blocks task"
     );
     assert!(usm.n_leaves() > seen.len());
+}
+
+#[test]
+fn the_overt_sarsa_through_the_runner_is_the_learner_by_hand_and_its_updates_get_labels() {
+    let c = small(names::SARSA_LAMBDA_OVERT, 1, 100).check().unwrap();
+    let progress = AtomicU64::new(0);
+    let records = run_blocks(&c, 0..1, 1, &progress).unwrap();
+    assert!(records.iter().any(|r| r.labelled.iter().sum::<u32>() > 0));
+    let mut run = BlocksRun::new(&c, 0).unwrap();
+    let LearnerConfig::SarsaLambdaOvert(p) = c.learner else {
+        panic!("sarsa-lambda-overt")
+    };
+    let mut sarsa = OvertSarsa::new(p, 8, 6).unwrap();
+    let mut report = TrialReport::default();
+    for r in &records {
+        let (class, _) = run.next_trial();
+        assert_eq!(class, r.class);
+        sarsa.run_trial(
+            &mut run.env,
+            run.limits,
+            &mut run.rng,
+            &mut report,
+            TrialMode::Learn,
+        );
+        assert_eq!((report.steps, report.solved), (r.steps, r.solved));
+        assert_eq!(report.perceptual_actions, r.perceptual_actions);
+        // n = 4 per cycle: S_0, then one cycle after each overt step but a goal.
+        let cycles = report.steps + 1 - u32::from(r.solved);
+        assert_eq!(report.perceptual_actions, 4 * cycles);
+        assert!(
+            report.updates.iter().all(|u| !u.suppressed),
+            "no suppression"
+        );
+    }
 }

@@ -259,6 +259,16 @@ fn describe_config_runs(c: &ExperimentConfig, runs: &str, seed: &str) -> String 
             "Sarsa(λ) α={} γ={} λ={} p={}",
             p.alpha, p.gamma, p.lambda, p.p
         ),
+        LearnerConfig::SarsaLambdaOvert(p) => format!(
+            "Sarsa(λ) in the overt/perceptual architecture α={} γ={} λ={} p={} p'={} n={} restore view={}",
+            p.alpha,
+            p.gamma,
+            p.lambda,
+            p.p,
+            p.p_prime,
+            p.cycle_length,
+            p.restore_view.as_bool()
+        ),
         LearnerConfig::WindowedQ(p) => format!(
             "windowed Q k={} α={} γ={} p={}",
             p.window, p.alpha, p.gamma, p.p
