@@ -2022,6 +2022,7 @@ mod tests {
             12 + noise_experiments().len()
                 + cycle_experiments().len()
                 + learner_experiments().len()
+                + 1 // sarsa-lambda-overt
                 + OTHER_GOALS.len() * COMPARED_LEARNERS.len()
                 + chain_long_experiments().len()
         );

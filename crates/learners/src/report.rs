@@ -14,8 +14,9 @@ pub struct TrialLimits {
     pub n_quit: u32,
     /// Cap on all internal actions (overt plus perceptual) of a trial, for learners that mix them
     /// in one cycle (plain Q), which stop as soon as it is reached. The overt-cycle learners (lion,
-    /// variance subtraction) check it after each overt action only, so a trial can exceed it by
-    /// one perceptual cycle (n + 1 actions); at the named experiments' values it never binds.
+    /// variance subtraction, the overt Sarsa(λ)) check it after each overt action only, so a trial
+    /// can exceed it by one perceptual cycle (n + 1 actions); at the named experiments' values it
+    /// never binds.
     pub max_actions: u32,
 }
 
