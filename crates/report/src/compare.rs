@@ -39,6 +39,7 @@ use deictic_experiments::output::{fold_chain, fold_trials};
 use deictic_experiments::records::{Estimate, TrialRecord};
 use deictic_experiments::runner::ChainRecord;
 use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -468,27 +469,48 @@ fn failures_by_seed(
     groups: &[SeedGroup<'_>],
     learners: &[(String, &'static str)],
 ) -> Result<Failures, ReportError> {
+    Ok(stats_by_seed(groups, learners)?.0)
+}
+
+/// [`failures_by_seed`], with the first group's run statistics by experiment name too, so that
+/// the task's own table ([`task_tables`]) does not read those folders a second time.
+fn stats_by_seed(
+    groups: &[SeedGroup<'_>],
+    learners: &[(String, &'static str)],
+) -> Result<(Failures, BTreeMap<String, Vec<RunStats>>), ReportError> {
+    let mut own_stats = BTreeMap::new();
     let Some(&(_, own)) = groups.first() else {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), own_stats));
     };
+    let present: Vec<&(String, &'static str)> =
+        learners.iter().filter(|(n, _)| own.contains_key(n)).collect();
+    // Every (learner, group) folder read once, in parallel (on the caller's thread pool); the
+    // results are put back in order, so the tables do not depend on the thread count.
+    let cells: Vec<(usize, usize)> = (0..present.len())
+        .flat_map(|l| (0..groups.len()).map(move |g| (l, g)))
+        .collect();
+    let mut stats: Vec<Option<Vec<RunStats>>> = cells
+        .par_iter()
+        .map(|&(l, g)| groups[g].1.get(&present[l].0).map(experiment_stats).transpose())
+        .collect::<Result<_, ReportError>>()?;
     let mut out = Vec::new();
-    for (name, learner) in learners.iter().filter(|(n, _)| own.contains_key(n)) {
-        let mut cells = Vec::new();
-        for &(seed, exps) in groups {
-            let failures = match exps.get(name) {
-                Some(e) => Some(
-                    experiment_stats(e)?
-                        .iter()
-                        .map(|s| s.final_failure)
-                        .collect(),
-                ),
-                None => None,
-            };
-            cells.push((seed, failures));
+    for (l, (name, learner)) in present.iter().enumerate() {
+        let mut row = Vec::new();
+        for (g, &(seed, _)) in groups.iter().enumerate() {
+            let cell = stats[l * groups.len() + g].take();
+            let failures = cell
+                .as_ref()
+                .map(|s| s.iter().map(|s| s.final_failure).collect());
+            if g == 0 {
+                if let Some(s) = cell {
+                    own_stats.insert(name.clone(), s);
+                }
+            }
+            row.push((seed, failures));
         }
-        out.push((name.clone(), *learner, cells));
+        out.push((name.clone(), *learner, row));
     }
-    Ok(out)
+    Ok((out, own_stats))
 }
 
 fn seed_rows_of(failures: &Failures) -> Vec<SeedRow> {
@@ -721,8 +743,19 @@ fn task_tables(
     learners: &[(String, &'static str)],
     suffix: Option<&str>,
 ) -> Result<(String, Option<PathBuf>, Vec<CompareRow>), ReportError> {
-    let failures = failures_by_seed(groups, learners)?;
-    let rows = rows_of(exps, learners)?;
+    let (failures, own_stats) = stats_by_seed(groups, learners)?;
+    // The first group is the folder's own experiments (`exps`) when `section` is called with
+    // seed folders; its statistics are reused, any other experiment is read here.
+    let same_folder = groups.first().is_some_and(|(_, own)| std::ptr::eq(*own, exps));
+    let rows = learners
+        .iter()
+        .filter_map(|(name, learner)| {
+            exps.get(name).map(|e| match own_stats.get(name) {
+                Some(stats) if same_folder => Ok(row_of(e, learner, stats)),
+                _ => row(e, learner),
+            })
+        })
+        .collect::<Result<Vec<_>, ReportError>>()?;
     let mut md = String::from("| learner | experiment | runs × trials | final steps | final failure | trials to 90 % success | reached | IQM final failure [95 % CI] |\n|---|---|---|---|---|---|---|---|\n");
     for r in &rows {
         let _ = writeln!(
