@@ -23,6 +23,7 @@
 //! [`UpdateEvent`] per overt update); experiments attach world-side labels to those events.
 
 mod cycle;
+mod flat;
 pub mod lion;
 pub mod oracle;
 pub mod params;

@@ -5,8 +5,8 @@
 //! For the chain's Figure 6b the policy can be held fixed (`with_fixed_action`): the control rule
 //! then follows that action with probability p, and `V(x) = Q(x, π(x))` (Equation 11) with π fixed.
 
-use crate::cycle::Target;
-use crate::params::{ParamError, PlainQParams};
+use crate::flat::{run_flat_trial, FlatCycle, Outcome};
+use crate::params::{ParamError, PlainQParams, Truncation};
 use crate::report::{explore, TrialLimits, TrialReport};
 use crate::table::QTable;
 use crate::{Learner, TrialMode};
@@ -100,6 +100,65 @@ impl QLearner {
     }
 }
 
+impl FlatCycle for QLearner {
+    type Cursor = InternalState;
+
+    #[inline(always)]
+    fn n_overt(&self) -> usize {
+        self.n_overt
+    }
+
+    #[inline(always)]
+    fn truncation(&self) -> Truncation {
+        self.params.truncation
+    }
+
+    #[inline(always)]
+    fn start<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &E,
+        _learn: bool,
+        _rng: &mut R,
+    ) -> InternalState {
+        env.observe()
+    }
+
+    /// 1)–3) With probability p the greedy action π(x), otherwise one at random.
+    #[inline(always)]
+    fn decide<R: Rng + ?Sized>(
+        &mut self,
+        &x: &InternalState,
+        learn: bool,
+        rng: &mut R,
+    ) -> (InternalAction, InternalState) {
+        let greedy = self.greedy(x, rng);
+        (
+            explore(greedy, learn, self.params.p, self.n_actions, rng),
+            x,
+        )
+    }
+
+    /// 4)–5) The 1-step error and the update.
+    #[inline(always)]
+    fn learn<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        x: &mut InternalState,
+        env: &E,
+        action: InternalAction,
+        outcome: Outcome,
+        _rng: &mut R,
+    ) -> Option<f64> {
+        let next = env.observe();
+        let gamma = self.params.gamma;
+        let error = outcome
+            .target
+            .value(outcome.reward, gamma, || self.state_value(next))
+            .map(|target| self.update(*x, action, target));
+        *x = next;
+        error
+    }
+}
+
 impl Learner for QLearner {
     /// One trial of Figure 2 over all internal actions; a greedy trial neither explores (it draws
     /// no exploration number) nor updates.
@@ -111,28 +170,7 @@ impl Learner for QLearner {
         report: &mut TrialReport,
         mode: TrialMode,
     ) {
-        report.clear();
-        let learn = mode == TrialMode::Learn;
-        let gamma = self.params.gamma;
-        let mut x = env.observe();
-        loop {
-            // 1)–3) With probability p the greedy action π(x), otherwise one at random.
-            let greedy = self.greedy(x, rng);
-            let action = explore(greedy, learn, self.params.p, self.n_actions, rng);
-            let (feedback, overt, step) = report.single_cycle_act(env, action, self.n_overt, rng);
-            let next = env.observe();
-            let end = limits.end(feedback.goal, report);
-            // 4)–5) The 1-step error and the update.
-            let target = Target::after(end, self.params.truncation, mode);
-            if let Some(target) = target.value(feedback.reward, gamma, || self.state_value(next)) {
-                let error = self.update(x, action, target);
-                report.single_cycle_update(overt, step, x, action, error);
-            }
-            if report.finish(end) {
-                return;
-            }
-            x = next;
-        }
+        run_flat_trial(self, env, limits, rng, report, mode);
     }
 
     fn table(&self) -> Option<&QTable> {

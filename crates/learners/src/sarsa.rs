@@ -17,7 +17,8 @@
 //! Traces are cleared at the start of every trial. λ = 0 is 1-step Sarsa.
 
 use crate::cycle::Target;
-use crate::params::{ParamError, SarsaLambdaParams};
+use crate::flat::{run_flat_trial, FlatCycle, Outcome};
+use crate::params::{ParamError, SarsaLambdaParams, Truncation};
 use crate::report::{explore, TrialLimits, TrialReport};
 use crate::table::QTable;
 use crate::{Learner, TrialMode};
@@ -186,6 +187,79 @@ impl Traces {
     }
 }
 
+impl FlatCycle for SarsaLambda {
+    /// The current decision: its internal state and (while the trial goes on) its action.
+    type Cursor = (InternalState, Option<InternalAction>);
+
+    #[inline(always)]
+    fn n_overt(&self) -> usize {
+        self.n_overt
+    }
+
+    #[inline(always)]
+    fn truncation(&self) -> Truncation {
+        self.params.truncation
+    }
+
+    /// Clears the traces and takes the first decision.
+    #[inline(always)]
+    fn start<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &E,
+        learn: bool,
+        rng: &mut R,
+    ) -> Self::Cursor {
+        self.traces.clear();
+        let x = env.observe();
+        (x, Some(self.choose(x, learn, rng)))
+    }
+
+    /// The decision taken in the previous step (or at the start).
+    #[inline(always)]
+    fn decide<R: Rng + ?Sized>(
+        &mut self,
+        &(x, action): &Self::Cursor,
+        _learn: bool,
+        _rng: &mut R,
+    ) -> (InternalAction, InternalState) {
+        let action = action.expect("a trial that goes on has its next decision");
+        (action, x)
+    }
+
+    /// The next decision, then steps 1–4 for the current one.
+    #[inline(always)]
+    fn learn<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        cursor: &mut Self::Cursor,
+        env: &E,
+        action: InternalAction,
+        outcome: Outcome,
+        rng: &mut R,
+    ) -> Option<f64> {
+        let x = cursor.0;
+        let next = env.observe();
+        // The next decision: taken if the trial goes on, and the one a truncation bootstraps
+        // from.
+        let next_action = match (outcome.end, outcome.target) {
+            (None, _) | (Some(TrialEnd::Truncated), Target::Bootstrap) => {
+                Some(self.choose(next, outcome.learn, rng))
+            }
+            _ => None,
+        };
+        let next_value = || next_action.map_or(0.0, |b| self.table.get(next, b));
+        let error = outcome
+            .target
+            .value(outcome.reward, self.params.gamma, next_value)
+            .map(|target| {
+                let error = target - self.table.get(x, action);
+                self.update(x, action, error);
+                error
+            });
+        *cursor = (next, next_action);
+        error
+    }
+}
+
 impl Learner for SarsaLambda {
     /// One trial over all internal actions; a greedy trial neither explores nor updates.
     fn run_trial<E: Environment, R: Rng + ?Sized>(
@@ -196,37 +270,7 @@ impl Learner for SarsaLambda {
         report: &mut TrialReport,
         mode: TrialMode,
     ) {
-        report.clear();
-        self.traces.clear();
-        let learn = mode == TrialMode::Learn;
-        let gamma = self.params.gamma;
-        let mut x = env.observe();
-        let mut action = self.choose(x, learn, rng);
-        loop {
-            let (feedback, overt, step) = report.single_cycle_act(env, action, self.n_overt, rng);
-            let next = env.observe();
-            let end = limits.end(feedback.goal, report);
-            let target = Target::after(end, self.params.truncation, mode);
-            // The next decision: taken if the trial goes on, and the one a truncation bootstraps
-            // from.
-            let next_action = match (end, target) {
-                (None, _) | (Some(TrialEnd::Truncated), Target::Bootstrap) => {
-                    Some(self.choose(next, learn, rng))
-                }
-                _ => None,
-            };
-            let next_value = || next_action.map_or(0.0, |b| self.table.get(next, b));
-            if let Some(target) = target.value(feedback.reward, gamma, next_value) {
-                let error = target - self.table.get(x, action);
-                self.update(x, action, error);
-                report.single_cycle_update(overt, step, x, action, error);
-            }
-            if report.finish(end) {
-                return;
-            }
-            x = next;
-            action = next_action.expect("a trial that goes on has its next decision");
-        }
+        run_flat_trial(self, env, limits, rng, report, mode);
     }
 
     fn table(&self) -> Option<&QTable> {

@@ -22,7 +22,8 @@
 //! and every loop that makes a decision runs in the order of node ids or of stored instances.
 
 use crate::cycle::Target;
-use crate::params::{ParamError, UsmParams};
+use crate::flat::{run_flat_trial, FlatCycle, Outcome};
+use crate::params::{ParamError, Truncation, UsmParams};
 use crate::report::{explore, TrialLimits, TrialReport};
 use crate::table::{argmax_row, max_of, QTable, StateHasher};
 use crate::{Learner, TrialMode};
@@ -719,25 +720,36 @@ impl UtileSuffixMemory {
     }
 }
 
-impl Learner for UtileSuffixMemory {
-    /// One trial over all internal actions, with plain Q's decision rule and draws. Learning, each
-    /// action's instance is added to its leaf and the leaf's value for it backed up at once; the
-    /// trial's end brings the backward pass, the cap and the split test
-    /// ([`UsmParams::split_every`]). A greedy trial neither explores nor stores anything, and a
-    /// history whose leaf does not exist reads as the initial value. An update's event names the
-    /// internal state seen (not the leaf), so that the runner's consistency labels still apply;
-    /// its error is the instance's value minus the leaf's value before the backup.
-    fn run_trial<E: Environment, R: Rng + ?Sized>(
+/// A trial of [`UtileSuffixMemory`] in progress: its log, the step reached, its id, and the
+/// initial values, set aside for the trial (new leaves start from them in a learning trial).
+pub(crate) struct UsmTrial {
+    log: TrialLog,
+    j: usize,
+    id: u32,
+    initial: Vec<f64>,
+}
+
+impl FlatCycle for UtileSuffixMemory {
+    type Cursor = UsmTrial;
+
+    #[inline(always)]
+    fn n_overt(&self) -> usize {
+        self.n_overt
+    }
+
+    #[inline(always)]
+    fn truncation(&self) -> Truncation {
+        self.params.truncation
+    }
+
+    /// The trial's log (a fresh one when learning, the scratch one otherwise) and its first leaf.
+    #[inline(always)]
+    fn start<E: Environment, R: Rng + ?Sized>(
         &mut self,
-        env: &mut E,
-        limits: TrialLimits,
-        rng: &mut R,
-        report: &mut TrialReport,
-        mode: TrialMode,
-    ) {
-        report.clear();
-        let learn = mode == TrialMode::Learn;
-        let gamma = self.params.gamma;
+        env: &E,
+        learn: bool,
+        _rng: &mut R,
+    ) -> UsmTrial {
         let initial = std::mem::take(&mut self.initial);
         let create = learn.then_some(&initial[..]);
         let mut log = if learn {
@@ -754,64 +766,108 @@ impl Learner for UtileSuffixMemory {
         if learn {
             self.tree.leaf_mut(first).steps.push_back(step_ref(id, 0));
         }
-        let mut j = 0;
-        loop {
-            let x = log.leaves[j];
-            let row = (x != NO_LEAF).then(|| &self.tree.leaf(x).q[..]);
-            let greedy = argmax_row(row, 0..self.n_actions, self.params.ties, rng);
-            let action = explore(greedy, learn, self.params.p, self.n_actions, rng);
-            let seen = InternalState(log.obs[j]);
-            let (feedback, overt, step) = report.single_cycle_act(env, action, self.n_overt, rng);
-            let end = limits.end(feedback.goal, report);
-            let target = Target::after(end, self.params.truncation, mode);
-            log.acts.push(action.0);
-            log.rewards.push(feedback.reward);
-            log.obs.push(env.observe().0);
-            log.last = match (end, target) {
-                (None, _) => Last::Open,
-                (_, Target::None) => Last::Skip,
-                (_, Target::Reward) => Last::Reward,
-                (_, Target::Bootstrap) => Last::Bootstrap,
-            };
-            let next = if end.is_none() || target == Target::Bootstrap {
-                self.tree.locate(&log, j + 1, create)
-            } else {
-                NO_LEAF
-            };
-            log.leaves.push(next);
-            if learn && next != NO_LEAF {
-                self.tree
-                    .leaf_mut(next)
-                    .steps
-                    .push_back(step_ref(id, j + 1));
-            }
-            let tree = &self.tree;
-            let next_value = || {
-                if next == NO_LEAF {
-                    self.params.initial_value
-                } else {
-                    tree.utility(next)
-                }
-            };
-            if let Some(value) = target.value(feedback.reward, gamma, next_value) {
-                let a = action.index();
-                let error = value - self.tree.leaf(x).q[a];
-                let bootstrap = (target == Target::Bootstrap).then_some(next);
-                self.tree.add_instance(x, a, feedback.reward, bootstrap);
-                self.n_instances += 1;
-                self.tree.backup(x, a, gamma);
-                report.single_cycle_update(overt, step, seen, action, error);
-            }
-            if report.finish(end) {
-                break;
-            }
-            j += 1;
+        UsmTrial {
+            log,
+            j: 0,
+            id,
+            initial,
         }
-        self.initial = initial;
-        if learn {
-            self.end_learning_trial(log);
+    }
+
+    /// Plain Q's decision over the leaf's values; the event names the internal state seen.
+    #[inline(always)]
+    fn decide<R: Rng + ?Sized>(
+        &mut self,
+        trial: &UsmTrial,
+        learn: bool,
+        rng: &mut R,
+    ) -> (InternalAction, InternalState) {
+        let x = trial.log.leaves[trial.j];
+        let row = (x != NO_LEAF).then(|| &self.tree.leaf(x).q[..]);
+        let greedy = argmax_row(row, 0..self.n_actions, self.params.ties, rng);
+        let action = explore(greedy, learn, self.params.p, self.n_actions, rng);
+        (action, InternalState(trial.log.obs[trial.j]))
+    }
+
+    /// Logs the step, locates the next leaf, and adds the instance to its leaf and backs it up.
+    #[inline(always)]
+    fn learn<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        trial: &mut UsmTrial,
+        env: &E,
+        action: InternalAction,
+        outcome: Outcome,
+        _rng: &mut R,
+    ) -> Option<f64> {
+        let gamma = self.params.gamma;
+        let (j, id, learn) = (trial.j, trial.id, outcome.learn);
+        let (end, target) = (outcome.end, outcome.target);
+        let create = learn.then_some(&trial.initial[..]);
+        let log = &mut trial.log;
+        let x = log.leaves[j];
+        log.acts.push(action.0);
+        log.rewards.push(outcome.reward);
+        log.obs.push(env.observe().0);
+        log.last = match (end, target) {
+            (None, _) => Last::Open,
+            (_, Target::None) => Last::Skip,
+            (_, Target::Reward) => Last::Reward,
+            (_, Target::Bootstrap) => Last::Bootstrap,
+        };
+        let next = if end.is_none() || target == Target::Bootstrap {
+            self.tree.locate(log, j + 1, create)
         } else {
-            self.scratch = log;
+            NO_LEAF
+        };
+        log.leaves.push(next);
+        if learn && next != NO_LEAF {
+            self.tree
+                .leaf_mut(next)
+                .steps
+                .push_back(step_ref(id, j + 1));
+        }
+        trial.j += 1;
+        let tree = &self.tree;
+        let next_value = || {
+            if next == NO_LEAF {
+                self.params.initial_value
+            } else {
+                tree.utility(next)
+            }
+        };
+        let value = target.value(outcome.reward, gamma, next_value)?;
+        let a = action.index();
+        let error = value - self.tree.leaf(x).q[a];
+        let bootstrap = (target == Target::Bootstrap).then_some(next);
+        self.tree.add_instance(x, a, outcome.reward, bootstrap);
+        self.n_instances += 1;
+        self.tree.backup(x, a, gamma);
+        Some(error)
+    }
+}
+
+impl Learner for UtileSuffixMemory {
+    /// One trial over all internal actions, with plain Q's decision rule and draws. Learning, each
+    /// action's instance is added to its leaf and the leaf's value for it backed up at once; the
+    /// trial's end brings the backward pass, the cap and the split test
+    /// ([`UsmParams::split_every`]). A greedy trial neither explores nor stores anything, and a
+    /// history whose leaf does not exist reads as the initial value. An update's event names the
+    /// internal state seen (not the leaf), so that the runner's consistency labels still apply;
+    /// its error is the instance's value minus the leaf's value before the backup.
+    fn run_trial<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: TrialLimits,
+        rng: &mut R,
+        report: &mut TrialReport,
+        mode: TrialMode,
+    ) {
+        let trial = run_flat_trial(self, env, limits, rng, report, mode);
+        self.initial = trial.initial;
+        if mode == TrialMode::Learn {
+            self.end_learning_trial(trial.log);
+        } else {
+            self.scratch = trial.log;
         }
     }
 

@@ -10,8 +10,8 @@
 //! one id 1, and so on (a hash map inside the learner), and [`QTable`] is keyed by that id. A
 //! greedy evaluation trial interns nothing: a window never seen reads as the initial value.
 
-use crate::cycle::Target;
-use crate::params::{ParamError, WindowedQParams};
+use crate::flat::{run_flat_trial, FlatCycle, Outcome};
+use crate::params::{ParamError, Truncation, WindowedQParams};
 use crate::report::{explore, TrialLimits, TrialReport};
 use crate::table::{QTable, StateHasher};
 use crate::{Learner, TrialMode};
@@ -178,6 +178,75 @@ impl WindowedQ {
     }
 }
 
+impl FlatCycle for WindowedQ {
+    /// The current window's id.
+    type Cursor = InternalState;
+
+    #[inline(always)]
+    fn n_overt(&self) -> usize {
+        self.n_overt
+    }
+
+    #[inline(always)]
+    fn truncation(&self) -> Truncation {
+        self.params.truncation
+    }
+
+    #[inline(always)]
+    fn start<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        env: &E,
+        learn: bool,
+        _rng: &mut R,
+    ) -> InternalState {
+        self.window.start(env.observe());
+        self.current_id(learn)
+    }
+
+    /// Plain Q's decision over the window's row; the event names the current internal state.
+    #[inline(always)]
+    fn decide<R: Rng + ?Sized>(
+        &mut self,
+        &x: &InternalState,
+        learn: bool,
+        rng: &mut R,
+    ) -> (InternalAction, InternalState) {
+        let greedy = self
+            .table
+            .argmax(x, 0..self.n_actions, self.params.ties, rng);
+        let action = explore(greedy, learn, self.params.p, self.n_actions, rng);
+        (action, self.window.current())
+    }
+
+    /// Shifts the action and the new internal state into the window, then plain Q's update.
+    #[inline(always)]
+    fn learn<E: Environment, R: Rng + ?Sized>(
+        &mut self,
+        x: &mut InternalState,
+        env: &E,
+        action: InternalAction,
+        outcome: Outcome,
+        _rng: &mut R,
+    ) -> Option<f64> {
+        self.window.push(action, env.observe());
+        let next = self.current_id(outcome.learn);
+        let table = &self.table;
+        let n = self.n_actions;
+        let next_value = || table.max_over(next, 0..n);
+        let error = outcome
+            .target
+            .value(outcome.reward, self.params.gamma, next_value)
+            .map(|target| {
+                let q = &mut self.table.row_mut(*x)[action.index()];
+                let error = target - *q;
+                *q += self.params.alpha * error;
+                error
+            });
+        *x = next;
+        error
+    }
+}
+
 impl Learner for WindowedQ {
     /// One trial of plain Q over windows: the same draws in the same order as
     /// [`crate::QLearner`]'s trial. An update's event names the current internal state `x_t`
@@ -190,37 +259,7 @@ impl Learner for WindowedQ {
         report: &mut TrialReport,
         mode: TrialMode,
     ) {
-        report.clear();
-        let learn = mode == TrialMode::Learn;
-        let gamma = self.params.gamma;
-        self.window.start(env.observe());
-        let mut x = self.current_id(learn);
-        loop {
-            let greedy = self
-                .table
-                .argmax(x, 0..self.n_actions, self.params.ties, rng);
-            let action = explore(greedy, learn, self.params.p, self.n_actions, rng);
-            let seen = self.window.current();
-            let (feedback, overt, step) = report.single_cycle_act(env, action, self.n_overt, rng);
-            self.window.push(action, env.observe());
-            let next = self.current_id(learn);
-            let end = limits.end(feedback.goal, report);
-            let target = Target::after(end, self.params.truncation, mode);
-            let table = &self.table;
-            let n = self.n_actions;
-            if let Some(target) =
-                target.value(feedback.reward, gamma, || table.max_over(next, 0..n))
-            {
-                let q = &mut self.table.row_mut(x)[action.index()];
-                let error = target - *q;
-                *q += self.params.alpha * error;
-                report.single_cycle_update(overt, step, seen, action, error);
-            }
-            if report.finish(end) {
-                return;
-            }
-            x = next;
-        }
+        run_flat_trial(self, env, limits, rng, report, mode);
     }
 
     fn table(&self) -> Option<&QTable> {
