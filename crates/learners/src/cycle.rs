@@ -61,22 +61,8 @@ pub(crate) fn perceptual_cycle<E, R, V>(
     };
     // 2) Do n times:
     for _ in 0..settings.length {
-        // i) Select the next perceptual action: with probability p' the greedy one of s_c,
-        // otherwise one at random.
-        let pact = choose_perceptual(table, s_c, settings, rng);
-        // ii) Execute pact to obtain a new internal state s'; iii) Q_I(s_c, pact) ←
-        // Q_I(s_c, pact) + α(V_I(s') − Q_I(s_c, pact)).
-        let s_next = perceptual_step(
-            table,
-            &value,
-            settings.learn,
-            settings.alpha,
-            env,
-            rng,
-            report,
-            &mut s_c,
-            pact,
-        );
+        // i)–iii) The next perceptual action, executed and updated.
+        let s_next = perceptual_action(table, &value, settings, env, rng, report, &mut s_c);
         // iv) S_t ← S_t ∪ {s'}; v) s_c ← s'.
         collect_view(views, &mut s_c, s_next, || keep.then(|| env.snapshot()));
     }
@@ -120,6 +106,29 @@ fn start_views<E: Environment>(
     (settings.n_perceptual_actions > 0).then_some(s_c)
 }
 
+/// Steps i)–iii) of a Perceptual Cycle: i) select the next perceptual action, with probability p'
+/// the greedy one of `s_c`, otherwise one at random; ii) execute pact to obtain a new internal
+/// state s'; iii) `Q_I(s_c, pact) ← Q_I(s_c, pact) + α(V_I(s') − Q_I(s_c, pact))`
+/// ([`perceptual_step`]). Returns `s'`, located. Used by the fixed and variable-length cycles.
+#[inline(always)]
+fn perceptual_action<E, R, V>(
+    table: &mut QTable,
+    value: &V,
+    settings: CycleSettings,
+    env: &mut E,
+    rng: &mut R,
+    report: &mut TrialReport,
+    s_c: &mut Located,
+) -> Located
+where
+    E: Environment,
+    R: Rng + ?Sized,
+    V: Fn(&QTable, Located) -> f64,
+{
+    let pact = choose_perceptual(table, *s_c, settings, rng);
+    perceptual_step(table, value, settings, env, rng, report, s_c, pact)
+}
+
 /// Step i) of a Perceptual Cycle: with probability p' the greedy perceptual action of `s_c`,
 /// otherwise one drawn uniformly.
 #[inline(always)]
@@ -138,17 +147,16 @@ fn choose_perceptual<R: Rng + ?Sized>(
 }
 
 /// One perceptual action `pact` from the located view `s_c`, as in steps ii)–iii) of Figure 7's
-/// Perceptual Cycle: execute it, count it, update `Q(s_c, pact)` toward `value(table, s')` when
-/// `learn`, and trace it. Returns `s'`, located (the caller moves `s_c` with
-/// [`Located::moved_to`]). Used by every cycle: the fixed and variable-length ones and the
-/// single cycle.
+/// Perceptual Cycle: execute it, count it, update `Q(s_c, pact)` at `settings.alpha` toward
+/// `value(table, s')` when `settings.learn`, and trace it. Returns `s'`, located (the caller moves
+/// `s_c` with [`Located::moved_to`]). Used by every cycle: the fixed and variable-length ones
+/// (through [`perceptual_action`]) and the single cycle.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn perceptual_step<E, R, V>(
     table: &mut QTable,
     value: &V,
-    learn: bool,
-    alpha: f64,
+    settings: CycleSettings,
     env: &mut E,
     rng: &mut R,
     report: &mut TrialReport,
@@ -163,9 +171,9 @@ where
     env.act(pact, rng);
     report.perceptual_actions += 1;
     let s_next = table.locate(env.observe());
-    if learn {
+    if settings.learn {
         let target = value(table, s_next);
-        table.update_located(s_c, pact, alpha, target);
+        table.update_located(s_c, pact, settings.alpha, target);
     }
     if report.record_trace {
         report.trace.push(TraceEvent::Perceptual {
@@ -240,18 +248,7 @@ pub(crate) fn variable_perceptual_cycle<E, R, V, T>(
         {
             return;
         }
-        let pact = choose_perceptual(table, s_c, settings, rng);
-        let s_next = perceptual_step(
-            table,
-            &value,
-            settings.learn,
-            settings.alpha,
-            env,
-            rng,
-            report,
-            &mut s_c,
-            pact,
-        );
+        let s_next = perceptual_action(table, &value, settings, env, rng, report, &mut s_c);
         taken += 1;
         let state = s_next.state;
         if collect_view(views, &mut s_c, s_next, || keep.then(|| env.snapshot())) {

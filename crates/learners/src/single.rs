@@ -94,8 +94,7 @@ pub(crate) fn run_single_cycle<E, R>(
             let s_next = perceptual_step(
                 &mut lion.table,
                 &value,
-                settings.cycle.learn,
-                settings.cycle.alpha,
+                settings.cycle,
                 env,
                 rng,
                 report,
