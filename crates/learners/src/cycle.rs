@@ -41,6 +41,7 @@ pub(crate) struct CycleSettings {
 /// chosen greedily on `table` with probability p' (else at random) and updated toward
 /// `value(table, s')` = `V_I(s')`. Fills `views` with the distinct views `S_t`, first the one seen
 /// on entry.
+#[inline(always)]
 pub(crate) fn perceptual_cycle<E, R, V>(
     table: &mut QTable,
     value: V,
