@@ -482,8 +482,10 @@ fn stats_by_seed(
     let Some(&(_, own)) = groups.first() else {
         return Ok((Vec::new(), own_stats));
     };
-    let present: Vec<&(String, &'static str)> =
-        learners.iter().filter(|(n, _)| own.contains_key(n)).collect();
+    let present: Vec<&(String, &'static str)> = learners
+        .iter()
+        .filter(|(n, _)| own.contains_key(n))
+        .collect();
     // Every (learner, group) folder read once, in parallel (on the caller's thread pool); the
     // results are put back in order, so the tables do not depend on the thread count.
     let cells: Vec<(usize, usize)> = (0..present.len())
@@ -491,7 +493,13 @@ fn stats_by_seed(
         .collect();
     let mut stats: Vec<Option<Vec<RunStats>>> = cells
         .par_iter()
-        .map(|&(l, g)| groups[g].1.get(&present[l].0).map(experiment_stats).transpose())
+        .map(|&(l, g)| {
+            groups[g]
+                .1
+                .get(&present[l].0)
+                .map(experiment_stats)
+                .transpose()
+        })
         .collect::<Result<_, ReportError>>()?;
     let mut out = Vec::new();
     for (l, (name, learner)) in present.iter().enumerate() {
@@ -746,7 +754,9 @@ fn task_tables(
     let (failures, own_stats) = stats_by_seed(groups, learners)?;
     // The first group is the folder's own experiments (`exps`) when `section` is called with
     // seed folders; its statistics are reused, any other experiment is read here.
-    let same_folder = groups.first().is_some_and(|(_, own)| std::ptr::eq(*own, exps));
+    let same_folder = groups
+        .first()
+        .is_some_and(|(_, own)| std::ptr::eq(*own, exps));
     let rows = learners
         .iter()
         .filter_map(|(name, learner)| {
