@@ -264,10 +264,7 @@ impl OvertArchitecture for Lion {
     }
 
     fn scores(&self, state: InternalState, out: &mut [f64]) {
-        match self.table.row(state) {
-            Some(row) => out.copy_from_slice(&row[..out.len()]),
-            None => out.fill(self.params.initial_value),
-        }
+        self.table.first_values(state, out);
     }
 
     fn score(&self, state: InternalState, action: InternalAction) -> f64 {

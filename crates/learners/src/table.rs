@@ -57,6 +57,11 @@ const DIRECTORY: usize = (DENSE_STATES >> PAGE_BITS) as usize;
 /// q.set(s, InternalAction(1), 4.5);
 /// assert_eq!(q.row(s), Some(&[0.0, 4.5, 0.0][..]));
 /// assert_eq!(q.max_over(s, 0..3), 4.5);
+/// let mut first_two = [9.0; 2];
+/// q.first_values(s, &mut first_two);
+/// assert_eq!(first_two, [0.0, 4.5]);
+/// q.first_values(InternalState(6), &mut first_two);
+/// assert_eq!(first_two, [0.0, 0.0], "an unseen state reads as the initial value");
 /// assert_eq!(q.n_states(), 1);
 /// ```
 #[derive(Clone, Debug)]
@@ -238,6 +243,16 @@ impl QTable {
         };
         let q = &mut self.slice_mut(row)[action.index()];
         *q += alpha * (target - *q);
+    }
+
+    /// Writes the first `out.len()` values of `state`'s row into `out` (the overt actions' values,
+    /// when the overt actions come first), or the initial value if `state` is unseen.
+    #[inline]
+    pub fn first_values(&self, state: InternalState, out: &mut [f64]) {
+        match self.row(state) {
+            Some(row) => out.copy_from_slice(&row[..out.len()]),
+            None => out.fill(self.initial),
+        }
     }
 
     /// `Q(s, a)`; the initial value if unseen.
