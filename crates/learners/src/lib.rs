@@ -43,7 +43,7 @@ pub mod windowed;
 pub use lion::Lion;
 pub use oracle::Oracle;
 pub use params::{
-    Cycle, Exploration, LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode,
+    Allowed, Cycle, Exploration, LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode,
     OvertSarsaParams, ParamError, PlainQParams, RestoreView, SarsaLambdaParams, Spread,
     Suppression, TieBreak, Truncation, UsmParams, ValueOver, VarianceParams, WindowedQParams,
     MAX_FRINGE_DEPTH, MAX_USM_INSTANCES, MAX_WINDOW,

@@ -118,6 +118,51 @@ pub const MAX_USM_INSTANCES: u32 = 10_000_000;
 /// longer window has more keys than any run could visit.
 pub const MAX_WINDOW: u32 = 16;
 
+/// What a parameter may be, as data ([`ParamError::range`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Allowed {
+    /// A real number from `min` to `max`, an end excluded when it is open; infinite ends are
+    /// always open, so that `(-inf, inf)` is any finite number.
+    Real {
+        /// The lowest end.
+        min: f64,
+        /// Whether `min` itself is excluded.
+        min_open: bool,
+        /// The highest end.
+        max: f64,
+        /// Whether `max` itself is excluded.
+        max_open: bool,
+    },
+    /// An integer from `min` to `max` inclusive; no upper bound when `max` is `None`.
+    Integer {
+        /// The smallest allowed.
+        min: u64,
+        /// The largest allowed, if there is one.
+        max: Option<u64>,
+    },
+}
+
+impl Allowed {
+    /// Whether `value` is allowed (NaN never is).
+    pub fn contains(&self, value: f64) -> bool {
+        match *self {
+            Allowed::Real {
+                min,
+                min_open,
+                max,
+                max_open,
+            } => {
+                value.is_finite()
+                    && (if min_open { value > min } else { value >= min })
+                    && (if max_open { value < max } else { value <= max })
+            }
+            Allowed::Integer { min, max } => {
+                value.fract() == 0.0 && value >= min as f64 && max.is_none_or(|m| value <= m as f64)
+            }
+        }
+    }
+}
+
 impl ParamError {
     /// The field's path within the learner's TOML table (`alpha`, `suppression.threshold`, …).
     pub fn field(&self) -> &'static str {
@@ -178,6 +223,44 @@ impl ParamError {
             | Self::SplitEvery(n)
             | Self::MaxInstances(n)
             | Self::MaxLeaves(n) => n as f64,
+        }
+    }
+
+    /// What is allowed, as data ([`Allowed`]): the range [`ParamError::allowed`] states in words,
+    /// which the value given ([`ParamError::value`]) is outside of.
+    pub fn range(&self) -> Allowed {
+        let real = |min: f64, min_open: bool, max: f64, max_open: bool| Allowed::Real {
+            min,
+            min_open,
+            max,
+            max_open,
+        };
+        let int = |min: u64, max: Option<u64>| Allowed::Integer { min, max };
+        let inf = f64::INFINITY;
+        match *self {
+            Self::Gamma(_) | Self::MinTrace(_) => real(0.0, false, 1.0, true),
+            Self::Alpha(_) => real(0.0, true, 1.0, false),
+            Self::AlphaPrime { alpha, .. } => real(0.0, false, alpha, false),
+            Self::P(_)
+            | Self::PPrime(_)
+            | Self::Fraction(_)
+            | Self::PEnd(_)
+            | Self::PPrimeEnd(_)
+            | Self::Lambda(_) => real(0.0, false, 1.0, false),
+            Self::Significance(_) => real(0.0, true, 1.0, true),
+            Self::InitialValue(_) => real(-inf, true, inf, true),
+            Self::Threshold(_) | Self::K(_) => real(0.0, false, inf, true),
+            Self::HalfLife(_) => real(0.0, true, inf, true),
+            Self::Window(_) => int(1, Some(u64::from(MAX_WINDOW))),
+            Self::FringeDepth(_) => int(1, Some(u64::from(MAX_FRINGE_DEPTH))),
+            Self::MaxInstances(_) => int(1, Some(u64::from(MAX_USM_INSTANCES))),
+            Self::MinInstances(_)
+            | Self::SplitEvery(_)
+            | Self::MaxLeaves(_)
+            | Self::CycleWindow(_)
+            | Self::ExplorationTrials(_) => int(1, None),
+            Self::CycleMin { length, .. } => int(0, Some(u64::from(length))),
+            Self::CycleCap { length, .. } => int(u64::from(length), None),
         }
     }
 
@@ -1191,7 +1274,33 @@ mod tests {
             let text = e.to_string().replacen("suppression ", "suppression.", 1);
             let expected = format!("{} = {}: {}", e.field(), e.value(), e.allowed());
             assert_eq!(text, expected);
+            assert!(
+                !e.range().contains(e.value()),
+                "{e}: the value refused is outside the range as data"
+            );
         }
+        // The range as data agrees with the checks at their edges.
+        let p = LionParams::default();
+        assert!(Allowed::Real {
+            min: 0.0,
+            min_open: false,
+            max: 1.0,
+            max_open: true
+        }
+        .contains(0.0));
+        assert!(ParamError::Gamma(0.0).range().contains(0.999));
+        assert!(!ParamError::Gamma(0.0).range().contains(1.0));
+        assert!(ParamError::Alpha(0.0).range().contains(1.0));
+        assert!(ParamError::InitialValue(0.0).range().contains(-1e300));
+        assert!(ParamError::Window(0)
+            .range()
+            .contains(f64::from(MAX_WINDOW)));
+        assert!(!ParamError::Window(0).range().contains(1.5));
+        assert!(ParamError::CycleCap { cap: 0, length: 4 }
+            .range()
+            .contains(1e9));
+        assert!(ParamError::Gamma(0.0).range().contains(p.gamma));
+        assert!(ParamError::Alpha(0.0).range().contains(p.alpha));
         assert_eq!(
             ParamError::AlphaPrime {
                 value: 0.9,
