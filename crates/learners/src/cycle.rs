@@ -359,7 +359,12 @@ impl OvertSettings {
 pub(crate) trait OvertArchitecture {
     /// The cycle's settings for a learning trial.
     fn overt_settings(&self) -> OvertSettings;
-    /// The perceptual cycle with `settings`: fills `views` with `S_t`.
+    /// What the perceptual cycle works on: the table whose perceptual actions it updates, and
+    /// `V_I` of a located view, read from that table or beside it.
+    fn cycle_parts(&mut self) -> (&mut QTable, impl Fn(&QTable, Located) -> f64);
+    /// The perceptual cycle with `settings`: fills `views` with `S_t`. By default Figure 7's
+    /// fixed-length cycle ([`perceptual_cycle`]) on [`OvertArchitecture::cycle_parts`].
+    #[inline(always)]
     fn perceive<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,
@@ -367,7 +372,10 @@ pub(crate) trait OvertArchitecture {
         report: &mut TrialReport,
         views: &mut Vec<View<E::Snapshot>>,
         settings: CycleSettings,
-    );
+    ) {
+        let (table, value) = self.cycle_parts();
+        perceptual_cycle(table, value, settings, env, rng, report, views);
+    }
     /// The scores of a view's overt actions, written into `out`.
     fn scores(&self, state: InternalState, out: &mut [f64]);
     /// The score of one decision.
@@ -535,6 +543,14 @@ impl Target {
         }
     }
 
+    /// Whether the internal state after the action is still needed (its perceptual cycle, its
+    /// next decision): the trial goes on (`end` is `None`), or it was truncated and this target
+    /// bootstraps from that state.
+    #[inline]
+    pub(crate) fn needs_next(self, end: Option<TrialEnd>) -> bool {
+        end.is_none() || self == Target::Bootstrap
+    }
+
     /// The target for `reward` and discount `gamma`; `next_value` gives `V(x')` and is called only
     /// for [`Target::Bootstrap`].
     #[inline]
@@ -588,7 +604,7 @@ pub(crate) fn run_overt_cycle<L, E, R>(
         let target = Target::after(end, settings.truncation, mode);
         // 1) The Perceptual Cycle on the new state gives S_{t+1}: when the trial goes on, and at a
         // truncation whose target bootstraps from it.
-        if end.is_none() || target == Target::Bootstrap {
+        if target.needs_next(end) {
             learner.perceive(env, rng, report, &mut next_views, settings.cycle);
         }
         // 2) V_E(x_{t+1}) = max_{s ∈ S_{t+1}} V_I(s), and 3) Update-Overt-Q-Estimates toward

@@ -19,8 +19,8 @@ use crate::params::{
     Cycle, LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode, ParamError, RestoreView,
     Suppression, ValueOver,
 };
-use crate::report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
-use crate::table::QTable;
+use crate::report::{TrialLimits, TrialReport, UpdateEvent};
+use crate::table::{Located, QTable};
 use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
@@ -248,19 +248,20 @@ impl OvertArchitecture for Lion {
                 views,
             );
         } else {
-            perceptual_cycle(
-                &mut self.table,
-                |table: &QTable, s| table.located_max(s, range.clone()),
-                settings,
-                env,
-                rng,
-                report,
-                views,
-            );
+            let (table, value) = self.cycle_parts();
+            perceptual_cycle(table, value, settings, env, rng, report, views);
         }
         if self.params.oracle.view() {
             self.offer_consistent_view(env, views, settings.keep_snapshots);
         }
+    }
+
+    /// The action values, with `V_I` over the configured actions.
+    #[inline(always)]
+    fn cycle_parts(&mut self) -> (&mut QTable, impl Fn(&QTable, Located) -> f64) {
+        let range = self.value_range();
+        let value = move |table: &QTable, s| table.located_max(s, range.clone());
+        (&mut self.table, value)
     }
 
     fn scores(&self, state: InternalState, out: &mut [f64]) {
@@ -330,17 +331,13 @@ impl OvertCycle for Lion {
                 *cell += p.alpha_prime * e;
             }
         }
-        let event = UpdateEvent {
+        report.overt_update(UpdateEvent {
             step,
             state: lion,
             action,
             error,
             suppressed,
-        };
-        if report.record_trace {
-            report.trace.push(TraceEvent::Update(event));
-        }
-        report.updates.push(event);
+        });
     }
 }
 

@@ -165,6 +165,16 @@ impl TrialReport {
         }
     }
 
+    /// Reports an overt update of the overt/perceptual architecture (the lion, variance
+    /// subtraction, the overt Sarsa(λ)): into `updates`, and into the trace when it records one.
+    #[inline(always)]
+    pub(crate) fn overt_update(&mut self, event: UpdateEvent) {
+        if self.record_trace {
+            self.trace.push(TraceEvent::Update(event));
+        }
+        self.updates.push(event);
+    }
+
     /// Ends the trial if `end` says so: records whether a goal was entered and returns true.
     #[inline(always)]
     pub(crate) fn finish(&mut self, end: Option<TrialEnd>) -> bool {

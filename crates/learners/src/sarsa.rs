@@ -16,13 +16,11 @@
 //!
 //! Traces are cleared at the start of every trial. λ = 0 is 1-step Sarsa.
 
-use crate::cycle::Target;
 use crate::flat::{run_flat_trial, FlatCycle, Outcome};
 use crate::params::{ParamError, SarsaLambdaParams, Truncation};
 use crate::report::{explore, TrialLimits, TrialReport};
 use crate::table::QTable;
 use crate::{Learner, TrialMode};
-use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
 
@@ -120,15 +118,33 @@ impl SarsaLambda {
     /// its trace, move every traced value by `α·δ·e`, then decay the traces by γλ and drop those
     /// below `min_trace` (and those that reach 0).
     pub fn update(&mut self, state: InternalState, action: InternalAction, delta: f64) {
+        let rule = self.rule();
+        self.traces
+            .update(&mut self.table, state, action, delta, rule);
+    }
+
+    fn rule(&self) -> TraceRule {
         let p = &self.params;
-        self.traces.update(
-            &mut self.table,
-            state,
-            action,
-            p.alpha * delta,
-            p.gamma * p.lambda,
-            p.min_trace,
-        );
+        TraceRule::new(p.alpha, p.gamma, p.lambda, p.min_trace)
+    }
+}
+
+/// The constants of a traced update: the step size α, the decay γλ and the smallest trace kept.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct TraceRule {
+    alpha: f64,
+    decay: f64,
+    min_trace: f64,
+}
+
+impl TraceRule {
+    /// The rule for α, γ, λ and `min_trace`.
+    pub(crate) fn new(alpha: f64, gamma: f64, lambda: f64, min_trace: f64) -> Self {
+        Self {
+            alpha,
+            decay: gamma * lambda,
+            min_trace,
+        }
     }
 }
 
@@ -154,9 +170,25 @@ impl Traces {
         &self.0
     }
 
-    /// Steps 2–4 of the update for the decision `(state, action)`, with `step` = α·δ: replace its
-    /// trace (`e(state, action) ← 1`, the other actions of `state` cleared), move every traced
-    /// value of `table` by `step·e`, then multiply every trace by `decay` (γλ) and drop those
+    /// Steps 1–4 of the update for the decision `(state, action)` toward `target`: the error
+    /// `δ = target − Q(state, action)`, then [`Traces::update`] with it. Returns δ.
+    #[inline]
+    pub(crate) fn learn(
+        &mut self,
+        table: &mut QTable,
+        state: InternalState,
+        action: InternalAction,
+        target: f64,
+        rule: TraceRule,
+    ) -> f64 {
+        let delta = target - table.get(state, action);
+        self.update(table, state, action, delta, rule);
+        delta
+    }
+
+    /// Steps 2–4 of the update for the decision `(state, action)` and the error `delta`: replace
+    /// its trace (`e(state, action) ← 1`, the other actions of `state` cleared), move every traced
+    /// value of `table` by `α·δ·e`, then multiply every trace by the decay γλ and drop those
     /// below `min_trace` (and those that reach 0).
     #[inline]
     pub(crate) fn update(
@@ -164,10 +196,10 @@ impl Traces {
         table: &mut QTable,
         state: InternalState,
         action: InternalAction,
-        step: f64,
-        decay: f64,
-        min_trace: f64,
+        delta: f64,
+        rule: TraceRule,
     ) {
+        let (step, decay, min_trace) = (rule.alpha * delta, rule.decay, rule.min_trace);
         // 2) Replacing trace: e(x, a) = 1, the other actions of x cleared.
         self.0.retain(|t| t.state != state);
         self.0.push(Trace {
@@ -240,21 +272,16 @@ impl FlatCycle for SarsaLambda {
         let next = env.observe();
         // The next decision: taken if the trial goes on, and the one a truncation bootstraps
         // from.
-        let next_action = match (outcome.end, outcome.target) {
-            (None, _) | (Some(TrialEnd::Truncated), Target::Bootstrap) => {
-                Some(self.choose(next, outcome.learn, rng))
-            }
-            _ => None,
-        };
+        let next_action = outcome
+            .target
+            .needs_next(outcome.end)
+            .then(|| self.choose(next, outcome.learn, rng));
         let next_value = || next_action.map_or(0.0, |b| self.table.get(next, b));
+        let rule = self.rule();
         let error = outcome
             .target
             .value(outcome.reward, self.params.gamma, next_value)
-            .map(|target| {
-                let error = target - self.table.get(x, action);
-                self.update(x, action, error);
-                error
-            });
+            .map(|target| self.traces.learn(&mut self.table, x, action, target, rule));
         *cursor = (next, next_action);
         error
     }

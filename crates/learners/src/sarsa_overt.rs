@@ -23,13 +23,13 @@
 //! Sarsa on the chosen views.
 
 use crate::cycle::{
-    execute_decision, overt_decision, perceptual_cycle, trace_decision, CycleSettings,
-    OvertArchitecture, OvertSettings, Target, View,
+    execute_decision, overt_decision, trace_decision, CycleSettings, OvertArchitecture,
+    OvertSettings, Target, View,
 };
 use crate::params::{OvertSarsaParams, ParamError, RestoreView};
-use crate::report::{TraceEvent, TrialLimits, TrialReport, UpdateEvent};
-use crate::sarsa::{Trace, Traces};
-use crate::table::QTable;
+use crate::report::{TrialLimits, TrialReport, UpdateEvent};
+use crate::sarsa::{Trace, TraceRule, Traces};
+use crate::table::{Located, QTable};
 use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
@@ -134,25 +134,12 @@ impl OvertArchitecture for OvertSarsa {
         }
     }
 
-    /// The Perceptual Cycle of Figure 7, with `V_I` over the overt actions (the lion's).
-    fn perceive<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        rng: &mut R,
-        report: &mut TrialReport,
-        views: &mut Vec<View<E::Snapshot>>,
-        settings: CycleSettings,
-    ) {
+    /// The action values, with `V_I` over the overt actions (the lion's).
+    #[inline(always)]
+    fn cycle_parts(&mut self) -> (&mut QTable, impl Fn(&QTable, Located) -> f64) {
         let overt = 0..self.n_overt;
-        perceptual_cycle(
-            &mut self.table,
-            |table: &QTable, s| table.located_max(s, overt.clone()),
-            settings,
-            env,
-            rng,
-            report,
-            views,
-        );
+        let value = move |table: &QTable, s| table.located_max(s, overt.clone());
+        (&mut self.table, value)
     }
 
     fn scores(&self, state: InternalState, out: &mut [f64]) {
@@ -182,9 +169,9 @@ impl Learner for OvertSarsa {
         report.clear();
         self.traces.clear();
         let settings = self.overt_settings().in_mode(mode);
-        let (alpha, decay, min_trace) = {
+        let rule = {
             let p = &self.params;
-            (p.alpha, p.gamma * p.lambda, p.min_trace)
+            TraceRule::new(p.alpha, p.gamma, p.lambda, p.min_trace)
         };
         let mut views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
         let mut next_views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
@@ -200,7 +187,7 @@ impl Learner for OvertSarsa {
             let target = Target::after(end, settings.truncation, mode);
             // The next decision (s', a') among S_{t+1}: taken if the trial goes on, and the one a
             // truncation bootstraps from; made before the update, as in the flat Sarsa(λ).
-            let next = if end.is_none() || target == Target::Bootstrap {
+            let next = if target.needs_next(end) {
                 self.perceive(env, rng, report, &mut next_views, settings.cycle);
                 let d = overt_decision(&*self, &next_views, &settings, rng);
                 trace_decision(&*self, &next_views, &d, report);
@@ -211,26 +198,16 @@ impl Learner for OvertSarsa {
             let next_value =
                 || next.map_or(0.0, |d| self.table.get(next_views[d.view].state, d.action));
             if let Some(target) = target.value(feedback.reward, settings.gamma, next_value) {
-                let error = target - self.table.get(chosen, action);
-                self.traces.update(
-                    &mut self.table,
-                    chosen,
-                    action,
-                    alpha * error,
-                    decay,
-                    min_trace,
-                );
-                let event = UpdateEvent {
+                let error = self
+                    .traces
+                    .learn(&mut self.table, chosen, action, target, rule);
+                report.overt_update(UpdateEvent {
                     step,
                     state: chosen,
                     action,
                     error,
                     suppressed: false,
-                };
-                if report.record_trace {
-                    report.trace.push(TraceEvent::Update(event));
-                }
-                report.updates.push(event);
+                });
             }
             if report.finish(end) {
                 return;
@@ -249,6 +226,7 @@ impl Learner for OvertSarsa {
 mod tests {
     use super::*;
     use crate::params::{TieBreak, Truncation};
+    use crate::report::TraceEvent;
     use crate::test_env::{seen, Looking};
     use crate::{Lion, LionParams};
     use rand::SeedableRng;

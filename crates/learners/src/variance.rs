@@ -11,12 +11,11 @@
 //! the lion algorithm, toward `V_I(s') = max_a strength`. Untried decisions have strength 0.
 
 use crate::cycle::{
-    perceptual_cycle, run_overt_cycle, CycleSettings, OvertArchitecture, OvertCycle, OvertSettings,
-    View,
+    run_overt_cycle, CycleSettings, OvertArchitecture, OvertCycle, OvertSettings, View,
 };
 use crate::params::{ParamError, RestoreView, Spread, VarianceParams};
 use crate::report::{TrialLimits, TrialReport, UpdateEvent};
-use crate::table::{max_of, QTable};
+use crate::table::{max_of, Located, QTable};
 use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction, InternalState};
 use rand::Rng;
@@ -197,25 +196,13 @@ impl OvertArchitecture for VarianceSubtraction {
         }
     }
 
-    /// The Perceptual Cycle of Figure 7, ranking views by `V_I = max_a strength`.
-    fn perceive<E: Environment, R: Rng + ?Sized>(
-        &mut self,
-        env: &mut E,
-        rng: &mut R,
-        report: &mut TrialReport,
-        views: &mut Vec<View<E::Snapshot>>,
-        settings: CycleSettings,
-    ) {
+    /// The mean table, with views ranked by `V_I = max_a strength`.
+    #[inline(always)]
+    fn cycle_parts(&mut self) -> (&mut QTable, impl Fn(&QTable, Located) -> f64) {
         let (layout, stats) = (self.layout(), &self.stats);
-        perceptual_cycle(
-            &mut self.mean,
-            |_: &QTable, at| best_strength(layout.strengths(stats, at.row_index())),
-            settings,
-            env,
-            rng,
-            report,
-            views,
-        );
+        let value =
+            move |_: &QTable, at: Located| best_strength(layout.strengths(stats, at.row_index()));
+        (&mut self.mean, value)
     }
 
     fn scores(&self, state: InternalState, out: &mut [f64]) {
@@ -277,7 +264,7 @@ impl OvertCycle for VarianceSubtraction {
             }
             self.mean.values_mut(row)[a] = m;
         }
-        report.updates.push(UpdateEvent {
+        report.overt_update(UpdateEvent {
             step,
             state: chosen,
             action,
