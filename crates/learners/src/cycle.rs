@@ -18,7 +18,28 @@ use rand::Rng;
 /// A view collected by the perceptual cycle, with the configuration that produced it.
 pub(crate) struct View<S> {
     pub state: InternalState,
+    /// Its row in the cycle's table when collected (`None`: it had none then), so that the
+    /// overt decision and its update need not look it up again.
+    pub row: Option<u32>,
     pub snapshot: Option<S>,
+}
+
+impl<S> View<S> {
+    /// A view without a snapshot or a known row (the tests' views).
+    #[cfg(test)]
+    pub(crate) fn of(state: InternalState) -> Self {
+        Self {
+            state,
+            row: None,
+            snapshot: None,
+        }
+    }
+
+    /// The view's state with the row it was collected with ([`QTable::row_at`] reads it).
+    #[inline(always)]
+    pub(crate) fn at(&self) -> Located {
+        Located::with_row(self.state, self.row)
+    }
 }
 
 /// The fixed settings of a perceptual cycle.
@@ -82,6 +103,7 @@ pub(crate) fn collect_view<S>(
     if new {
         views.push(View {
             state: s_next.state,
+            row: s_next.row_index(),
             snapshot: snapshot(),
         });
     }
@@ -102,6 +124,7 @@ fn start_views<E: Environment>(
     views.clear();
     views.push(View {
         state: s_c.state,
+        row: s_c.row_index(),
         snapshot: settings.keep_snapshots.then(|| env.snapshot()),
     });
     (settings.n_perceptual_actions > 0).then_some(s_c)
@@ -207,7 +230,7 @@ pub(crate) fn views_agree<S>(table: &QTable, views: &[View<S>], n_overt: usize) 
     (0..n_overt).any(|a| {
         views
             .iter()
-            .all(|v| table.row(v.state).is_none_or(|row| best(row, a)))
+            .all(|v| table.row_at(v.at()).is_none_or(|row| best(row, a)))
     })
 }
 
@@ -273,7 +296,7 @@ pub(crate) fn policy_decision<S, R, Q>(
 ) -> (usize, InternalAction)
 where
     R: Rng + ?Sized,
-    Q: FnMut(InternalState, &mut [f64]),
+    Q: FnMut(Located, &mut [f64]),
 {
     let mut best = Argmax::below_all((0usize, InternalAction(0)));
     // A stack buffer just large enough for the usual few overt actions (a larger one would be
@@ -287,7 +310,7 @@ where
         &mut large[..]
     };
     for (i, v) in views.iter().enumerate() {
-        scores(v.state, out);
+        scores(v.at(), out);
         for (a, &q) in out.iter().enumerate() {
             best.offer((i, InternalAction(a as u8)), q, ties, rng);
         }
@@ -305,20 +328,20 @@ pub(crate) fn best_view<S, R, Q>(
 ) -> usize
 where
     R: Rng + ?Sized,
-    Q: Fn(InternalState, InternalAction) -> f64,
+    Q: Fn(Located, InternalAction) -> f64,
 {
     let mut best = Argmax::below_all(0);
     for (i, v) in views.iter().enumerate() {
-        best.offer(i, score(v.state, action), ties, rng);
+        best.offer(i, score(v.at(), action), ties, rng);
     }
     best.best
 }
 
 /// The largest `value` over the views: `V_E(x_t) = max_{s ∈ S_t} V_I(s)`.
-pub(crate) fn world_value<S, V: Fn(InternalState) -> f64>(views: &[View<S>], value: V) -> f64 {
+pub(crate) fn world_value<S, V: Fn(Located) -> f64>(views: &[View<S>], value: V) -> f64 {
     let mut best = f64::NEG_INFINITY;
     for v in views {
-        let q = value(v.state);
+        let q = value(v.at());
         if q > best {
             best = q;
         }
@@ -377,11 +400,11 @@ pub(crate) trait OvertArchitecture {
         perceptual_cycle(table, value, settings, env, rng, report, views);
     }
     /// The scores of a view's overt actions, written into `out`.
-    fn scores(&self, state: InternalState, out: &mut [f64]);
+    fn scores(&self, at: Located, out: &mut [f64]);
     /// The score of one decision.
-    fn score(&self, state: InternalState, action: InternalAction) -> f64;
+    fn score(&self, at: Located, action: InternalAction) -> f64;
     /// `V_I(s)`.
-    fn value(&self, state: InternalState) -> f64;
+    fn value(&self, at: Located) -> f64;
 }
 
 /// What the overt cycle of Figure 7 ([`run_overt_cycle`]) needs beyond the architecture: its
@@ -391,7 +414,7 @@ pub(crate) trait OvertCycle: OvertArchitecture {
     fn update<S>(
         &mut self,
         step: u32,
-        chosen: InternalState,
+        chosen: Located,
         action: InternalAction,
         views: &[View<S>],
         target: f64,
@@ -474,14 +497,14 @@ pub(crate) fn trace_decision<L, S>(
     L: OvertArchitecture + ?Sized,
 {
     if report.record_trace {
-        let chosen = views[decision.view].state;
+        let chosen = views[decision.view].at();
         report.trace.push(TraceEvent::Overt {
             views: views.iter().map(|v| v.state).collect(),
-            view_values: views.iter().map(|v| learner.value(v.state)).collect(),
+            view_values: views.iter().map(|v| learner.value(v.at())).collect(),
             value_estimate: world_value(views, |s| learner.value(s)),
             policy: (views[decision.policy.0].state, decision.policy.1),
             random: decision.random,
-            lion: (chosen, decision.action),
+            lion: (chosen.state, decision.action),
             lion_value: learner.score(chosen, decision.action),
         });
     }
@@ -596,7 +619,7 @@ pub(crate) fn run_overt_cycle<L, E, R>(
         let step = report.steps;
         // 4)–5) The overt action and the lion.
         let decision = overt_decision(learner, &views, &settings, rng);
-        let (lion, oact) = (views[decision.view].state, decision.action);
+        let (lion, oact) = (views[decision.view].at(), decision.action);
         trace_decision(learner, &views, &decision, report);
         // 6) Execute oact (from the lion's view, with `restore_view`) to obtain a new world state.
         let feedback = execute_decision(env, &views, &decision, &settings, rng, report);
@@ -627,21 +650,15 @@ mod tests {
     use rand::SeedableRng;
 
     fn views(states: &[u32]) -> Vec<View<()>> {
-        states
-            .iter()
-            .map(|&s| View {
-                state: InternalState(s),
-                snapshot: None,
-            })
-            .collect()
+        states.iter().map(|&s| View::of(InternalState(s))).collect()
     }
 
     #[test]
     fn the_policy_decision_breaks_ties_uniformly_over_view_action_pairs() {
         // Views 1 and 2; scores: view 1 [5, 9, 9], view 2 [9, 0, 1]: three tied pairs.
         let v = views(&[1, 2]);
-        let scores = |s: InternalState, out: &mut [f64]| {
-            out.copy_from_slice(if s.0 == 1 {
+        let scores = |s: Located, out: &mut [f64]| {
+            out.copy_from_slice(if s.state.0 == 1 {
                 &[5.0, 9.0, 9.0]
             } else {
                 &[9.0, 0.0, 1.0]
@@ -668,7 +685,7 @@ mod tests {
     fn the_lion_for_an_action_is_the_best_view_with_uniform_ties() {
         let v = views(&[1, 2, 3]);
         // Q(s, a) = 4 for views 1 and 3, 2 for view 2.
-        let score = |s: InternalState, _a: InternalAction| if s.0 == 2 { 2.0 } else { 4.0 };
+        let score = |s: Located, _a: InternalAction| if s.state.0 == 2 { 2.0 } else { 4.0 };
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(12);
         let mut counts = [0; 3];
         for _ in 0..2000 {

@@ -161,6 +161,7 @@ impl Lion {
             if let Some((state, snapshot)) = env.consistent_view(&|s| oracle.state_consistent(s)) {
                 views.push(View {
                     state,
+                    row: None,
                     snapshot: keep_snapshots.then_some(snapshot),
                 });
             }
@@ -264,16 +265,16 @@ impl OvertArchitecture for Lion {
         (&mut self.table, value)
     }
 
-    fn scores(&self, state: InternalState, out: &mut [f64]) {
-        self.table.first_values(state, out);
+    fn scores(&self, at: Located, out: &mut [f64]) {
+        self.table.first_values_at(at, out);
     }
 
-    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
-        self.table.get(state, action)
+    fn score(&self, at: Located, action: InternalAction) -> f64 {
+        self.table.get_at(at, action)
     }
 
-    fn value(&self, state: InternalState) -> f64 {
-        self.state_value(state)
+    fn value(&self, at: Located) -> f64 {
+        self.table.max_at(at, self.value_range())
     }
 }
 
@@ -283,15 +284,16 @@ impl OvertCycle for Lion {
     fn update<S>(
         &mut self,
         step: u32,
-        lion: InternalState,
+        at: Located,
         action: InternalAction,
         views: &[View<S>],
         target: f64,
         report: &mut TrialReport,
     ) {
         let p = self.params;
+        let lion = at.state;
         // Step 1, the lion's error.
-        let q = self.table.get(lion, action);
+        let q = self.table.get_at(at, action);
         let error = target - q;
         let label = match p.oracle {
             OracleMode::Off | OracleMode::View => None,
@@ -313,7 +315,8 @@ impl OvertCycle for Lion {
             }
             _ => (q + p.alpha * error, false),
         };
-        self.table.set(lion, action, new_q);
+        let row = self.table.row_index_mut_at(at);
+        self.table.values_mut(row)[action.index()] = new_q;
         // The variable cycle's trust: a suppression starts the count again, any other lion update
         // adds one (docs/model.md section 9.17).
         if let Some(trust) = &mut self.trust {
@@ -323,7 +326,8 @@ impl OvertCycle for Lion {
         // Step 3, the non-lion views of S_{t-1}.
         if !suppressed || p.non_lions_when_suppressed == NonLionsWhenSuppressed::Move {
             for v in views.iter().filter(|v| v.state != lion) {
-                let cell = &mut self.table.row_mut(v.state)[action.index()];
+                let row = self.table.row_index_mut_at(v.at());
+                let cell = &mut self.table.values_mut(row)[action.index()];
                 let e = match p.non_lion_error {
                     NonLionError::Lions => error,
                     NonLionError::Own => target - *cell,

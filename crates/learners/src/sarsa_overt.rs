@@ -142,16 +142,16 @@ impl OvertArchitecture for OvertSarsa {
         (&mut self.table, value)
     }
 
-    fn scores(&self, state: InternalState, out: &mut [f64]) {
-        self.table.first_values(state, out);
+    fn scores(&self, at: Located, out: &mut [f64]) {
+        self.table.first_values_at(at, out);
     }
 
-    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
-        self.table.get(state, action)
+    fn score(&self, at: Located, action: InternalAction) -> f64 {
+        self.table.get_at(at, action)
     }
 
-    fn value(&self, state: InternalState) -> f64 {
-        self.state_value(state)
+    fn value(&self, at: Located) -> f64 {
+        self.table.max_at(at, 0..self.n_overt)
     }
 }
 

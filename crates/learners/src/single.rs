@@ -9,10 +9,10 @@ use crate::cycle::{
 use crate::lion::Lion;
 use crate::params::TieBreak;
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
-use crate::table::{argmax_row, argmax_slice, QTable};
+use crate::table::{argmax_row, argmax_slice, Located, QTable};
 use crate::TrialMode;
 use deictic_mdp::TrialEnd;
-use deictic_perception::{Environment, InternalAction, InternalState};
+use deictic_perception::{Environment, InternalAction};
 use rand::Rng;
 
 /// An overt decision waiting for its update: taken at overt step `step` as the lion
@@ -20,7 +20,7 @@ use rand::Rng;
 /// world state, known only when the next overt action is chosen (or the trial ends).
 struct Pending<S> {
     step: u32,
-    lion: InternalState,
+    lion: Located,
     action: InternalAction,
     reward: f64,
     views: Vec<View<S>>,
@@ -72,6 +72,7 @@ pub(crate) fn run_single_cycle<E, R>(
     let mut s_c = lion.table.locate(env.observe());
     views.push(View {
         state: s_c.state,
+        row: s_c.row_index(),
         snapshot: None,
     });
     let mut looks = 0u32;
@@ -139,12 +140,12 @@ pub(crate) fn run_single_cycle<E, R>(
             let policy = InternalAction(policy as u8);
             report.trace.push(TraceEvent::Overt {
                 views: views.iter().map(|v| v.state).collect(),
-                view_values: views.iter().map(|v| lion.value(v.state)).collect(),
+                view_values: views.iter().map(|v| lion.value(v.at())).collect(),
                 value_estimate: world_value(&views, |s| lion.value(s)),
                 policy: (lion_state, if random { policy } else { action }),
                 random,
                 lion: (lion_state, action),
-                lion_value: lion.score(lion_state, action),
+                lion_value: lion.score(s_c, action),
             });
         }
         let feedback = env.act(action, rng);
@@ -152,7 +153,7 @@ pub(crate) fn run_single_cycle<E, R>(
         let end = limits.end(feedback.goal, report);
         let taken = Pending {
             step,
-            lion: lion_state,
+            lion: s_c,
             action,
             reward: feedback.reward,
             views: std::mem::take(&mut views),
@@ -161,6 +162,7 @@ pub(crate) fn run_single_cycle<E, R>(
         s_c = lion.table.locate(env.observe());
         views.push(View {
             state: s_c.state,
+            row: s_c.row_index(),
             snapshot: None,
         });
         looks = 0;

@@ -212,6 +212,55 @@ impl QTable {
         at.row.map(|r| self.slice(r))
     }
 
+    /// The row of a located state: the one it was located with or, if it had none then, a fresh
+    /// lookup (a row may have been created since). For states kept beside the table a while, as
+    /// the views of `S_t` are.
+    #[inline(always)]
+    pub(crate) fn row_at(&self, at: Located) -> Option<&[f64]> {
+        self.row_index_at(at).map(|r| self.slice(r))
+    }
+
+    /// The index of a located state's row, as [`QTable::row_at`] finds it.
+    #[inline(always)]
+    pub(crate) fn row_index_at(&self, at: Located) -> Option<u32> {
+        match at.row {
+            Some(r) => Some(r),
+            None => self.find(at.state),
+        }
+    }
+
+    /// The index of a located state's row, as [`QTable::row_at`] finds it, created with the
+    /// initial value if it has none.
+    #[inline(always)]
+    pub(crate) fn row_index_mut_at(&mut self, at: Located) -> u32 {
+        match self.row_index_at(at) {
+            Some(r) => r,
+            None => self.insert(at.state),
+        }
+    }
+
+    /// `Q(s, a)` of a located state ([`QTable::row_at`]); the initial value if unseen.
+    #[inline(always)]
+    pub(crate) fn get_at(&self, at: Located, action: InternalAction) -> f64 {
+        self.row_at(at).map_or(self.initial, |r| r[action.index()])
+    }
+
+    /// `max_{a ∈ range} Q(s, a)` of a located state ([`QTable::row_at`]).
+    #[inline(always)]
+    pub(crate) fn max_at(&self, at: Located, range: std::ops::Range<usize>) -> f64 {
+        self.row_at(at).map_or(self.initial, |r| max_of(&r[range]))
+    }
+
+    /// The first `out.len()` action values of a located state ([`QTable::row_at`]), into `out`
+    /// (the initial value if unseen).
+    #[inline(always)]
+    pub(crate) fn first_values_at(&self, at: Located, out: &mut [f64]) {
+        match self.row_at(at) {
+            Some(row) => out.copy_from_slice(&row[..out.len()]),
+            None => out.fill(self.initial),
+        }
+    }
+
     /// `max_{a ∈ range} Q(s, a)` of a located state ([`QTable::max_over`] without the lookup).
     #[inline]
     pub(crate) fn located_max(&self, at: Located, range: std::ops::Range<usize>) -> f64 {
@@ -249,10 +298,7 @@ impl QTable {
     /// when the overt actions come first), or the initial value if `state` is unseen.
     #[inline]
     pub fn first_values(&self, state: InternalState, out: &mut [f64]) {
-        match self.row(state) {
-            Some(row) => out.copy_from_slice(&row[..out.len()]),
-            None => out.fill(self.initial),
-        }
+        self.first_values_at(self.locate(state), out);
     }
 
     /// `Q(s, a)`; the initial value if unseen.
@@ -349,6 +395,12 @@ pub(crate) struct Located {
 }
 
 impl Located {
+    /// `state` with the row it was last seen with (`None`: it had none then).
+    #[inline(always)]
+    pub(crate) fn with_row(state: InternalState, row: Option<u32>) -> Self {
+        Self { state, row }
+    }
+
     /// The index of the located state's row ([`QTable::row_index`]), if it had one.
     #[inline]
     pub(crate) fn row_index(self) -> Option<u32> {

@@ -205,22 +205,25 @@ impl OvertArchitecture for VarianceSubtraction {
         (&mut self.mean, value)
     }
 
-    fn scores(&self, state: InternalState, out: &mut [f64]) {
+    fn scores(&self, at: Located, out: &mut [f64]) {
         match self
             .layout()
-            .strengths(&self.stats, self.mean.row_index(state))
+            .strengths(&self.stats, self.mean.row_index_at(at))
         {
             Some(row) => out.copy_from_slice(&row[..out.len()]),
             None => out.fill(0.0),
         }
     }
 
-    fn score(&self, state: InternalState, action: InternalAction) -> f64 {
-        self.strength(state, action)
+    fn score(&self, at: Located, action: InternalAction) -> f64 {
+        self.strength(at.state, action)
     }
 
-    fn value(&self, state: InternalState) -> f64 {
-        self.state_value(state)
+    fn value(&self, at: Located) -> f64 {
+        best_strength(
+            self.layout()
+                .strengths(&self.stats, self.mean.row_index_at(at)),
+        )
     }
 }
 
@@ -229,12 +232,13 @@ impl OvertCycle for VarianceSubtraction {
     fn update<S>(
         &mut self,
         step: u32,
-        chosen: InternalState,
+        at: Located,
         action: InternalAction,
         views: &[View<S>],
         target: f64,
         report: &mut TrialReport,
     ) {
+        let chosen = at.state;
         let mut error = 0.0;
         let (a, n_overt) = (action.index(), self.n_overt);
         for v in views {
@@ -243,7 +247,7 @@ impl OvertCycle for VarianceSubtraction {
             } else {
                 self.params.alpha_prime
             };
-            let row = self.mean.row_index_mut(v.state);
+            let row = self.mean.row_index_mut_at(v.at());
             let mut m = self.mean.values_mut(row)[a];
             let params = self.params;
             let stats = self.stats_mut(row);
@@ -306,20 +310,17 @@ mod tests {
             ..VarianceParams::default()
         };
         let mut vs = VarianceSubtraction::new(params, 2, 1).unwrap();
-        let views = [3, 9].map(|s| View::<()> {
-            state: InternalState(s),
-            snapshot: None,
-        });
+        let views = [3, 9].map(|s| View::<()>::of(InternalState(s)));
         let mut report = TrialReport::default();
         let (s3, s9, a) = (InternalState(3), InternalState(9), InternalAction(1));
         // First sample y = 10: mean 10, variance 0 in both views, error 10 − 0.
-        vs.update(0, s3, a, &views, 10.0, &mut report);
+        vs.update(0, views[0].at(), a, &views, 10.0, &mut report);
         assert_eq!((vs.mean.get(s3, a), vs.variance(s3, a)), (10.0, 0.0));
         assert_eq!((vs.mean.get(s9, a), vs.variance(s9, a)), (10.0, 0.0));
         assert_eq!(report.updates[0].error, 10.0);
         // Second sample y = 2: d = −8. View 3 at α = 0.5: mean 6, var 0.5·(0 + 0.5·64) = 16,
         // strength 6 − 4 = 2. View 9 at α' = 0.25: mean 8, var 0.75·(0.25·64) = 12.
-        vs.update(1, s3, a, &views, 2.0, &mut report);
+        vs.update(1, views[0].at(), a, &views, 2.0, &mut report);
         assert_eq!((vs.mean.get(s3, a), vs.variance(s3, a)), (6.0, 16.0));
         assert_eq!(vs.strength(s3, a), 2.0);
         assert_eq!((vs.mean.get(s9, a), vs.variance(s9, a)), (8.0, 12.0));
@@ -327,7 +328,7 @@ mod tests {
         // V_I is the best strength over the overt actions; the untried action 0 has strength 0.
         assert_eq!(vs.state_value(s3), 2.0);
         let mut scores = [f64::NAN; 2];
-        vs.scores(s3, &mut scores);
+        vs.scores(views[0].at(), &mut scores);
         assert_eq!(scores, [0.0, 2.0]);
         assert_eq!(vs.state_value(InternalState(4)), 0.0, "an unseen state");
         assert_eq!(
