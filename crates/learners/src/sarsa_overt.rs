@@ -142,14 +142,17 @@ impl OvertArchitecture for OvertSarsa {
         (&mut self.table, value)
     }
 
+    #[inline(always)]
     fn scores(&self, at: Located, out: &mut [f64]) {
         self.table.first_values_at(at, out);
     }
 
+    #[inline(always)]
     fn score(&self, at: Located, action: InternalAction) -> f64 {
         self.table.get_at(at, action)
     }
 
+    #[inline(always)]
     fn value(&self, at: Located) -> f64 {
         self.table.max_at(at, 0..self.n_overt)
     }

@@ -205,6 +205,7 @@ impl OvertArchitecture for VarianceSubtraction {
         (&mut self.mean, value)
     }
 
+    #[inline(always)]
     fn scores(&self, at: Located, out: &mut [f64]) {
         match self
             .layout()
@@ -215,10 +216,12 @@ impl OvertArchitecture for VarianceSubtraction {
         }
     }
 
+    #[inline(always)]
     fn score(&self, at: Located, action: InternalAction) -> f64 {
         self.strength(at.state, action)
     }
 
+    #[inline(always)]
     fn value(&self, at: Located) -> f64 {
         best_strength(
             self.layout()
