@@ -6,7 +6,7 @@
 
 use crate::config::{Experiment, ExperimentConfig};
 use crate::records::{
-    summarize, EvaluationRecord, SummaryRow, TrialRecord, EVALUATION_HEADER, TRIAL_HEADER,
+    EvaluationRecord, SummaryRow, SummarySums, TrialRecord, EVALUATION_HEADER, TRIAL_HEADER,
 };
 use crate::runner::ChainRecord;
 use rayon::prelude::*;
@@ -423,10 +423,63 @@ pub fn write_results(
     wall_time_s: f64,
     threads: usize,
 ) -> Result<Manifest, OutputError> {
+    match data {
+        RunData::Blocks {
+            trials: records,
+            evaluation,
+        } => {
+            let mut sums = SummarySums::new(config.trials);
+            sums.add(records);
+            let folder = FolderData {
+                data_file: "trials.csv",
+                write_data: &|sink| trials_csv_into(records, sink),
+                blocks: Some((&sums, evaluation)),
+                internal_actions: records
+                    .iter()
+                    .map(|r| (r.steps + r.perceptual_actions) as u64)
+                    .sum(),
+            };
+            write_folder(dir, config, folder, wall_time_s, threads)
+        }
+        RunData::Chain(records) => {
+            let folder = FolderData {
+                data_file: "chain.csv",
+                write_data: &|sink| chain_csv_into(records, sink),
+                blocks: None,
+                internal_actions: records.iter().map(|r| r.steps as u64).sum(),
+            };
+            write_folder(dir, config, folder, wall_time_s, threads)
+        }
+    }
+}
+
+/// What [`write_folder`] writes a result folder from, without holding the records: the data
+/// file's name (`trials.csv` or `chain.csv`) and a writer of its bytes in pieces; for a blocks
+/// experiment the summary's sums and the evaluation records; the internal actions simulated.
+pub(crate) struct FolderData<'a> {
+    /// `trials.csv` or `chain.csv`.
+    pub data_file: &'static str,
+    /// Hands the data file's bytes, in order, to the sink.
+    pub write_data: &'a (dyn Fn(&mut Sink<'_>) -> std::io::Result<()> + Sync),
+    /// For a blocks experiment: the sums behind `summary.csv` and the evaluation trials.
+    pub blocks: Option<(&'a SummarySums, &'a [EvaluationRecord])>,
+    /// Internal actions (overt plus perceptual) simulated, for the manifest.
+    pub internal_actions: u64,
+}
+
+/// Writes a whole result folder (creating it) from `data`: [`write_results`] without the records
+/// (the runner streams the data file from the saved runs, `crate::run`).
+pub(crate) fn write_folder(
+    dir: &Path,
+    config: &Experiment,
+    data: FolderData<'_>,
+    wall_time_s: f64,
+    threads: usize,
+) -> Result<Manifest, OutputError> {
     fs::create_dir_all(dir).map_err(io_err(dir))?;
     let mut files = BTreeMap::new();
     // Each file is written as it is formatted, in bounded pieces (`write_atomic_streamed`), and
-    // checksummed on the way, so that a large data file is never held whole beside the records.
+    // checksummed on the way, so that a large data file is never held whole.
     let put = |files: &mut BTreeMap<String, String>,
                name: &str,
                fill: &dyn Fn(&mut Sink<'_>) -> std::io::Result<()>|
@@ -439,39 +492,29 @@ pub fn write_results(
     put(&mut files, "config.toml", &|sink| {
         sink(config_toml.as_bytes())
     })?;
-    // The rows are formatted in parallel on the pool of the caller (`--threads`), and the
-    // summary is computed meanwhile, so that writing is no serial tail of a long run.
-    let internal_actions = match data {
-        RunData::Blocks {
-            trials: records,
-            evaluation,
-        } => {
+    let write_data = |sink: &mut Sink<'_>| (data.write_data)(sink);
+    let path = dir.join(data.data_file);
+    match data.blocks {
+        Some((sums, evaluation)) => {
+            // The data file is written (its rows formatted in parallel on the caller's pool,
+            // `--threads`) while the summary is formatted, so that writing is no serial tail.
             let (written, summary) = rayon::join(
-                || {
-                    let path = dir.join("trials.csv");
-                    write_atomic_streamed(&path, true, |sink| trials_csv_into(records, sink))
-                },
-                || summary_csv(&summarize(records, config.trials)),
+                || write_atomic_streamed(&path, true, write_data),
+                || summary_csv(&sums.rows()),
             );
-            files.insert("trials.csv".to_string(), written?);
+            files.insert(data.data_file.to_string(), written?);
             put(&mut files, "summary.csv", &|sink| sink(&summary))?;
             if config.evaluation.is_some() {
                 put(&mut files, "evaluation.csv", &|sink| {
                     evaluation_csv_into(evaluation, sink)
                 })?;
             }
-            records
-                .iter()
-                .map(|r| (r.steps + r.perceptual_actions) as u64)
-                .sum()
         }
-        RunData::Chain(records) => {
-            put(&mut files, "chain.csv", &|sink| {
-                chain_csv_into(records, sink)
-            })?;
-            records.iter().map(|r| r.steps as u64).sum()
+        None => {
+            let written = write_atomic_streamed(&path, true, write_data)?;
+            files.insert(data.data_file.to_string(), written);
         }
-    };
+    }
     let manifest = Manifest {
         name: config.name.clone(),
         config: config.config().clone(),
@@ -484,7 +527,7 @@ pub fn write_results(
         wall_time_s,
         threads,
         peak_rss_kib: peak_rss_kib(),
-        internal_actions,
+        internal_actions: data.internal_actions,
         files,
     };
     let json = serde_json::to_string_pretty(&manifest).expect("manifests serialize");

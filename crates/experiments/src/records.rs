@@ -462,58 +462,107 @@ impl SummaryRow {
 }
 
 /// Summarizes records (any order) into rows sorted by trial, then group (`all` first, then the
-/// classes easiest first). `n_trials` is the number of trials per run.
+/// classes easiest first). `n_trials` is the number of trials per run; records of a later trial
+/// are left out. The rows are those of [`SummarySums`] fed with the records.
 pub fn summarize(records: &[TrialRecord], n_trials: u32) -> Vec<SummaryRow> {
-    let mut by_trial: Vec<Vec<&TrialRecord>> = vec![Vec::new(); n_trials as usize];
-    for r in records {
-        if let Some(v) = by_trial.get_mut(r.trial as usize) {
-            v.push(r);
+    let mut sums = SummarySums::new(n_trials);
+    sums.add(records);
+    sums.rows()
+}
+
+/// What `summary.csv` reads from the records, as sums per trial index: per difficulty class at
+/// the start, the number of instances and the sums of their steps, squared steps, successes,
+/// optimal steps and perceptual actions; and the update counts by class of the world state
+/// updated. Every field is a whole number, so the sums are exact whatever order the records are
+/// added in (the runner adds each run as it finishes, and holds no record), and the rows are
+/// bit for bit those of the same estimates over the values ([`Estimate::from_sums`] is the
+/// arithmetic of [`Estimate::of`], whose own sums of whole numbers below 2⁵³ are exact in `f64`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SummarySums {
+    /// Per trial index, per class at the start: [n, steps, steps², solved, optimal steps,
+    /// perceptual actions].
+    members: Vec<[[u64; 6]; 4]>,
+    /// Per trial index, per kind (updates, overestimates, suppressions, labelled, inconsistent),
+    /// per class of the world state updated: the counts summed over records.
+    counts: Vec<[[u64; 4]; 5]>,
+}
+
+impl SummarySums {
+    /// No records yet, for runs of `n_trials` trials.
+    pub fn new(n_trials: u32) -> Self {
+        Self {
+            members: vec![[[0; 6]; 4]; n_trials as usize],
+            counts: vec![[[0; 4]; 5]; n_trials as usize],
         }
     }
-    let mut rows = Vec::with_capacity(n_trials as usize * 5);
-    for (trial, recs) in by_trial.iter().enumerate() {
-        for group in 0..5usize {
-            let members: Vec<&&TrialRecord> = recs
-                .iter()
-                .filter(|r| group == 0 || r.class.index() == group - 1)
-                .collect();
-            let steps = Estimate::of(members.iter().map(|r| r.steps as f64));
-            let success = Estimate::of(members.iter().map(|r| r.solved as u8 as f64));
-            let optimal = Estimate::of(members.iter().map(|r| r.optimal_steps as f64));
-            let perceptual = Estimate::of(members.iter().map(|r| r.perceptual_actions as f64));
-            // Overestimation is by class of the world state updated, over all runs at this trial.
-            let (mut updates, mut over, mut supp) = (0u64, 0u64, 0u64);
-            let (mut labelled, mut inconsistent) = (0u64, 0u64);
-            for r in recs {
-                for c in 0..4 {
-                    if group == 0 || c == group - 1 {
-                        updates += r.updates[c] as u64;
-                        over += r.overestimates[c] as u64;
-                        supp += r.suppressions[c] as u64;
-                        labelled += r.labelled[c] as u64;
-                        inconsistent += r.inconsistent[c] as u64;
+
+    /// Adds `records` (any order; a record of trial `n_trials` or later is left out).
+    pub fn add(&mut self, records: &[TrialRecord]) {
+        for r in records {
+            let t = r.trial as usize;
+            let (Some(m), Some(k)) = (self.members.get_mut(t), self.counts.get_mut(t)) else {
+                continue;
+            };
+            let (steps, solved) = (r.steps as u64, r.solved as u64);
+            let m = &mut m[r.class.index()];
+            m[0] += 1;
+            m[1] += steps;
+            m[2] += steps * steps;
+            m[3] += solved;
+            m[4] += r.optimal_steps as u64;
+            m[5] += r.perceptual_actions as u64;
+            for c in 0..4 {
+                k[0][c] += r.updates[c] as u64;
+                k[1][c] += r.overestimates[c] as u64;
+                k[2][c] += r.suppressions[c] as u64;
+                k[3][c] += r.labelled[c] as u64;
+                k[4][c] += r.inconsistent[c] as u64;
+            }
+        }
+    }
+
+    /// The summary rows, sorted by trial, then group (`all` first, then the classes easiest
+    /// first).
+    pub fn rows(&self) -> Vec<SummaryRow> {
+        let mut rows = Vec::with_capacity(self.members.len() * 5);
+        for (trial, (members, counts)) in self.members.iter().zip(&self.counts).enumerate() {
+            for group in 0..5usize {
+                let in_group = |c: usize| group == 0 || c == group - 1;
+                let mut m = [0u64; 6];
+                let mut k = [0u64; 5];
+                for c in (0..4).filter(|&c| in_group(c)) {
+                    for (sum, v) in m.iter_mut().zip(members[c]) {
+                        *sum += v;
+                    }
+                    for (sum, kind) in k.iter_mut().zip(counts) {
+                        *sum += kind[c];
                     }
                 }
+                let n = m[0] as u32;
+                let mean = |sum: u64| Estimate::from_sums(n, sum as f64, 0.0).mean;
+                let steps = Estimate::from_sums(n, m[1] as f64, m[2] as f64);
+                // A success is 0 or 1, so its square is itself.
+                let success = Estimate::from_sums(n, m[3] as f64, m[3] as f64);
+                let counts = UpdateCounts {
+                    updates: k[0],
+                    overestimates: k[1],
+                    suppressions: k[2],
+                    labelled: k[3],
+                    inconsistent: k[4],
+                };
+                rows.push(SummaryRow::from_parts(
+                    trial as u32,
+                    group,
+                    steps,
+                    success,
+                    mean(m[4]),
+                    mean(m[5]),
+                    counts,
+                ));
             }
-            let counts = UpdateCounts {
-                updates,
-                overestimates: over,
-                suppressions: supp,
-                labelled,
-                inconsistent,
-            };
-            rows.push(SummaryRow::from_parts(
-                trial as u32,
-                group,
-                steps,
-                success,
-                optimal.mean,
-                perceptual.mean,
-                counts,
-            ));
         }
+        rows
     }
-    rows
 }
 
 #[cfg(test)]
@@ -564,6 +613,85 @@ mod tests {
         assert!((rows[1].inconsistency - 4.0 / 32.0).abs() < 1e-12);
         assert_eq!(rows[2].updates, 0);
         assert_eq!(rows[2].overestimation, 0.0);
+    }
+
+    /// The summary computed value by value, as `summarize` did before it kept sums: the
+    /// reference [`SummarySums`] must match bit for bit.
+    fn summarize_by_values(records: &[TrialRecord], n_trials: u32) -> Vec<SummaryRow> {
+        let mut by_trial: Vec<Vec<&TrialRecord>> = vec![Vec::new(); n_trials as usize];
+        for r in records {
+            if let Some(v) = by_trial.get_mut(r.trial as usize) {
+                v.push(r);
+            }
+        }
+        let mut rows = Vec::new();
+        for (trial, recs) in by_trial.iter().enumerate() {
+            for group in 0..5usize {
+                let members: Vec<&&TrialRecord> = recs
+                    .iter()
+                    .filter(|r| group == 0 || r.class.index() == group - 1)
+                    .collect();
+                let steps = Estimate::of(members.iter().map(|r| r.steps as f64));
+                let success = Estimate::of(members.iter().map(|r| r.solved as u8 as f64));
+                let optimal = Estimate::of(members.iter().map(|r| r.optimal_steps as f64));
+                let perceptual = Estimate::of(members.iter().map(|r| r.perceptual_actions as f64));
+                let mut counts = UpdateCounts::default();
+                for r in recs {
+                    for c in (0..4).filter(|&c| group == 0 || c == group - 1) {
+                        counts.updates += r.updates[c] as u64;
+                        counts.overestimates += r.overestimates[c] as u64;
+                        counts.suppressions += r.suppressions[c] as u64;
+                        counts.labelled += r.labelled[c] as u64;
+                        counts.inconsistent += r.inconsistent[c] as u64;
+                    }
+                }
+                rows.push(SummaryRow::from_parts(
+                    trial as u32,
+                    group,
+                    steps,
+                    success,
+                    optimal.mean,
+                    perceptual.mean,
+                    counts,
+                ));
+            }
+        }
+        rows
+    }
+
+    #[test]
+    fn the_sums_give_the_rows_of_the_values_in_any_order() {
+        use rand::seq::SliceRandom;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(12);
+        for n_trials in [1u32, 3, 40] {
+            let mut records = Vec::new();
+            for run in 0..37 {
+                for trial in 0..n_trials + 1 {
+                    let mut r = rec(run, trial, rng.random_range(0..4), 0, rng.random_bool(0.6));
+                    r.steps = rng.random_range(0..301);
+                    r.optimal_steps = rng.random_range(0..40);
+                    r.perceptual_actions = rng.random_range(0..3000);
+                    for c in 0..4 {
+                        r.updates[c] = rng.random_range(0..30);
+                        r.overestimates[c] = rng.random_range(0..30);
+                        r.suppressions[c] = rng.random_range(0..30);
+                        r.labelled[c] = rng.random_range(0..30);
+                        r.inconsistent[c] = rng.random_range(0..30);
+                    }
+                    records.push(r);
+                }
+            }
+            let expected = summarize_by_values(&records, n_trials);
+            assert_eq!(summarize(&records, n_trials), expected);
+            records.shuffle(&mut rng);
+            let mut sums = SummarySums::new(n_trials);
+            for part in records.chunks(13) {
+                sums.add(part);
+            }
+            // Bit for bit, NaN-free: compare the serialized rows too.
+            assert_eq!(format!("{:?}", sums.rows()), format!("{expected:?}"));
+        }
     }
 
     #[test]

@@ -14,15 +14,17 @@
 use crate::config::{Experiment, ExperimentConfig, TaskConfig};
 use crate::output::{
     chain_csv, code_fingerprint, evaluation_csv, read_chain_bytes, read_evaluation_bytes,
-    read_trials_bytes, trials_csv, write_atomic, write_atomic_with, write_results, Manifest,
-    OutputError, RunData,
+    read_trials_bytes, trials_csv, write_atomic, write_atomic_with, write_folder, write_results,
+    FolderData, Manifest, OutputError, RunData, Sink,
 };
-use crate::records::EvaluationRecord;
+use crate::records::{EvaluationRecord, SummarySums};
 use crate::runner::{run_blocks_run_records, run_chain_run_until, thread_pool, DecisionLabels};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// A shard `index/count` of an experiment's runs: the runs `r` with `r % count == index`.
@@ -326,6 +328,123 @@ pub struct RunOptions<'a> {
     pub interrupt: Option<&'a AtomicBool>,
 }
 
+/// What the assembly of a result folder keeps of each saved run instead of its records: the
+/// length of its chunk (which holds this build's bytes of the run, so that the data file is the
+/// chunks' rows joined), its evaluation trials and its internal actions; and, for a blocks
+/// experiment, the summary's sums over every run added so far (whole numbers, so the order the
+/// runs finish in does not matter).
+struct Folder {
+    /// Per saved run: chunk length, evaluation records, internal actions.
+    runs: Mutex<BTreeMap<u32, (usize, Vec<EvaluationRecord>, u64)>>,
+    /// The summary's sums (blocks experiments).
+    sums: Option<Mutex<SummarySums>>,
+}
+
+impl Folder {
+    fn new(config: &Experiment) -> Self {
+        let sums = matches!(config.task, TaskConfig::Blocks { .. })
+            .then(|| Mutex::new(SummarySums::new(config.trials)));
+        Self {
+            runs: Mutex::default(),
+            sums,
+        }
+    }
+
+    /// Adds run `run`, whose chunk of `chunk_len` bytes is [`chunk_bytes`] of `data`.
+    fn add(&self, run: u32, data: RunData, chunk_len: usize) {
+        let (evaluation, actions) = match data {
+            RunData::Blocks { trials, evaluation } => {
+                if let Some(sums) = &self.sums {
+                    sums.lock()
+                        .expect("no worker panics holding it")
+                        .add(&trials);
+                }
+                let actions = trials
+                    .iter()
+                    .map(|r| (r.steps + r.perceptual_actions) as u64)
+                    .sum();
+                (evaluation, actions)
+            }
+            RunData::Chain(records) => (Vec::new(), records.iter().map(|r| r.steps as u64).sum()),
+        };
+        self.runs
+            .lock()
+            .expect("no worker panics holding it")
+            .insert(run, (chunk_len, evaluation, actions));
+    }
+
+    /// Adds run `run`, saved before and read back as `data`: its chunk is first rewritten with
+    /// this build's bytes if it reads the same but is written otherwise (a hand-edited chunk with
+    /// leading zeros, say), so that the result is that of an uninterrupted run.
+    fn add_saved(&self, out: &Path, run: u32, data: RunData) -> Result<(), OutputError> {
+        let bytes = chunk_bytes(&data);
+        let path = chunk_path(out, run);
+        if std::fs::read(&path).ok().as_deref() != Some(&bytes[..]) {
+            write_atomic_with(&path, &bytes, false)?;
+        }
+        self.add(run, data, bytes.len());
+        Ok(())
+    }
+
+    /// Writes the result folder of the runs `wanted` (every one added) to `out`: the data file
+    /// as the header and then each chunk's rows, in run order.
+    fn write(
+        self,
+        out: &Path,
+        config: &Experiment,
+        wanted: &[u32],
+        wall_time_s: f64,
+        threads: usize,
+    ) -> Result<Manifest, OutputError> {
+        let runs = self.runs.into_inner().expect("the workers are done");
+        let sums = self
+            .sums
+            .map(|s| s.into_inner().expect("the workers are done"));
+        let mut evaluation = Vec::new();
+        let mut internal_actions = 0;
+        for r in wanted {
+            let (_, e, actions) = runs.get(r).ok_or_else(|| OutputError::Malformed {
+                path: chunk_path(out, *r),
+                message: "saved run is incomplete".into(),
+            })?;
+            evaluation.extend_from_slice(e);
+            internal_actions += actions;
+        }
+        let blocks = matches!(config.task, TaskConfig::Blocks { .. });
+        let write_data = |sink: &mut Sink<'_>| -> std::io::Result<()> {
+            if wanted.is_empty() {
+                let empty = if blocks {
+                    trials_csv(&[])
+                } else {
+                    chain_csv(&[])
+                };
+                return sink(&empty);
+            }
+            for (i, r) in wanted.iter().enumerate() {
+                let path = chunk_path(out, *r);
+                let bytes = std::fs::read(&path)?;
+                if bytes.len() != runs[r].0 {
+                    return Err(std::io::Error::other(format!(
+                        "{}: changed while the result folder was assembled",
+                        path.display()
+                    )));
+                }
+                // Every chunk opens with the data file's header line; the first one's is kept.
+                let rows = bytes.iter().position(|&b| b == b'\n').map_or(0, |n| n + 1);
+                sink(if i == 0 { &bytes } else { &bytes[rows..] })?;
+            }
+            Ok(())
+        };
+        let folder = FolderData {
+            data_file: if blocks { "trials.csv" } else { "chain.csv" },
+            write_data: &write_data,
+            blocks: sums.as_ref().map(|s| (s, &evaluation[..])),
+            internal_actions,
+        };
+        write_folder(out, config, folder, wall_time_s, threads)
+    }
+}
+
 /// Runs the runs of `config` not yet saved in `out/runs/`, saving each as it finishes; then (for a
 /// whole experiment) assembles the result folder, or (for a shard) writes `shard.json`.
 /// Returns the manifest of the assembled folder, or `None` for a shard.
@@ -361,11 +480,16 @@ pub fn run_and_write_with(
     let stamp = serde_json::to_string_pretty(&CodeStamp::current()).expect("stamps serialize");
     write_atomic(&runs_dir.join("code.json"), stamp.as_bytes())?;
     write_atomic(&saved_config, config.to_toml().as_bytes())?;
-    let todo: Vec<u32> = wanted
-        .iter()
-        .copied()
-        .filter(|&r| read_chunk(out, config, r).is_none())
-        .collect();
+    // Runs saved before are folded in now (and their chunks made this build's bytes); the rest
+    // are to do.
+    let folder = Folder::new(config);
+    let mut todo = Vec::new();
+    for &r in &wanted {
+        match read_chunk(out, config, r) {
+            Some(data) => folder.add_saved(out, r, data)?,
+            None => todo.push(r),
+        }
+    }
     let never = AtomicBool::new(false);
     let interrupted = options.interrupt.unwrap_or(&never);
     let done_trials = &progress.done;
@@ -382,7 +506,6 @@ pub fn run_and_write_with(
         TaskConfig::Chain { .. } => None,
     };
     let pool = thread_pool(options.threads).expect("a thread pool");
-    let fresh: std::sync::Mutex<std::collections::BTreeMap<u32, RunData>> = Default::default();
     pool.install(|| {
         todo.par_iter()
             .try_for_each(|&run| -> Result<(), OutputError> {
@@ -419,11 +542,9 @@ pub fn run_and_write_with(
                         write_atomic_with(&eval_chunk_path(out, run), &bytes, false)?;
                     }
                 }
-                write_atomic_with(&chunk_path(out, run), &chunk_bytes(&data), false)?;
-                fresh
-                    .lock()
-                    .expect("no worker panics while holding the lock")
-                    .insert(run, data);
+                let bytes = chunk_bytes(&data);
+                write_atomic_with(&chunk_path(out, run), &bytes, false)?;
+                folder.add(run, data, bytes.len());
                 Ok(())
             })
     })?;
@@ -449,23 +570,11 @@ pub fn run_and_write_with(
         write_atomic(&out.join("shard.json"), json.as_bytes())?;
         return Ok(None);
     }
-    // Runs done by this process are still in memory; only runs saved before are read back.
-    let mut fresh = fresh.into_inner().expect("the workers are done");
-    let mut parts = Vec::with_capacity(wanted.len());
-    for &r in &wanted {
-        let part = match fresh.remove(&r) {
-            Some(d) => d,
-            None => read_chunk(out, config, r).ok_or_else(|| OutputError::Malformed {
-                path: chunk_path(out, r),
-                message: "saved run is incomplete".into(),
-            })?,
-        };
-        parts.push(part);
-    }
-    let data = join(parts, config);
+    // The records are not held: the data file is streamed from the saved chunks, in run order,
+    // and the summary comes from the sums of every run.
     let wall_time_s = start.elapsed().as_secs_f64();
     let manifest =
-        pool.install(|| write_results(out, config, &data, wall_time_s, options.threads))?;
+        pool.install(|| folder.write(out, config, &wanted, wall_time_s, options.threads))?;
     let _ = std::fs::remove_dir_all(&runs_dir);
     Ok(Some(manifest))
 }
