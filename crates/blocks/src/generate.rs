@@ -51,16 +51,26 @@ impl PileGenerator {
     /// Draws one pile. Parameters are assumed valid (see `deictic-experiments` for the checks):
     /// `n_blocks ≥ 1`, `min_outliers ≤ max_outliers`, and at most 65535 blocks in all.
     pub fn generate<R: Rng + ?Sized>(&self, rng: &mut R) -> Scene {
+        let mut draw = PileDraw::default();
+        self.generate_into(rng, &mut draw);
+        draw.into_scene()
+    }
+
+    /// [`PileGenerator::generate`] into `draw`, a buffer kept between draws: the same draws from
+    /// `rng` and the same pile, without building a [`Scene`] (the compiled world of
+    /// `deictic-experiments` reads the pile's colors stack by stack) and, once `draw` has grown to
+    /// the pile's size, without allocating.
+    pub fn generate_into<R: Rng + ?Sized>(&self, rng: &mut R, draw: &mut PileDraw) {
         match *self {
-            PileGenerator::ClassUniform { n_blocks } => class_uniform(n_blocks, 0, rng),
-            PileGenerator::Unbiased { n_blocks } => unbiased(n_blocks, rng),
+            PileGenerator::ClassUniform { n_blocks } => class_uniform(n_blocks, 0, rng, draw),
+            PileGenerator::Unbiased { n_blocks } => unbiased(n_blocks, rng, draw),
             PileGenerator::Outliers {
                 n_blocks,
                 min_outliers,
                 max_outliers,
             } => {
                 let extra = rng.random_range(min_outliers..=max_outliers);
-                class_uniform(n_blocks, extra, rng)
+                class_uniform(n_blocks, extra, rng, draw)
             }
         }
     }
@@ -88,63 +98,122 @@ fn random_other<R: Rng + ?Sized>(rng: &mut R) -> Color {
     }
 }
 
-fn class_uniform<R: Rng + ?Sized>(n_blocks: u16, outliers: u16, rng: &mut R) -> Scene {
+/// A pile as a generator draws it: the blocks' colors by id and the stacks, left to right,
+/// bottom to top, with the hand empty. Kept between draws ([`PileGenerator::generate_into`]), its
+/// vectors keep their capacity.
+#[derive(Clone, Debug, Default)]
+pub struct PileDraw {
+    /// Color per block id.
+    colors: Vec<Color>,
+    /// The stacks; only the first `n_stacks` are the pile's (the others are spare buffers).
+    stacks: Vec<Vec<BlockId>>,
+    /// Stacks of the pile.
+    n_stacks: usize,
+    /// The green stack while a class-uniform pile is drawn.
+    green: Vec<BlockId>,
+}
+
+impl PileDraw {
+    /// Color per block id.
+    pub fn colors(&self) -> &[Color] {
+        &self.colors
+    }
+
+    /// The stacks, left to right, each bottom to top.
+    pub fn stacks(&self) -> &[Vec<BlockId>] {
+        &self.stacks[..self.n_stacks]
+    }
+
+    /// The pile as a scene.
+    pub fn scene(&self) -> Scene {
+        Scene::new(self.colors.clone(), self.stacks().to_vec(), None)
+            .expect("generated piles are valid")
+    }
+
+    /// The pile as a scene, without copying.
+    fn into_scene(mut self) -> Scene {
+        self.stacks.truncate(self.n_stacks);
+        Scene::new(self.colors, self.stacks, None).expect("generated piles are valid")
+    }
+
+    /// Empties the pile (the buffers are kept).
+    fn clear(&mut self) {
+        self.colors.clear();
+        self.n_stacks = 0;
+    }
+
+    /// A new block of `color` (its id the next one).
+    fn new_block(&mut self, color: Color) -> BlockId {
+        self.colors.push(color);
+        BlockId(self.colors.len() as u16 - 1)
+    }
+
+    /// A new stack holding `b`, right of the others.
+    fn push_stack(&mut self, b: BlockId) {
+        match self.stacks.get_mut(self.n_stacks) {
+            Some(spare) => {
+                spare.clear();
+                spare.push(b);
+            }
+            None => self.stacks.push(vec![b]),
+        }
+        self.n_stacks += 1;
+    }
+}
+
+fn class_uniform<R: Rng + ?Sized>(n_blocks: u16, outliers: u16, rng: &mut R, d: &mut PileDraw) {
     let n = n_blocks.max(1);
     let above = rng.random_range(0..n);
-    let mut colors = vec![Color::Green];
-    let green = BlockId(0);
-    let new_block = |colors: &mut Vec<Color>, rng: &mut R| {
-        colors.push(random_other(rng));
-        BlockId(colors.len() as u16 - 1)
-    };
-    let mut green_stack = vec![green];
+    d.clear();
+    let green = d.new_block(Color::Green);
+    let mut green_stack = std::mem::take(&mut d.green);
+    green_stack.clear();
+    green_stack.push(green);
     for _ in 0..above {
-        green_stack.push(new_block(&mut colors, rng));
+        green_stack.push(d.new_block(random_other(rng)));
     }
-    let mut others: Vec<Vec<BlockId>> = Vec::new();
     for _ in 0..(n - 1 - above) {
-        let b = new_block(&mut colors, rng);
+        let b = d.new_block(random_other(rng));
         // Choices: 0 = under the green stack, 1 = new stack, 2.. = on top of another stack.
-        let choice = rng.random_range(0..2 + others.len());
+        let choice = rng.random_range(0..2 + d.n_stacks);
         match choice {
             0 => green_stack.insert(0, b),
-            1 => others.push(vec![b]),
-            k => others[k - 2].push(b),
+            1 => d.push_stack(b),
+            k => d.stacks[k - 2].push(b),
         }
     }
     for _ in 0..outliers {
-        let b = new_block(&mut colors, rng);
-        others.push(vec![b]);
+        let b = d.new_block(random_other(rng));
+        d.push_stack(b);
     }
-    let mut stacks = others;
-    stacks.push(green_stack);
-    stacks.shuffle(rng);
-    Scene::new(colors, stacks, None).expect("generated piles are valid")
+    // The green stack goes right of the others, then the stacks are shuffled.
+    d.push_stack(green);
+    std::mem::swap(&mut d.stacks[d.n_stacks - 1], &mut green_stack);
+    d.green = green_stack;
+    d.stacks[..d.n_stacks].shuffle(rng);
 }
 
-fn unbiased<R: Rng + ?Sized>(n_blocks: u16, rng: &mut R) -> Scene {
+fn unbiased<R: Rng + ?Sized>(n_blocks: u16, rng: &mut R, d: &mut PileDraw) {
     let n = n_blocks.max(1) as usize;
     let green_at = rng.random_range(0..n);
-    let colors: Vec<Color> = (0..n)
-        .map(|i| {
-            if i == green_at {
-                Color::Green
-            } else {
-                random_other(rng)
-            }
-        })
-        .collect();
-    let mut stacks: Vec<Vec<BlockId>> = Vec::new();
+    d.clear();
+    for i in 0..n {
+        let color = if i == green_at {
+            Color::Green
+        } else {
+            random_other(rng)
+        };
+        d.new_block(color);
+    }
     for i in 0..n {
         let b = BlockId(i as u16);
-        let choice = rng.random_range(0..=stacks.len());
-        if choice == stacks.len() {
-            stacks.push(vec![b]);
+        let choice = rng.random_range(0..=d.n_stacks);
+        if choice == d.n_stacks {
+            d.push_stack(b);
         } else {
-            stacks[choice].push(b);
+            d.stacks[choice].push(b);
         }
     }
-    Scene::new(colors, stacks, None).expect("generated piles are valid")
 }
 
 /// Largest pile size [`every_pile`] enumerates (its count, n·4ⁿ⁻¹ sequences of colors and
@@ -209,6 +278,114 @@ mod tests {
     use crate::scene::DifficultyClass;
     use rand::SeedableRng;
     use rand_pcg::Pcg64Mcg;
+
+    /// The generators as they were written before [`PileDraw`] (a new scene per draw): the
+    /// reference the buffered draws must match, pile for pile and draw for draw.
+    fn class_uniform_reference<R: Rng + ?Sized>(
+        n_blocks: u16,
+        outliers: u16,
+        rng: &mut R,
+    ) -> Scene {
+        let n = n_blocks.max(1);
+        let above = rng.random_range(0..n);
+        let mut colors = vec![Color::Green];
+        let new_block = |colors: &mut Vec<Color>, rng: &mut R| {
+            colors.push(random_other(rng));
+            BlockId(colors.len() as u16 - 1)
+        };
+        let mut green_stack = vec![BlockId(0)];
+        for _ in 0..above {
+            green_stack.push(new_block(&mut colors, rng));
+        }
+        let mut others: Vec<Vec<BlockId>> = Vec::new();
+        for _ in 0..(n - 1 - above) {
+            let b = new_block(&mut colors, rng);
+            let choice = rng.random_range(0..2 + others.len());
+            match choice {
+                0 => green_stack.insert(0, b),
+                1 => others.push(vec![b]),
+                k => others[k - 2].push(b),
+            }
+        }
+        for _ in 0..outliers {
+            let b = new_block(&mut colors, rng);
+            others.push(vec![b]);
+        }
+        let mut stacks = others;
+        stacks.push(green_stack);
+        stacks.shuffle(rng);
+        Scene::new(colors, stacks, None).unwrap()
+    }
+
+    fn unbiased_reference<R: Rng + ?Sized>(n_blocks: u16, rng: &mut R) -> Scene {
+        let n = n_blocks.max(1) as usize;
+        let green_at = rng.random_range(0..n);
+        let colors: Vec<Color> = (0..n)
+            .map(|i| {
+                if i == green_at {
+                    Color::Green
+                } else {
+                    random_other(rng)
+                }
+            })
+            .collect();
+        let mut stacks: Vec<Vec<BlockId>> = Vec::new();
+        for i in 0..n {
+            let b = BlockId(i as u16);
+            let choice = rng.random_range(0..=stacks.len());
+            if choice == stacks.len() {
+                stacks.push(vec![b]);
+            } else {
+                stacks[choice].push(b);
+            }
+        }
+        Scene::new(colors, stacks, None).unwrap()
+    }
+
+    #[test]
+    fn a_buffered_draw_is_the_reference_draw() {
+        let generators = [
+            PileGenerator::ClassUniform { n_blocks: 1 },
+            PileGenerator::ClassUniform { n_blocks: 4 },
+            PileGenerator::ClassUniform { n_blocks: 7 },
+            PileGenerator::Unbiased { n_blocks: 4 },
+            PileGenerator::Unbiased { n_blocks: 6 },
+            PileGenerator::Outliers {
+                n_blocks: 4,
+                min_outliers: 0,
+                max_outliers: 20,
+            },
+        ];
+        for (i, g) in generators.into_iter().enumerate() {
+            let mut rng = Pcg64Mcg::seed_from_u64(i as u64);
+            let mut reference = rng.clone();
+            let mut draw = PileDraw::default();
+            for _ in 0..2000 {
+                let expected = class_or_unbiased(g, &mut reference);
+                g.generate_into(&mut rng, &mut draw);
+                assert_eq!(draw.scene(), expected, "{g:?}");
+                assert_eq!(draw.colors(), expected.colors());
+                assert_eq!(rng, reference, "{g:?}: the same draws");
+                assert_eq!(g.generate(&mut rng), class_or_unbiased(g, &mut reference));
+            }
+        }
+    }
+
+    /// One reference draw of `g`.
+    fn class_or_unbiased(g: PileGenerator, rng: &mut Pcg64Mcg) -> Scene {
+        match g {
+            PileGenerator::ClassUniform { n_blocks } => class_uniform_reference(n_blocks, 0, rng),
+            PileGenerator::Unbiased { n_blocks } => unbiased_reference(n_blocks, rng),
+            PileGenerator::Outliers {
+                n_blocks,
+                min_outliers,
+                max_outliers,
+            } => {
+                let extra = rng.random_range(min_outliers..=max_outliers);
+                class_uniform_reference(n_blocks, extra, rng)
+            }
+        }
+    }
 
     #[test]
     fn class_uniform_draws_each_class_about_equally() {

@@ -19,7 +19,7 @@
 //! one thread.
 
 use crate::config::{Experiment, LearnerConfig, TaskConfig};
-use deictic_blocks::generate::every_pile;
+use deictic_blocks::generate::{every_pile, PileDraw};
 use deictic_blocks::{
     apply, BlockId, Color, DifficultyClass, Goal, Object, PhysicalAction, PileGenerator, Scene,
 };
@@ -32,6 +32,7 @@ use rand::Rng;
 use std::cell::Cell;
 use std::collections::HashMap;
 use std::hash::BuildHasherDefault;
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// Most (world state, attention binding) pairs a compiled world may have; a task with more is
@@ -145,19 +146,30 @@ fn object(slot: usize) -> Object {
 /// A scene's colors stack by stack, packed two bits a block (red 1, green 2, blue 3) with a 0
 /// after each stack, then the held block's color: the same for every labelling of the blocks.
 fn pile_code(scene: &Scene) -> u64 {
+    code_of(
+        scene.stacks(),
+        scene.colors(),
+        scene.held().map(|h| scene.color(h)),
+    )
+}
+
+/// The [`pile_code`] of the pile with these stacks (left to right, bottom to top), block colors
+/// and held block's color.
+#[inline]
+fn code_of(stacks: &[Vec<BlockId>], colors: &[Color], held: Option<Color>) -> u64 {
     let code = |c: Color| match c {
         Color::Red => 1u64,
         Color::Green => 2,
         Color::Blue => 3,
     };
     let mut key = 1u64; // a leading 1 keeps leading empty fields apart
-    for stack in scene.stacks() {
+    for stack in stacks {
         for &b in stack {
-            key = key << 2 | code(scene.color(b));
+            key = key << 2 | code(colors[b.0 as usize]);
         }
         key <<= 2;
     }
-    key << 2 | scene.held().map_or(0, |h| code(scene.color(h)))
+    key << 2 | held.map_or(0, code)
 }
 
 /// The scene of a [`pile_code`], ids in reading order (stack by stack, bottom to top, the held
@@ -219,7 +231,14 @@ pub struct CompiledWorld {
     class: Vec<DifficultyClass>,
     /// Start pair and start index per pile (its [`pile_code`]), for every pile of n blocks.
     starts: FastMap<u64, (u32, u32)>,
+    /// Optimal steps per start index, shared by every run of the process and filled on first use
+    /// ([`UNKNOWN`] until then): a pure function of the start pile, so who fills it first changes
+    /// nothing.
+    optimal: Vec<AtomicU32>,
 }
+
+/// An optimal-steps entry not yet computed.
+const UNKNOWN: u32 = u32::MAX;
 
 impl CompiledWorld {
     /// Enumerates the task with `goal` of piles of `n_blocks` blocks (one green, the others red
@@ -345,6 +364,7 @@ impl CompiledWorld {
             internal,
             goal: is_goal,
             class,
+            optimal: (0..starts.len()).map(|_| AtomicU32::new(UNKNOWN)).collect(),
             starts,
         })
     }
@@ -386,39 +406,70 @@ pub struct CompiledEnv {
     goal_reward: f64,
     /// Difficulty class of the world state before each overt action of the trial, in order.
     pub classes: Vec<DifficultyClass>,
-    /// Optimal steps per start index, filled on first use (`u32::MAX`: not yet known).
-    optimal: Vec<u32>,
 }
 
 impl CompiledEnv {
     /// A run's environment on `world`, with the task's goal reward; place it with
     /// [`CompiledEnv::start_trial`].
     pub fn new(world: Arc<CompiledWorld>, goal_reward: f64) -> Self {
-        let n_starts = world.n_starts();
         Self {
             world,
             pair: 0,
             goal_reward,
             classes: Vec::with_capacity(64),
-            optimal: vec![u32::MAX; n_starts],
         }
     }
 
     /// Starts a trial on `pile` (drawn by the run's generator, as the direct path draws it):
-    /// returns its difficulty class and optimal steps, `optimal(pile)` computed once per start.
+    /// returns its difficulty class and optimal steps, `optimal(pile)` computed once per start
+    /// for the whole process.
     pub fn start_trial(
         &mut self,
         pile: &Scene,
         optimal: impl FnOnce(&Scene) -> u32,
     ) -> (DifficultyClass, u32) {
         let (pair, index) = self.world.start(pile);
+        self.start_at(pair, index, || optimal(pile))
+    }
+
+    /// Draws the next trial's pile with `generator` from `rng` into `draw` and starts the trial
+    /// on it ([`CompiledEnv::start_trial`]): the draws of `BlocksTask::draw_start` (again until
+    /// the goal admits the pile, which is exactly when it is a start of the compiled world), but
+    /// the pile is looked up by its colors without building a scene.
+    pub fn draw_trial<R: Rng + ?Sized>(
+        &mut self,
+        generator: &PileGenerator,
+        rng: &mut R,
+        draw: &mut PileDraw,
+        optimal: impl FnOnce(&Scene) -> u32,
+    ) -> (DifficultyClass, u32) {
+        let (pair, index) = loop {
+            generator.generate_into(rng, draw);
+            let code = code_of(draw.stacks(), draw.colors(), None);
+            if let Some(&start) = self.world.starts.get(&code) {
+                break start;
+            }
+        };
+        self.start_at(pair, index, || optimal(&draw.scene()))
+    }
+
+    /// Starts a trial at start pair `pair` of start index `index`.
+    #[inline]
+    fn start_at(
+        &mut self,
+        pair: u32,
+        index: u32,
+        optimal: impl FnOnce() -> u32,
+    ) -> (DifficultyClass, u32) {
         self.pair = pair;
         self.classes.clear();
-        let steps = &mut self.optimal[index as usize];
-        if *steps == u32::MAX {
-            *steps = optimal(pile);
+        let known = &self.world.optimal[index as usize];
+        let mut steps = known.load(Ordering::Relaxed);
+        if steps == UNKNOWN {
+            steps = optimal();
+            known.store(steps, Ordering::Relaxed);
         }
-        (self.world.class[pair as usize / self.world.slots], *steps)
+        (self.world.class[pair as usize / self.world.slots], steps)
     }
 }
 

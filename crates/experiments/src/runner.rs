@@ -12,6 +12,7 @@ use crate::full_state::{FullState, FullStateIds, SeesWorld};
 pub use crate::labels::{has_labels, DecisionLabels, MAX_LABELLED_BLOCKS};
 use crate::records::{EvaluationRecord, TrialRecord};
 use crate::shaping::RewardRule;
+use deictic_blocks::generate::PileDraw;
 use deictic_blocks::{BlocksTask, DifficultyClass, Goal, Scene};
 use deictic_learners::table::{max_of, StateHasher};
 use deictic_learners::{
@@ -360,6 +361,8 @@ pub struct BlocksRun<L = AnyLearner> {
     /// The classes of the last trial's overt steps on the direct path (a buffer kept between
     /// trials).
     classes: Vec<DifficultyClass>,
+    /// The pile drawn for the compiled world's trials (a buffer kept between trials).
+    draw: PileDraw,
 }
 
 impl BlocksRun {
@@ -400,6 +403,7 @@ impl BlocksRun {
                 .expect("an Experiment's teacher is checked to have enumerable piles"),
             compiled: None,
             classes: Vec::new(),
+            draw: PileDraw::default(),
         })
     }
 
@@ -434,12 +438,15 @@ impl<L> BlocksRun<L> {
             rewards: self.rewards,
             compiled: self.compiled,
             classes: self.classes,
+            draw: self.draw,
         }
     }
 
     /// The same run stepped through the experiment's compiled world
     /// ([`crate::compiled::for_experiment`]) when it has one: the same records, faster. The
-    /// trials' world states are then not kept in `env` (only each trial's start pile).
+    /// trials' world states are then not kept in `env`, which stays on the run's first pile
+    /// (each trial's pile is drawn from the run's generator as before, but straight into the
+    /// compiled world's start).
     pub fn compiled(mut self, config: &Experiment) -> Self {
         self.compiled = crate::compiled::for_experiment(config).map(|world| {
             let TaskConfig::Blocks { goal_reward, .. } = config.task else {
@@ -454,11 +461,13 @@ impl<L> BlocksRun<L> {
     /// bindings. Returns the pile's difficulty class (most difficult if it has none, which a start
     /// pile never does) and its optimal steps ([`optimal_steps`]).
     pub fn next_trial(&mut self) -> (DifficultyClass, u32) {
-        self.env.reset(&mut self.rng);
         if let Some(c) = &mut self.compiled {
             let (task, sm) = (&self.task, &self.sm);
-            return c.start_trial(self.env.state(), |pile| optimal_steps(task, sm, pile));
+            return c.draw_trial(&task.generator, &mut self.rng, &mut self.draw, |pile| {
+                optimal_steps(task, sm, pile)
+            });
         }
+        self.env.reset(&mut self.rng);
         class_and_optimum(&self.env, &self.task, &self.sm)
     }
 }
