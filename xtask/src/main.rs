@@ -341,15 +341,55 @@ impl Runs {
         Ok(runs)
     }
 
-    /// Runs every job with `deictic run`, in order.
+    /// Runs every job with `deictic run`: with `--threads T` (all the cores without it), up to
+    /// T jobs at a time, each on one thread and without a progress bar, the longest first; with
+    /// one thread, one after the other. A job's results do not depend on its thread count, and
+    /// running whole experiments side by side keeps both cores busy through each one's serial
+    /// parts (process start, the decision labels, the compiled world, writing the result folder),
+    /// which the runs of one experiment on two threads do not (docs/performance.md, "2026-12-15,
+    /// late"). After a failure no new job starts; the first failure is returned.
     fn all(&self, jobs: &[Job]) -> Result<()> {
-        for job in jobs {
-            self.one(job)?;
+        let at_once = match &self.threads {
+            Some(t) => t.parse::<usize>().unwrap_or(1),
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         }
-        Ok(())
+        .min(jobs.len());
+        if at_once <= 1 {
+            for job in jobs {
+                self.one(job, self.threads.as_deref(), false)?;
+            }
+            return Ok(());
+        }
+        // The longest job first (lion-long: 5000 trials a run, the others 1000), so that it does
+        // not end alone.
+        let mut order: Vec<&Job> = jobs.iter().collect();
+        order.sort_by_key(|j| j.name != "lion-long");
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        let failed = std::sync::Mutex::new(None);
+        std::thread::scope(|scope| {
+            for _ in 0..at_once {
+                scope.spawn(|| loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(job) = order.get(i) else { break };
+                    if failed.lock().expect("not poisoned").is_some() {
+                        break;
+                    }
+                    if let Err(e) = self.one(job, Some("1"), true) {
+                        failed.lock().expect("not poisoned").get_or_insert(e);
+                        break;
+                    }
+                });
+            }
+        });
+        match failed.into_inner().expect("not poisoned") {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 
-    fn one(&self, job: &Job) -> Result<()> {
+    /// `deictic run` of one job with `--threads threads` (deictic's default without it), without
+    /// a progress bar if `quiet`.
+    fn one(&self, job: &Job, threads: Option<&str>, quiet: bool) -> Result<()> {
         let (name, folder) = (job.name.as_str(), job.folder(&self.out));
         let mut a = vec![
             "run".to_string(),
@@ -377,8 +417,11 @@ impl Runs {
                 trials.into(),
             ]);
         }
-        if let Some(t) = &self.threads {
-            a.extend(["--threads".to_string(), t.clone()]);
+        if let Some(t) = threads {
+            a.extend(["--threads".to_string(), t.to_string()]);
+        }
+        if quiet {
+            a.push("--quiet".to_string());
         }
         if let Err(e) = run(deictic(&a)) {
             if exit_code(&e) == 2 && !self.force && folder.exists() {
