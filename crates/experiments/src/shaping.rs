@@ -259,6 +259,22 @@ mod tests {
         s.parse().unwrap()
     }
 
+    /// The paper's task (hold green, goal reward 5000) on class-uniform piles of `n_blocks`, with
+    /// the hot/cold teacher of `lion-teacher` (±250 a step for the first 200 trials).
+    fn teacher_task(n_blocks: u16) -> TaskConfig {
+        TaskConfig::Blocks {
+            goal: Goal::HoldGreen,
+            generator: PileGenerator::ClassUniform { n_blocks },
+            perception: Figure3Config::default(),
+            goal_reward: 5000.0,
+            noise: TaskNoise::default(),
+            teacher: TeacherConfig {
+                trials: 200,
+                reward: 250.0,
+            },
+        }
+    }
+
     fn four() -> Distances {
         Distances::new(4, Figure3Config::default()).expect("4 blocks")
     }
@@ -330,17 +346,7 @@ mod tests {
 
     #[test]
     fn the_teacher_speaks_in_the_first_k_trials_only() {
-        let task = TaskConfig::Blocks {
-            goal: Goal::HoldGreen,
-            generator: PileGenerator::ClassUniform { n_blocks: 4 },
-            perception: Figure3Config::default(),
-            goal_reward: 5000.0,
-            noise: TaskNoise::default(),
-            teacher: TeacherConfig {
-                trials: 200,
-                reward: 250.0,
-            },
-        };
+        let task = teacher_task(4);
         let rule = RewardRule::for_task(&task).expect("4 blocks are enumerable");
         assert!(!rule.is_plain());
         assert!(rule.teacher_in(0).is_some());
@@ -388,17 +394,7 @@ mod tests {
     fn a_teacher_on_piles_too_large_to_enumerate_is_refused_not_a_panic() {
         for n_blocks in [0, 6, 40, u16::MAX] {
             assert!(Distances::new(n_blocks, Figure3Config::default()).is_none());
-            let task = TaskConfig::Blocks {
-                goal: Goal::HoldGreen,
-                generator: PileGenerator::ClassUniform { n_blocks },
-                perception: Figure3Config::default(),
-                goal_reward: 5000.0,
-                noise: TaskNoise::default(),
-                teacher: TeacherConfig {
-                    trials: 200,
-                    reward: 250.0,
-                },
-            };
+            let task = teacher_task(n_blocks);
             assert!(Distances::for_task(&task).is_none(), "{n_blocks} blocks");
             assert!(RewardRule::for_task(&task).is_none(), "{n_blocks} blocks");
             // Without the teacher the same task has its (plain) rule.
