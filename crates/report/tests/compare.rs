@@ -13,16 +13,28 @@ use deictic_report::compare::{
 };
 use deictic_report::report::{load, report_dir};
 use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Runs the named experiment small (6 runs × 120 trials) into `dir/NAME`, or with `seed` into
+/// `dir/seed-SEED/NAME` at that master seed, where the report looks for seed folders.
+fn small_run(dir: &Path, name: &str, seed: Option<u64>) {
+    let mut c = named(name).unwrap();
+    c.runs = 6;
+    c.trials = 120;
+    let folder = match seed {
+        Some(s) => {
+            c.seed = s;
+            dir.join(format!("seed-{s}")).join(name)
+        }
+        None => dir.join(name),
+    };
+    run_and_write(&c.check().unwrap(), &folder, 2).unwrap();
+}
 
 #[test]
 fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
     let dir = support::temp_dir("test", "compare");
-    let run = |name: &str| {
-        let mut c = named(name).unwrap();
-        c.runs = 6;
-        c.trials = 120;
-        run_and_write(&c.check().unwrap(), &dir.join(name), 2).unwrap();
-    };
+    let run = |name: &str| small_run(&dir, name, None);
     run(names::PLAIN_Q);
     run(names::LION);
     report_dir(&dir).unwrap();
@@ -181,19 +193,7 @@ fn failures_of(dir: &std::path::Path) -> Vec<f64> {
 #[test]
 fn the_table_across_seeds_appears_with_seed_folders_and_follows_each_seeds_records() {
     let dir = support::temp_dir("test", "seeds");
-    let run = |name: &str, seed: Option<u64>| {
-        let mut c = named(name).unwrap();
-        c.runs = 6;
-        c.trials = 120;
-        let folder = match seed {
-            Some(s) => {
-                c.seed = s;
-                dir.join(format!("seed-{s}")).join(name)
-            }
-            None => dir.join(name),
-        };
-        run_and_write(&c.check().unwrap(), &folder, 2).unwrap();
-    };
+    let run = |name: &str, seed: Option<u64>| small_run(&dir, name, seed);
     run(names::PLAIN_Q, None);
     run(names::SARSA_LAMBDA, None);
     run(names::PLAIN_Q, Some(777));
@@ -299,19 +299,7 @@ fn the_long_chain_has_its_table_figure_and_consistency_rows() {
     use deictic_report::compare::{row, CHAIN_LEARNERS, CHAIN_TASK};
     let dir = std::env::temp_dir().join(format!("deictic-test-chain-cmp-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let run = |name: &str, seed: Option<u64>| {
-        let mut c = named(name).unwrap();
-        c.runs = 6;
-        c.trials = 120;
-        let folder = match seed {
-            Some(s) => {
-                c.seed = s;
-                dir.join(format!("seed-{s}")).join(name)
-            }
-            None => dir.join(name),
-        };
-        run_and_write(&c.check().unwrap(), &folder, 2).unwrap();
-    };
+    let run = |name: &str, seed: Option<u64>| small_run(&dir, name, seed);
     for name in [
         names::CHAIN_LONG_Q,
         names::CHAIN_LONG_LION,
