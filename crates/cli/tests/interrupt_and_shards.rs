@@ -108,6 +108,21 @@ struct Stopped {
     took: Duration,
 }
 
+/// The run the interruption tests stop and resume (long enough to be stopped midway), up to its
+/// result folder.
+const LION_RUN: [&str; 10] = [
+    "run",
+    "lion",
+    "--runs",
+    "40",
+    "--trials",
+    "1500",
+    "--threads",
+    "1",
+    "--quiet",
+    "--out",
+];
+
 /// Starts a run, waits until `after` runs are saved, stops it with `stop`, and waits (at most
 /// [`EXIT_BOUND`], else it is killed and the test fails) for it to exit.
 fn interrupted_run(
@@ -116,18 +131,7 @@ fn interrupted_run(
     stop: impl FnOnce(&mut std::process::Child),
 ) -> Stopped {
     let mut child = deictic()
-        .args([
-            "run",
-            "lion",
-            "--runs",
-            "40",
-            "--trials",
-            "1500",
-            "--threads",
-            "1",
-            "--quiet",
-            "--out",
-        ])
+        .args(LION_RUN)
         .arg(dir)
         .stderr(Stdio::piped())
         .spawn()
@@ -195,32 +199,8 @@ fn resume_matches_uninterrupted(
         !d.join("cut").join("trials.csv").exists(),
         "no result before every run is done"
     );
-    let args = [
-        "--runs",
-        "40",
-        "--trials",
-        "1500",
-        "--threads",
-        "1",
-        "--quiet",
-        "--out",
-    ];
-    run_ok(
-        &[
-            &["run", "lion"][..],
-            &args,
-            &[d.join("cut").to_str().unwrap()],
-        ]
-        .concat(),
-    );
-    run_ok(
-        &[
-            &["run", "lion"][..],
-            &args,
-            &[d.join("whole").to_str().unwrap()],
-        ]
-        .concat(),
-    );
+    run_ok(&[&LION_RUN[..], &[d.join("cut").to_str().unwrap()]].concat());
+    run_ok(&[&LION_RUN[..], &[d.join("whole").to_str().unwrap()]].concat());
     for file in ["trials.csv", "summary.csv"] {
         assert_eq!(
             read(&d.join("cut").join(file)),
