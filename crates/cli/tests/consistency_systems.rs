@@ -99,16 +99,18 @@ fn each_system_analyses_the_two_block_task() {
     assert!(text.contains("assumption 1, Section 4, holds"), "{text}");
 }
 
+/// `deictic consistency blocks --config lion-clear-green-red` with `extra` arguments; its stdout.
+fn clear_green_and_red(extra: &[&str]) -> String {
+    ok(&[
+        &["consistency", "blocks", "--config", "lion-clear-green-red"][..],
+        extra,
+    ]
+    .concat())
+}
+
 #[test]
 fn the_other_systems_take_a_config_and_every_format() {
-    let text = ok(&[
-        "consistency",
-        "blocks",
-        "--config",
-        "lion-clear-green-red",
-        "--system",
-        "third-marker",
-    ]);
+    let text = clear_green_and_red(&["--system", "third-marker"]);
     assert!(
         text.starts_with(
             "task: blocks, 4 blocks (one green), goal clear-green-and-red, third-marker system"
@@ -116,16 +118,7 @@ fn the_other_systems_take_a_config_and_every_format() {
         "{text}"
     );
     assert!(text.contains("configuration = the bindings of both attention markers"));
-    let csv = ok(&[
-        "consistency",
-        "blocks",
-        "--config",
-        "lion-clear-green-red",
-        "--system",
-        "propositional",
-        "--format",
-        "csv",
-    ]);
+    let csv = clear_green_and_red(&["--system", "propositional", "--format", "csv"]);
     // One row per internal state, each representing one world state and consistent.
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(rows.len(), 1267);
@@ -133,19 +126,8 @@ fn the_other_systems_take_a_config_and_every_format() {
         .iter()
         .all(|r| r.split(',').nth(1) == Some("1") && r.split(',').nth(3) == Some("true")));
     // The same world states as Figure 3's analysis of the task.
-    let f3 = row(&ok(&[
-        "consistency",
-        "blocks",
-        "--config",
-        "lion-clear-green-red",
-        "--format",
-        "summary",
-    ]));
-    let t3 = row(&ok(&[
-        "consistency",
-        "blocks",
-        "--config",
-        "lion-clear-green-red",
+    let f3 = row(&clear_green_and_red(&["--format", "summary"]));
+    let t3 = row(&clear_green_and_red(&[
         "--format",
         "summary",
         "--system",
