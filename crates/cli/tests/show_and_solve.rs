@@ -165,31 +165,36 @@ fn usage_errors_are_bad_input() {
 fn consistency_of_a_chain_config_counts_the_views_the_look_adds() {
     // The long chain, s2~s5 and s7~s10: without the look four world states have no consistent
     // view; with it none, and the 12 revealed views (256 + k) are all consistent.
-    let blind = deictic(&["consistency", "chain", "--config", "chain-long-q"]);
-    assert_eq!(blind.code, Some(0), "{}", blind.stderr);
-    assert!(blind
-        .stdout
-        .contains("aliased pairs: s2~s5, s7~s10, no look"));
-    assert!(blind
-        .stdout
-        .contains("internal states: 10, consistent: 8 (80.0 %)"));
-    assert!(blind
-        .stdout
-        .contains("world states with no consistent representation: 4\n  s2\n  s5\n  s7\n  s10\n"));
-    let look = deictic(&["consistency", "chain", "--config", "chain-long-lion"]);
-    assert_eq!(look.code, Some(0), "{}", look.stderr);
-    assert!(look
-        .stdout
-        .contains("internal states: 22, consistent: 20 (90.9 %)"));
-    assert!(look
-        .stdout
-        .contains("world states with no consistent representation: 0\n"));
-    assert!(look
-        .stdout
-        .contains("internal state 261: represents 1 world state(s): consistent"));
-    assert!(look
-        .stdout
-        .contains("internal state 7: represents 2 world state(s): INCONSISTENT"));
+    let cases: [(&str, &[&str]); 2] = [
+        (
+            "chain-long-q",
+            &[
+                "aliased pairs: s2~s5, s7~s10, no look",
+                "internal states: 10, consistent: 8 (80.0 %)",
+                "world states with no consistent representation: 4\n  s2\n  s5\n  s7\n  s10\n",
+            ],
+        ),
+        (
+            "chain-long-lion",
+            &[
+                "internal states: 22, consistent: 20 (90.9 %)",
+                "world states with no consistent representation: 0\n",
+                "internal state 261: represents 1 world state(s): consistent",
+                "internal state 7: represents 2 world state(s): INCONSISTENT",
+            ],
+        ),
+    ];
+    for (config, needles) in cases {
+        let out = deictic(&["consistency", "chain", "--config", config]);
+        assert_eq!(out.code, Some(0), "{}", out.stderr);
+        for needle in needles {
+            assert!(
+                out.stdout.contains(needle),
+                "{config}: {needle:?} in\n{}",
+                out.stdout
+            );
+        }
+    }
     // The paper's chain given as a config is the paper's chain.
     let paper = deictic(&[
         "consistency",
