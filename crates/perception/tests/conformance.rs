@@ -203,6 +203,14 @@ fn chain_with_the_look_action_conforms() {
 // ---------------------------------------------------------------------------------------------
 // A stochastic world that is seeded properly conforms: determinism is per generator state.
 
+/// `world`, a variant of the chain, seen through the paper's aliasing (Figure 5), from state 0.
+fn on_the_aliased_chain<W>(world: W) -> Embodied<W, AliasedChain>
+where
+    W: World<State = ChainState, Action = ChainAction>,
+{
+    Embodied::new(world, AliasedChain::paper(), ChainState(0))
+}
+
 /// The chain, but each action slips (the state stays) with probability 0.25, drawn from the
 /// generator: a Section 6.1-style stochastic variant.
 #[derive(Clone, Copy, Debug)]
@@ -231,11 +239,7 @@ impl World for SlipperyChain {
 
 #[test]
 fn a_seeded_stochastic_world_conforms() {
-    let env = Embodied::new(
-        SlipperyChain(Chain::paper()),
-        AliasedChain::paper(),
-        ChainState(0),
-    );
+    let env = on_the_aliased_chain(SlipperyChain(Chain::paper()));
     let report = check_embodied(&env, &CheckOptions::default()).unwrap();
     assert_eq!(report.trials, 17);
 }
@@ -269,11 +273,7 @@ impl World for CountingResets {
 
 #[test]
 fn a_reset_that_ignores_the_seed_is_caught() {
-    let env = Embodied::new(
-        CountingResets::default(),
-        AliasedChain::paper(),
-        ChainState(0),
-    );
+    let env = on_the_aliased_chain(CountingResets::default());
     let err = check_embodied(&env, &CheckOptions::default()).unwrap_err();
     assert!(
         matches!(err, ConformanceError::ResetNotDeterministic { seed: 0, .. }),
@@ -315,11 +315,7 @@ impl World for StutteringSteps {
 
 #[test]
 fn a_step_that_depends_on_hidden_state_is_caught() {
-    let env = Embodied::new(
-        StutteringSteps::default(),
-        AliasedChain::paper(),
-        ChainState(0),
-    );
+    let env = on_the_aliased_chain(StutteringSteps::default());
     let err = check_embodied(&env, &CheckOptions::default()).unwrap_err();
     assert!(
         matches!(err, ConformanceError::StepNotDeterministic { .. }),
