@@ -96,15 +96,19 @@ fn figure3_config() -> impl Strategy<Value = Figure3Config> {
     )
 }
 
-/// The colors of the blocks where they are (stacks and hand), sorted: the multiset of colors.
-fn placed_colors(scene: &Scene) -> Vec<Color> {
-    let mut colors: Vec<Color> = scene
+/// The blocks where they are, in reading order: stack by stack, bottom to top, the held one last.
+fn reading_order(scene: &Scene) -> impl Iterator<Item = BlockId> + '_ {
+    scene
         .stacks()
         .iter()
         .flatten()
-        .chain(scene.held().iter())
-        .map(|&b| scene.color(b))
-        .collect();
+        .copied()
+        .chain(scene.held())
+}
+
+/// The colors of the blocks where they are (stacks and hand), sorted: the multiset of colors.
+fn placed_colors(scene: &Scene) -> Vec<Color> {
+    let mut colors: Vec<Color> = reading_order(scene).map(|b| scene.color(b)).collect();
     colors.sort();
     colors
 }
@@ -124,13 +128,7 @@ fn positions(scene: &Scene) -> HashMap<BlockId, (usize, usize)> {
 fn check_scene(scene: &Scene, n_blocks: usize, colors: &[Color]) -> Result<(), TestCaseError> {
     prop_assert_eq!(scene.n_blocks(), n_blocks, "block count in {}", scene);
     prop_assert_eq!(placed_colors(scene), colors.to_vec(), "colors in {}", scene);
-    let mut ids: Vec<u16> = scene
-        .stacks()
-        .iter()
-        .flatten()
-        .chain(scene.held().iter())
-        .map(|b| b.0)
-        .collect();
+    let mut ids: Vec<u16> = reading_order(scene).map(|b| b.0).collect();
     ids.sort_unstable();
     let all: Vec<u16> = (0..n_blocks as u16).collect();
     prop_assert_eq!(ids, all, "each block in exactly one place in {}", scene);
@@ -389,13 +387,7 @@ proptest! {
         prop_assert_eq!(scene.to_string(), text.clone());
         prop_assert_eq!(parse_pile(&scene.to_string()).unwrap(), scene.clone());
         // Ids are in reading order: stack by stack, bottom to top, the held block last.
-        let order: Vec<u16> = scene
-            .stacks()
-            .iter()
-            .flatten()
-            .chain(scene.held().iter())
-            .map(|b| b.0)
-            .collect();
+        let order: Vec<u16> = reading_order(&scene).map(|b| b.0).collect();
         let expected: Vec<u16> = (0..scene.n_blocks() as u16).collect();
         prop_assert_eq!(order, expected);
         // Extra spaces are not part of the structure.
