@@ -51,6 +51,22 @@ fn check<S: Strategy>(
     }
 }
 
+/// [`check`] with a test that says which of two outcomes each case had (`true` or `false`);
+/// returns how many cases had each, `(true, false)`, so a test can assert that both happen.
+fn check_counting<S: Strategy>(
+    cases: u32,
+    strategy: S,
+    test: impl Fn(S::Value) -> Result<bool, TestCaseError>,
+) -> (u32, u32) {
+    let (yes, no) = (Cell::new(0), Cell::new(0));
+    check(cases, strategy, |value| {
+        let counter = if test(value)? { &yes } else { &no };
+        counter.set(counter.get() + 1);
+        Ok(())
+    });
+    (yes.get(), no.get())
+}
+
 /// Characters that matter to TOML and to pile notation, beside arbitrary ones.
 const SIGNIFICANT: &[char] = &[
     '[', ']', '{', '}', '=', '"', '\'', '.', ',', '#', '\n', '\r', '\t', ' ', '-', '+', '_', ':',
@@ -295,19 +311,10 @@ proptest! {
 #[test]
 fn from_toml_never_panics_on_mutated_configs_and_accepts_only_valid_ones() {
     let names: Vec<String> = named_experiments().into_iter().map(|c| c.name).collect();
-    let (accepted, refused) = (Cell::new(0), Cell::new(0));
-    check(4400, (select(names), edits()), |(name, edits)| {
-        let text = apply(&named(&name).unwrap().to_toml().unwrap(), &edits);
-        let counter = if from_toml_holds(&text)? {
-            &accepted
-        } else {
-            &refused
-        };
-        counter.set(counter.get() + 1);
-        Ok(())
+    let (accepted, refused) = check_counting(4400, (select(names), edits()), |(name, edits)| {
+        from_toml_holds(&apply(&named(&name).unwrap().to_toml().unwrap(), &edits))
     });
     // Both outcomes happen, so the mutations reach past the TOML syntax into the checks.
-    let (accepted, refused) = (accepted.get(), refused.get());
     assert!(
         accepted > 100 && refused > 1000,
         "{accepted} accepted, {refused} refused"
@@ -934,17 +941,7 @@ fn runs_cleanly(config: ExperimentConfig) -> Result<bool, TestCaseError> {
 
 #[test]
 fn any_valid_config_runs_without_panics_or_non_finite_csv_values() {
-    let (blocks, chains) = (Cell::new(0), Cell::new(0));
-    check(200, valid_config(), |config| {
-        let counter = if runs_cleanly(config)? {
-            &blocks
-        } else {
-            &chains
-        };
-        counter.set(counter.get() + 1);
-        Ok(())
-    });
-    let (blocks, chains) = (blocks.get(), chains.get());
+    let (blocks, chains) = check_counting(200, valid_config(), runs_cleanly);
     assert!(
         blocks > 100 && chains > 25,
         "{blocks} blocks, {chains} chains"
