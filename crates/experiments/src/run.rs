@@ -223,15 +223,18 @@ fn read_eval_chunk(
 /// A saved run's records, if its chunk exists and is complete for `config`.
 fn read_chunk(dir: &Path, config: &ExperimentConfig, run: u32) -> Option<RunData> {
     let bytes = std::fs::read(chunk_path(dir, run)).ok()?;
-    let complete = |n: usize, runs_ok: bool| n == config.trials as usize && runs_ok;
+    // Every trial of the run, in order: record t is trial t of run `run`.
+    let complete = |keys: Vec<(u32, u32)>| {
+        keys.len() == config.trials as usize
+            && keys
+                .iter()
+                .enumerate()
+                .all(|(t, &(r, trial))| r == run && trial == t as u32)
+    };
     match config.task {
         TaskConfig::Blocks { .. } => {
             let recs = read_trials_bytes(&bytes, &chunk_path(dir, run)).ok()?;
-            let ok = recs
-                .iter()
-                .enumerate()
-                .all(|(t, r)| r.run == run && r.trial == t as u32);
-            if !complete(recs.len(), ok) {
+            if !complete(recs.iter().map(|r| (r.run, r.trial)).collect()) {
                 return None;
             }
             let evaluation = read_eval_chunk(dir, config, run)?;
@@ -242,11 +245,8 @@ fn read_chunk(dir: &Path, config: &ExperimentConfig, run: u32) -> Option<RunData
         }
         TaskConfig::Chain { .. } => {
             let recs = read_chain_bytes(&bytes, &chunk_path(dir, run)).ok()?;
-            let ok = recs
-                .iter()
-                .enumerate()
-                .all(|(t, r)| r.run == run && r.trial == t as u32);
-            complete(recs.len(), ok).then_some(RunData::Chain(recs))
+            complete(recs.iter().map(|r| (r.run, r.trial)).collect())
+                .then_some(RunData::Chain(recs))
         }
     }
 }
