@@ -5,8 +5,8 @@ mod support;
 
 use deictic_learners::variance::update_stats;
 use deictic_learners::{
-    Learner, Lion, LionParams, NonLionError, OracleMode, PlainQParams, QLearner, Spread,
-    Suppression, TrialMode, TrialReport, VarianceParams, VarianceSubtraction,
+    Learner, Lion, LionParams, NonLionError, OracleMode, ParamError, PlainQParams, QLearner,
+    Spread, Suppression, TrialMode, TrialReport, VarianceParams, VarianceSubtraction,
 };
 use deictic_perception::{InternalAction, InternalState};
 use rand::SeedableRng;
@@ -218,64 +218,63 @@ fn variance_subtraction_statistics_and_ranking() {
 
 #[test]
 fn bad_parameters_are_refused_naming_the_field() {
-    let e = Lion::new(
-        LionParams {
-            alpha: 0.0,
-            ..LionParams::default()
-        },
-        1,
-        1,
-    )
-    .unwrap_err();
-    assert!(e.to_string().starts_with("alpha = 0"), "{e}");
-    let e = Lion::new(
-        LionParams {
-            alpha_prime: 0.6,
-            ..LionParams::default()
-        },
-        1,
-        1,
-    )
-    .unwrap_err();
-    assert!(e.to_string().starts_with("alpha_prime = 0.6"), "{e}");
-    let e = Lion::new(
-        LionParams {
-            gamma: 1.0,
-            ..LionParams::default()
-        },
-        1,
-        1,
-    )
-    .unwrap_err();
-    assert!(e.to_string().starts_with("gamma = 1"), "{e}");
-    let e = Lion::new(
-        LionParams {
-            p_prime: 1.5,
-            ..LionParams::default()
-        },
-        1,
-        1,
-    )
-    .unwrap_err();
-    assert!(e.to_string().starts_with("p_prime = 1.5"), "{e}");
-    let e = QLearner::new(
-        PlainQParams {
-            p: -0.1,
-            ..PlainQParams::default()
-        },
-        1,
-        1,
-    )
-    .unwrap_err();
-    assert!(e.to_string().starts_with("p = -0.1"), "{e}");
-    let e = VarianceSubtraction::new(
-        VarianceParams {
-            k: f64::NAN,
-            ..VarianceParams::default()
-        },
-        1,
-        1,
-    )
-    .unwrap_err();
-    assert!(e.to_string().starts_with("k = NaN"), "{e}");
+    let lion = |params: LionParams| Lion::new(params, 1, 1).map(|_| ());
+    let cases: [(Result<(), ParamError>, &str); 6] = [
+        (
+            lion(LionParams {
+                alpha: 0.0,
+                ..LionParams::default()
+            }),
+            "alpha = 0",
+        ),
+        (
+            lion(LionParams {
+                alpha_prime: 0.6,
+                ..LionParams::default()
+            }),
+            "alpha_prime = 0.6",
+        ),
+        (
+            lion(LionParams {
+                gamma: 1.0,
+                ..LionParams::default()
+            }),
+            "gamma = 1",
+        ),
+        (
+            lion(LionParams {
+                p_prime: 1.5,
+                ..LionParams::default()
+            }),
+            "p_prime = 1.5",
+        ),
+        (
+            QLearner::new(
+                PlainQParams {
+                    p: -0.1,
+                    ..PlainQParams::default()
+                },
+                1,
+                1,
+            )
+            .map(|_| ()),
+            "p = -0.1",
+        ),
+        (
+            VarianceSubtraction::new(
+                VarianceParams {
+                    k: f64::NAN,
+                    ..VarianceParams::default()
+                },
+                1,
+                1,
+            )
+            .map(|_| ()),
+            "k = NaN",
+        ),
+    ];
+    for (result, message) in cases {
+        let e = result.unwrap_err();
+        assert!(e.to_string().starts_with(message), "{e}");
+    }
 }
