@@ -331,7 +331,10 @@ fn measure(recs: &[TrialRecord], trials: u32) -> Learned {
 /// The blocks task seen through its true state: the internal state is a number for (pile, hand,
 /// action-marker position), so no two world states look alike, and only the 8 overt actions
 /// exist. A comparison, not a bound: a tabular learner here has a perfect representation but no
-/// generalisation across piles.
+/// generalisation across piles. Not the runner's `full-state-q` view
+/// (`deictic_experiments::full_state`, 14 actions, both markers in the state): this study's
+/// comparison, fixed before its runs, has no perceptual actions and keys on the action marker
+/// only, so its tables stay those of docs/reproduction.md.
 struct FullState<'a> {
     env: &'a mut BlocksEnv,
     ids: &'a std::cell::RefCell<std::collections::HashMap<u64, u32>>,

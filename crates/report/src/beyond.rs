@@ -18,7 +18,10 @@ use std::path::{Path, PathBuf};
 /// Trials in a window of the budget comparison and of the teacher's before/after windows.
 pub const WINDOW: u32 = 100;
 
-/// Whether a Section 6 prediction held.
+/// Whether a Section 6 prediction held. The same three outcomes as [`crate::claims::Verdict`],
+/// kept apart on purpose: a result the paper reports is *reproduced*, a prediction it only makes
+/// is *confirmed*, and each table says which (the words, and the absent-experiment wording,
+/// differ).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Verdict {
     /// The measurement meets the prediction's decision rule.

@@ -17,7 +17,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::ops::RangeInclusive;
 
-/// Whether a claim was reproduced.
+/// Whether a claim was reproduced. Kept apart from [`crate::beyond::Verdict`] (a Section 6
+/// prediction *confirmed* or not): the two tables word their verdicts differently.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Verdict {
     /// The measurement meets the claim's stated test.
