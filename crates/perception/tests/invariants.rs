@@ -98,12 +98,7 @@ fn figure3_config() -> impl Strategy<Value = Figure3Config> {
 
 /// The blocks where they are, in reading order: stack by stack, bottom to top, the held one last.
 fn reading_order(scene: &Scene) -> impl Iterator<Item = BlockId> + '_ {
-    scene
-        .stacks()
-        .iter()
-        .flatten()
-        .copied()
-        .chain(scene.held())
+    scene.stacks().iter().flatten().copied().chain(scene.held())
 }
 
 /// The colors of the blocks where they are (stacks and hand), sorted: the multiset of colors.

@@ -60,23 +60,23 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
     assert!(after.contains("## Comparison of learners"), "{after}");
     // Now the consistency section names the best learner of the paper's task beside its share
     // of world states without a consistent view (the lowest mean final failure of the rows).
-    let best = {
-        let exps: BTreeMap<String, _> = [
-            names::PLAIN_Q,
-            names::LION,
-            names::SARSA_LAMBDA,
-            names::FULL_STATE_Q,
-        ]
+    let present = [
+        names::PLAIN_Q,
+        names::LION,
+        names::SARSA_LAMBDA,
+        names::FULL_STATE_Q,
+    ];
+    let exps: BTreeMap<String, _> = present
         .iter()
         .map(|n| (n.to_string(), load(&dir.join(n)).unwrap()))
         .collect();
-        let rows = rows(&exps).unwrap();
-        rows.iter()
-            .min_by(|a, b| a.final_failure.mean.total_cmp(&b.final_failure.mean))
-            .unwrap()
-            .name
-            .clone()
-    };
+    let rows = rows(&exps).unwrap();
+    let best = rows
+        .iter()
+        .min_by(|a, b| a.final_failure.mean.total_cmp(&b.final_failure.mean))
+        .unwrap()
+        .name
+        .clone();
     let relation = "on `hold-green` Figure 3 leaves 16.9 % of the world states without a \
                     consistent representation, and the best learner, ";
     let at = after.find(relation).expect("the relation sentence");
@@ -85,12 +85,7 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
         "{best}"
     );
     assert!(at < after.find("## Comparison of learners").unwrap());
-    for name in [
-        names::PLAIN_Q,
-        names::LION,
-        names::SARSA_LAMBDA,
-        names::FULL_STATE_Q,
-    ] {
+    for name in present {
         assert!(after.contains(&format!("| `{name}` | 6 × 120 |")), "{name}");
     }
     assert!(after.contains(
@@ -102,16 +97,6 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
         "no other task's experiment yet"
     );
     // The rows: in LEARNERS order, each failure the mean of the runs' final-window failures.
-    let exps: BTreeMap<String, _> = [
-        names::PLAIN_Q,
-        names::LION,
-        names::SARSA_LAMBDA,
-        names::FULL_STATE_Q,
-    ]
-    .iter()
-    .map(|n| (n.to_string(), load(&dir.join(n)).unwrap()))
-    .collect();
-    let rows = rows(&exps).unwrap();
     let order: Vec<&str> = LEARNERS
         .iter()
         .map(|(n, _)| *n)
