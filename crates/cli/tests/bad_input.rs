@@ -444,67 +444,63 @@ fn out_of_range_fields_of_other_learners_and_tasks_are_refused() {
 fn out_of_range_noise_and_teacher_fields_are_refused() {
     let d = temp_dir("noise-fields");
     let slip = dump("lion-slip-1");
-    config_refused(
-        &d,
-        "slip-above-1",
-        &with(&slip, "\nslip = 0.01\n", "\nslip = 1.5\n"),
-        &["task.noise.slip = 1.5", "[0, 1]"],
-    );
-    config_refused(
-        &d,
-        "tip-negative",
-        &with(&slip, "\nslip = 0.01\n", "\ntip = -0.5\n"),
-        &["task.noise.tip = -0.5", "[0, 1]"],
-    );
-    config_refused(
-        &d,
-        "jitter-above-1",
-        &with(&slip, "\nslip = 0.01\n", "\njitter = 2.0\n"),
-        &["task.noise.jitter = 2", "[0, 1]"],
-    );
-    config_refused(
-        &d,
-        "noise-unknown-field",
-        &with(&slip, "\nslip = 0.01\n", "\nslip = 0.01\nwobble = 0.1\n"),
-        &["wobble", "unknown field"],
-    );
     let teacher = dump("lion-teacher");
-    config_refused(
-        &d,
-        "teacher-reward-negative",
-        &with(&teacher, "\nreward = 250.0\n", "\nreward = -250.0\n"),
-        &["task.teacher.reward = -250", ">= 0"],
-    );
-    config_refused(
-        &d,
-        "teacher-reward-inf",
-        &with(&teacher, "\nreward = 250.0\n", "\nreward = inf\n"),
-        &["task.teacher.reward = inf", "finite"],
-    );
-    config_refused(
-        &d,
-        "teacher-trials-negative",
-        &with(&teacher, "\ntrials = 200\n", "\ntrials = -1\n"),
-        &["task.teacher.trials = -1", "0..=4294967295"],
-    );
-    // A teacher needs the exact distances: not on piles of more than 5 blocks.
-    config_refused(
-        &d,
-        "teacher-on-six-blocks",
-        &with(&teacher, "\nn_blocks = 4\n", "\nn_blocks = 6\n"),
-        &[
-            "task.teacher.trials = 200",
-            "must be 0 for this task",
-            "at most 5 blocks",
-        ],
-    );
     let threshold = dump("lion-threshold-jitter");
-    config_refused(
-        &d,
-        "relative-threshold-fraction",
-        &with(&threshold, "\nfraction = 0.07375\n", "\nfraction = 1.5\n"),
-        &["learner.suppression.fraction = 1.5", "[0, 1]"],
-    );
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "slip-above-1",
+            with(&slip, "\nslip = 0.01\n", "\nslip = 1.5\n"),
+            vec!["task.noise.slip = 1.5", "[0, 1]"],
+        ),
+        (
+            "tip-negative",
+            with(&slip, "\nslip = 0.01\n", "\ntip = -0.5\n"),
+            vec!["task.noise.tip = -0.5", "[0, 1]"],
+        ),
+        (
+            "jitter-above-1",
+            with(&slip, "\nslip = 0.01\n", "\njitter = 2.0\n"),
+            vec!["task.noise.jitter = 2", "[0, 1]"],
+        ),
+        (
+            "noise-unknown-field",
+            with(&slip, "\nslip = 0.01\n", "\nslip = 0.01\nwobble = 0.1\n"),
+            vec!["wobble", "unknown field"],
+        ),
+        (
+            "teacher-reward-negative",
+            with(&teacher, "\nreward = 250.0\n", "\nreward = -250.0\n"),
+            vec!["task.teacher.reward = -250", ">= 0"],
+        ),
+        (
+            "teacher-reward-inf",
+            with(&teacher, "\nreward = 250.0\n", "\nreward = inf\n"),
+            vec!["task.teacher.reward = inf", "finite"],
+        ),
+        (
+            "teacher-trials-negative",
+            with(&teacher, "\ntrials = 200\n", "\ntrials = -1\n"),
+            vec!["task.teacher.trials = -1", "0..=4294967295"],
+        ),
+        // A teacher needs the exact distances: not on piles of more than 5 blocks.
+        (
+            "teacher-on-six-blocks",
+            with(&teacher, "\nn_blocks = 4\n", "\nn_blocks = 6\n"),
+            vec![
+                "task.teacher.trials = 200",
+                "must be 0 for this task",
+                "at most 5 blocks",
+            ],
+        ),
+        (
+            "relative-threshold-fraction",
+            with(&threshold, "\nfraction = 0.07375\n", "\nfraction = 1.5\n"),
+            vec!["learner.suppression.fraction = 1.5", "[0, 1]"],
+        ),
+    ];
+    for (case, text, needles) in &cases {
+        config_refused(&d, case, text, needles);
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -512,72 +508,68 @@ fn out_of_range_noise_and_teacher_fields_are_refused() {
 fn unknown_fields_wrong_types_and_malformed_toml_are_refused_by_name() {
     let d = temp_dir("toml");
     let lion = dump("lion");
-    config_refused(
-        &d,
-        "unknown-top-level",
-        &with(&lion, "\nseed = 1991\n", "\nseed = 1991\nbogus = 1\n"),
-        &["bogus", "unknown field", "expected one of"],
-    );
-    config_refused(
-        &d,
-        "unknown-in-learner",
-        &with(&lion, "\nalpha = 0.1\n", "\nalpha = 0.1\nalfa = 2\n"),
-        &["learner.alfa = 2", "unknown field `alfa`", "alpha_prime"],
-    );
-    config_refused(
-        &d,
-        "unknown-in-generator",
-        &with(&lion, "\nn_blocks = 4\n", "\nn_blocks = 4\nblocks = 3\n"),
-        &[
-            "task.generator.blocks = 3",
-            "unknown field `blocks`",
-            "n_blocks",
-        ],
-    );
-    config_refused(
-        &d,
-        "ignored-suppression-field",
-        &with(&lion, "kind = \"full\"", "kind = \"full\"\nthreshold = 0.5"),
-        &["learner.suppression.threshold = 0.5", "kind = \"full\""],
-    );
-    config_refused(
-        &d,
-        "unknown-variant",
-        &with(&lion, "kind = \"full\"", "kind = \"sometimes\""),
-        &[
-            "learner.suppression.kind = \"sometimes\"",
-            "unknown variant",
-            "threshold",
-        ],
-    );
-    config_refused(
-        &d,
-        "runs-string",
-        &with(&lion, "\nruns = 200\n", "\nruns = \"ten\"\n"),
-        &["runs = \"ten\"", "expected u32", "0..=4294967295"],
-    );
-    config_refused(
-        &d,
-        "goal-reward-string",
-        &with(
-            &lion,
-            "\ngoal_reward = 5000.0\n",
-            "\ngoal_reward = \"big\"\n",
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "unknown-top-level",
+            with(&lion, "\nseed = 1991\n", "\nseed = 1991\nbogus = 1\n"),
+            vec!["bogus", "unknown field", "expected one of"],
         ),
-        &["task.goal_reward = \"big\"", "expected f64"],
-    );
-    config_refused(
-        &d,
-        "missing-field",
-        &with(&lion, "\nn_blocks = 4\n", "\n"),
-        &["task.generator.n_blocks (missing)"],
-    );
-    config_refused(
-        &d,
-        "malformed",
-        &with(&lion, "\nruns = 200\n", "\nruns = = 200\n"),
-        &["TOML parse error", "line 3", "runs = = 200"],
-    );
+        (
+            "unknown-in-learner",
+            with(&lion, "\nalpha = 0.1\n", "\nalpha = 0.1\nalfa = 2\n"),
+            vec!["learner.alfa = 2", "unknown field `alfa`", "alpha_prime"],
+        ),
+        (
+            "unknown-in-generator",
+            with(&lion, "\nn_blocks = 4\n", "\nn_blocks = 4\nblocks = 3\n"),
+            vec![
+                "task.generator.blocks = 3",
+                "unknown field `blocks`",
+                "n_blocks",
+            ],
+        ),
+        (
+            "ignored-suppression-field",
+            with(&lion, "kind = \"full\"", "kind = \"full\"\nthreshold = 0.5"),
+            vec!["learner.suppression.threshold = 0.5", "kind = \"full\""],
+        ),
+        (
+            "unknown-variant",
+            with(&lion, "kind = \"full\"", "kind = \"sometimes\""),
+            vec![
+                "learner.suppression.kind = \"sometimes\"",
+                "unknown variant",
+                "threshold",
+            ],
+        ),
+        (
+            "runs-string",
+            with(&lion, "\nruns = 200\n", "\nruns = \"ten\"\n"),
+            vec!["runs = \"ten\"", "expected u32", "0..=4294967295"],
+        ),
+        (
+            "goal-reward-string",
+            with(
+                &lion,
+                "\ngoal_reward = 5000.0\n",
+                "\ngoal_reward = \"big\"\n",
+            ),
+            vec!["task.goal_reward = \"big\"", "expected f64"],
+        ),
+        (
+            "missing-field",
+            with(&lion, "\nn_blocks = 4\n", "\n"),
+            vec!["task.generator.n_blocks (missing)"],
+        ),
+        (
+            "malformed",
+            with(&lion, "\nruns = 200\n", "\nruns = = 200\n"),
+            vec!["TOML parse error", "line 3", "runs = = 200"],
+        ),
+    ];
+    for (case, text, needles) in &cases {
+        config_refused(&d, case, text, needles);
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
 
