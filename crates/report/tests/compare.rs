@@ -13,16 +13,28 @@ use deictic_report::compare::{
 };
 use deictic_report::report::{load, report_dir};
 use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Runs the named experiment small (6 runs × 120 trials) into `dir/NAME`, or with `seed` into
+/// `dir/seed-SEED/NAME` at that master seed, where the report looks for seed folders.
+fn small_run(dir: &Path, name: &str, seed: Option<u64>) {
+    let mut c = named(name).unwrap();
+    c.runs = 6;
+    c.trials = 120;
+    let folder = match seed {
+        Some(s) => {
+            c.seed = s;
+            dir.join(format!("seed-{s}")).join(name)
+        }
+        None => dir.join(name),
+    };
+    run_and_write(&c.check().unwrap(), &folder, 2).unwrap();
+}
 
 #[test]
 fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
     let dir = support::temp_dir("test", "compare");
-    let run = |name: &str| {
-        let mut c = named(name).unwrap();
-        c.runs = 6;
-        c.trials = 120;
-        run_and_write(&c.check().unwrap(), &dir.join(name), 2).unwrap();
-    };
+    let run = |name: &str| small_run(&dir, name, None);
     run(names::PLAIN_Q);
     run(names::LION);
     report_dir(&dir).unwrap();
@@ -48,23 +60,23 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
     assert!(after.contains("## Comparison of learners"), "{after}");
     // Now the consistency section names the best learner of the paper's task beside its share
     // of world states without a consistent view (the lowest mean final failure of the rows).
-    let best = {
-        let exps: BTreeMap<String, _> = [
-            names::PLAIN_Q,
-            names::LION,
-            names::SARSA_LAMBDA,
-            names::FULL_STATE_Q,
-        ]
+    let present = [
+        names::PLAIN_Q,
+        names::LION,
+        names::SARSA_LAMBDA,
+        names::FULL_STATE_Q,
+    ];
+    let exps: BTreeMap<String, _> = present
         .iter()
         .map(|n| (n.to_string(), load(&dir.join(n)).unwrap()))
         .collect();
-        let rows = rows(&exps).unwrap();
-        rows.iter()
-            .min_by(|a, b| a.final_failure.mean.total_cmp(&b.final_failure.mean))
-            .unwrap()
-            .name
-            .clone()
-    };
+    let rows = rows(&exps).unwrap();
+    let best = rows
+        .iter()
+        .min_by(|a, b| a.final_failure.mean.total_cmp(&b.final_failure.mean))
+        .unwrap()
+        .name
+        .clone();
     let relation = "on `hold-green` Figure 3 leaves 16.9 % of the world states without a \
                     consistent representation, and the best learner, ";
     let at = after.find(relation).expect("the relation sentence");
@@ -73,12 +85,7 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
         "{best}"
     );
     assert!(at < after.find("## Comparison of learners").unwrap());
-    for name in [
-        names::PLAIN_Q,
-        names::LION,
-        names::SARSA_LAMBDA,
-        names::FULL_STATE_Q,
-    ] {
+    for name in present {
         assert!(after.contains(&format!("| `{name}` | 6 × 120 |")), "{name}");
     }
     assert!(after.contains(
@@ -90,16 +97,6 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
         "no other task's experiment yet"
     );
     // The rows: in LEARNERS order, each failure the mean of the runs' final-window failures.
-    let exps: BTreeMap<String, _> = [
-        names::PLAIN_Q,
-        names::LION,
-        names::SARSA_LAMBDA,
-        names::FULL_STATE_Q,
-    ]
-    .iter()
-    .map(|n| (n.to_string(), load(&dir.join(n)).unwrap()))
-    .collect();
-    let rows = rows(&exps).unwrap();
     let order: Vec<&str> = LEARNERS
         .iter()
         .map(|(n, _)| *n)
@@ -181,19 +178,7 @@ fn failures_of(dir: &std::path::Path) -> Vec<f64> {
 #[test]
 fn the_table_across_seeds_appears_with_seed_folders_and_follows_each_seeds_records() {
     let dir = support::temp_dir("test", "seeds");
-    let run = |name: &str, seed: Option<u64>| {
-        let mut c = named(name).unwrap();
-        c.runs = 6;
-        c.trials = 120;
-        let folder = match seed {
-            Some(s) => {
-                c.seed = s;
-                dir.join(format!("seed-{s}")).join(name)
-            }
-            None => dir.join(name),
-        };
-        run_and_write(&c.check().unwrap(), &folder, 2).unwrap();
-    };
+    let run = |name: &str, seed: Option<u64>| small_run(&dir, name, seed);
     run(names::PLAIN_Q, None);
     run(names::SARSA_LAMBDA, None);
     run(names::PLAIN_Q, Some(777));
@@ -299,19 +284,7 @@ fn the_long_chain_has_its_table_figure_and_consistency_rows() {
     use deictic_report::compare::{row, CHAIN_LEARNERS, CHAIN_TASK};
     let dir = std::env::temp_dir().join(format!("deictic-test-chain-cmp-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let run = |name: &str, seed: Option<u64>| {
-        let mut c = named(name).unwrap();
-        c.runs = 6;
-        c.trials = 120;
-        let folder = match seed {
-            Some(s) => {
-                c.seed = s;
-                dir.join(format!("seed-{s}")).join(name)
-            }
-            None => dir.join(name),
-        };
-        run_and_write(&c.check().unwrap(), &folder, 2).unwrap();
-    };
+    let run = |name: &str, seed: Option<u64>| small_run(&dir, name, seed);
     for name in [
         names::CHAIN_LONG_Q,
         names::CHAIN_LONG_LION,
