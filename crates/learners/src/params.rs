@@ -829,6 +829,14 @@ pub(crate) fn check_trace(lambda: f64, min_trace: f64) -> Result<(), ParamError>
     Ok(())
 }
 
+/// Checks an initial action value: any finite number.
+pub(crate) fn check_initial(initial_value: f64) -> Result<(), ParamError> {
+    if !initial_value.is_finite() {
+        return Err(ParamError::InitialValue(initial_value));
+    }
+    Ok(())
+}
+
 pub(crate) fn check_p_prime(p_prime: f64) -> Result<(), ParamError> {
     if !(0.0..=1.0).contains(&p_prime) {
         return Err(ParamError::PPrime(p_prime));
@@ -840,9 +848,7 @@ impl PlainQParams {
     /// Checks every field against its range.
     pub fn check(&self) -> Result<(), ParamError> {
         check_common(self.alpha, self.gamma, self.p)?;
-        if !self.initial_value.is_finite() {
-            return Err(ParamError::InitialValue(self.initial_value));
-        }
+        check_initial(self.initial_value)?;
         Ok(())
     }
 }
@@ -893,9 +899,7 @@ impl SarsaLambdaParams {
     pub fn check(&self) -> Result<(), ParamError> {
         check_common(self.alpha, self.gamma, self.p)?;
         check_trace(self.lambda, self.min_trace)?;
-        if !self.initial_value.is_finite() {
-            return Err(ParamError::InitialValue(self.initial_value));
-        }
+        check_initial(self.initial_value)?;
         Ok(())
     }
 }
@@ -958,9 +962,7 @@ impl OvertSarsaParams {
         check_common(self.alpha, self.gamma, self.p)?;
         check_p_prime(self.p_prime)?;
         check_trace(self.lambda, self.min_trace)?;
-        if !self.initial_value.is_finite() {
-            return Err(ParamError::InitialValue(self.initial_value));
-        }
+        check_initial(self.initial_value)?;
         Ok(())
     }
 }
@@ -1007,9 +1009,7 @@ impl WindowedQParams {
         if !(1..=MAX_WINDOW).contains(&self.window) {
             return Err(ParamError::Window(self.window));
         }
-        if !self.initial_value.is_finite() {
-            return Err(ParamError::InitialValue(self.initial_value));
-        }
+        check_initial(self.initial_value)?;
         Ok(())
     }
 
@@ -1110,9 +1110,7 @@ impl UsmParams {
         if !(0.0..=1.0).contains(&self.p) {
             return Err(ParamError::P(self.p));
         }
-        if !self.initial_value.is_finite() {
-            return Err(ParamError::InitialValue(self.initial_value));
-        }
+        check_initial(self.initial_value)?;
         if !(1..=MAX_FRINGE_DEPTH).contains(&self.fringe_depth) {
             return Err(ParamError::FringeDepth(self.fringe_depth));
         }
@@ -1159,9 +1157,7 @@ impl LionParams {
         check_common(self.alpha, self.gamma, self.p)?;
         check_alpha_prime(self.alpha_prime, self.alpha)?;
         check_p_prime(self.p_prime)?;
-        if !self.initial_value.is_finite() {
-            return Err(ParamError::InitialValue(self.initial_value));
-        }
+        check_initial(self.initial_value)?;
         match self.suppression {
             Suppression::Threshold { threshold }
                 if !(threshold.is_finite() && threshold >= 0.0) =>

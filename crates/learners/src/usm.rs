@@ -1243,28 +1243,23 @@ mod tests {
     /// statistic at the 5 % critical value 1.358/√nₑ (for large samples) has p ≈ 0.05.
     #[test]
     fn the_kolmogorov_smirnov_statistic_and_p_value() {
-        assert_eq!(
-            ks_statistic_against_rest(&[1.0, 2.0, 3.0, 4.0], &[1.0, 2.0]),
-            1.0
-        );
-        assert_eq!(
-            ks_statistic_against_rest(&[1.0, 2.0, 3.0, 4.0], &[3.0, 4.0]),
-            1.0
-        );
-        assert_eq!(
-            ks_statistic_against_rest(&[1.0, 1.0, 2.0, 2.0], &[1.0, 2.0]),
-            0.0
-        );
-        // g = {1, 3} against the rest {2, 4}: at x = 1 the CDFs are ½ and 0.
-        assert_eq!(
-            ks_statistic_against_rest(&[1.0, 2.0, 3.0, 4.0], &[1.0, 3.0]),
-            0.5
-        );
-        // g = {2, 3} against {1, 4}: just below 2 they are 0 and ½.
-        assert_eq!(
-            ks_statistic_against_rest(&[1.0, 2.0, 3.0, 4.0], &[2.0, 3.0]),
-            0.5
-        );
+        // (all samples, the group g, the statistic): disjoint samples are 1 apart, equal ones 0;
+        // g = {1, 3} against the rest {2, 4}: at x = 1 the CDFs are ½ and 0; g = {2, 3} against
+        // {1, 4}: just below 2 they are 0 and ½.
+        let cases: [(&[f64], &[f64], f64); 5] = [
+            (&[1.0, 2.0, 3.0, 4.0], &[1.0, 2.0], 1.0),
+            (&[1.0, 2.0, 3.0, 4.0], &[3.0, 4.0], 1.0),
+            (&[1.0, 1.0, 2.0, 2.0], &[1.0, 2.0], 0.0),
+            (&[1.0, 2.0, 3.0, 4.0], &[1.0, 3.0], 0.5),
+            (&[1.0, 2.0, 3.0, 4.0], &[2.0, 3.0], 0.5),
+        ];
+        for (all, group, statistic) in cases {
+            assert_eq!(
+                ks_statistic_against_rest(all, group),
+                statistic,
+                "{group:?} of {all:?}"
+            );
+        }
         let n = 10_000;
         let ne = (n * n) as f64 / (2 * n) as f64;
         let d = 1.358 / (ne.sqrt() + 0.12 + 0.11 / ne.sqrt());
