@@ -112,16 +112,7 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
     )
     .unwrap();
     let lion = &rows[1];
-    let per_run: Vec<f64> = (0..6)
-        .map(|run| {
-            let last: Vec<_> = records
-                .iter()
-                .filter(|r| r.run == run && r.trial >= 108)
-                .collect();
-            assert_eq!(last.len(), 12, "the final tenth of 120 trials");
-            last.iter().filter(|r| !r.solved).count() as f64 / 12.0
-        })
-        .collect();
+    let per_run = final_tenth_shares(&records, 6, |r| (r.run, r.trial), |r| !r.solved);
     let mean = per_run.iter().sum::<f64>() / 6.0;
     assert!((lion.final_failure.mean - mean).abs() < 1e-12);
     assert!(lion.iqm_ci.0 <= lion.iqm_failure && lion.iqm_failure <= lion.iqm_ci.1);
@@ -164,13 +155,33 @@ fn the_section_appears_with_the_later_learners_and_rows_follow_the_records() {
 fn failures_of(dir: &std::path::Path) -> Vec<f64> {
     let exp = load(dir).unwrap();
     let records = deictic_experiments::output::read_trials(dir, &exp.manifest).unwrap();
-    (0..exp.manifest.config.runs)
+    final_tenth_shares(
+        &records,
+        exp.manifest.config.runs,
+        |r| (r.run, r.trial),
+        |r| !r.solved,
+    )
+}
+
+/// Per run `0..runs` of a small run (120 trials), the share of its final tenth of trials
+/// (108..120, asserted to be 12) that `failed`, from records whose (run, trial) is `run_trial`.
+fn final_tenth_shares<R>(
+    records: &[R],
+    runs: u32,
+    run_trial: impl Fn(&R) -> (u32, u32),
+    failed: impl Fn(&R) -> bool,
+) -> Vec<f64> {
+    (0..runs)
         .map(|run| {
-            let last: Vec<_> = records
+            let last: Vec<&R> = records
                 .iter()
-                .filter(|r| r.run == run && r.trial >= 108)
+                .filter(|r| {
+                    let (r_run, trial) = run_trial(r);
+                    r_run == run && trial >= 108
+                })
                 .collect();
-            last.iter().filter(|r| !r.solved).count() as f64 / last.len() as f64
+            assert_eq!(last.len(), 12, "the final tenth of 120 trials");
+            last.iter().filter(|r| failed(r)).count() as f64 / 12.0
         })
         .collect()
 }
@@ -320,16 +331,7 @@ fn the_long_chain_has_its_table_figure_and_consistency_rows() {
     // overt steps, from chain.csv.
     let exp = load(&dir.join(names::CHAIN_LONG_Q)).unwrap();
     let records = deictic_experiments::output::read_chain(&exp.dir, &exp.manifest).unwrap();
-    let per_run: Vec<f64> = (0..6)
-        .map(|run| {
-            let last: Vec<_> = records
-                .iter()
-                .filter(|r| r.run == run && r.trial >= 108)
-                .collect();
-            assert_eq!(last.len(), 12);
-            last.iter().filter(|r| r.steps >= 100).count() as f64 / 12.0
-        })
-        .collect();
+    let per_run = final_tenth_shares(&records, 6, |r| (r.run, r.trial), |r| r.steps >= 100);
     let steps: f64 = records
         .iter()
         .filter(|r| r.trial >= 108)
