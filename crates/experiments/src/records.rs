@@ -511,12 +511,17 @@ impl SummarySums {
             m[3] += solved;
             m[4] += r.optimal_steps as u64;
             m[5] += r.perceptual_actions as u64;
-            for c in 0..4 {
-                k[0][c] += r.updates[c] as u64;
-                k[1][c] += r.overestimates[c] as u64;
-                k[2][c] += r.suppressions[c] as u64;
-                k[3][c] += r.labelled[c] as u64;
-                k[4][c] += r.inconsistent[c] as u64;
+            let kinds = [
+                &r.updates,
+                &r.overestimates,
+                &r.suppressions,
+                &r.labelled,
+                &r.inconsistent,
+            ];
+            for (sums, counts) in k.iter_mut().zip(kinds) {
+                for (sum, &n) in sums.iter_mut().zip(counts) {
+                    *sum += n as u64;
+                }
             }
         }
     }

@@ -334,10 +334,20 @@ pub struct RunOptions<'a> {
 /// experiment, the summary's sums over every run added so far (whole numbers, so the order the
 /// runs finish in does not matter).
 struct Folder {
-    /// Per saved run: chunk length, evaluation records, internal actions.
-    runs: Mutex<BTreeMap<u32, (usize, Vec<EvaluationRecord>, u64)>>,
+    /// Per saved run.
+    runs: Mutex<BTreeMap<u32, SavedRun>>,
     /// The summary's sums (blocks experiments).
     sums: Option<Mutex<SummarySums>>,
+}
+
+/// What [`Folder`] keeps of one saved run.
+struct SavedRun {
+    /// Bytes of its chunk.
+    chunk_len: usize,
+    /// Its evaluation trials.
+    evaluation: Vec<EvaluationRecord>,
+    /// Its internal actions.
+    internal_actions: u64,
 }
 
 impl Folder {
@@ -370,7 +380,14 @@ impl Folder {
         self.runs
             .lock()
             .expect("no worker panics holding it")
-            .insert(run, (chunk_len, evaluation, actions));
+            .insert(
+                run,
+                SavedRun {
+                    chunk_len,
+                    evaluation,
+                    internal_actions: actions,
+                },
+            );
     }
 
     /// Adds run `run`, saved before and read back as `data`: its chunk is first rewritten with
@@ -403,12 +420,12 @@ impl Folder {
         let mut evaluation = Vec::new();
         let mut internal_actions = 0;
         for r in wanted {
-            let (_, e, actions) = runs.get(r).ok_or_else(|| OutputError::Malformed {
+            let saved = runs.get(r).ok_or_else(|| OutputError::Malformed {
                 path: chunk_path(out, *r),
                 message: "saved run is incomplete".into(),
             })?;
-            evaluation.extend_from_slice(e);
-            internal_actions += actions;
+            evaluation.extend_from_slice(&saved.evaluation);
+            internal_actions += saved.internal_actions;
         }
         let blocks = matches!(config.task, TaskConfig::Blocks { .. });
         let write_data = |sink: &mut Sink<'_>| -> std::io::Result<()> {
@@ -423,7 +440,7 @@ impl Folder {
             for (i, r) in wanted.iter().enumerate() {
                 let path = chunk_path(out, *r);
                 let bytes = std::fs::read(&path)?;
-                if bytes.len() != runs[r].0 {
+                if bytes.len() != runs[r].chunk_len {
                     return Err(std::io::Error::other(format!(
                         "{}: changed while the result folder was assembled",
                         path.display()
