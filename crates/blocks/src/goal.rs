@@ -4,8 +4,9 @@
 //! difficulty classes (the fewest blocks that must be moved before the last move).
 
 use crate::scene::{BlockId, Color, DifficultyClass, Object, Scene};
+use deictic_mdp::hash::FastMap;
 use serde::{Deserialize, Serialize};
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 use std::sync::{OnceLock, RwLock};
 
 /// What a blocks task rewards: the goal states, entered for `goal_reward`, which end a trial.
@@ -116,7 +117,7 @@ impl Goal {
             return None;
         }
         let key = (self, scene.pile_key());
-        let memo = CLASS_MEMO.get_or_init(|| RwLock::new(HashMap::new()));
+        let memo = CLASS_MEMO.get_or_init(|| RwLock::new(FastMap::default()));
         if let Some(&c) = memo.read().expect("the memo is never poisoned").get(&key) {
             return c;
         }
@@ -134,7 +135,7 @@ impl Goal {
 /// Most piles kept in the class memo of the searched goals.
 const CLASS_MEMO_CAPACITY: usize = 1 << 20;
 
-type ClassMemo = RwLock<HashMap<(Goal, Vec<u8>), Option<DifficultyClass>>>;
+type ClassMemo = RwLock<FastMap<(Goal, Vec<u8>), Option<DifficultyClass>>>;
 
 /// Difficulty classes of the searched goals, by (goal, pile notation).
 static CLASS_MEMO: OnceLock<ClassMemo> = OnceLock::new();
@@ -156,7 +157,8 @@ fn green_and_reds_clear(scene: &Scene) -> bool {
 
 fn fewest_grasps_by_search(goal: Goal, start: &Scene) -> Option<usize> {
     let root = start.canonical().0;
-    let mut cost: HashMap<Scene, usize> = HashMap::from([(root.clone(), 0)]);
+    let mut cost: FastMap<Scene, usize> = FastMap::default();
+    cost.insert(root.clone(), 0);
     let mut deque = VecDeque::from([(root, 0usize)]);
     while let Some((scene, c)) = deque.pop_front() {
         if cost.get(&scene).is_some_and(|&best| best < c) {

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::hash::{Hash, Hasher};
 use std::sync::Arc;
 
 /// A block's color. The paper's blocks are red, green or blue.
@@ -134,7 +135,7 @@ impl DifficultyClass {
 /// assert!(scene.grasp(Object::Block(BlockId(1))));
 /// assert_eq!(scene.to_string(), "g b hand:r");
 /// ```
-#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Scene {
     colors: Arc<[Color]>,
     stacks: Vec<Vec<BlockId>>,
@@ -145,6 +146,26 @@ pub struct Scene {
     present: u8,
     /// The green block if there is exactly one, else `NO_GREEN` (colors never change).
     green: u16,
+}
+
+/// Hashes what makes the scene (its colors, stacks and held block) and not the caches derived from
+/// them (`positions`, `present`, `green`): equal scenes hash alike, at a fraction of the derived
+/// hash's cost (the search and analysis maps hash a scene per lookup).
+impl Hash for Scene {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        state.write_usize(self.colors.len());
+        for &c in self.colors.iter() {
+            state.write_u8(c as u8);
+        }
+        state.write_usize(self.stacks.len());
+        for stack in &self.stacks {
+            state.write_usize(stack.len());
+            for b in stack {
+                state.write_u16(b.0);
+            }
+        }
+        state.write_u16(self.held.map_or(u16::MAX, |b| b.0));
+    }
 }
 
 /// The cached green block of a scene without exactly one green block.
@@ -491,6 +512,34 @@ impl fmt::Display for Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The hash reads the colors, stacks and held block only, so a scene reached by moves (ids in
+    /// reading order again) hashes as the same scene parsed; scenes that differ in any of the three hash apart here.
+    #[test]
+    fn equal_scenes_hash_alike_and_these_different_ones_apart() {
+        use std::hash::BuildHasher;
+        let hash = |s: &Scene| {
+            let fx = std::hash::BuildHasherDefault::<deictic_mdp::hash::FxHasher>::default();
+            fx.hash_one(s)
+        };
+        let mut moved: Scene = "gr b".parse().unwrap();
+        assert!(moved.grasp(Object::Block(BlockId(1))));
+        assert!(moved.place(Object::Block(BlockId(2))));
+        let moved = moved.canonical().0;
+        let parsed: Scene = "g br".parse().unwrap();
+        assert_eq!(moved, parsed);
+        assert_eq!(hash(&moved), hash(&parsed));
+        let others: Vec<Scene> = ["g rb", "gr b", "b g hand:r", "g b hand:r", "gbr"]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        for (i, a) in others.iter().enumerate() {
+            assert_ne!(hash(a), hash(&parsed), "{a}");
+            for b in &others[i + 1..] {
+                assert_ne!(hash(a), hash(b), "{a} and {b}");
+            }
+        }
+    }
 
     fn scene(s: &str) -> Scene {
         s.parse().unwrap()

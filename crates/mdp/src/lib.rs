@@ -5,6 +5,7 @@
 //! This crate knows nothing about markers, perception or learning: it is the *external* world only.
 
 pub mod chain;
+pub mod hash;
 pub mod solve;
 pub mod trial;
 pub mod world;

@@ -4,8 +4,9 @@
 //!
 //! The value of a terminal (goal) state is 0: the trial ends there and the reward is counted on entry.
 
+use crate::hash::FastMap;
 use crate::world::FiniteMdp;
-use std::collections::{HashMap, VecDeque};
+use std::collections::VecDeque;
 
 /// Why a task could not be solved.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
@@ -45,7 +46,7 @@ pub enum SolveError {
 #[derive(Clone, Debug)]
 pub struct Solution<S, A> {
     states: Vec<S>,
-    index: HashMap<S, usize>,
+    index: FastMap<S, usize>,
     values: Vec<f64>,
     action_values: Vec<Vec<(A, f64)>>,
     distances: Option<Vec<Option<u32>>>,
@@ -106,7 +107,7 @@ fn check_gamma(gamma: f64) -> Result<(), SolveError> {
 }
 
 /// Each state's position in `states`.
-fn index_of<S: Clone + Eq + std::hash::Hash>(states: &[S]) -> HashMap<S, usize> {
+fn index_of<S: Clone + Eq + std::hash::Hash>(states: &[S]) -> FastMap<S, usize> {
     states
         .iter()
         .cloned()

@@ -11,8 +11,9 @@ use crate::figure3::{Bindings, Figure3, Figure3Config};
 use crate::internal::{InternalAction, InternalState, SensoryMotor};
 use deictic_blocks::generate::every_pile;
 use deictic_blocks::{apply, BlockId, Goal, Object, PhysicalAction, Scene};
+use deictic_mdp::hash::FastSet;
 use deictic_mdp::FiniteMdp;
-use std::collections::{BTreeSet, HashSet, VecDeque};
+use std::collections::{BTreeSet, VecDeque};
 
 /// A world state of the analysis: a canonical scene and the action marker's binding.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -93,7 +94,7 @@ impl MarkedBlocks {
             starts: Vec::new(),
         };
         let n = n_blocks.max(1) as usize;
-        let mut seen: HashSet<MarkedScene> = HashSet::new();
+        let mut seen: FastSet<MarkedScene> = FastSet::default();
         let mut queue = VecDeque::new();
         // Seeds: every pile of n blocks (hand empty, marker at its start binding), as a trial can start in
         // any of them: each color sequence with one green, cut into consecutive stacks every way.

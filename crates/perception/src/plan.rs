@@ -11,48 +11,11 @@ use deictic_blocks::{Color, Object, PhysicalAction, Scene};
 use deictic_mdp::World;
 use rand::SeedableRng;
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap, VecDeque};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::collections::{BinaryHeap, VecDeque};
 
-/// A fast, non-cryptographic hasher for search states (FxHash's multiply-rotate).
-#[derive(Default, Clone, Copy)]
-pub struct FxHasher(u64);
-
-impl Hasher for FxHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut w = [0u8; 8];
-            w[..chunk.len()].copy_from_slice(chunk);
-            self.add(u64::from_le_bytes(w));
-        }
-    }
-    fn write_u8(&mut self, n: u8) {
-        self.add(n as u64);
-    }
-    fn write_u16(&mut self, n: u16) {
-        self.add(n as u64);
-    }
-    fn write_u32(&mut self, n: u32) {
-        self.add(n as u64);
-    }
-    fn write_u64(&mut self, n: u64) {
-        self.add(n);
-    }
-    fn write_usize(&mut self, n: usize) {
-        self.add(n as u64);
-    }
-}
-
-impl FxHasher {
-    fn add(&mut self, word: u64) {
-        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-
-type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+use deictic_mdp::hash::FastMap;
+/// The fast hasher of the search maps (FxHash's multiply-rotate), from deictic-mdp.
+pub use deictic_mdp::hash::FxHasher;
 
 /// A shortest sequence of overt internal actions from a start to a goal.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -100,7 +63,7 @@ where
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(0);
     let root = (start.clone(), sensory_motor.initial_config(start));
     // parent[node] = (parent node index, action)
-    let mut index: HashMap<(W::State, SM::Config), usize> = HashMap::new();
+    let mut index: FastMap<(W::State, SM::Config), usize> = FastMap::default();
     let mut nodes: Vec<(W::State, SM::Config)> = vec![root.clone()];
     let mut parent: Vec<Option<(usize, InternalAction)>> = vec![None];
     index.insert(root, 0);
