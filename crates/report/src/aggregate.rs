@@ -8,6 +8,7 @@
 //! [`summarize`]: deictic_experiments::records::summarize
 
 use crate::analysis::{count_optimum, final_window, first_window};
+use crate::compare::{RunStats, SUCCESS, SUCCESS_WINDOW};
 use deictic_blocks::DifficultyClass;
 use deictic_experiments::records::{Estimate, SummaryRow, TrialRecord, UpdateCounts};
 use deictic_experiments::runner::ChainRecord;
@@ -472,6 +473,135 @@ impl ChainAggregates {
     }
 }
 
+/// One run's part of [`RunOutcomes`]: its final-window sums and its trailing success window.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct RunOutcome {
+    /// Records of the run seen.
+    trials: u32,
+    /// The trial of the last record.
+    last_trial: u32,
+    /// Overt steps of the trials in the final window.
+    final_steps: u64,
+    /// Of those trials, the ones not solved (not reached, on the chain).
+    final_failures: u32,
+    /// Trials in the final window.
+    final_count: u32,
+    /// The outcomes of the run's last [`SUCCESS_WINDOW`] trials, the latest in the lowest bit
+    /// (1 = solved).
+    recent: u128,
+    /// The first trial count at which the trailing window reached [`SUCCESS`].
+    first: Option<u32>,
+}
+
+/// The low [`SUCCESS_WINDOW`] bits of [`RunOutcome::recent`].
+const RECENT_MASK: u128 = u128::MAX >> (128 - SUCCESS_WINDOW);
+const _: () = assert!(SUCCESS_WINDOW >= 1 && SUCCESS_WINDOW <= 128);
+
+/// What the comparison of learners ([`crate::compare`]) reads from an experiment's records,
+/// filled one trial at a time in the order written ([`RunOutcomes::add`]) in the same pass as
+/// [`BlocksAggregates`] or [`ChainAggregates`]: per run, the final window's steps and failures and
+/// the trailing window of "trials to 90 % success" (the outcomes of its last
+/// [`SUCCESS_WINDOW`] trials as bits), a few dozen bytes a run whatever its trials. The
+/// statistics are those of [`run_stats`](crate::compare::run_stats) on the run's trials, provided
+/// each run's records came in increasing trial order (a file as the toolkit writes it);
+/// otherwise [`RunOutcomes::stats`] gives `None` and the comparison reads the records again.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunOutcomes {
+    /// Trials per run (the config's).
+    n_trials: u32,
+    /// The final window of a run of `n_trials` trials.
+    window: Range<u32>,
+    runs: BTreeMap<u32, RunOutcome>,
+    /// A run's record came after one of a later or the same trial.
+    unordered: bool,
+}
+
+impl RunOutcomes {
+    /// No trials yet, of runs of `n_trials` trials.
+    pub fn new(n_trials: u32) -> Self {
+        Self {
+            n_trials,
+            window: Window::Final.range(n_trials),
+            ..Self::default()
+        }
+    }
+
+    /// Adds one trial of run `run`: its index, overt steps and whether it was solved (for the
+    /// chain, [`chain_trial_reached`](crate::compare::chain_trial_reached)).
+    pub fn add(&mut self, run: u32, trial: u32, steps: u32, solved: bool) {
+        // Records come sorted by run: the run is nearly always the last one seen.
+        let o = match self.runs.last_entry() {
+            Some(e) if *e.key() == run => e.into_mut(),
+            _ => self.runs.entry(run).or_default(),
+        };
+        if o.trials > 0 && trial <= o.last_trial {
+            self.unordered = true;
+        }
+        o.last_trial = trial;
+        o.trials += 1;
+        if self.window.contains(&trial) {
+            o.final_steps += steps as u64;
+            o.final_failures += (!solved) as u32;
+            o.final_count += 1;
+        }
+        o.recent = ((o.recent << 1) | solved as u128) & RECENT_MASK;
+        // A run of at least SUCCESS_WINDOW trials is scanned with the full window; a shorter
+        // one's window is the whole run, checked once at its end (`stats`).
+        if o.first.is_none() && o.trials >= SUCCESS_WINDOW && reaches(o.recent, SUCCESS_WINDOW) {
+            o.first = Some(o.trials);
+        }
+    }
+
+    /// Adds the outcomes of `other` (runs of as many trials), its runs renumbered by `offset`
+    /// (as [`BlocksAggregates::pool`]).
+    pub fn pool(&mut self, other: &RunOutcomes, offset: u32) {
+        assert_eq!(
+            self.n_trials, other.n_trials,
+            "pooled runs have as many trials"
+        );
+        for (run, o) in &other.runs {
+            if self.runs.insert(run + offset, *o).is_some() {
+                // The same run twice: its trials came from two places, not in one order.
+                self.unordered = true;
+            }
+        }
+        self.unordered |= other.unordered;
+    }
+
+    /// Per run in run order, [`run_stats`](crate::compare::run_stats) of its trials; `None` if a
+    /// run's records were not in increasing trial order.
+    pub fn stats(&self) -> Option<Vec<RunStats>> {
+        if self.unordered {
+            return None;
+        }
+        Some(
+            self.runs
+                .values()
+                .map(|o| {
+                    let first = o.first.or_else(|| {
+                        // Fewer trials than the window: the window is the whole run.
+                        (o.trials < SUCCESS_WINDOW && reaches(o.recent, o.trials.max(1)))
+                            .then_some(o.trials)
+                    });
+                    let count = o.final_count.max(1) as f64;
+                    RunStats {
+                        final_steps: o.final_steps as f64 / count,
+                        final_failure: o.final_failures as f64 / count,
+                        trials_to_success: first.unwrap_or(self.n_trials),
+                        reached: first.is_some(),
+                    }
+                })
+                .collect(),
+        )
+    }
+}
+
+/// Whether the outcomes in `recent` (bits) reach [`SUCCESS`] over a window of `window` trials,
+/// compared as [`run_stats`](crate::compare::run_stats) compares them.
+fn reaches(recent: u128, window: u32) -> bool {
+    recent.count_ones() as f64 >= SUCCESS * window as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -623,5 +753,81 @@ mod tests {
         assert!(!streamed.is_ordered());
         check(&ChainAggregates::of(&shuffled), &shuffled);
         check(&ChainAggregates::default(), &[]);
+    }
+
+    /// `RunOutcomes` filled with `trials` (run, trial, steps, solved) in the order given.
+    fn outcomes_of(trials: &[(u32, u32, u32, bool)], n_trials: u32) -> RunOutcomes {
+        let mut o = RunOutcomes::new(n_trials);
+        for &(run, trial, steps, solved) in trials {
+            o.add(run, trial, steps, solved);
+        }
+        o
+    }
+
+    /// `run_stats` of each run of `trials`, in run order: what the comparison read from a file.
+    fn reread(trials: &[(u32, u32, u32, bool)], n_trials: u32) -> Vec<RunStats> {
+        let mut runs: BTreeMap<u32, Vec<(u32, u32, bool)>> = BTreeMap::new();
+        for &(run, trial, steps, solved) in trials {
+            runs.entry(run).or_default().push((trial, steps, solved));
+        }
+        runs.into_values()
+            .map(|mut t| crate::compare::run_stats(&mut t, n_trials))
+            .collect()
+    }
+
+    #[test]
+    fn streamed_run_outcomes_are_the_run_stats_of_the_records() {
+        // A known answer: run 0 fails its first 150 of 300 trials, then solves all in 5 steps
+        // (the window of trials t − 100 … t − 1 first holds 90 successes at t = 240); run 1
+        // solves 85 % throughout (never 90 %); run 2 has 40 trials (fewer than the window, which
+        // is then the whole run), 37 solved (92.5 %).
+        let mut trials = Vec::new();
+        trials.extend((0..300).map(|t| (0, t, if t >= 150 { 5 } else { 30 }, t >= 150)));
+        trials.extend((0..300).map(|t| (1, t, 30, t % 20 >= 3)));
+        trials.extend((0..40).map(|t| (2, t, 9, t >= 3)));
+        let stats = outcomes_of(&trials, 300).stats().unwrap();
+        assert_eq!(stats, reread(&trials, 300));
+        assert_eq!((stats[0].trials_to_success, stats[0].reached), (240, true));
+        // The final window of 300 trials is its last 30.
+        assert_eq!((stats[0].final_steps, stats[0].final_failure), (5.0, 0.0));
+        assert_eq!((stats[1].trials_to_success, stats[1].reached), (300, false));
+        assert_eq!((stats[2].trials_to_success, stats[2].reached), (40, true));
+        // Run 2 has no trial in the final window: 0 steps and failure, as the re-read gives.
+        assert_eq!((stats[2].final_steps, stats[2].final_failure), (0.0, 0.0));
+
+        // Random outcomes, runs interleaved (each in trial order), of sizes around the window,
+        // and of 1200 trials (the final window is then the last 100).
+        let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+        for (n_trials, p) in [
+            (1200, 0.93),
+            (300, 0.9),
+            (99, 0.95),
+            (100, 0.9),
+            (101, 0.92),
+        ] {
+            let mut trials = Vec::new();
+            for t in 0..n_trials {
+                for run in 0..5 {
+                    // Run 4 stops early, run 3 leaves trials out.
+                    if (run == 4 && t >= n_trials / 3) || (run == 3 && t % 11 == 4) {
+                        continue;
+                    }
+                    let solved = rng.random_bool(p);
+                    trials.push((run, t, rng.random_range(1..100), solved));
+                }
+            }
+            let o = outcomes_of(&trials, n_trials);
+            assert_eq!(o.stats().unwrap(), reread(&trials, n_trials), "{n_trials}");
+            // Pooled with itself, renumbered: the runs of both, in run order.
+            let mut pooled = o.clone();
+            pooled.pool(&o, 5);
+            let twice = [reread(&trials, n_trials), reread(&trials, n_trials)].concat();
+            assert_eq!(pooled.stats().unwrap(), twice);
+            // Out of trial order within a run: no streamed statistic (the comparison re-reads).
+            let mut shuffled = trials.clone();
+            shuffled.swap(0, 7 * 5);
+            assert_eq!(outcomes_of(&shuffled, n_trials).stats(), None);
+        }
+        assert_eq!(RunOutcomes::new(10).stats(), Some(Vec::new()));
     }
 }

@@ -39,7 +39,6 @@ use deictic_experiments::output::{fold_chain, fold_trials};
 use deictic_experiments::records::{Estimate, TrialRecord};
 use deictic_experiments::runner::ChainRecord;
 use rand::{Rng, SeedableRng};
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -349,9 +348,12 @@ pub struct CompareRow {
     pub iqm_ci: (f64, f64),
 }
 
-/// The statistics of each run of one experiment, read from its folder, by run number: a blocks
-/// experiment's trials from `trials.csv`, a chain experiment's from `chain.csv`, a trial counted
-/// as solved by [`chain_trial_reached`].
+/// The statistics of each run of one experiment, read again from its folder, by run number: a
+/// blocks experiment's trials from `trials.csv`, a chain experiment's from `chain.csv`, a trial
+/// counted as solved by [`chain_trial_reached`]. The report takes them from [`Loaded::outcomes`]
+/// instead, from the pass that loaded the folder ([`loaded_stats`]); this second reading is for a
+/// file whose runs' records are not in trial order, and the reference the streamed ones are
+/// tested against.
 pub fn experiment_stats(exp: &Loaded) -> Result<Vec<RunStats>, ReportError> {
     let config = &exp.manifest.config;
     let n_trials = config.trials;
@@ -389,9 +391,19 @@ pub fn experiment_stats(exp: &Loaded) -> Result<Vec<RunStats>, ReportError> {
         .collect())
 }
 
-/// The row of one experiment, read from its folder.
+/// The statistics of each run of one experiment, by run number: those [`load`](crate::report::load)
+/// streamed into [`Loaded::outcomes`], without reading the folder again; [`experiment_stats`]
+/// only if a run's records were not in trial order.
+pub fn loaded_stats(exp: &Loaded) -> Result<Vec<RunStats>, ReportError> {
+    match exp.outcomes.stats() {
+        Some(stats) => Ok(stats),
+        None => experiment_stats(exp),
+    }
+}
+
+/// The row of one experiment, from the statistics of its runs ([`loaded_stats`]).
 pub fn row(exp: &Loaded, learner: &str) -> Result<CompareRow, ReportError> {
-    Ok(row_of(exp, learner, &experiment_stats(exp)?))
+    Ok(row_of(exp, learner, &loaded_stats(exp)?))
 }
 
 /// The row of one experiment from its runs' statistics ([`experiment_stats`]).
@@ -462,63 +474,32 @@ pub struct SeedRow {
 }
 
 /// Per learner of the first group (in the order given), per group: the final failure of each
-/// run, `None` where the group lacks the learner. Each folder's records are read once.
+/// run, `None` where the group lacks the learner. Each folder's runs are those its load streamed
+/// ([`loaded_stats`]).
 type Failures = Vec<(String, &'static str, Vec<(u64, Option<Vec<f64>>)>)>;
 
 fn failures_by_seed(
     groups: &[SeedGroup<'_>],
     learners: &[(String, &'static str)],
 ) -> Result<Failures, ReportError> {
-    Ok(stats_by_seed(groups, learners)?.0)
-}
-
-/// [`failures_by_seed`], with the first group's run statistics by experiment name too, so that
-/// the task's own table ([`task_tables`]) does not read those folders a second time.
-fn stats_by_seed(
-    groups: &[SeedGroup<'_>],
-    learners: &[(String, &'static str)],
-) -> Result<(Failures, BTreeMap<String, Vec<RunStats>>), ReportError> {
-    let mut own_stats = BTreeMap::new();
     let Some(&(_, own)) = groups.first() else {
-        return Ok((Vec::new(), own_stats));
+        return Ok(Vec::new());
     };
-    let present: Vec<&(String, &'static str)> = learners
-        .iter()
-        .filter(|(n, _)| own.contains_key(n))
-        .collect();
-    // Every (learner, group) folder read once, in parallel (on the caller's thread pool); the
-    // results are put back in order, so the tables do not depend on the thread count.
-    let cells: Vec<(usize, usize)> = (0..present.len())
-        .flat_map(|l| (0..groups.len()).map(move |g| (l, g)))
-        .collect();
-    let mut stats: Vec<Option<Vec<RunStats>>> = cells
-        .par_iter()
-        .map(|&(l, g)| {
-            groups[g]
-                .1
-                .get(&present[l].0)
-                .map(experiment_stats)
-                .transpose()
-        })
-        .collect::<Result<_, ReportError>>()?;
     let mut out = Vec::new();
-    for (l, (name, learner)) in present.iter().enumerate() {
-        let mut row = Vec::new();
-        for (g, &(seed, _)) in groups.iter().enumerate() {
-            let cell = stats[l * groups.len() + g].take();
-            let failures = cell
-                .as_ref()
-                .map(|s| s.iter().map(|s| s.final_failure).collect());
-            if g == 0 {
-                if let Some(s) = cell {
-                    own_stats.insert(name.clone(), s);
-                }
-            }
-            row.push((seed, failures));
-        }
+    for (name, learner) in learners.iter().filter(|(n, _)| own.contains_key(n)) {
+        let row = groups
+            .iter()
+            .map(|&(seed, exps)| {
+                let failures = exps
+                    .get(name)
+                    .map(|e| loaded_stats(e).map(|s| s.iter().map(|s| s.final_failure).collect()))
+                    .transpose()?;
+                Ok((seed, failures))
+            })
+            .collect::<Result<Vec<_>, ReportError>>()?;
         out.push((name.clone(), *learner, row));
     }
-    Ok((out, own_stats))
+    Ok(out)
 }
 
 fn seed_rows_of(failures: &Failures) -> Vec<SeedRow> {
@@ -751,21 +732,8 @@ fn task_tables(
     learners: &[(String, &'static str)],
     suffix: Option<&str>,
 ) -> Result<(String, Option<PathBuf>, Vec<CompareRow>), ReportError> {
-    let (failures, own_stats) = stats_by_seed(groups, learners)?;
-    // The first group is the folder's own experiments (`exps`) when `section` is called with
-    // seed folders; its statistics are reused, any other experiment is read here.
-    let same_folder = groups
-        .first()
-        .is_some_and(|(_, own)| std::ptr::eq(*own, exps));
-    let rows = learners
-        .iter()
-        .filter_map(|(name, learner)| {
-            exps.get(name).map(|e| match own_stats.get(name) {
-                Some(stats) if same_folder => Ok(row_of(e, learner, stats)),
-                _ => row(e, learner),
-            })
-        })
-        .collect::<Result<Vec<_>, ReportError>>()?;
+    let failures = failures_by_seed(groups, learners)?;
+    let rows = rows_of(exps, learners)?;
     let mut md = String::from("| learner | experiment | runs × trials | final steps | final failure | trials to 90 % success | reached | IQM final failure [95 % CI] |\n|---|---|---|---|---|---|---|---|\n");
     for r in &rows {
         let _ = writeln!(

@@ -6,7 +6,7 @@
 //! pooled over the master seeds found (`DIR/NAME/` and the seed folders `DIR/seed-S/NAME/` of
 //! [`crate::seeds`]), with each seed's own value and verdict beside them.
 
-use crate::aggregate::{BlocksAggregates, ChainAggregates, Window};
+use crate::aggregate::{BlocksAggregates, ChainAggregates, RunOutcomes, Window};
 use crate::analysis::final_window;
 use crate::claims::{claims, claims_table, with_per_seed, ClaimRow};
 use crate::plots;
@@ -51,6 +51,8 @@ pub struct Loaded {
     pub summary: Vec<SummaryRow>,
     /// The aggregates of its chain records (chain experiments; none for a blocks experiment).
     pub chain: ChainAggregates,
+    /// Per run, what the comparison of learners reads ([`crate::compare`]), from the same pass.
+    pub outcomes: RunOutcomes,
     /// The master seeds whose runs it holds: the config's seed for a result folder; several, in
     /// pooling order, for runs pooled across seeds ([`crate::seeds::pool`]).
     pub seeds: Vec<u64>,
@@ -58,30 +60,47 @@ pub struct Loaded {
 
 /// Loads a result folder, checking every data file against the manifest's checksums. Each data
 /// file is read in one streaming pass (checksummed as it is read) into the aggregates of its
-/// records, so memory does not grow with its runs or trials.
+/// records and the runs' [`RunOutcomes`], so memory does not grow with its runs or trials.
 pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
     let manifest = read_manifest(dir)?;
     let n_trials = manifest.config.trials;
-    let (blocks, summary, chain) = match manifest.config.task {
+    let (blocks, summary, chain, outcomes) = match manifest.config.task {
         TaskConfig::Blocks { .. } => {
-            let blocks = fold_trials(
+            let (blocks, outcomes) = fold_trials(
                 dir,
                 &manifest,
-                || BlocksAggregates::new(n_trials),
-                |a, r| a.add(r),
+                || (BlocksAggregates::new(n_trials), RunOutcomes::new(n_trials)),
+                |(a, o), r| {
+                    a.add(r);
+                    o.add(r.run, r.trial, r.steps, r.solved);
+                },
             )?;
             check_streaming(dir, &manifest, "summary.csv")?;
             let summary = blocks.summary();
-            (blocks, summary, ChainAggregates::default())
+            (blocks, summary, ChainAggregates::default(), outcomes)
         }
         TaskConfig::Chain { .. } => {
-            let mut chain = fold_chain(dir, &manifest, ChainAggregates::default, |c, r| c.add(&r))?;
+            let n_quit = manifest.config.n_quit;
+            let (mut chain, outcomes) = fold_chain(
+                dir,
+                &manifest,
+                || (ChainAggregates::default(), RunOutcomes::new(n_trials)),
+                |(c, o), r| {
+                    o.add(
+                        r.run,
+                        r.trial,
+                        r.steps,
+                        crate::compare::chain_trial_reached(r.steps, n_quit),
+                    );
+                    c.add(&r);
+                },
+            )?;
             if !chain.is_ordered() {
                 // Not as the toolkit writes it (each run's records in trial order): from all the
                 // records at once.
                 chain = ChainAggregates::of(&read_chain(dir, &manifest)?);
             }
-            (BlocksAggregates::new(0), Vec::new(), chain)
+            (BlocksAggregates::new(0), Vec::new(), chain, outcomes)
         }
     };
     Ok(Loaded {
@@ -91,6 +110,7 @@ pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
         blocks,
         summary,
         chain,
+        outcomes,
     })
 }
 
@@ -746,6 +766,10 @@ mod tests {
             })
             .collect();
         let blocks = BlocksAggregates::of(&trials_v, trials);
+        let mut outcomes = RunOutcomes::new(trials);
+        for r in &trials_v {
+            outcomes.add(r.run, r.trial, r.steps, r.solved);
+        }
         Loaded {
             dir: PathBuf::from(format!("seed-{seed}/{name}")),
             manifest: Manifest {
@@ -764,6 +788,7 @@ mod tests {
             summary: blocks.summary(),
             blocks,
             chain: ChainAggregates::default(),
+            outcomes,
             seeds: vec![seed],
         }
     }

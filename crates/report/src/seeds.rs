@@ -128,10 +128,12 @@ pub fn pool(base: &Loaded, others: Vec<Loaded>) -> Result<Loaded, ReportError> {
         ))
     })?;
     let mut blocks = base.blocks.clone();
+    let mut outcomes = base.outcomes.clone();
     let mut seeds = base.seeds.clone();
     for (k, other) in others.into_iter().enumerate() {
         let offset = config.runs * (k as u32 + 1);
         blocks.pool(&other.blocks, offset);
+        outcomes.pool(&other.outcomes, offset);
         seeds.extend(other.seeds);
     }
     let summary = blocks.summary();
@@ -143,6 +145,7 @@ pub fn pool(base: &Loaded, others: Vec<Loaded>) -> Result<Loaded, ReportError> {
         blocks,
         summary,
         chain: base.chain.clone(),
+        outcomes,
         seeds,
     })
 }

@@ -374,3 +374,70 @@ fn the_long_chain_has_its_table_figure_and_consistency_rows() {
     assert!(consistency.contains("On the chain (a trial fails if it takes `n_quit` overt steps)"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_streamed_run_statistics_are_those_of_a_second_reading_and_need_no_file() {
+    use deictic_report::compare::{experiment_stats, loaded_stats, row};
+    let dir = support::temp_dir("test", "compare-once");
+    // A blocks and a chain experiment, each with runs longer than the success window (120
+    // trials) and shorter (60: the window is then the whole run).
+    for (name, trials) in [
+        (names::LION, 120),
+        (names::PLAIN_Q, 60),
+        (names::CHAIN_LONG_LION, 120),
+        (names::CHAIN_LONG_Q, 60),
+    ] {
+        let mut c = named(name).unwrap();
+        c.runs = 5;
+        c.trials = trials;
+        let folder = dir.join(name);
+        run_and_write(&c.check().unwrap(), &folder, 2).unwrap();
+        let exp = load(&folder).unwrap();
+        let streamed = exp
+            .outcomes
+            .stats()
+            .expect("a file as written is in trial order");
+        let reread = experiment_stats(&exp).unwrap();
+        assert_eq!(streamed, reread, "{name}");
+        assert_eq!(streamed.len(), 5);
+        // The known answer of the final failure: per run, the share of the final tenth's
+        // trials (the last 12 or 6) not solved (on the chain: that took n_quit = 100 overt
+        // steps), from the records read here.
+        let from = trials - trials / 10;
+        let failed: Vec<(u32, u32, bool)> = if name.starts_with("chain") {
+            deictic_experiments::output::read_chain(&exp.dir, &exp.manifest)
+                .unwrap()
+                .iter()
+                .map(|r| (r.run, r.trial, r.steps >= 100))
+                .collect()
+        } else {
+            deictic_experiments::output::read_trials(&exp.dir, &exp.manifest)
+                .unwrap()
+                .iter()
+                .map(|r| (r.run, r.trial, !r.solved))
+                .collect()
+        };
+        for (run, s) in streamed.iter().enumerate() {
+            let last: Vec<bool> = failed
+                .iter()
+                .filter(|&&(r, t, _)| r == run as u32 && t >= from)
+                .map(|&(_, _, f)| f)
+                .collect();
+            assert_eq!(last.len() as u32, trials / 10);
+            let share = last.iter().filter(|&&f| f).count() as f64 / last.len() as f64;
+            assert!((s.final_failure - share).abs() < 1e-12, "{name}");
+        }
+        // The row needs no second reading: with the data file gone it is the same.
+        let before = row(&exp, "x").unwrap();
+        let data = if name.starts_with("chain") {
+            "chain.csv"
+        } else {
+            "trials.csv"
+        };
+        std::fs::remove_file(folder.join(data)).unwrap();
+        assert_eq!(row(&exp, "x").unwrap(), before, "{name}");
+        assert_eq!(loaded_stats(&exp).unwrap(), reread);
+        assert!(experiment_stats(&exp).is_err(), "the file is gone");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
