@@ -1,5 +1,6 @@
 //! What the report reads from an experiment's records, kept as sums that one streaming pass over
-//! `trials.csv` or `chain.csv` fills ([`BlocksAggregates`], [`ChainAggregates`]): O(runs + trials)
+//! `trials.csv` or `chain.csv` fills ([`BlocksAggregates`], [`ChainAggregates`], and the
+//! comparison's per-run [`RunOutcomes`]): O(runs + trials)
 //! numbers instead of O(runs × trials) records, so the report's memory does not grow with the
 //! runs or the trials. Each estimate is the one the record-based functions of
 //! [`crate::analysis`] (and [`summarize`]) compute from the records, with the same arithmetic in
