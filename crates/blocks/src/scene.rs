@@ -135,7 +135,7 @@ impl DifficultyClass {
 /// assert!(scene.grasp(Object::Block(BlockId(1))));
 /// assert_eq!(scene.to_string(), "g b hand:r");
 /// ```
-#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Scene {
     colors: Arc<[Color]>,
     stacks: Vec<Vec<BlockId>>,
@@ -146,6 +146,32 @@ pub struct Scene {
     present: u8,
     /// The green block if there is exactly one, else `NO_GREEN` (colors never change).
     green: u16,
+}
+
+/// `clone_from` copies into the scene's own stacks and position cache, reusing their allocations
+/// (a search that steps many successors in one scratch scene allocates only for the new ones).
+impl Clone for Scene {
+    fn clone(&self) -> Self {
+        Self {
+            colors: Arc::clone(&self.colors),
+            stacks: self.stacks.clone(),
+            held: self.held,
+            positions: self.positions.clone(),
+            present: self.present,
+            green: self.green,
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        if !Arc::ptr_eq(&self.colors, &source.colors) {
+            self.colors = Arc::clone(&source.colors);
+        }
+        self.stacks.clone_from(&source.stacks);
+        self.held = source.held;
+        self.positions.clone_from(&source.positions);
+        self.present = source.present;
+        self.green = source.green;
+    }
 }
 
 /// Hashes what makes the scene (its colors, stacks and held block) and not the caches derived from

@@ -9,9 +9,11 @@ use crate::figure3::{Bindings, ColorChoice, Figure3, Figure3Config, ScanOrder};
 use crate::internal::{InternalAction, SensoryMotor};
 use deictic_blocks::{Color, Object, PhysicalAction, Scene};
 use deictic_mdp::World;
+use hashbrown::HashTable;
 use rand::SeedableRng;
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
+use std::hash::{BuildHasher, BuildHasherDefault};
 
 use deictic_mdp::hash::FastMap;
 /// The fast hasher of the search maps (FxHash's multiply-rotate), from deictic-mdp.
@@ -144,17 +146,22 @@ where
     }
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(0);
     let root = (start.clone(), sensory_motor.initial_config(start));
-    let mut index: FastMap<(W::State, SM::Config), usize> = FastMap::default();
+    // The nodes are kept once, in `nodes`; `index` holds each node's hash and position in it.
+    let hasher = BuildHasherDefault::<FxHasher>::default();
+    let mut index: HashTable<(u64, usize)> = HashTable::new();
     let mut nodes: Vec<(W::State, SM::Config)> = vec![root.clone()];
     let mut best_g: Vec<u32> = vec![0];
     let mut parent: Vec<Option<(usize, InternalAction)>> = vec![None];
     let mut goal_parent: Option<(usize, InternalAction, u32)> = None;
-    index.insert(root.clone(), 0);
+    index.insert_unique(hasher.hash_one(&root), (hasher.hash_one(&root), 0), |e| e.0);
     // Min-heap on (f, −g, insertion order): among equal f the deepest first, which reaches the goal
     // soon when the bound is tight; the order is deterministic.
     let mut open = BinaryHeap::new();
     let mut counter = 0u64;
-    let mut successors: Vec<(InternalAction, W::State, SM::Config)> = Vec::with_capacity(16);
+    // Each successor is stepped in `scratch`, a copy of the expanded state made with `clone_from`
+    // (which reuses the scratch's allocations), and cloned only when it is a new node: most
+    // successors are nodes already known.
+    let mut scratch = root.0.clone();
     open.push(Reverse((
         heuristic(&root.0, &root.1),
         Reverse(0u32),
@@ -170,32 +177,30 @@ where
         if g > best_g[i] {
             continue; // a stale entry
         }
-        successors.clear();
-        {
-            let (state, config) = &nodes[i];
-            for a in 0..sensory_motor.n_overt() {
-                let action = InternalAction(a as u8);
-                let external = sensory_motor.motor(action, config);
-                let next_config = sensory_motor.configure(state, action, config);
-                if is_noop(state, config, action, &next_config) {
-                    continue;
-                }
-                let mut next_state = state.clone();
-                world.step_in_place(&mut next_state, external, &mut rng);
-                successors.push((action, next_state, next_config));
+        let config = nodes[i].1.clone();
+        for a in 0..sensory_motor.n_overt() {
+            let action = InternalAction(a as u8);
+            let external = sensory_motor.motor(action, &config);
+            let state = &nodes[i].0;
+            let next_config = sensory_motor.configure(state, action, &config);
+            if is_noop(state, &config, action, &next_config) {
+                continue;
             }
-        }
-        for (action, next_state, next_config) in successors.drain(..) {
+            scratch.clone_from(state);
+            world.step_in_place(&mut scratch, external, &mut rng);
             let g2 = g + 1;
-            if world.is_goal(&next_state) {
+            if world.is_goal(&scratch) {
                 if goal_parent.is_none_or(|(_, _, gg)| g2 < gg) {
                     goal_parent = Some((i, action, g2));
                 }
                 continue;
             }
-            let key = (next_state, next_config);
-            let j = match index.get(&key) {
-                Some(&j) => {
+            let key = (scratch, next_config);
+            let hash = hasher.hash_one(&key);
+            let known = index.find(hash, |e| nodes[e.1] == key).map(|e| e.1);
+            let j = match known {
+                Some(j) => {
+                    scratch = key.0;
                     if g2 >= best_g[j] {
                         continue;
                     }
@@ -207,7 +212,8 @@ where
                     if nodes.len() >= max_states {
                         return Err(PlanError::TooLarge(nodes.len()));
                     }
-                    index.insert(key.clone(), nodes.len());
+                    scratch = key.0.clone();
+                    index.insert_unique(hash, (hash, nodes.len()), |e| e.0);
                     nodes.push(key);
                     best_g.push(g2);
                     parent.push(Some((i, action)));
