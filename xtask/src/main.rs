@@ -360,10 +360,19 @@ impl Runs {
             }
             return Ok(());
         }
-        // The longest job first (lion-long: 5000 trials a run, the others 1000), so that it does
-        // not end alone.
+        // The longest jobs first and the shortest last, so that no long one ends alone while the
+        // other threads idle: lion-long (5000 trials a run, the others 1000), then lion-outliers
+        // (its optimal-steps searches), the rest in list order, and last the random agent and the
+        // chain's experiments (about a second or less each; docs/performance.md). Only the order
+        // of the jobs changes, not what any of them computes.
+        let rank = |name: &str| match name {
+            "lion-long" => 0,
+            "lion-outliers" => 1,
+            "random" | "chain-fixed" | "chain-free" => 3,
+            _ => 2,
+        };
         let mut order: Vec<&Job> = jobs.iter().collect();
-        order.sort_by_key(|j| j.name != "lion-long");
+        order.sort_by_key(|j| rank(&j.name));
         let next = std::sync::atomic::AtomicUsize::new(0);
         let failed = std::sync::Mutex::new(None);
         std::thread::scope(|scope| {
