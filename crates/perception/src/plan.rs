@@ -153,7 +153,8 @@ where
     let mut best_g: Vec<u32> = vec![0];
     let mut parent: Vec<Option<(usize, InternalAction)>> = vec![None];
     let mut goal_parent: Option<(usize, InternalAction, u32)> = None;
-    index.insert_unique(hasher.hash_one(&root), (hasher.hash_one(&root), 0), |e| e.0);
+    let root_hash = hasher.hash_one(&root);
+    index.insert_unique(root_hash, (root_hash, 0), |e| e.0);
     // Min-heap on (f, −g, insertion order): among equal f the deepest first, which reaches the goal
     // soon when the bound is tight; the order is deterministic.
     let mut open = BinaryHeap::new();
