@@ -628,7 +628,7 @@ fn reproduce(args: &[String]) -> Result<()> {
         .ok()
         .and_then(|json| top_level_number(&json, "peak_rss_kib"));
     println!(
-        "reproduction finished in {:.0} s ({} experiment runs: {} at their own seed, {} at each of seeds {}){}: open {}",
+        "reproduction finished in {:.1} s ({} experiment runs: {} at their own seed, {} at each of seeds {}){}: open {}",
         start.elapsed().as_secs_f64(),
         jobs.len(),
         EXPERIMENTS.len(),
