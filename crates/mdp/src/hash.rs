@@ -1,7 +1,8 @@
 //! A fast, non-cryptographic hasher for the search and analysis maps of every crate above this one
 //! (world states, search nodes, pile keys): FxHash's multiply-rotate. Not collision-resistant
 //! against an adversary, which these keys do not come from. No result depends on it: the maps
-//! keyed with it are only looked up, never iterated into an output.
+//! and sets keyed with it are only looked up, or collected and sorted before use, never read in
+//! their own iteration order.
 
 use std::collections::{HashMap, HashSet};
 use std::hash::{BuildHasherDefault, Hasher};
