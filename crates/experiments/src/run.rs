@@ -224,33 +224,40 @@ fn read_eval_chunk(
 
 /// A saved run's records, if its chunk exists and is complete for `config`.
 fn read_chunk(dir: &Path, config: &ExperimentConfig, run: u32) -> Option<RunData> {
+    read_chunk_bytes(dir, config, run).map(|(data, _)| data)
+}
+
+/// [`read_chunk`], with the chunk's bytes as read.
+fn read_chunk_bytes(dir: &Path, config: &ExperimentConfig, run: u32) -> Option<(RunData, Vec<u8>)> {
     let bytes = std::fs::read(chunk_path(dir, run)).ok()?;
     // Every trial of the run, in order: record t is trial t of run `run`.
-    let complete = |keys: Vec<(u32, u32)>| {
+    let complete = |keys: &mut dyn ExactSizeIterator<Item = (u32, u32)>| {
         keys.len() == config.trials as usize
             && keys
-                .iter()
                 .enumerate()
-                .all(|(t, &(r, trial))| r == run && trial == t as u32)
+                .all(|(t, (r, trial))| r == run && trial == t as u32)
     };
-    match config.task {
+    let data = match config.task {
         TaskConfig::Blocks { .. } => {
             let recs = read_trials_bytes(&bytes, &chunk_path(dir, run)).ok()?;
-            if !complete(recs.iter().map(|r| (r.run, r.trial)).collect()) {
+            if !complete(&mut recs.iter().map(|r| (r.run, r.trial))) {
                 return None;
             }
             let evaluation = read_eval_chunk(dir, config, run)?;
-            Some(RunData::Blocks {
+            RunData::Blocks {
                 trials: recs,
                 evaluation,
-            })
+            }
         }
         TaskConfig::Chain { .. } => {
             let recs = read_chain_bytes(&bytes, &chunk_path(dir, run)).ok()?;
-            complete(recs.iter().map(|r| (r.run, r.trial)).collect())
-                .then_some(RunData::Chain(recs))
+            if !complete(&mut recs.iter().map(|r| (r.run, r.trial))) {
+                return None;
+            }
+            RunData::Chain(recs)
         }
-    }
+    };
+    Some((data, bytes))
 }
 
 fn chunk_bytes(data: &RunData) -> Vec<u8> {
@@ -390,14 +397,20 @@ impl Folder {
             );
     }
 
-    /// Adds run `run`, saved before and read back as `data`: its chunk is first rewritten with
-    /// this build's bytes if it reads the same but is written otherwise (a hand-edited chunk with
-    /// leading zeros, say), so that the result is that of an uninterrupted run.
-    fn add_saved(&self, out: &Path, run: u32, data: RunData) -> Result<(), OutputError> {
+    /// Adds run `run`, saved before as `saved` and read back as `data`: its chunk is first
+    /// rewritten with this build's bytes if it reads the same but is written otherwise (a
+    /// hand-edited chunk with leading zeros, say), so that the result is that of an uninterrupted
+    /// run.
+    fn add_saved(
+        &self,
+        out: &Path,
+        run: u32,
+        data: RunData,
+        saved: &[u8],
+    ) -> Result<(), OutputError> {
         let bytes = chunk_bytes(&data);
-        let path = chunk_path(out, run);
-        if std::fs::read(&path).ok().as_deref() != Some(&bytes[..]) {
-            write_atomic_with(&path, &bytes, false)?;
+        if saved != &bytes[..] {
+            write_atomic_with(&chunk_path(out, run), &bytes, false)?;
         }
         self.add(run, data, bytes.len());
         Ok(())
@@ -502,8 +515,8 @@ pub fn run_and_write_with(
     let folder = Folder::new(config);
     let mut todo = Vec::new();
     for &r in &wanted {
-        match read_chunk(out, config, r) {
-            Some(data) => folder.add_saved(out, r, data)?,
+        match read_chunk_bytes(out, config, r) {
+            Some((data, saved)) => folder.add_saved(out, r, data, &saved)?,
             None => todo.push(r),
         }
     }
