@@ -415,6 +415,20 @@ pub enum RunData {
     Chain(Vec<ChainRecord>),
 }
 
+impl RunData {
+    /// The internal actions the run simulated, for the manifest: overt plus perceptual actions
+    /// of every learning trial (a chain step is one action).
+    pub fn internal_actions(&self) -> u64 {
+        match self {
+            RunData::Blocks { trials, .. } => trials
+                .iter()
+                .map(|r| (r.steps + r.perceptual_actions) as u64)
+                .sum(),
+            RunData::Chain(records) => records.iter().map(|r| r.steps as u64).sum(),
+        }
+    }
+}
+
 /// Writes a whole result folder (creating it). Data files first, the manifest last.
 pub fn write_results(
     dir: &Path,
@@ -434,10 +448,7 @@ pub fn write_results(
                 data_file: "trials.csv",
                 write_data: &|sink| trials_csv_into(records, sink),
                 blocks: Some((&sums, evaluation)),
-                internal_actions: records
-                    .iter()
-                    .map(|r| (r.steps + r.perceptual_actions) as u64)
-                    .sum(),
+                internal_actions: data.internal_actions(),
             };
             write_folder(dir, config, folder, wall_time_s, threads)
         }
@@ -446,7 +457,7 @@ pub fn write_results(
                 data_file: "chain.csv",
                 write_data: &|sink| chain_csv_into(records, sink),
                 blocks: None,
-                internal_actions: records.iter().map(|r| r.steps as u64).sum(),
+                internal_actions: data.internal_actions(),
             };
             write_folder(dir, config, folder, wall_time_s, threads)
         }

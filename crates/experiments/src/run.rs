@@ -369,20 +369,17 @@ impl Folder {
 
     /// Adds run `run`, whose chunk of `chunk_len` bytes is [`chunk_bytes`] of `data`.
     fn add(&self, run: u32, data: RunData, chunk_len: usize) {
-        let (evaluation, actions) = match data {
+        let actions = data.internal_actions();
+        let evaluation = match data {
             RunData::Blocks { trials, evaluation } => {
                 if let Some(sums) = &self.sums {
                     sums.lock()
                         .expect("no worker panics holding it")
                         .add(&trials);
                 }
-                let actions = trials
-                    .iter()
-                    .map(|r| (r.steps + r.perceptual_actions) as u64)
-                    .sum();
-                (evaluation, actions)
+                evaluation
             }
-            RunData::Chain(records) => (Vec::new(), records.iter().map(|r| r.steps as u64).sum()),
+            RunData::Chain(_) => Vec::new(),
         };
         self.runs
             .lock()
