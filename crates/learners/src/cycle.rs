@@ -90,6 +90,14 @@ pub(crate) fn perceptual_cycle<E, R, V>(
     }
 }
 
+/// `V_I` read from the table itself: `max_{a ∈ range} Q(s, a)` of a located view, the value the
+/// lion and the overt Sarsa(λ) give their perceptual cycles (with `range` the overt actions, or
+/// all of them).
+#[inline(always)]
+pub(crate) fn max_value(range: std::ops::Range<usize>) -> impl Fn(&QTable, Located) -> f64 {
+    move |table: &QTable, s| table.located_max(s, range.clone())
+}
+
 /// Steps iv) and v) of a Perceptual Cycle: `S_t ← S_t ∪ {s'}` (with the snapshot `snapshot`
 /// gives, taken only if `s'` is new), then `s_c ← s'`. Returns whether `s'` was new to `S_t`.
 #[inline(always)]

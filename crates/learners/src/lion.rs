@@ -11,8 +11,8 @@
 //! lets p and p' change over the learning trials.
 
 use crate::cycle::{
-    perceptual_cycle, run_overt_cycle, variable_perceptual_cycle, CycleSettings, OvertArchitecture,
-    OvertCycle, OvertSettings, VariableLength, View,
+    max_value, perceptual_cycle, run_overt_cycle, variable_perceptual_cycle, CycleSettings,
+    OvertArchitecture, OvertCycle, OvertSettings, VariableLength, View,
 };
 use crate::oracle::Oracle;
 use crate::params::{
@@ -239,7 +239,7 @@ impl OvertArchitecture for Lion {
             let n_overt = self.n_overt;
             variable_perceptual_cycle(
                 &mut self.table,
-                |table: &QTable, s| table.located_max(s, range.clone()),
+                max_value(range),
                 |table: &QTable, s| Self::trusted(table, trust, n_overt, window, s),
                 VariableLength { min, cap },
                 settings,
@@ -260,8 +260,7 @@ impl OvertArchitecture for Lion {
     /// The action values, with `V_I` over the configured actions.
     #[inline(always)]
     fn cycle_parts(&mut self) -> (&mut QTable, impl Fn(&QTable, Located) -> f64) {
-        let range = self.value_range();
-        let value = move |table: &QTable, s| table.located_max(s, range.clone());
+        let value = max_value(self.value_range());
         (&mut self.table, value)
     }
 

@@ -23,7 +23,7 @@
 //! Sarsa on the chosen views.
 
 use crate::cycle::{
-    execute_decision, overt_decision, trace_decision, CycleSettings, OvertArchitecture,
+    execute_decision, max_value, overt_decision, trace_decision, CycleSettings, OvertArchitecture,
     OvertSettings, Target, View,
 };
 use crate::params::{OvertSarsaParams, ParamError, RestoreView};
@@ -137,8 +137,7 @@ impl OvertArchitecture for OvertSarsa {
     /// The action values, with `V_I` over the overt actions (the lion's).
     #[inline(always)]
     fn cycle_parts(&mut self) -> (&mut QTable, impl Fn(&QTable, Located) -> f64) {
-        let overt = 0..self.n_overt;
-        let value = move |table: &QTable, s| table.located_max(s, overt.clone());
+        let value = max_value(0..self.n_overt);
         (&mut self.table, value)
     }
 

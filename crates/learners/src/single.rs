@@ -4,12 +4,13 @@
 //! docs/model.md section 9.18 defines it; the steps below are numbered as there.
 
 use crate::cycle::{
-    collect_view, perceptual_step, world_value, OvertArchitecture, OvertCycle, Target, View,
+    collect_view, max_value, perceptual_step, world_value, OvertArchitecture, OvertCycle, Target,
+    View,
 };
 use crate::lion::Lion;
 use crate::params::TieBreak;
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
-use crate::table::{argmax_row, argmax_slice, Located, QTable};
+use crate::table::{argmax_row, argmax_slice, Located};
 use crate::TrialMode;
 use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, InternalAction};
@@ -64,7 +65,7 @@ pub(crate) fn run_single_cycle<E, R>(
     let (n_overt, n_perceptual) = (lion.n_overt, lion.n_perceptual);
     let n_all = n_overt + n_perceptual;
     let range = lion.value_range();
-    let value = |table: &QTable, s| table.located_max(s, range.clone());
+    let value = max_value(range);
     let oracle_view = lion.params.oracle.view();
     let mut views: Vec<View<E::Snapshot>> = Vec::with_capacity(8);
     let mut pending: Option<Pending<E::Snapshot>> = None;
