@@ -695,20 +695,43 @@ fn fold_trials_as_written<A>(
 /// The rows after the header of a file as written: each, without its newline, to `row`, which
 /// folds it (`None` if it is not as written); `false` at the first row that is not, or a last row
 /// without its newline (a cut-off row could still parse, as smaller numbers); `true` at the end.
+/// Rows are handed over from the reader's own buffer; only a row that straddles two fills of the
+/// buffer is copied, into `carry` (the report reads millions of rows; docs/performance.md).
 fn fold_rows_as_written(
     r: &mut impl io::BufRead,
-    line: &mut Vec<u8>,
+    carry: &mut Vec<u8>,
     mut row: impl FnMut(&[u8]) -> Option<()>,
 ) -> io::Result<bool> {
+    carry.clear();
     loop {
-        line.clear();
-        if r.read_until(b'\n', line)? == 0 {
-            return Ok(true);
+        let buf = r.fill_buf()?;
+        if buf.is_empty() {
+            return Ok(carry.is_empty());
         }
-        let folded = line.strip_suffix(b"\n").and_then(&mut row);
-        if folded.is_none() {
-            return Ok(false);
+        let mut rest = buf;
+        if !carry.is_empty() {
+            let Some(end) = memchr::memchr(b'\n', rest) else {
+                carry.extend_from_slice(rest);
+                let n = buf.len();
+                r.consume(n);
+                continue;
+            };
+            carry.extend_from_slice(&rest[..end]);
+            if row(carry).is_none() {
+                return Ok(false);
+            }
+            carry.clear();
+            rest = &rest[end + 1..];
         }
+        while let Some(end) = memchr::memchr(b'\n', rest) {
+            if row(&rest[..end]).is_none() {
+                return Ok(false);
+            }
+            rest = &rest[end + 1..];
+        }
+        carry.extend_from_slice(rest);
+        let n = buf.len();
+        r.consume(n);
     }
 }
 
@@ -926,7 +949,7 @@ fn read_trials_as_written(bytes: &[u8]) -> Option<Vec<TrialRecord>> {
     }
     let mut out = Vec::with_capacity(rows.len() / 64);
     let mut rest = rows;
-    while let Some(end) = rest.iter().position(|&b| b == b'\n') {
+    while let Some(end) = memchr::memchr(b'\n', rest) {
         out.push(trial_row_as_written(&rest[..end])?);
         rest = &rest[end + 1..];
     }
@@ -1077,6 +1100,50 @@ mod tests {
 
     fn fold_all(dir: &Path, m: &Manifest) -> Result<Vec<TrialRecord>, OutputError> {
         fold_trials(dir, m, Vec::new, |v, r| v.push(r.clone()))
+    }
+
+    #[test]
+    fn rows_are_handed_over_whole_whatever_the_reader_buffer_size() {
+        let rows: Vec<&[u8]> = vec![b"1,2,3", b"", b"45,6", b"7890123,4", b"5"];
+        let text: Vec<u8> = rows
+            .iter()
+            .flat_map(|r| r.iter().chain(b"\n"))
+            .copied()
+            .collect();
+        // Every buffer size from one byte (every row straddles fills) to more than the text.
+        for capacity in 1..=text.len() + 1 {
+            let mut seen = Vec::new();
+            let mut r = io::BufReader::with_capacity(capacity, &text[..]);
+            let mut carry = Vec::new();
+            let whole = fold_rows_as_written(&mut r, &mut carry, |row| {
+                seen.push(row.to_vec());
+                Some(())
+            })
+            .unwrap();
+            assert!(whole, "capacity {capacity}");
+            assert_eq!(seen, rows, "capacity {capacity}");
+            // Cut off inside the last row: the rows before it, then `false`.
+            let cut = &text[..text.len() - 1];
+            let mut seen = 0;
+            let mut r = io::BufReader::with_capacity(capacity, cut);
+            let whole = fold_rows_as_written(&mut r, &mut carry, |_| {
+                seen += 1;
+                Some(())
+            })
+            .unwrap();
+            assert!(!whole, "capacity {capacity}");
+            assert_eq!(seen, rows.len() - 1, "capacity {capacity}");
+            // A row refused: `false` at once, no row after it seen.
+            let mut seen = 0;
+            let mut r = io::BufReader::with_capacity(capacity, &text[..]);
+            let whole = fold_rows_as_written(&mut r, &mut carry, |row| {
+                seen += 1;
+                (row != b"45,6").then_some(())
+            })
+            .unwrap();
+            assert!(!whole, "capacity {capacity}");
+            assert_eq!(seen, 3, "capacity {capacity}");
+        }
     }
 
     #[test]
@@ -1238,6 +1305,9 @@ mod tests {
             with(3, ""),
             with(5, "4294967296"),
             with(5, "00000000001"),
+            with(5, "18446744073709551626"), // wraps a u64 to 10
+            with(6, &"9".repeat(40)),
+            format!("{},", good[0]),
             with(2, "4"),
             with(4, "2"),
             format!("{},7", good[0]),
