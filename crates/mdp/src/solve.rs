@@ -116,6 +116,18 @@ fn index_of<S: Clone + Eq + std::hash::Hash>(states: &[S]) -> FastMap<S, usize> 
         .collect()
 }
 
+/// Q* of every state from its per-action table (per state, each action with what it leads to):
+/// each action's value is `q` of what it leads to.
+fn action_values_of<A: Copy, T>(
+    table: &[Vec<(A, T)>],
+    q: impl Fn(&T) -> f64,
+) -> Vec<Vec<(A, f64)>> {
+    table
+        .iter()
+        .map(|per_action| per_action.iter().map(|(a, t)| (*a, q(t))).collect())
+        .collect()
+}
+
 /// Solves a deterministic problem-solving task by backward breadth-first search from the goals.
 ///
 /// Requires every transition to have one outcome, zero reward outside goal states and the same
@@ -218,21 +230,14 @@ pub fn solve_bfs<M: FiniteMdp>(
     };
     let terminal: Vec<bool> = states.iter().map(|s| mdp.is_terminal(s)).collect();
     let values: Vec<f64> = (0..n).map(|i| value_of(i, terminal[i])).collect();
-    let action_values = successors
-        .iter()
-        .map(|succ| {
-            succ.iter()
-                .map(|&(a, j)| {
-                    let q = if terminal[j] {
-                        goal_reward
-                    } else {
-                        gamma * values[j]
-                    };
-                    (a, q)
-                })
-                .collect()
-        })
-        .collect();
+    let q = |&j: &usize| {
+        if terminal[j] {
+            goal_reward
+        } else {
+            gamma * values[j]
+        }
+    };
+    let action_values = action_values_of(&successors, q);
     Ok(Solution {
         states,
         index,
@@ -305,15 +310,7 @@ pub fn value_iteration<M: FiniteMdp>(
     if !converged {
         return Err(SolveError::NoConvergence(max_sweeps));
     }
-    let action_values = table
-        .iter()
-        .map(|per_action| {
-            per_action
-                .iter()
-                .map(|(a, out)| (*a, backup(&values, out)))
-                .collect()
-        })
-        .collect();
+    let action_values = action_values_of(&table, |out| backup(&values, out));
     Ok(Solution {
         states,
         index,
