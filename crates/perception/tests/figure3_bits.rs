@@ -39,6 +39,19 @@ const TABLE: MarkerAspects = MarkerAspects {
     held: false,
 };
 
+/// A pile with all three colors, nothing in the hand, both markers on the table: the cases
+/// below write out only the fields where they differ from it.
+const THREE_COLORS: Observation = Observation {
+    red_in_scene: true,
+    green_in_scene: true,
+    blue_in_scene: true,
+    object_in_hand: false,
+    action: TABLE,
+    attention: TABLE,
+    vertically_aligned: false,
+    horizontally_aligned: false,
+};
+
 fn on_block(color: Color, blocks_above: u8, on_table: bool, held: bool) -> MarkerAspects {
     MarkerAspects {
         color: Some(color),
@@ -118,14 +131,10 @@ fn a_marker_on_the_held_block() {
     // "rb gr hand:b": r0 b1 | g2 r3 | hand b4. Action marker on the held blue block, attention
     // on green (on the table, red on it).
     let want = Observation {
-        red_in_scene: true,
-        green_in_scene: true,
-        blue_in_scene: true,
         object_in_hand: true,
         action: on_block(Color::Blue, 0, false, true),
         attention: on_block(Color::Green, 1, true, false),
-        vertically_aligned: false,
-        horizontally_aligned: false,
+        ..THREE_COLORS
     };
     // peripheral 1+2+4+8 = 15; action blue 3<<4 = 48, block 64, held 1024 -> 1136;
     // attention green 2<<11 = 4096, block 8192, 1 above 1<<14 = 16384, on table 65536 -> 94208.
@@ -135,14 +144,11 @@ fn a_marker_on_the_held_block() {
 #[test]
 fn both_markers_on_the_held_block_are_vertically_but_not_horizontally_aligned() {
     let want = Observation {
-        red_in_scene: true,
-        green_in_scene: true,
-        blue_in_scene: true,
         object_in_hand: true,
         action: on_block(Color::Blue, 0, false, true),
         attention: on_block(Color::Blue, 0, false, true),
         vertically_aligned: true,
-        horizontally_aligned: false,
+        ..THREE_COLORS
     };
     // 15 + 1136 + attention (blue 3<<11 = 6144, block 8192, held 1<<17 = 131072 -> 145408)
     // + vertical 1<<18 = 262144.
@@ -153,14 +159,8 @@ fn both_markers_on_the_held_block_are_vertically_but_not_horizontally_aligned() 
 fn a_marker_on_the_table() {
     // "gr b": g0 r1 | b2. Action marker on the table, attention on the lone blue block.
     let want = Observation {
-        red_in_scene: true,
-        green_in_scene: true,
-        blue_in_scene: true,
-        object_in_hand: false,
-        action: TABLE,
         attention: on_block(Color::Blue, 0, true, false),
-        vertically_aligned: false,
-        horizontally_aligned: false,
+        ..THREE_COLORS
     };
     // peripheral 7; action 0; attention blue 6144 + block 8192 + on table 65536 = 79872.
     assert_observation("gr b", bindings(Object::Table, block(2)), want, 79879);
@@ -175,14 +175,8 @@ fn a_marker_on_the_table() {
 fn both_markers_on_the_table_at_the_start_of_a_trial() {
     // Both on the table: only the peripheral bits; the table is in no stack, so no alignment.
     let want = Observation {
-        red_in_scene: true,
-        green_in_scene: true,
         blue_in_scene: false,
-        object_in_hand: false,
-        action: TABLE,
-        attention: TABLE,
-        vertically_aligned: false,
-        horizontally_aligned: false,
+        ..THREE_COLORS
     };
     assert_observation("gr r", Bindings::default(), want, 3);
     let scene: Scene = "gr r".parse().unwrap();
@@ -205,14 +199,10 @@ fn both_markers_on_the_table_at_the_start_of_a_trial() {
 fn both_markers_in_one_stack_are_vertically_aligned() {
     // "bgr r": b0 g1 r2 | r3. Action on the top red (height 2), attention on the bottom blue.
     let want = Observation {
-        red_in_scene: true,
-        green_in_scene: true,
-        blue_in_scene: true,
-        object_in_hand: false,
         action: on_block(Color::Red, 0, false, false),
         attention: on_block(Color::Blue, 2, true, false),
         vertically_aligned: true,
-        horizontally_aligned: false,
+        ..THREE_COLORS
     };
     // 7; action red 16 + block 64 = 80; attention blue 6144 + block 8192 + 2 above 2<<14 = 32768
     // + on table 65536 = 112640; vertical 262144.
@@ -223,14 +213,10 @@ fn both_markers_in_one_stack_are_vertically_aligned() {
 fn same_height_in_different_stacks_is_horizontally_aligned() {
     // "rg bb r": r0 g1 | b2 b3 | r4. Both markers at height 1: green atop stack 0, blue atop 1.
     let want = Observation {
-        red_in_scene: true,
-        green_in_scene: true,
-        blue_in_scene: true,
-        object_in_hand: false,
         action: on_block(Color::Green, 0, false, false),
         attention: on_block(Color::Blue, 0, false, false),
-        vertically_aligned: false,
         horizontally_aligned: true,
+        ..THREE_COLORS
     };
     // 7; action green 2<<4 = 32 + block 64 = 96; attention blue 6144 + block 8192 = 14336;
     // horizontal 1<<19 = 524288.
@@ -251,13 +237,12 @@ fn same_height_in_different_stacks_is_horizontally_aligned() {
 fn both_markers_on_one_block_are_aligned_both_ways() {
     let want = Observation {
         red_in_scene: false,
-        green_in_scene: true,
         blue_in_scene: false,
-        object_in_hand: false,
         action: on_block(Color::Green, 0, true, false),
         attention: on_block(Color::Green, 0, true, false),
         vertically_aligned: true,
         horizontally_aligned: true,
+        ..THREE_COLORS
     };
     // green 2; action 32 + 64 + 512 = 608; attention 4096 + 8192 + 65536 = 77824;
     // 262144 + 524288.
@@ -268,14 +253,10 @@ fn both_markers_on_one_block_are_aligned_both_ways() {
 fn blocks_above_saturate_at_three() {
     // "grbrb": g0 r1 b2 r3 b4, one stack. Green has 4 blocks on it: the field says 3.
     let want = Observation {
-        red_in_scene: true,
-        green_in_scene: true,
-        blue_in_scene: true,
-        object_in_hand: false,
         action: on_block(Color::Green, 3, true, false),
         attention: on_block(Color::Blue, 0, false, false),
         vertically_aligned: true,
-        horizontally_aligned: false,
+        ..THREE_COLORS
     };
     // 7; action green 32 + block 64 + 3 above (3<<7 = 384) + on table 512 = 992;
     // attention blue 6144 + block 8192 = 14336; vertical 262144.
@@ -303,14 +284,10 @@ fn an_absent_color_has_its_peripheral_bit_off_and_to_color_fails_keeping_the_bin
     // "gr r": g0 r1 | r2; no blue anywhere.
     let marks = bindings(block(1), block(2));
     let want = Observation {
-        red_in_scene: true,
-        green_in_scene: true,
         blue_in_scene: false,
-        object_in_hand: false,
         action: on_block(Color::Red, 0, false, false),
         attention: on_block(Color::Red, 0, true, false),
-        vertically_aligned: false,
-        horizontally_aligned: false,
+        ..THREE_COLORS
     };
     // 1 + 2; action red 16 + block 64 = 80; attention red 2048 + block 8192 + on table 65536.
     assert_observation("gr r", marks, want, 75859);
