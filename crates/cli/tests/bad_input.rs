@@ -130,11 +130,22 @@ fn config_refused(dir: &Path, case: &str, text: &str, needles: &[&str]) {
     assert!(!out.exists(), "{case}: no result folder");
 }
 
+/// One refused config: its case name (the file's name), its text, and what the message names.
+type ConfigCase<'a> = (&'a str, String, Vec<&'a str>);
+
+/// [`config_refused`] for each of `cases`, in a fresh folder `folder` removed afterwards.
+fn configs_refused(folder: &str, cases: &[ConfigCase]) {
+    let d = temp_dir(folder);
+    for (case, text, needles) in cases {
+        config_refused(&d, case, text, needles);
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 #[test]
 fn each_out_of_range_field_of_a_config_is_refused_by_name_value_and_range() {
-    let d = temp_dir("fields");
     let lion = dump("lion");
-    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+    let cases: Vec<ConfigCase> = vec![
         (
             "runs-0",
             with(&lion, "\nruns = 200\n", "\nruns = 0\n"),
@@ -263,39 +274,16 @@ fn each_out_of_range_field_of_a_config_is_refused_by_name_value_and_range() {
             vec!["trials = 1000", "runs x trials", "<= 10000000"],
         ),
     ];
-    for (case, text, needles) in &cases {
-        config_refused(&d, case, text, needles);
-    }
-    let _ = std::fs::remove_dir_all(&d);
+    configs_refused("fields", &cases);
 }
 
 #[test]
 fn out_of_range_fields_of_other_learners_and_tasks_are_refused() {
-    let d = temp_dir("other-fields");
     let variance = dump("variance-subtraction");
-    config_refused(
-        &d,
-        "variance-k-negative",
-        &with(&variance, "\nk = 1.0\n", "\nk = -1.0\n"),
-        &["learner.k = -1", ">= 0"],
-    );
     let outliers = dump("lion-outliers");
-    config_refused(
-        &d,
-        "min-outliers-above-max",
-        &with(&outliers, "\nmin_outliers = 0\n", "\nmin_outliers = 25\n"),
-        &["task.generator.min_outliers = 25", "max_outliers = 20"],
-    );
-    config_refused(
-        &d,
-        "too-many-outliers",
-        &with(
-            &outliers,
-            "\nmax_outliers = 20\n",
-            "\nmax_outliers = 20000\n",
-        ),
-        &["task.generator.max_outliers = 20000", "<= 10000"],
-    );
+    let lion = dump("lion");
+    let chain = dump("chain-fixed");
+    let random = dump("random");
     // An oracle lion needs the exact consistency labels: not on outlier piles, nor on piles of
     // more than 5 blocks; an unknown oracle is refused by name.
     let oracle = |text: &str, mode: &str| {
@@ -305,62 +293,15 @@ fn out_of_range_fields_of_other_learners_and_tasks_are_refused() {
             &format!("\ntruncation = \"bootstrap\"\noracle = \"{mode}\"\n"),
         )
     };
-    config_refused(
-        &d,
-        "oracle-on-outliers",
-        &oracle(&outliers, "view"),
-        &[
-            "learner.oracle = \"view\"",
-            "must be \"off\" for this task",
-            "at most 5 blocks",
-        ],
-    );
-    let lion6 = with(&dump("lion"), "\nn_blocks = 4\n", "\nn_blocks = 6\n");
-    config_refused(
-        &d,
-        "oracle-on-six-blocks",
-        &oracle(&lion6, "both"),
-        &["learner.oracle = \"both\"", "must be \"off\""],
-    );
-    config_refused(
-        &d,
-        "oracle-unknown",
-        &oracle(&dump("lion"), "always"),
-        &["always", "suppression"],
-    );
-    let chain = dump("chain-fixed");
-    config_refused(
-        &d,
-        "chain-too-short",
-        &with(&chain, "\nlength = 7\n", "\nlength = 5\n"),
-        &["task.length = 5", "6..=255"],
-    );
-    // The chain task with the lion's [learner] table.
-    let lion = dump("lion");
-    let lion_learner = &lion[lion.find("[learner]").unwrap()..];
-    let chain_lion = format!(
-        "{}{lion_learner}",
-        &chain[..chain.find("[learner]").unwrap()]
-    );
-    // chain-fixed holds its policy at a_r, which only plain Q can.
-    config_refused(
-        &d,
-        "chain-with-lion",
-        &chain_lion,
-        &["task.fixed_policy = true", "plain-q", "\"lion\""],
-    );
-    let random_dumped = dump("random");
-    let random_learner = &random_dumped[random_dumped.find("[learner]").unwrap()..];
-    let chain_random = format!(
-        "{}{random_learner}",
-        &chain[..chain.find("[learner]").unwrap()]
-    );
-    config_refused(
-        &d,
-        "chain-with-random",
-        &chain_random,
-        &["learner.kind = \"random\"", "action values", "chain.csv"],
-    );
+    let lion6 = with(&lion, "\nn_blocks = 4\n", "\nn_blocks = 6\n");
+    // The chain task with the [learner] table of another experiment.
+    let chain_with = |other: &str| {
+        format!(
+            "{}{}",
+            &chain[..chain.find("[learner]").unwrap()],
+            &other[other.find("[learner]").unwrap()..]
+        )
+    };
     // Which states are aliased: exactly one of aliased and aliased_pairs, every pair in range,
     // no state in two pairs.
     let pairs = |list: &str| {
@@ -370,83 +311,129 @@ fn out_of_range_fields_of_other_learners_and_tasks_are_refused() {
             &format!("\naliased_pairs = {list}\n"),
         )
     };
-    config_refused(
-        &d,
-        "chain-both-aliasings",
-        &with(
-            &chain,
-            "\naliased = true\n",
-            "\naliased = true\naliased_pairs = [[2, 5]]\n",
+    let cases: Vec<ConfigCase> = vec![
+        (
+            "variance-k-negative",
+            with(&variance, "\nk = 1.0\n", "\nk = -1.0\n"),
+            vec!["learner.k = -1", ">= 0"],
         ),
-        &[
-            "task.aliased_pairs",
-            "either task.aliased or task.aliased_pairs",
-        ],
-    );
-    config_refused(
-        &d,
-        "chain-no-aliasing",
-        &with(&chain, "\naliased = true\n", "\n"),
-        &["task.aliased = (missing)", "aliased_pairs"],
-    );
-    config_refused(
-        &d,
-        "chain-pair-out-of-range",
-        &pairs("[[2, 5], [3, 7]]"),
-        &["task.aliased_pairs[1] = [3, 7]", "a < b < length = 7"],
-    );
-    config_refused(
-        &d,
-        "chain-pair-reversed",
-        &pairs("[[5, 2]]"),
-        &["task.aliased_pairs[0] = [5, 2]", "the smaller first"],
-    );
-    config_refused(
-        &d,
-        "chain-state-in-two-pairs",
-        &pairs("[[2, 5], [1, 5]]"),
-        &[
-            "task.aliased_pairs[1] = [1, 5]",
-            "s5 is already in task.aliased_pairs[0]",
-        ],
-    );
-    config_refused(
-        &d,
-        "chain-pair-not-a-pair",
-        &pairs("[[2, 5, 6]]"),
-        &["task.aliased_pairs"],
-    );
-    config_refused(
-        &d,
-        "chain-reveal-not-a-bool",
-        &with(
-            &chain,
-            "\nfixed_policy = true\n",
-            "\nfixed_policy = true\nreveal = 1\n",
+        (
+            "min-outliers-above-max",
+            with(&outliers, "\nmin_outliers = 0\n", "\nmin_outliers = 25\n"),
+            vec!["task.generator.min_outliers = 25", "max_outliers = 20"],
         ),
-        &["task.reveal = 1", "true or false"],
-    );
-    let random = dump("random");
-    config_refused(
-        &d,
-        "random-with-alpha",
-        &with(
-            &random,
-            "kind = \"random\"",
-            "kind = \"random\"\nalpha = 0.3",
+        (
+            "too-many-outliers",
+            with(
+                &outliers,
+                "\nmax_outliers = 20\n",
+                "\nmax_outliers = 20000\n",
+            ),
+            vec!["task.generator.max_outliers = 20000", "<= 10000"],
         ),
-        &["learner.alpha", "kind = \"random\"", "unknown field"],
-    );
-    let _ = std::fs::remove_dir_all(&d);
+        (
+            "oracle-on-outliers",
+            oracle(&outliers, "view"),
+            vec![
+                "learner.oracle = \"view\"",
+                "must be \"off\" for this task",
+                "at most 5 blocks",
+            ],
+        ),
+        (
+            "oracle-on-six-blocks",
+            oracle(&lion6, "both"),
+            vec!["learner.oracle = \"both\"", "must be \"off\""],
+        ),
+        (
+            "oracle-unknown",
+            oracle(&lion, "always"),
+            vec!["always", "suppression"],
+        ),
+        (
+            "chain-too-short",
+            with(&chain, "\nlength = 7\n", "\nlength = 5\n"),
+            vec!["task.length = 5", "6..=255"],
+        ),
+        // chain-fixed holds its policy at a_r, which only plain Q can.
+        (
+            "chain-with-lion",
+            chain_with(&lion),
+            vec!["task.fixed_policy = true", "plain-q", "\"lion\""],
+        ),
+        (
+            "chain-with-random",
+            chain_with(&random),
+            vec!["learner.kind = \"random\"", "action values", "chain.csv"],
+        ),
+        (
+            "chain-both-aliasings",
+            with(
+                &chain,
+                "\naliased = true\n",
+                "\naliased = true\naliased_pairs = [[2, 5]]\n",
+            ),
+            vec![
+                "task.aliased_pairs",
+                "either task.aliased or task.aliased_pairs",
+            ],
+        ),
+        (
+            "chain-no-aliasing",
+            with(&chain, "\naliased = true\n", "\n"),
+            vec!["task.aliased = (missing)", "aliased_pairs"],
+        ),
+        (
+            "chain-pair-out-of-range",
+            pairs("[[2, 5], [3, 7]]"),
+            vec!["task.aliased_pairs[1] = [3, 7]", "a < b < length = 7"],
+        ),
+        (
+            "chain-pair-reversed",
+            pairs("[[5, 2]]"),
+            vec!["task.aliased_pairs[0] = [5, 2]", "the smaller first"],
+        ),
+        (
+            "chain-state-in-two-pairs",
+            pairs("[[2, 5], [1, 5]]"),
+            vec![
+                "task.aliased_pairs[1] = [1, 5]",
+                "s5 is already in task.aliased_pairs[0]",
+            ],
+        ),
+        (
+            "chain-pair-not-a-pair",
+            pairs("[[2, 5, 6]]"),
+            vec!["task.aliased_pairs"],
+        ),
+        (
+            "chain-reveal-not-a-bool",
+            with(
+                &chain,
+                "\nfixed_policy = true\n",
+                "\nfixed_policy = true\nreveal = 1\n",
+            ),
+            vec!["task.reveal = 1", "true or false"],
+        ),
+        (
+            "random-with-alpha",
+            with(
+                &random,
+                "kind = \"random\"",
+                "kind = \"random\"\nalpha = 0.3",
+            ),
+            vec!["learner.alpha", "kind = \"random\"", "unknown field"],
+        ),
+    ];
+    configs_refused("other-fields", &cases);
 }
 
 #[test]
 fn out_of_range_noise_and_teacher_fields_are_refused() {
-    let d = temp_dir("noise-fields");
     let slip = dump("lion-slip-1");
     let teacher = dump("lion-teacher");
     let threshold = dump("lion-threshold-jitter");
-    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+    let cases: Vec<ConfigCase> = vec![
         (
             "slip-above-1",
             with(&slip, "\nslip = 0.01\n", "\nslip = 1.5\n"),
@@ -498,17 +485,13 @@ fn out_of_range_noise_and_teacher_fields_are_refused() {
             vec!["learner.suppression.fraction = 1.5", "[0, 1]"],
         ),
     ];
-    for (case, text, needles) in &cases {
-        config_refused(&d, case, text, needles);
-    }
-    let _ = std::fs::remove_dir_all(&d);
+    configs_refused("noise-fields", &cases);
 }
 
 #[test]
 fn unknown_fields_wrong_types_and_malformed_toml_are_refused_by_name() {
-    let d = temp_dir("toml");
     let lion = dump("lion");
-    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+    let cases: Vec<ConfigCase> = vec![
         (
             "unknown-top-level",
             with(&lion, "\nseed = 1991\n", "\nseed = 1991\nbogus = 1\n"),
@@ -567,10 +550,7 @@ fn unknown_fields_wrong_types_and_malformed_toml_are_refused_by_name() {
             vec!["TOML parse error", "line 3", "runs = = 200"],
         ),
     ];
-    for (case, text, needles) in &cases {
-        config_refused(&d, case, text, needles);
-    }
-    let _ = std::fs::remove_dir_all(&d);
+    configs_refused("toml", &cases);
 }
 
 #[test]
@@ -734,139 +714,90 @@ fn bad_piles_and_marker_bindings_are_refused_for_show_and_solve() {
 #[test]
 fn bad_consistency_arguments_are_refused() {
     let d = temp_dir("consistency");
-    refused(
-        &d,
-        &["consistency", "maze"],
-        2,
-        &["'maze'", "chain", "chain-transparent", "blocks"],
-    );
-    for blocks in ["0", "7"] {
-        refused(
-            &d,
-            &["consistency", "blocks", "--blocks", blocks],
-            2,
-            &["--blocks", &format!("'{blocks}'"), "1..=6"],
-        );
-    }
-    refused(
-        &d,
-        &["consistency", "chain", "--format", "xml"],
-        2,
-        &["--format", "'xml'", "text", "csv", "summary"],
-    );
-    refused(
-        &d,
-        &["consistency", "chain", "--format", "summary"],
-        2,
-        &["--format", "\"summary\"", "blocks only"],
-    );
-    refused(
-        &d,
-        &["consistency", "chain", "--config", "lion"],
-        2,
-        &["cannot analyse \"lion\"", "needs a `chain` task"],
-    );
-    refused(
-        &d,
-        &[
-            "consistency",
-            "chain-transparent",
-            "--config",
-            "chain-fixed",
-        ],
-        2,
-        &["--config", "\"chain-transparent\""],
-    );
-    refused(
-        &d,
-        &["consistency", "blocks", "--system", "four-markers"],
-        2,
-        &[
-            "--system",
-            "'four-markers'",
-            "figure3",
-            "third-marker",
-            "propositional",
-        ],
-    );
-    refused(
-        &d,
-        &["consistency", "chain", "--system", "third-marker"],
-        2,
-        &["--system", "blocks task only", "\"chain\""],
-    );
-    refused(
-        &d,
-        &["consistency", "blocks", "--config", "lion-outliers"],
-        2,
-        &[
-            "lion-outliers",
-            "task.generator.kind",
-            "outliers",
-            "--outliers K",
-            "0 to 20",
-        ],
-    );
-    // 4 blocks + 3 outliers = 7 blocks, more than the analysis enumerates.
-    refused(
-        &d,
-        &[
-            "consistency",
-            "blocks",
-            "--config",
-            "lion-outliers",
-            "--outliers",
-            "3",
-        ],
-        2,
-        &["task.generator.n_blocks", "1 to 6", "7"],
-    );
-    refused(
-        &d,
-        &[
-            "consistency",
-            "blocks",
-            "--config",
-            "lion",
-            "--outliers",
-            "1",
-        ],
-        2,
-        &["--outliers", "outliers", "generator"],
-    );
-    refused(
-        &d,
-        &["consistency", "blocks", "--outliers", "1"],
-        2,
-        &["--outliers", "--config"],
-    );
-    refused(
-        &d,
-        &["consistency", "blocks", "--config", "chain-fixed"],
-        2,
-        &["task.kind", "blocks"],
-    );
+    // Configs the blocks analysis cannot enumerate: 7 blocks; a height rule it does not know.
     let big = d.join("big.toml");
     let text = dump("lion").replace("n_blocks = 4", "n_blocks = 7");
     std::fs::write(&big, text).unwrap();
-    refused(
-        &d,
-        &["consistency", "blocks", "--config", big.to_str().unwrap()],
-        2,
-        &["task.generator.n_blocks", "1 to 6", "7"],
-    );
     let bad = d.join("bad.toml");
     let text = dump("lion").replace(
         "attention_stack = \"own-stack\"",
         "attention_stack = \"own-stack\"\nheight = \"tallest\"",
     );
     std::fs::write(&bad, text).unwrap();
-    refused(
-        &d,
-        &["consistency", "blocks", "--config", bad.to_str().unwrap()],
-        2,
-        &["height", "tallest", "blocks-above"],
-    );
+    let cases: [(&[&str], &[&str]); 16] = [
+        (
+            &["maze"],
+            &["'maze'", "chain", "chain-transparent", "blocks"],
+        ),
+        (&["blocks", "--blocks", "0"], &["--blocks", "'0'", "1..=6"]),
+        (&["blocks", "--blocks", "7"], &["--blocks", "'7'", "1..=6"]),
+        (
+            &["chain", "--format", "xml"],
+            &["--format", "'xml'", "text", "csv", "summary"],
+        ),
+        (
+            &["chain", "--format", "summary"],
+            &["--format", "\"summary\"", "blocks only"],
+        ),
+        (
+            &["chain", "--config", "lion"],
+            &["cannot analyse \"lion\"", "needs a `chain` task"],
+        ),
+        (
+            &["chain-transparent", "--config", "chain-fixed"],
+            &["--config", "\"chain-transparent\""],
+        ),
+        (
+            &["blocks", "--system", "four-markers"],
+            &[
+                "--system",
+                "'four-markers'",
+                "figure3",
+                "third-marker",
+                "propositional",
+            ],
+        ),
+        (
+            &["chain", "--system", "third-marker"],
+            &["--system", "blocks task only", "\"chain\""],
+        ),
+        (
+            &["blocks", "--config", "lion-outliers"],
+            &[
+                "lion-outliers",
+                "task.generator.kind",
+                "outliers",
+                "--outliers K",
+                "0 to 20",
+            ],
+        ),
+        // 4 blocks + 3 outliers = 7 blocks, more than the analysis enumerates.
+        (
+            &["blocks", "--config", "lion-outliers", "--outliers", "3"],
+            &["task.generator.n_blocks", "1 to 6", "7"],
+        ),
+        (
+            &["blocks", "--config", "lion", "--outliers", "1"],
+            &["--outliers", "outliers", "generator"],
+        ),
+        (&["blocks", "--outliers", "1"], &["--outliers", "--config"]),
+        (
+            &["blocks", "--config", "chain-fixed"],
+            &["task.kind", "blocks"],
+        ),
+        (
+            &["blocks", "--config", path_str(&big)],
+            &["task.generator.n_blocks", "1 to 6", "7"],
+        ),
+        (
+            &["blocks", "--config", path_str(&bad)],
+            &["height", "tallest", "blocks-above"],
+        ),
+    ];
+    for (extra, needles) in cases {
+        let args = [&["consistency"][..], extra].concat();
+        refused(&d, &args, 2, needles);
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -935,15 +866,15 @@ fn consistency_analyses_every_blocks_experiment_config() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// A small finished result folder of `lion` (2 runs × 3 trials) in `dir`.
-fn small_result(dir: &Path, seed: &str) {
+/// A small finished result folder of experiment `name` (2 runs × `trials` trials at `seed`).
+fn small_run(dir: &Path, name: &str, trials: &str, seed: &str) {
     ok(&[
         "run",
-        "lion",
+        name,
         "--runs",
         "2",
         "--trials",
-        "3",
+        trials,
         "--seed",
         seed,
         "--threads",
@@ -975,7 +906,7 @@ fn report_refuses_folders_without_results_and_damaged_results() {
     // A result folder whose trials.csv was truncated after it was written: the folder argument is
     // right, its content is damaged, so exit code 1, naming the file and the checksum.
     let res = d.join("res");
-    small_result(&res, "1");
+    small_run(&res, "lion", "3", "1");
     let trials = res.join("trials.csv");
     let bytes = std::fs::read(&trials).unwrap();
     std::fs::write(&trials, &bytes[..bytes.len() / 2]).unwrap();
@@ -991,25 +922,6 @@ fn report_refuses_folders_without_results_and_damaged_results() {
     std::fs::write(res.join("manifest.json"), "{").unwrap();
     refused(&d, &["report", path_str(&res)], 1, &["manifest.json"]);
     let _ = std::fs::remove_dir_all(&d);
-}
-
-/// A small finished result folder of experiment `name` (2 runs × `trials` trials at `seed`).
-fn small_run(dir: &Path, name: &str, trials: &str, seed: &str) {
-    ok(&[
-        "run",
-        name,
-        "--runs",
-        "2",
-        "--trials",
-        trials,
-        "--seed",
-        seed,
-        "--threads",
-        "1",
-        "--quiet",
-        "--out",
-        path_str(dir),
-    ]);
 }
 
 #[test]
@@ -1087,7 +999,7 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
     );
     // A result folder is not a shard either.
     let res = d.join("res");
-    small_result(&res, "1");
+    small_run(&res, "lion", "3", "1");
     refused(
         &d,
         &["merge", path_str(&res), "--out", path_str(&out)],
@@ -1118,15 +1030,10 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
     let manifest = s1.join("shard.json");
     let good = std::fs::read(&manifest).unwrap();
     std::fs::write(&manifest, &good[..good.len() / 2]).unwrap();
+    let (p0, p1) = (path_str(&s0), path_str(&s1));
     refused(
         &d,
-        &[
-            "merge",
-            path_str(&s0),
-            path_str(&s1),
-            "--out",
-            path_str(&out),
-        ],
+        &["merge", p0, p1, "--out", path_str(&out)],
         1,
         &["shard.json", "not a shard manifest"],
     );
@@ -1137,13 +1044,7 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
     std::fs::remove_file(&chunk).unwrap();
     refused(
         &d,
-        &[
-            "merge",
-            path_str(&s0),
-            path_str(&s1),
-            "--out",
-            path_str(&out),
-        ],
+        &["merge", p0, p1, "--out", path_str(&out)],
         1,
         &["run-000001.csv", "missing or incomplete"],
     );
@@ -1151,24 +1052,12 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
     // Merging into a folder holding results of a different config is refused without --force.
     refused(
         &d,
-        &[
-            "merge",
-            path_str(&s0),
-            path_str(&s1),
-            "--out",
-            path_str(&res),
-        ],
+        &["merge", p0, p1, "--out", path_str(&res)],
         2,
         &["--out", "different config", "--force"],
     );
     assert!(!out.exists());
-    ok(&[
-        "merge",
-        path_str(&s0),
-        path_str(&s1),
-        "--out",
-        path_str(&out),
-    ]);
+    ok(&["merge", p0, p1, "--out", path_str(&out)]);
     assert!(
         out.join("manifest.json").is_file(),
         "the repaired shards merge"
@@ -1202,7 +1091,7 @@ fn out_folders_that_cannot_be_written_are_refused() {
 fn out_folders_holding_other_results_are_refused_without_force() {
     let d = temp_dir("out-other");
     let res = d.join("res");
-    small_result(&res, "1");
+    small_run(&res, "lion", "3", "1");
     let args = |seed: &'static str, out: &Path| -> Vec<String> {
         [
             "run", "lion", "--runs", "2", "--trials", "3", "--seed", seed, "--quiet", "--out",

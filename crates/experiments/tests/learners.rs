@@ -4,8 +4,9 @@
 //! its tree on the blocks task within its caps, and each new parameter
 //! out of its range is refused naming its field.
 
-use deictic_experiments::config::{named, names, ExperimentConfig, LearnerConfig};
+use deictic_experiments::config::{named, names, Experiment, ExperimentConfig, LearnerConfig};
 use deictic_experiments::full_state::{FullState, FullStateIds};
+use deictic_experiments::records::TrialRecord;
 use deictic_experiments::runner::{run_blocks, BlocksRun};
 use deictic_learners::{
     Learner, OvertSarsa, QLearner, TrialMode, TrialReport, UtileSuffixMemory, WindowedQParams,
@@ -17,6 +18,26 @@ fn small(name: &str, runs: u32, trials: u32) -> ExperimentConfig {
     c.runs = runs;
     c.trials = trials;
     c
+}
+
+/// Run 0 of `c` through the runner, then its trials again by hand: for each record, the run's
+/// next pile (asserted to be the recorded class), `trial` running the learner on it into the
+/// report, and the steps and outcome asserted to be those recorded. Returns the records.
+fn replayed(
+    c: &Experiment,
+    mut trial: impl FnMut(&mut BlocksRun, &mut TrialReport, &TrialRecord),
+) -> Vec<TrialRecord> {
+    let progress = AtomicU64::new(0);
+    let records = run_blocks(c, 0..1, 1, &progress).unwrap();
+    let mut run = BlocksRun::new(c, 0).unwrap();
+    let mut report = TrialReport::default();
+    for r in &records {
+        let (class, _) = run.next_trial();
+        assert_eq!(class, r.class);
+        trial(&mut run, &mut report, r);
+        assert_eq!((report.steps, report.solved), (r.steps, r.solved));
+    }
+    records
 }
 
 #[test]
@@ -83,32 +104,25 @@ fn the_new_learners_give_the_same_records_for_any_thread_count_and_differ_from_p
 #[test]
 fn the_full_state_baseline_gets_no_consistency_labels_and_sees_more_states() {
     let c = small(names::FULL_STATE_Q, 1, 100).check().unwrap();
-    let progress = AtomicU64::new(0);
-    let records = run_blocks(&c, 0..1, 1, &progress).unwrap();
-    assert!(records.iter().all(|r| r.labelled == [0; 4]));
-    assert!(records.iter().any(|r| r.updates.iter().sum::<u32>() > 0));
-    // The same trials by hand: the full-state ids outnumber the Figure 3 states seen.
-    let mut run = BlocksRun::new(&c, 0).unwrap();
+    // The trials by hand: the full-state ids outnumber the Figure 3 states seen.
     let ids = FullStateIds::new();
-    let LearnerConfig::FullStateQ(p) = c.learner else {
+    let LearnerConfig::FullStateQ(p) = c.learner.clone() else {
         panic!("full-state-q")
     };
     let mut q = QLearner::new(p, 8, 6).unwrap();
-    let mut report = TrialReport::default();
     let mut figure3 = std::collections::HashSet::new();
-    for r in &records {
-        let (class, _) = run.next_trial();
-        assert_eq!(class, r.class);
+    let records = replayed(&c, |run, report, _| {
         figure3.insert(deictic_perception::Environment::observe(&run.env));
         q.run_trial(
             &mut FullState::new(&mut run.env, &ids),
             run.limits,
             &mut run.rng,
-            &mut report,
+            report,
             TrialMode::Learn,
         );
-        assert_eq!((report.steps, report.solved), (r.steps, r.solved));
-    }
+    });
+    assert!(records.iter().all(|r| r.labelled == [0; 4]));
+    assert!(records.iter().any(|r| r.updates.iter().sum::<u32>() > 0));
     assert!(
         q.table().unwrap().n_states() <= ids.len(),
         "rows only for states seen"
@@ -248,34 +262,27 @@ fn usm_on_the_blocks_task_splits_within_its_caps_and_its_events_get_labels() {
     };
     p.max_instances = 5_000;
     let checked = c.check().unwrap();
-    let progress = AtomicU64::new(0);
-    let records = run_blocks(&checked, 0..1, 1, &progress).unwrap();
-    assert!(records.iter().any(|r| r.labelled.iter().sum::<u32>() > 0));
-    // The same trials by hand: the learner's tree and store.
-    let mut run = BlocksRun::new(&checked, 0).unwrap();
-    let LearnerConfig::Usm(p) = checked.learner else {
+    // The trials by hand: the learner's tree and store.
+    let LearnerConfig::Usm(p) = checked.learner.clone() else {
         panic!("usm")
     };
     let mut usm = UtileSuffixMemory::new(p, 8, 6).unwrap();
-    let mut report = TrialReport::default();
     let mut seen = std::collections::BTreeSet::new();
-    for r in &records {
-        let (class, _) = run.next_trial();
-        assert_eq!(class, r.class);
+    let records = replayed(&checked, |run, report, _| {
         seen.insert(deictic_perception::Environment::observe(&run.env).0);
         usm.run_trial(
             &mut run.env,
             run.limits,
             &mut run.rng,
-            &mut report,
+            report,
             TrialMode::Learn,
         );
-        assert_eq!((report.steps, report.solved), (r.steps, r.solved));
         assert!(
             usm.n_instances() <= 5_000 + 300,
             "the cap, give or take a trial"
         );
-    }
+    });
+    assert!(records.iter().any(|r| r.labelled.iter().sum::<u32>() > 0));
     assert!(
         usm.splits() > 0,
         "history matters somewhere in the blocks task"
@@ -286,26 +293,18 @@ fn usm_on_the_blocks_task_splits_within_its_caps_and_its_events_get_labels() {
 #[test]
 fn the_overt_sarsa_through_the_runner_is_the_learner_by_hand_and_its_updates_get_labels() {
     let c = small(names::SARSA_LAMBDA_OVERT, 1, 100).check().unwrap();
-    let progress = AtomicU64::new(0);
-    let records = run_blocks(&c, 0..1, 1, &progress).unwrap();
-    assert!(records.iter().any(|r| r.labelled.iter().sum::<u32>() > 0));
-    let mut run = BlocksRun::new(&c, 0).unwrap();
-    let LearnerConfig::SarsaLambdaOvert(p) = c.learner else {
+    let LearnerConfig::SarsaLambdaOvert(p) = c.learner.clone() else {
         panic!("sarsa-lambda-overt")
     };
     let mut sarsa = OvertSarsa::new(p, 8, 6).unwrap();
-    let mut report = TrialReport::default();
-    for r in &records {
-        let (class, _) = run.next_trial();
-        assert_eq!(class, r.class);
+    let records = replayed(&c, |run, report, r| {
         sarsa.run_trial(
             &mut run.env,
             run.limits,
             &mut run.rng,
-            &mut report,
+            report,
             TrialMode::Learn,
         );
-        assert_eq!((report.steps, report.solved), (r.steps, r.solved));
         assert_eq!(report.perceptual_actions, r.perceptual_actions);
         // n = 4 per cycle: S_0, then one cycle after each overt step but a goal.
         let cycles = report.steps + 1 - u32::from(r.solved);
@@ -314,5 +313,6 @@ fn the_overt_sarsa_through_the_runner_is_the_learner_by_hand_and_its_updates_get
             report.updates.iter().all(|u| !u.suppressed),
             "no suppression"
         );
-    }
+    });
+    assert!(records.iter().any(|r| r.labelled.iter().sum::<u32>() > 0));
 }

@@ -1095,39 +1095,22 @@ mod tests {
     fn the_table_can_report_what_stands_on_it() {
         // Three stacks, four blocks.
         let scene: Scene = "r gb b".parse().unwrap();
-        let table = |t| {
+        // The action marker's aspects, on the table, with the table reporting `t`.
+        let table = |t, scene: &Scene| {
             system(Figure3Config {
                 table_aspects: t,
                 ..Figure3Config::default()
             })
-            .observation(&scene, &Bindings::default())
+            .observation(scene, &Bindings::default())
             .action
         };
-        assert_eq!(table(TableAspects::Blank), MarkerAspects::default());
-        assert_eq!(table(TableAspects::StacksOnIt).blocks_above, 3);
-        assert_eq!(table(TableAspects::BlocksOnIt).blocks_above, 3);
+        assert_eq!(table(TableAspects::Blank, &scene), MarkerAspects::default());
+        assert_eq!(table(TableAspects::StacksOnIt, &scene).blocks_above, 3);
+        assert_eq!(table(TableAspects::BlocksOnIt, &scene).blocks_above, 3);
         let two: Scene = "rg".parse().unwrap();
-        let sm = system(Figure3Config {
-            table_aspects: TableAspects::StacksOnIt,
-            ..Figure3Config::default()
-        });
-        assert_eq!(
-            sm.observation(&two, &Bindings::default())
-                .action
-                .blocks_above,
-            1
-        );
-        let sm = system(Figure3Config {
-            table_aspects: TableAspects::BlocksOnIt,
-            ..Figure3Config::default()
-        });
-        assert_eq!(
-            sm.observation(&two, &Bindings::default())
-                .action
-                .blocks_above,
-            2
-        );
-        assert!(!sm.observation(&two, &Bindings::default()).action.is_block);
+        assert_eq!(table(TableAspects::StacksOnIt, &two).blocks_above, 1);
+        assert_eq!(table(TableAspects::BlocksOnIt, &two).blocks_above, 2);
+        assert!(!table(TableAspects::BlocksOnIt, &two).is_block);
     }
 
     #[test]
