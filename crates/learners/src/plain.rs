@@ -93,10 +93,8 @@ impl QLearner {
     /// One 1-step Q update (Figure 2, steps 4–5): `Q(x, a) += α·(target − Q(x, a))`.
     /// Returns the error.
     pub fn update(&mut self, state: InternalState, action: InternalAction, target: f64) -> f64 {
-        let q = &mut self.table.row_mut(state)[action.index()];
-        let error = target - *q;
-        *q += self.params.alpha * error;
-        error
+        self.table
+            .q_update(state, action, self.params.alpha, target)
     }
 }
 

@@ -294,6 +294,23 @@ impl QTable {
         *q += alpha * (target - *q);
     }
 
+    /// The 1-step Q update of Figure 2, steps 4–5 (paper Section 2.2): the error
+    /// `target − Q(x, a)`, then `Q(x, a) += alpha·error`, creating `x`'s row if it has none.
+    /// Returns the error. Plain Q's update, and windowed Q's on a window's row.
+    #[inline(always)]
+    pub(crate) fn q_update(
+        &mut self,
+        state: InternalState,
+        action: InternalAction,
+        alpha: f64,
+        target: f64,
+    ) -> f64 {
+        let q = &mut self.row_mut(state)[action.index()];
+        let error = target - *q;
+        *q += alpha * error;
+        error
+    }
+
     /// Writes the first `out.len()` values of `state`'s row into `out` (the overt actions' values,
     /// when the overt actions come first), or the initial value if `state` is unseen.
     #[inline]

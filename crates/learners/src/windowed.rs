@@ -236,12 +236,7 @@ impl FlatCycle for WindowedQ {
         let error = outcome
             .target
             .value(outcome.reward, self.params.gamma, next_value)
-            .map(|target| {
-                let q = &mut self.table.row_mut(*x)[action.index()];
-                let error = target - *q;
-                *q += self.params.alpha * error;
-                error
-            });
+            .map(|target| self.table.q_update(*x, action, self.params.alpha, target));
         *x = next;
         error
     }
