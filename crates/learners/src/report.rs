@@ -3,6 +3,8 @@
 //! overt-step index, so the experiment can attach the world state's difficulty class without the
 //! learner ever seeing it. An optional trace records every view and decision for `deictic trace`.
 
+use crate::params::TieBreak;
+use crate::table::QTable;
 use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, Feedback, InternalAction, InternalState};
 use rand::Rng;
@@ -204,6 +206,23 @@ pub(crate) fn explore<R: Rng + ?Sized>(
     } else {
         InternalAction(rng.random_range(0..n_actions) as u8)
     }
+}
+
+/// [`explore`] from the greedy action of `state`'s row of `table` over all `n_actions` (ties by
+/// `ties`, random ties drawn first): the exploring decision of a single-cycle learner whose policy
+/// is its table's argmax (Figure 2, steps 1–3), the one windowed Q and Sarsa(λ) take.
+#[inline(always)]
+pub(crate) fn explore_row<R: Rng + ?Sized>(
+    table: &QTable,
+    state: InternalState,
+    n_actions: usize,
+    ties: TieBreak,
+    p: f64,
+    learn: bool,
+    rng: &mut R,
+) -> InternalAction {
+    let greedy = table.argmax(state, 0..n_actions, ties, rng);
+    explore(greedy, learn, p, n_actions, rng)
 }
 
 #[cfg(test)]

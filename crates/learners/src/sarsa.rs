@@ -18,7 +18,7 @@
 
 use crate::flat::{run_flat_trial, FlatCycle, Outcome};
 use crate::params::{ParamError, SarsaLambdaParams, Truncation};
-use crate::report::{explore, TrialLimits, TrialReport};
+use crate::report::{explore_row, TrialLimits, TrialReport};
 use crate::table::QTable;
 use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction, InternalState};
@@ -108,10 +108,8 @@ impl SarsaLambda {
         learn: bool,
         rng: &mut R,
     ) -> InternalAction {
-        let greedy = self
-            .table
-            .argmax(state, 0..self.n_actions, self.params.ties, rng);
-        explore(greedy, learn, self.params.p, self.n_actions, rng)
+        let p = &self.params;
+        explore_row(&self.table, state, self.n_actions, p.ties, p.p, learn, rng)
     }
 
     /// Steps 2–4 of the update for the decision `(state, action)` and the error `delta`: replace

@@ -12,7 +12,7 @@
 
 use crate::flat::{run_flat_trial, FlatCycle, Outcome};
 use crate::params::{ParamError, Truncation, WindowedQParams};
-use crate::report::{explore, TrialLimits, TrialReport};
+use crate::report::{explore_row, TrialLimits, TrialReport};
 use crate::table::{QTable, StateHasher};
 use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction, InternalState};
@@ -211,10 +211,8 @@ impl FlatCycle for WindowedQ {
         learn: bool,
         rng: &mut R,
     ) -> (InternalAction, InternalState) {
-        let greedy = self
-            .table
-            .argmax(x, 0..self.n_actions, self.params.ties, rng);
-        let action = explore(greedy, learn, self.params.p, self.n_actions, rng);
+        let p = &self.params;
+        let action = explore_row(&self.table, x, self.n_actions, p.ties, p.p, learn, rng);
         (action, self.window.current())
     }
 
