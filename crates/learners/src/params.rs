@@ -799,6 +799,12 @@ pub(crate) fn check_common(alpha: f64, gamma: f64, p: f64) -> Result<(), ParamEr
     if !(alpha > 0.0 && alpha <= 1.0) {
         return Err(ParamError::Alpha(alpha));
     }
+    check_gamma_p(gamma, p)
+}
+
+/// The discount γ in [0, 1) and the probability p of following the policy in [0, 1]: the part of
+/// [`check_common`] that Utile Suffix Memory, which has no learning rate, checks too.
+pub(crate) fn check_gamma_p(gamma: f64, p: f64) -> Result<(), ParamError> {
     if !(0.0..1.0).contains(&gamma) {
         return Err(ParamError::Gamma(gamma));
     }
@@ -1104,12 +1110,7 @@ impl Default for UsmParams {
 impl UsmParams {
     /// Checks every field against its range.
     pub fn check(&self) -> Result<(), ParamError> {
-        if !(0.0..1.0).contains(&self.gamma) {
-            return Err(ParamError::Gamma(self.gamma));
-        }
-        if !(0.0..=1.0).contains(&self.p) {
-            return Err(ParamError::P(self.p));
-        }
+        check_gamma_p(self.gamma, self.p)?;
         check_initial(self.initial_value)?;
         if !(1..=MAX_FRINGE_DEPTH).contains(&self.fringe_depth) {
             return Err(ParamError::FringeDepth(self.fringe_depth));
