@@ -964,6 +964,17 @@ mod tests {
         }
     }
 
+    /// One trial of `usm` on `env` in `mode`, within `limits(10)`.
+    fn ten_step_trial<E: Environment>(
+        usm: &mut UtileSuffixMemory,
+        env: &mut E,
+        rng: &mut rand_pcg::Pcg64Mcg,
+        report: &mut TrialReport,
+        mode: TrialMode,
+    ) {
+        usm.run_trial(env, limits(10), rng, report, mode);
+    }
+
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
     }
@@ -977,13 +988,7 @@ mod tests {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
         let mut report = TrialReport::default();
         let mut env = Scripted::new(&[InternalState(A), InternalState(B)], 10.0);
-        usm.run_trial(
-            &mut env,
-            limits(10),
-            &mut rng,
-            &mut report,
-            TrialMode::Learn,
-        );
+        ten_step_trial(&mut usm, &mut env, &mut rng, &mut report, TrialMode::Learn);
         let value = |h: &[u32]| usm.values_after(h).unwrap()[0];
         assert!(close(value(&[A]), 9.0));
         assert!(close(value(&[A, 0, B]), 10.0));
@@ -1004,13 +1009,7 @@ mod tests {
         let mut report = TrialReport::default();
         let (a, b, c) = (InternalState(A), InternalState(B), InternalState(C));
         let mut env = Scripted::new(&[a, b], 10.0);
-        usm.run_trial(
-            &mut env,
-            limits(10),
-            &mut rng,
-            &mut report,
-            TrialMode::Learn,
-        );
+        ten_step_trial(&mut usm, &mut env, &mut rng, &mut report, TrialMode::Learn);
         let errors: Vec<f64> = report.updates.iter().map(|u| u.error).collect();
         assert_eq!(errors, [0.0, 10.0]);
         assert_eq!(report.updates[1].state, b, "events name the state seen");
@@ -1023,13 +1022,7 @@ mod tests {
             "the goal's state is not a leaf"
         );
         let mut env = Scripted::new(&[a, c], 0.0);
-        usm.run_trial(
-            &mut env,
-            limits(10),
-            &mut rng,
-            &mut report,
-            TrialMode::Learn,
-        );
+        ten_step_trial(&mut usm, &mut env, &mut rng, &mut report, TrialMode::Learn);
         assert!(close(report.updates[0].error, -9.0));
         assert!(close(usm.values(la).unwrap()[0], 4.5));
         let lc = usm.leaf_of(&[C]).unwrap();
@@ -1039,13 +1032,7 @@ mod tests {
         usm.check_invariants();
         // A greedy trial stores nothing and changes no value.
         let mut env = Scripted::new(&[c, a], 100.0);
-        usm.run_trial(
-            &mut env,
-            limits(10),
-            &mut rng,
-            &mut report,
-            TrialMode::Greedy,
-        );
+        ten_step_trial(&mut usm, &mut env, &mut rng, &mut report, TrialMode::Greedy);
         assert!(report.updates.is_empty());
         assert_eq!((usm.n_leaves(), usm.n_instances()), (3, 4));
         assert!(close(usm.values(la).unwrap()[0], 4.5));
@@ -1163,13 +1150,7 @@ mod tests {
         let mut report = TrialReport::default();
         for trial in 0..300 {
             env.reset(trial);
-            usm.run_trial(
-                &mut env,
-                limits(10),
-                &mut rng,
-                &mut report,
-                TrialMode::Learn,
-            );
+            ten_step_trial(&mut usm, &mut env, &mut rng, &mut report, TrialMode::Learn);
             assert!(report.solved);
         }
         usm
