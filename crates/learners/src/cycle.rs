@@ -9,7 +9,7 @@
 
 use crate::params::{RestoreView, TieBreak, Truncation};
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
-use crate::table::{argmax_row, Argmax, Located, QTable};
+use crate::table::{argmax_row, max_of_iter, Argmax, Located, QTable};
 use crate::TrialMode;
 use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, Feedback, InternalAction, InternalState};
@@ -347,14 +347,7 @@ where
 
 /// The largest `value` over the views: `V_E(x_t) = max_{s ∈ S_t} V_I(s)`.
 pub(crate) fn world_value<S, V: Fn(Located) -> f64>(views: &[View<S>], value: V) -> f64 {
-    let mut best = f64::NEG_INFINITY;
-    for v in views {
-        let q = value(v.at());
-        if q > best {
-            best = q;
-        }
-    }
-    best
+    max_of_iter(views.iter().map(|v| value(v.at())))
 }
 
 /// The fixed settings of an overt cycle, with those of its perceptual cycles.

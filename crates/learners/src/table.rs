@@ -441,8 +441,15 @@ impl Located {
 /// (docs/performance.md).
 #[inline]
 pub fn max_of(values: &[f64]) -> f64 {
+    max_of_iter(values.iter().copied())
+}
+
+/// The running maximum behind [`max_of`], over any sequence of values (−∞ for none), by the same
+/// plain comparison: also the overt cycle's `V_E = max_{s ∈ S_t} V_I(s)` over the views.
+#[inline(always)]
+pub(crate) fn max_of_iter(values: impl IntoIterator<Item = f64>) -> f64 {
     let mut best = f64::NEG_INFINITY;
-    for &v in values {
+    for v in values {
         if v > best {
             best = v;
         }
