@@ -35,6 +35,17 @@ impl<S> View<S> {
         }
     }
 
+    /// The view of the located state `at`, with the row it was located with and `snapshot`: how
+    /// a perceptual cycle adds a view to `S_t` (steps 1 and iv of Figure 7's Perceptual Cycle).
+    #[inline(always)]
+    pub(crate) fn seen(at: Located, snapshot: Option<S>) -> Self {
+        Self {
+            state: at.state,
+            row: at.row_index(),
+            snapshot,
+        }
+    }
+
     /// The view's state with the row it was collected with ([`QTable::row_at`] reads it).
     #[inline(always)]
     pub(crate) fn at(&self) -> Located {
@@ -109,11 +120,7 @@ pub(crate) fn collect_view<S>(
 ) -> bool {
     let new = !views.iter().any(|v| v.state == s_next.state);
     if new {
-        views.push(View {
-            state: s_next.state,
-            row: s_next.row_index(),
-            snapshot: snapshot(),
-        });
+        views.push(View::seen(s_next, snapshot()));
     }
     *s_c = s_c.moved_to(s_next);
     new
@@ -130,11 +137,10 @@ fn start_views<E: Environment>(
 ) -> Option<Located> {
     let s_c = table.locate(env.observe());
     views.clear();
-    views.push(View {
-        state: s_c.state,
-        row: s_c.row_index(),
-        snapshot: settings.keep_snapshots.then(|| env.snapshot()),
-    });
+    views.push(View::seen(
+        s_c,
+        settings.keep_snapshots.then(|| env.snapshot()),
+    ));
     (settings.n_perceptual_actions > 0).then_some(s_c)
 }
 

@@ -71,11 +71,7 @@ pub(crate) fn run_single_cycle<E, R>(
     let mut pending: Option<Pending<E::Snapshot>> = None;
     // 1) S_t ← {s_c}.
     let mut s_c = lion.table.locate(env.observe());
-    views.push(View {
-        state: s_c.state,
-        row: s_c.row_index(),
-        snapshot: None,
-    });
+    views.push(View::seen(s_c, None));
     let mut looks = 0u32;
     loop {
         // 2) The next internal action of s_c: the best allowed one with probability p, else a
@@ -161,11 +157,7 @@ pub(crate) fn run_single_cycle<E, R>(
         };
         // 1) The view after the overt action starts S_{t+1}.
         s_c = lion.table.locate(env.observe());
-        views.push(View {
-            state: s_c.state,
-            row: s_c.row_index(),
-            snapshot: None,
-        });
+        views.push(View::seen(s_c, None));
         looks = 0;
         if let Some(end) = end {
             // 5) At a goal the target is r; at a truncation as configured, a bootstrap reading the
