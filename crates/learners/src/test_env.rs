@@ -8,6 +8,18 @@ use rand::Rng;
 /// The internal state shown once the goal is entered.
 pub(crate) const AFTER_GOAL: InternalState = InternalState(999);
 
+/// An overt action of a script of `len` states: from position `*at` to the next, entering the
+/// goal (which pays `reward`; every other move pays 0) on the move past the last state. The
+/// overt move of both [`Scripted`] and [`Looking`].
+fn step_along(at: &mut usize, len: usize, reward: f64) -> Feedback {
+    *at += 1;
+    let goal = *at == len;
+    Feedback {
+        reward: if goal { reward } else { 0.0 },
+        goal,
+    }
+}
+
 /// States `script[0]`, `script[1]`, …, then the goal.
 pub(crate) struct Scripted {
     script: Vec<InternalState>,
@@ -45,12 +57,7 @@ impl Environment for Scripted {
         self.script.get(self.at).copied().unwrap_or(AFTER_GOAL)
     }
     fn act<R: Rng + ?Sized>(&mut self, _: InternalAction, _: &mut R) -> Feedback {
-        self.at += 1;
-        let goal = self.at == self.script.len();
-        Feedback {
-            reward: if goal { self.reward } else { 0.0 },
-            goal,
-        }
+        step_along(&mut self.at, self.script.len(), self.reward)
     }
     fn snapshot(&self) -> usize {
         self.at
@@ -118,13 +125,8 @@ impl Environment for Looking {
                 goal: false,
             };
         }
-        self.at += 1;
         self.view = 10;
-        let goal = self.at == self.script.len();
-        Feedback {
-            reward: if goal { self.reward } else { 0.0 },
-            goal,
-        }
+        step_along(&mut self.at, self.script.len(), self.reward)
     }
     fn snapshot(&self) -> u32 {
         self.view
