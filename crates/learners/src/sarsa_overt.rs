@@ -229,7 +229,7 @@ mod tests {
     use super::*;
     use crate::params::{TieBreak, Truncation};
     use crate::report::TraceEvent;
-    use crate::test_env::{seen, Looking};
+    use crate::test_env::{close, seen, Looking};
     use crate::{Lion, LionParams};
     use rand::SeedableRng;
 
@@ -259,10 +259,6 @@ mod tests {
             n_quit: 100,
             max_actions: 1000,
         }
-    }
-
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() < 1e-12
     }
 
     fn trial(sarsa: &mut OvertSarsa, env: &mut Looking, seed: u64) -> TrialReport {

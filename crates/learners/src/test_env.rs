@@ -1,12 +1,27 @@
-//! A scripted environment for the learners' known-answer tests: it shows a fixed sequence of
-//! internal states, one per action whatever the action, and enters the goal (with a given reward)
-//! on the action after the last one.
+//! Fixtures for the learners' known-answer tests: [`Scripted`] shows a fixed sequence of internal
+//! states, one per action whatever the action, and enters the goal (with a given reward) on the
+//! action after the last one; [`Looking`] does the same with two views of each world and a
+//! perceptual action between them; [`close`] and [`limits`] are the tests' comparison and limits.
 
+use crate::report::TrialLimits;
 use deictic_perception::{Environment, Feedback, InternalAction, InternalState};
 use rand::Rng;
 
 /// The internal state shown once the goal is entered.
 pub(crate) const AFTER_GOAL: InternalState = InternalState(999);
+
+/// Whether two values are equal up to rounding (1e-12), for the known answers.
+pub(crate) fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-12
+}
+
+/// Limits of `n` overt actions and `n` actions in all.
+pub(crate) fn limits(n: u32) -> TrialLimits {
+    TrialLimits {
+        n_quit: n,
+        max_actions: n,
+    }
+}
 
 /// An overt action of a script of `len` states: from position `*at` to the next, entering the
 /// goal (which pays `reward`; every other move pays 0) on the move past the last state. The

@@ -896,7 +896,7 @@ impl Learner for UtileSuffixMemory {
 mod tests {
     use super::*;
     use crate::params::{TieBreak, Truncation};
-    use crate::test_env::{Scripted, AFTER_GOAL};
+    use crate::test_env::{close, limits, Scripted, AFTER_GOAL};
     use deictic_perception::Feedback;
     use rand::SeedableRng;
 
@@ -957,13 +957,6 @@ mod tests {
         }
     }
 
-    fn limits(n: u32) -> TrialLimits {
-        TrialLimits {
-            n_quit: n,
-            max_actions: n,
-        }
-    }
-
     /// One trial of `usm` on `env` in `mode`, within `limits(10)`.
     fn ten_step_trial<E: Environment>(
         usm: &mut UtileSuffixMemory,
@@ -973,10 +966,6 @@ mod tests {
         mode: TrialMode,
     ) {
         usm.run_trial(env, limits(10), rng, report, mode);
-    }
-
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() < 1e-12
     }
 
     /// `values_after` reads the leaf of the history's newest element (the tree has depth one

@@ -281,7 +281,7 @@ impl Learner for WindowedQ {
 mod tests {
     use super::*;
     use crate::params::{PlainQParams, TieBreak};
-    use crate::test_env::{Scripted, AFTER_GOAL};
+    use crate::test_env::{limits, Scripted, AFTER_GOAL};
     use crate::QLearner;
     use rand::SeedableRng;
 
@@ -353,10 +353,7 @@ mod tests {
             ..WindowedQParams::default()
         };
         let mut q = WindowedQ::new(params, 1, 0).unwrap();
-        let limits = TrialLimits {
-            n_quit: 10,
-            max_actions: 10,
-        };
+        let limits = limits(10);
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
         let mut report = TrialReport::default();
         let mut run = |q: &mut WindowedQ| {
@@ -381,10 +378,7 @@ mod tests {
     fn a_window_of_two_separates_an_aliased_state_by_its_predecessor() {
         let (a, b, c) = (InternalState(1), InternalState(2), InternalState(3));
         let mut q = WindowedQ::new(WindowedQParams::default(), 1, 0).unwrap();
-        let limits = TrialLimits {
-            n_quit: 10,
-            max_actions: 10,
-        };
+        let limits = limits(10);
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
         let mut report = TrialReport::default();
         for script in [[b, a], [c, a]] {
@@ -425,10 +419,7 @@ mod tests {
         let (mut env_w, mut env_q) = (env(), env());
         let mut rng_w = rand_pcg::Pcg64Mcg::seed_from_u64(11);
         let mut rng_q = rng_w.clone();
-        let limits = TrialLimits {
-            n_quit: 30,
-            max_actions: 30,
-        };
+        let limits = limits(30);
         let (mut rw, mut rq) = (TrialReport::default(), TrialReport::default());
         for trial in 0..300 {
             env_w.reset(&mut rng_w);
