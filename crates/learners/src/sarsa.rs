@@ -307,7 +307,7 @@ impl Learner for SarsaLambda {
 mod tests {
     use super::*;
     use crate::params::{TieBreak, Truncation};
-    use crate::test_env::{close, limits, Scripted};
+    use crate::test_env::{close, Scripted};
     use rand::SeedableRng;
 
     const A: InternalState = InternalState(10);
@@ -329,6 +329,11 @@ mod tests {
         SarsaLambda::new(params, 1, 0).unwrap()
     }
 
+    /// Room for every scripted trial here: 100 actions ([`crate::test_env::limits`]).
+    fn limits() -> TrialLimits {
+        crate::test_env::limits(100)
+    }
+
     /// A → B → A → goal (reward 10), one action, α = 0.5, γ = 0.9, λ = 0.5 (γλ = 0.45), values 0.
     /// The first two errors are 0; at the goal δ = 10 − Q(A) = 10 (no bootstrap). By then e(B)
     /// has decayed once (0.45) and e(A), visited again, is replaced by 1, not incremented to
@@ -339,13 +344,7 @@ mod tests {
         let mut env = Scripted::new(&[A, B, A], 10.0);
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
         let mut report = TrialReport::default();
-        sarsa.run_trial(
-            &mut env,
-            limits(100),
-            &mut rng,
-            &mut report,
-            TrialMode::Learn,
-        );
+        sarsa.run_trial(&mut env, limits(), &mut rng, &mut report, TrialMode::Learn);
         assert!(report.solved);
         assert_eq!(report.steps, 3);
         let t = sarsa.table().unwrap();
@@ -376,25 +375,13 @@ mod tests {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
         let mut report = TrialReport::default();
         let mut env = Scripted::new(&[A, B, C], 10.0);
-        sarsa.run_trial(
-            &mut env,
-            limits(100),
-            &mut rng,
-            &mut report,
-            TrialMode::Learn,
-        );
+        sarsa.run_trial(&mut env, limits(), &mut rng, &mut report, TrialMode::Learn);
         let q = |s: &SarsaLambda, x| s.table().unwrap().get(x, ONLY);
         assert!(close(q(&sarsa, A), 1.0125));
         assert!(close(q(&sarsa, B), 2.25));
         assert!(close(q(&sarsa, C), 5.0));
         let mut env = Scripted::new(&[B], 10.0);
-        sarsa.run_trial(
-            &mut env,
-            limits(100),
-            &mut rng,
-            &mut report,
-            TrialMode::Learn,
-        );
+        sarsa.run_trial(&mut env, limits(), &mut rng, &mut report, TrialMode::Learn);
         assert!(close(q(&sarsa, B), 6.125));
         assert!(close(q(&sarsa, A), 1.0125), "A had no trace");
         assert!(close(q(&sarsa, C), 5.0));
@@ -411,14 +398,14 @@ mod tests {
         let mut report = TrialReport::default();
         sarsa.run_trial(
             &mut Scripted::new(&[B], 8.0),
-            limits(100),
+            limits(),
             &mut rng,
             &mut report,
             TrialMode::Learn,
         );
         sarsa.run_trial(
             &mut Scripted::new(&[A, B], 8.0),
-            limits(100),
+            limits(),
             &mut rng,
             &mut report,
             TrialMode::Learn,
@@ -430,7 +417,7 @@ mod tests {
         let before = sarsa.table().unwrap().entries().len();
         sarsa.run_trial(
             &mut Scripted::new(&[C, A, B], 8.0),
-            limits(100),
+            limits(),
             &mut rng,
             &mut report,
             TrialMode::Greedy,
