@@ -106,7 +106,7 @@ fn the_full_state_baseline_gets_no_consistency_labels_and_sees_more_states() {
     let c = small(names::FULL_STATE_Q, 1, 100).check().unwrap();
     // The trials by hand: the full-state ids outnumber the Figure 3 states seen.
     let ids = FullStateIds::new();
-    let LearnerConfig::FullStateQ(p) = c.learner.clone() else {
+    let LearnerConfig::FullStateQ(p) = c.learner else {
         panic!("full-state-q")
     };
     let mut q = QLearner::new(p, 8, 6).unwrap();
@@ -263,7 +263,7 @@ fn usm_on_the_blocks_task_splits_within_its_caps_and_its_events_get_labels() {
     p.max_instances = 5_000;
     let checked = c.check().unwrap();
     // The trials by hand: the learner's tree and store.
-    let LearnerConfig::Usm(p) = checked.learner.clone() else {
+    let LearnerConfig::Usm(p) = checked.learner else {
         panic!("usm")
     };
     let mut usm = UtileSuffixMemory::new(p, 8, 6).unwrap();
@@ -293,7 +293,7 @@ fn usm_on_the_blocks_task_splits_within_its_caps_and_its_events_get_labels() {
 #[test]
 fn the_overt_sarsa_through_the_runner_is_the_learner_by_hand_and_its_updates_get_labels() {
     let c = small(names::SARSA_LAMBDA_OVERT, 1, 100).check().unwrap();
-    let LearnerConfig::SarsaLambdaOvert(p) = c.learner.clone() else {
+    let LearnerConfig::SarsaLambdaOvert(p) = c.learner else {
         panic!("sarsa-lambda-overt")
     };
     let mut sarsa = OvertSarsa::new(p, 8, 6).unwrap();
