@@ -289,6 +289,14 @@ fn teacher_trials(c: &ExperimentConfig) -> Option<u32> {
 pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportError> {
     let get = |name: &str| exps.get(name);
     let final_failure = |e: &Loaded| e.blocks.failure(Window::Final, None);
+    // "`name` final failure" of each experiment of `which` in the folder, in order (the others
+    // left out).
+    let final_failures_of = |which: &[&str]| -> Vec<String> {
+        which
+            .iter()
+            .filter_map(|c| get(c).map(|e| format!("`{c}` {}", pct(&final_failure(e)))))
+            .collect()
+    };
     let mut rows = Vec::new();
     let missing = |id, prediction, rule, experiments: Vec<&'static str>| BeyondRow {
         id,
@@ -384,23 +392,17 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
             pct(&fp)
         );
         // The same suppression rules without noise: whether a variant fails for reasons of its own.
-        let controls: Vec<String> = [names::LION_THRESHOLD, names::LION_PARTIAL]
-            .iter()
-            .filter_map(|c| get(c).map(|e| format!("`{c}` {}", pct(&final_failure(e)))))
-            .collect();
+        let controls = final_failures_of(&[names::LION_THRESHOLD, names::LION_PARTIAL]);
         if !controls.is_empty() {
             let _ = write!(measured, "; without noise: {}", controls.join(", "));
         }
         // B3 at the smaller slip too (shown; the verdict is the rule's, at ε = 0.05).
         if id == "B3" {
-            let small: Vec<String> = [
+            let small = final_failures_of(&[
                 names::LION_SLIP_1,
                 names::LION_THRESHOLD_SLIP_1,
                 names::LION_PARTIAL_SLIP_1,
-            ]
-            .iter()
-            .filter_map(|c| get(c).map(|e| format!("`{c}` {}", pct(&final_failure(e)))))
-            .collect();
+            ]);
             if !small.is_empty() {
                 let _ = write!(measured, "; at ε = 0.01: {}", small.join(", "));
             }
