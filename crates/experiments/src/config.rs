@@ -73,6 +73,15 @@ fn field(field: &str, value: impl ToString, allowed: &str) -> ConfigError {
     }
 }
 
+/// Checks that the count `value` of field `name` is in `1..=max` (the error says "must be in
+/// 1..=max").
+fn count_in(name: &str, value: u32, max: u32) -> Result<(), ConfigError> {
+    if value == 0 || value > max {
+        return Err(field(name, value, &format!("must be in 1..={max}")));
+    }
+    Ok(())
+}
+
 /// The learner of an experiment, with its parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
@@ -1589,20 +1598,8 @@ impl ExperimentConfig {
                 ),
             ));
         }
-        if self.runs == 0 || self.runs > MAX_RUNS {
-            return Err(field(
-                "runs",
-                self.runs,
-                &format!("must be in 1..={MAX_RUNS}"),
-            ));
-        }
-        if self.trials == 0 || self.trials > MAX_TRIALS {
-            return Err(field(
-                "trials",
-                self.trials,
-                &format!("must be in 1..={MAX_TRIALS}"),
-            ));
-        }
+        count_in("runs", self.runs, MAX_RUNS)?;
+        count_in("trials", self.trials, MAX_TRIALS)?;
         let total = self.runs as u64 * self.trials as u64;
         if total > MAX_TOTAL_TRIALS {
             return Err(field(
@@ -1625,13 +1622,7 @@ impl ExperimentConfig {
                 &format!("must be in 0..={MAX_SEED} (TOML integers are signed 64-bit)"),
             ));
         }
-        if self.n_quit == 0 || self.n_quit > MAX_N_QUIT {
-            return Err(field(
-                "n_quit",
-                self.n_quit,
-                &format!("must be in 1..={MAX_N_QUIT}"),
-            ));
-        }
+        count_in("n_quit", self.n_quit, MAX_N_QUIT)?;
         if self.max_actions < self.n_quit || self.max_actions > MAX_ACTIONS {
             return Err(field(
                 "max_actions",
@@ -1715,13 +1706,7 @@ impl ExperimentConfig {
                         n_blocks
                     }
                 };
-                if n == 0 || n as u32 > MAX_PILE_BLOCKS {
-                    return Err(field(
-                        "task.generator.n_blocks",
-                        n,
-                        &format!("must be in 1..={MAX_PILE_BLOCKS}"),
-                    ));
-                }
+                count_in("task.generator.n_blocks", n.into(), MAX_PILE_BLOCKS)?;
                 if goal != Goal::HoldGreen {
                     let max = crate::runner::MAX_LABELLED_BLOCKS;
                     let small = match generator {
@@ -1960,13 +1945,7 @@ impl ExperimentConfig {
                 &format!("must be in 1..=trials = 1..={}", self.trials),
             ));
         }
-        if e.trials == 0 || e.trials > MAX_EVALUATION_TRIALS {
-            return Err(field(
-                "evaluation.trials",
-                e.trials,
-                &format!("must be in 1..={MAX_EVALUATION_TRIALS}"),
-            ));
-        }
+        count_in("evaluation.trials", e.trials, MAX_EVALUATION_TRIALS)?;
         let total = self.runs as u64 * (self.trials / e.every) as u64 * e.trials as u64;
         if total > MAX_TOTAL_TRIALS {
             return Err(field(
