@@ -3,6 +3,7 @@
 //! what the figures are drawn from, and what the claims of the report are checked against.
 
 use deictic_blocks::DifficultyClass;
+use deictic_learners::TrialReport;
 use serde::{Deserialize, Serialize};
 
 /// Names of the four difficulty classes, easiest first, as used in column names and figures
@@ -191,6 +192,34 @@ mod class_index {
 }
 
 impl TrialRecord {
+    /// The record of learning trial `trial` of run `run` on a start pile of class `class` with
+    /// `optimal_steps` optimal overt steps, from the learner's `report` of it (steps, solved,
+    /// perceptual actions), with every per-class update count zero: the runner counts the
+    /// report's updates in by class (`crate::runner`); a learner without lions or consistency
+    /// labels may leave them so.
+    pub fn of_trial(
+        run: u32,
+        trial: u32,
+        class: DifficultyClass,
+        optimal_steps: u32,
+        report: &TrialReport,
+    ) -> Self {
+        Self {
+            run,
+            trial,
+            class,
+            steps: report.steps,
+            solved: report.solved,
+            optimal_steps,
+            perceptual_actions: report.perceptual_actions,
+            updates: [0; 4],
+            overestimates: [0; 4],
+            suppressions: [0; 4],
+            labelled: [0; 4],
+            inconsistent: [0; 4],
+        }
+    }
+
     /// The CSV fields in [`TRIAL_HEADER`] order.
     pub fn fields(&self) -> Vec<String> {
         let mut f = vec![

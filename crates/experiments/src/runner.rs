@@ -641,20 +641,7 @@ fn run_trials<L: Learner>(
         }
         let (class, optimal_steps) = start.next_trial();
         let classes = start.play(trial, full_state.as_ref(), &mut report, TrialMode::Learn);
-        let mut rec = TrialRecord {
-            run,
-            trial,
-            class,
-            steps: report.steps,
-            solved: report.solved,
-            optimal_steps,
-            perceptual_actions: report.perceptual_actions,
-            updates: [0; 4],
-            overestimates: [0; 4],
-            suppressions: [0; 4],
-            labelled: [0; 4],
-            inconsistent: [0; 4],
-        };
+        let mut rec = TrialRecord::of_trial(run, trial, class, optimal_steps, &report);
         debug_assert_eq!(
             classes.len(),
             report.steps as usize,

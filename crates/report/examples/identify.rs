@@ -446,20 +446,9 @@ fn learn_full_state(
                             &mut report,
                             TrialMode::Learn,
                         );
-                        TrialRecord {
-                            run,
-                            trial,
-                            class,
-                            steps: report.steps,
-                            solved: report.solved,
-                            optimal_steps,
-                            perceptual_actions: 0,
-                            updates: [0; 4],
-                            overestimates: [0; 4],
-                            suppressions: [0; 4],
-                            labelled: [0; 4],
-                            inconsistent: [0; 4],
-                        }
+                        // No perceptual actions (the 8 overt ones only), so the report's
+                        // count is 0; no lions and no labels, so no update counts.
+                        TrialRecord::of_trial(run, trial, class, optimal_steps, &report)
                     })
                     .collect()
             })
