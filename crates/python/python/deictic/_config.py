@@ -90,10 +90,15 @@ def unknown(kwargs: dict[str, Any], allowed: list[str], where: str) -> None:
         )
 
 
+def check_below_power(name: str, value: Any, bits: int) -> int:
+    """`value` as an int if it is an integer (Python or NumPy, not a bool) in 0..2**bits; else
+    ValueError naming `name` and the range."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+            or not 0 <= int(value) < 2**bits:
+        raise ValueError(f"{name} = {value!r}: must be an integer in 0..2**{bits}")
+    return int(value)
+
+
 def check_seed(seed: Any) -> int:
     """A master seed as the configs allow it: an integer in 0..2**63 (at most 2**63 - 1)."""
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
-        raise ValueError(f"seed = {seed!r}: must be an integer in 0..2**63")
-    if not 0 <= int(seed) < 2**63:
-        raise ValueError(f"seed = {seed!r}: must be an integer in 0..2**63")
-    return int(seed)
+    return check_below_power("seed", seed, 63)

@@ -14,6 +14,7 @@ from . import _deictic
 from ._config import (
     BLOCKS_TASK_KWARGS,
     CHAIN_TASK_KWARGS,
+    check_below_power,
     check_config_source,
     check_seed as _check_seed,
     overrides,
@@ -71,11 +72,8 @@ def _check_choice(name: str, value: Any, allowed: tuple) -> None:
 
 
 def _check_run(run: Any) -> int:
-    if isinstance(run, (bool, np.bool_)) or not isinstance(run, (int, np.integer)):
-        raise ValueError(f"run = {run!r}: must be an integer in 0..2**32")
-    if not 0 <= int(run) < 2**32:
-        raise ValueError(f"run = {run!r}: must be an integer in 0..2**32")
-    return int(run)
+    """A run index as the Rust runner takes it: an integer in 0..2**32."""
+    return check_below_power("run", run, 32)
 
 
 class _DeicticEnv(gym.Env):
