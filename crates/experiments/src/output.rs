@@ -37,6 +37,16 @@ pub enum OutputError {
     },
 }
 
+impl OutputError {
+    /// The error of a file whose content is not what the toolkit writes.
+    pub fn malformed(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::Malformed {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+}
+
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
     move |source| OutputError::Io {
         path: path.to_path_buf(),
@@ -314,10 +324,7 @@ pub fn read_evaluation_bytes(
     bytes: &[u8],
     path: &Path,
 ) -> Result<Vec<EvaluationRecord>, OutputError> {
-    let malformed = |message: String| OutputError::Malformed {
-        path: path.to_path_buf(),
-        message,
-    };
+    let malformed = |message: String| OutputError::malformed(path, message);
     let mut r = csv::Reader::from_reader(bytes);
     let header_ok = r
         .headers()
@@ -550,19 +557,20 @@ pub(crate) fn write_folder(
 pub fn read_manifest(dir: &Path) -> Result<Manifest, OutputError> {
     let path = dir.join("manifest.json");
     let text = fs::read_to_string(&path).map_err(io_err(&path))?;
-    serde_json::from_str(&text).map_err(|e| OutputError::Malformed {
-        path,
-        message: e.to_string(),
-    })
+    serde_json::from_str(&text).map_err(|e| OutputError::malformed(path, e.to_string()))
 }
 
 /// The error of a data file whose bytes do not match the manifest's checksum.
 fn checksum_differs(path: PathBuf) -> OutputError {
-    OutputError::Malformed {
+    OutputError::malformed(
         path,
-        message: "checksum differs from manifest.json: the file was changed or truncated"
-            .to_string(),
-    }
+        "checksum differs from manifest.json: the file was changed or truncated",
+    )
+}
+
+/// The error of a data file that the manifest does not list.
+fn not_listed(path: PathBuf) -> OutputError {
+    OutputError::malformed(path, "not listed in manifest.json")
 }
 
 /// Opens the data file `name` of a result folder for a streaming read: its path, its checksum in
@@ -575,10 +583,7 @@ fn open_checked(
     let path = dir.join(name);
     let file = fs::File::open(&path).map_err(io_err(&path))?;
     let Some(sum) = manifest.files.get(name) else {
-        return Err(OutputError::Malformed {
-            path,
-            message: "not listed in manifest.json".to_string(),
-        });
+        return Err(not_listed(path));
     };
     let reader = Hashing {
         inner: file,
@@ -875,15 +880,8 @@ pub fn read_checked(dir: &Path, manifest: &Manifest, name: &str) -> Result<Vec<u
     let bytes = fs::read(&path).map_err(io_err(&path))?;
     match manifest.files.get(name) {
         Some(sum) if *sum == checksum(&bytes) => Ok(bytes),
-        Some(_) => Err(OutputError::Malformed {
-            path,
-            message: "checksum differs from manifest.json: the file was changed or truncated"
-                .to_string(),
-        }),
-        None => Err(OutputError::Malformed {
-            path,
-            message: "not listed in manifest.json".to_string(),
-        }),
+        Some(_) => Err(checksum_differs(path)),
+        None => Err(not_listed(path)),
     }
 }
 
@@ -916,23 +914,17 @@ fn for_each_trial_csv<R: io::Read>(
         .map(|h| h.iter().eq(TRIAL_HEADER.iter().copied()))
         .unwrap_or(false);
     if !header_ok {
-        return Err(OutputError::Malformed {
+        return Err(OutputError::malformed(
             path,
-            message: "the header is not the trials.csv header".to_string(),
-        });
+            "the header is not the trials.csv header",
+        ));
     }
     for (i, row) in r.records().enumerate() {
-        let row = row.map_err(|e| OutputError::Malformed {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
+        let row = row.map_err(|e| OutputError::malformed(&path, e.to_string()))?;
         let fields: Vec<&str> = row.iter().collect();
-        each(
-            TrialRecord::from_fields(&fields).map_err(|message| OutputError::Malformed {
-                path: path.clone(),
-                message: format!("row {}: {message}", i + 2),
-            })?,
-        );
+        each(TrialRecord::from_fields(&fields).map_err(|message| {
+            OutputError::malformed(&path, format!("row {}: {message}", i + 2))
+        })?);
     }
     Ok(())
 }
@@ -979,17 +971,11 @@ fn for_each_chain_csv<R: io::Read>(
     let path = path.to_path_buf();
     let n_fields = r
         .headers()
-        .map_err(|e| OutputError::Malformed {
-            path: path.clone(),
-            message: e.to_string(),
-        })?
+        .map_err(|e| OutputError::malformed(&path, e.to_string()))?
         .len();
     let len = n_fields.saturating_sub(3) / 2;
     for (i, row) in r.records().enumerate() {
-        let bad = |m: String| OutputError::Malformed {
-            path: path.clone(),
-            message: format!("row {}: {m}", i + 2),
-        };
+        let bad = |m: String| OutputError::malformed(&path, format!("row {}: {m}", i + 2));
         let row = row.map_err(|e| bad(e.to_string()))?;
         let num = |k: usize| -> Result<f64, OutputError> {
             row.get(k)

@@ -430,9 +430,8 @@ impl Folder {
         let mut evaluation = Vec::new();
         let mut internal_actions = 0;
         for r in wanted {
-            let saved = runs.get(r).ok_or_else(|| OutputError::Malformed {
-                path: chunk_path(out, *r),
-                message: "saved run is incomplete".into(),
+            let saved = runs.get(r).ok_or_else(|| {
+                OutputError::malformed(chunk_path(out, *r), "saved run is incomplete")
             })?;
             evaluation.extend_from_slice(&saved.evaluation);
             internal_actions += saved.internal_actions;
@@ -634,9 +633,11 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Manifest, RunError> {
             ))
         })?;
         // A shard.json that exists but does not parse is damage (exit code 1), not bad input.
-        let m: ShardManifest = serde_json::from_str(&text).map_err(|e| OutputError::Malformed {
-            path: path.clone(),
-            message: format!("not a shard manifest ({e}); run that shard again"),
+        let m: ShardManifest = serde_json::from_str(&text).map_err(|e| {
+            OutputError::malformed(
+                &path,
+                format!("not a shard manifest ({e}); run that shard again"),
+            )
         })?;
         match &config {
             None => config = Some(m.config.clone()),
@@ -691,12 +692,12 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<Manifest, RunError> {
     let mut parts = Vec::with_capacity(config.runs as usize);
     for (&r, dir) in &owner {
         // shard.json lists the run, so its chunk was saved: a missing or short one is damage.
-        parts.push(
-            read_chunk(dir, &config, r).ok_or_else(|| OutputError::Malformed {
-                path: chunk_path(dir, r),
-                message: format!("run {r} is listed in shard.json but missing or incomplete"),
-            })?,
-        );
+        parts.push(read_chunk(dir, &config, r).ok_or_else(|| {
+            OutputError::malformed(
+                chunk_path(dir, r),
+                format!("run {r} is listed in shard.json but missing or incomplete"),
+            )
+        })?);
     }
     let data = join(parts, &config);
     Ok(write_results(
