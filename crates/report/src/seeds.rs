@@ -62,27 +62,42 @@ pub fn seed_folders(dir: &Path) -> Result<Vec<(u64, PathBuf)>, ReportError> {
 }
 
 /// The first field (by name) in which two configs differ, other than the seed, with both values;
-/// `None` if they differ at most in the seed.
+/// `None` if they differ at most in the seed. Every field of the config is named below, so that a
+/// field added to [`ExperimentConfig`] fails to compile here until it is compared.
 pub fn difference_but_seed(a: &ExperimentConfig, b: &ExperimentConfig) -> Option<String> {
+    let ExperimentConfig {
+        name,
+        description,
+        runs,
+        trials,
+        seed: _,
+        n_quit,
+        max_actions,
+        task,
+        learner,
+        evaluation,
+    } = a;
     let show = |field: &str, x: &dyn std::fmt::Debug, y: &dyn std::fmt::Debug| {
         Some(format!("{field} ({x:?} vs {y:?})"))
     };
-    if a.name != b.name {
-        show("name", &a.name, &b.name)
-    } else if a.runs != b.runs {
-        show("runs", &a.runs, &b.runs)
-    } else if a.trials != b.trials {
-        show("trials", &a.trials, &b.trials)
-    } else if a.n_quit != b.n_quit {
-        show("n_quit", &a.n_quit, &b.n_quit)
-    } else if a.max_actions != b.max_actions {
-        show("max_actions", &a.max_actions, &b.max_actions)
-    } else if a.task != b.task {
-        show("task", &a.task, &b.task)
-    } else if a.learner != b.learner {
-        show("learner", &a.learner, &b.learner)
-    } else if a.description != b.description {
-        show("description", &a.description, &b.description)
+    if *name != b.name {
+        show("name", name, &b.name)
+    } else if *runs != b.runs {
+        show("runs", runs, &b.runs)
+    } else if *trials != b.trials {
+        show("trials", trials, &b.trials)
+    } else if *n_quit != b.n_quit {
+        show("n_quit", n_quit, &b.n_quit)
+    } else if *max_actions != b.max_actions {
+        show("max_actions", max_actions, &b.max_actions)
+    } else if *task != b.task {
+        show("task", task, &b.task)
+    } else if *learner != b.learner {
+        show("learner", learner, &b.learner)
+    } else if *evaluation != b.evaluation {
+        show("evaluation", evaluation, &b.evaluation)
+    } else if *description != b.description {
+        show("description", description, &b.description)
     } else {
         None
     }
@@ -153,7 +168,7 @@ pub fn pool(base: &Loaded, others: Vec<Loaded>) -> Result<Loaded, ReportError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use deictic_experiments::config::{named, names};
+    use deictic_experiments::config::{named, names, EvaluationConfig};
 
     #[test]
     fn seed_folder_names_round_trip_and_others_are_not_seed_folders() {
@@ -183,5 +198,20 @@ mod tests {
         assert!(difference_but_seed(&a, &c).unwrap().starts_with("n_quit"));
         let q = named(names::PLAIN_Q).unwrap();
         assert!(difference_but_seed(&a, &q).unwrap().starts_with("name"));
+        // Greedy evaluations on in one and not the other (or at another interval): not poolable.
+        let mut e = a.clone();
+        e.seed = 777;
+        e.evaluation = match a.evaluation {
+            None => Some(EvaluationConfig {
+                every: 50,
+                trials: 10,
+            }),
+            Some(v) => Some(EvaluationConfig {
+                every: v.every + 1,
+                ..v
+            }),
+        };
+        let diff = difference_but_seed(&a, &e).unwrap();
+        assert!(diff.starts_with("evaluation ("), "{diff}");
     }
 }
