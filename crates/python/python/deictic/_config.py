@@ -90,11 +90,16 @@ def unknown(kwargs: dict[str, Any], allowed: list[str], where: str) -> None:
         )
 
 
+def is_integer(value: Any) -> bool:
+    """Whether `value` is an integer, a Python or a NumPy one, and not a bool (which Python counts
+    as an int): what every integer argument of the package accepts."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
 def check_below_power(name: str, value: Any, bits: int) -> int:
     """`value` as an int if it is an integer (Python or NumPy, not a bool) in 0..2**bits; else
     ValueError naming `name` and the range."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
-            or not 0 <= int(value) < 2**bits:
+    if not is_integer(value) or not 0 <= int(value) < 2**bits:
         raise ValueError(f"{name} = {value!r}: must be an integer in 0..2**{bits}")
     return int(value)
 

@@ -17,6 +17,7 @@ from ._config import (
     check_below_power,
     check_config_source,
     check_seed as _check_seed,
+    is_integer,
     overrides,
     unknown,
 )
@@ -153,7 +154,7 @@ class _DeicticEnv(gym.Env):
             if action.shape != ():
                 raise ValueError(f"action = {action!r}: must be one integer")
             action = action.item()
-        if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
+        if not is_integer(action):
             raise ValueError(
                 f"action = {action!r}: must be an integer in 0..{self.action_space.n}"
             )

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from . import _deictic
-from ._config import check_config_source
+from ._config import check_config_source, is_integer
 
 
 def experiments() -> dict[str, str]:
@@ -20,7 +20,7 @@ def experiments() -> dict[str, str]:
 def _int_override(name: str, value: Any) -> Any:
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+    if not is_integer(value):
         raise ValueError(f"{name} = {value!r}: must be an integer")
     return int(value)
 
@@ -97,8 +97,7 @@ def consistency(
     """
     if not isinstance(task, str):
         raise ValueError(f"task = {task!r}: must be 'chain', 'chain-transparent' or 'blocks'")
-    if isinstance(n_blocks, bool) or not isinstance(n_blocks, (int, np.integer)) \
-            or not 1 <= n_blocks <= 6:
+    if not is_integer(n_blocks) or not 1 <= n_blocks <= 6:
         raise ValueError(f"n_blocks = {n_blocks!r}: must be an integer in 1..=6")
     if perception is not None and task != "blocks":
         raise ValueError("perception: only for task='blocks'")

@@ -19,6 +19,7 @@ from ._config import (
     CHAIN_TASK_KWARGS,
     check_config_source,
     check_seed as _check_seed,
+    is_integer,
     overrides,
     unknown,
 )
@@ -52,7 +53,7 @@ class VectorEnv(gym.vector.VectorEnv):
     ):
         if task not in ("blocks", "chain"):
             raise ValueError(f"task = {task!r}: must be 'blocks' or 'chain'")
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
+        if not is_integer(num_envs):
             raise ValueError(f"num_envs = {num_envs!r}: must be an integer in 1..=1048576")
         table = BLOCKS_TASK_KWARGS if task == "blocks" else CHAIN_TASK_KWARGS
         allowed = ["num_envs", "task", "config", "action_masks", *table]
@@ -117,8 +118,7 @@ class VectorEnv(gym.vector.VectorEnv):
                 "reset options",
             )
             run_offset = options.get("run_offset", 0)
-            if isinstance(run_offset, bool) or not isinstance(run_offset, (int, np.integer)) \
-                    or not 0 <= run_offset < 2**32 - self.num_envs:
+            if not is_integer(run_offset) or not 0 <= run_offset < 2**32 - self.num_envs:
                 raise ValueError(
                     f"run_offset = {run_offset!r}: must be an integer in 0..2**32 - num_envs"
                 )
