@@ -934,18 +934,13 @@ fn for_each_trial_csv<R: io::Read>(
 /// goes through the csv reader (and its error messages). A report reads a million rows for
 /// `lion-long`; the csv reader took a quarter of its time.
 fn read_trials_as_written(bytes: &[u8]) -> Option<Vec<TrialRecord>> {
-    let header = TRIAL_HEADER.join(",");
-    let rows = bytes.strip_prefix(header.as_bytes())?.strip_prefix(b"\n")?;
-    if !rows.is_empty() && !rows.ends_with(b"\n") {
-        return None; // a cut-off last row could still parse, as smaller numbers
-    }
-    let mut out = Vec::with_capacity(rows.len() / 64);
-    let mut rest = rows;
-    while let Some(end) = memchr::memchr(b'\n', rest) {
-        out.push(trial_row_as_written(&rest[..end])?);
-        rest = &rest[end + 1..];
-    }
-    Some(out)
+    // The streaming fold over the bytes themselves (a `&[u8]` is its own buffer: no row is
+    // copied, and reading it cannot fail).
+    let mut out = Vec::with_capacity(bytes.len() / 64);
+    let mut r = bytes;
+    fold_trials_as_written(&mut r, &mut out, &mut |v, rec| v.push(rec.clone()))
+        .ok()?
+        .then_some(out)
 }
 
 /// Reads `chain.csv` of a result folder.
