@@ -295,13 +295,29 @@ pub(crate) fn variable_perceptual_cycle<E, R, V, T>(
     }
 }
 
-/// Overt actions scored in a stack buffer by [`policy_decision`]; more go to the heap.
-const SMALL_OVERT: usize = 16;
+/// The scores of one view's overt actions, as [`OvertArchitecture::scores`] gives them: a row of
+/// the learner's own (its first `n_overt` values) or, for a view without one, the same value for
+/// every action.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Scores<'a> {
+    /// The view's row; the overt actions' scores are its first `n_overt` values.
+    Row(&'a [f64]),
+    /// A view without a row: every overt action scores this.
+    Uniform(f64),
+}
 
-/// The policy decision (Equation 17): the maximum over `S_t × A_O`, where `scores(s, out)` writes
-/// the scores of view `s`'s overt actions into `out` (one table lookup per view).
+impl Scores<'_> {
+    /// A located row of `table`, or `initial` for every action if the view has none.
+    #[inline(always)]
+    pub(crate) fn or_uniform(row: Option<&[f64]>, initial: f64) -> Scores<'_> {
+        row.map_or(Scores::Uniform(initial), Scores::Row)
+    }
+}
+
+/// The policy decision (Equation 17): the maximum over `S_t × A_O`, where `scores(s)` gives the
+/// scores of view `s`'s overt actions (one table lookup per view, read in place).
 /// Returns (view index, action).
-pub(crate) fn policy_decision<S, R, Q>(
+pub(crate) fn policy_decision<'a, S, R, Q>(
     views: &[View<S>],
     n_overt: usize,
     ties: TieBreak,
@@ -310,23 +326,21 @@ pub(crate) fn policy_decision<S, R, Q>(
 ) -> (usize, InternalAction)
 where
     R: Rng + ?Sized,
-    Q: FnMut(Located, &mut [f64]),
+    Q: FnMut(Located) -> Scores<'a>,
 {
     let mut best = Argmax::below_all((0usize, InternalAction(0)));
-    // A stack buffer just large enough for the usual few overt actions (a larger one would be
-    // cleared on every step).
-    let mut small = [0.0f64; SMALL_OVERT];
-    let mut large = Vec::new();
-    let out = if n_overt <= SMALL_OVERT {
-        &mut small[..n_overt]
-    } else {
-        large.resize(n_overt, 0.0);
-        &mut large[..]
-    };
     for (i, v) in views.iter().enumerate() {
-        scores(v.at(), out);
-        for (a, &q) in out.iter().enumerate() {
-            best.offer((i, InternalAction(a as u8)), q, ties, rng);
+        match scores(v.at()) {
+            Scores::Row(row) => {
+                for (a, &q) in row[..n_overt].iter().enumerate() {
+                    best.offer((i, InternalAction(a as u8)), q, ties, rng);
+                }
+            }
+            Scores::Uniform(q) => {
+                for a in 0..n_overt {
+                    best.offer((i, InternalAction(a as u8)), q, ties, rng);
+                }
+            }
         }
     }
     best.best
@@ -406,8 +420,8 @@ pub(crate) trait OvertArchitecture {
         let (table, value) = self.cycle_parts();
         perceptual_cycle(table, value, settings, env, rng, report, views);
     }
-    /// The scores of a view's overt actions, written into `out`.
-    fn scores(&self, at: Located, out: &mut [f64]);
+    /// The scores of a view's overt actions, read in place.
+    fn scores(&self, at: Located) -> Scores<'_>;
     /// The score of one decision.
     fn score(&self, at: Located, action: InternalAction) -> f64;
     /// `V_I(s)`.
@@ -463,7 +477,7 @@ where
         views,
         settings.n_overt,
         settings.ties,
-        |s, out| learner.scores(s, out),
+        |s| learner.scores(s),
         rng,
     );
     let random = rng.random::<f64>() >= settings.p;
@@ -664,8 +678,8 @@ mod tests {
     fn the_policy_decision_breaks_ties_uniformly_over_view_action_pairs() {
         // Views 1 and 2; scores: view 1 [5, 9, 9], view 2 [9, 0, 1]: three tied pairs.
         let v = views(&[1, 2]);
-        let scores = |s: Located, out: &mut [f64]| {
-            out.copy_from_slice(if s.state.0 == 1 {
+        let scores = |s: Located| {
+            Scores::Row(if s.state.0 == 1 {
                 &[5.0, 9.0, 9.0]
             } else {
                 &[9.0, 0.0, 1.0]

@@ -12,7 +12,7 @@
 
 use crate::cycle::{
     max_value, perceptual_cycle, run_overt_cycle, variable_perceptual_cycle, CycleSettings,
-    OvertArchitecture, OvertCycle, OvertSettings, VariableLength, View,
+    OvertArchitecture, OvertCycle, OvertSettings, Scores, VariableLength, View,
 };
 use crate::oracle::Oracle;
 use crate::params::{
@@ -265,8 +265,8 @@ impl OvertArchitecture for Lion {
     }
 
     #[inline(always)]
-    fn scores(&self, at: Located, out: &mut [f64]) {
-        self.table.first_values_at(at, out);
+    fn scores(&self, at: Located) -> Scores<'_> {
+        Scores::or_uniform(self.table.row_at(at), self.table.initial())
     }
 
     #[inline(always)]

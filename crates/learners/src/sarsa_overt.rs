@@ -24,7 +24,7 @@
 
 use crate::cycle::{
     execute_decision, max_value, overt_decision, trace_decision, CycleSettings, OvertArchitecture,
-    OvertSettings, Target, View,
+    OvertSettings, Scores, Target, View,
 };
 use crate::params::{OvertSarsaParams, ParamError, RestoreView};
 use crate::report::{TrialLimits, TrialReport, UpdateEvent};
@@ -142,8 +142,8 @@ impl OvertArchitecture for OvertSarsa {
     }
 
     #[inline(always)]
-    fn scores(&self, at: Located, out: &mut [f64]) {
-        self.table.first_values_at(at, out);
+    fn scores(&self, at: Located) -> Scores<'_> {
+        Scores::or_uniform(self.table.row_at(at), self.table.initial())
     }
 
     #[inline(always)]

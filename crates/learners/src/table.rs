@@ -251,14 +251,10 @@ impl QTable {
         self.row_at(at).map_or(self.initial, |r| max_of(&r[range]))
     }
 
-    /// The first `out.len()` action values of a located state ([`QTable::row_at`]), into `out`
-    /// (the initial value if unseen).
+    /// The value an unseen entry reads as.
     #[inline(always)]
-    pub(crate) fn first_values_at(&self, at: Located, out: &mut [f64]) {
-        match self.row_at(at) {
-            Some(row) => out.copy_from_slice(&row[..out.len()]),
-            None => out.fill(self.initial),
-        }
+    pub fn initial(&self) -> f64 {
+        self.initial
     }
 
     /// `max_{a ∈ range} Q(s, a)` of a located state ([`QTable::max_over`] without the lookup).
@@ -315,7 +311,10 @@ impl QTable {
     /// when the overt actions come first), or the initial value if `state` is unseen.
     #[inline]
     pub fn first_values(&self, state: InternalState, out: &mut [f64]) {
-        self.first_values_at(self.locate(state), out);
+        match self.row(state) {
+            Some(row) => out.copy_from_slice(&row[..out.len()]),
+            None => out.fill(self.initial),
+        }
     }
 
     /// `Q(s, a)`; the initial value if unseen.

@@ -11,7 +11,7 @@
 //! the lion algorithm, toward `V_I(s') = max_a strength`. Untried decisions have strength 0.
 
 use crate::cycle::{
-    run_overt_cycle, CycleSettings, OvertArchitecture, OvertCycle, OvertSettings, View,
+    run_overt_cycle, CycleSettings, OvertArchitecture, OvertCycle, OvertSettings, Scores, View,
 };
 use crate::params::{ParamError, RestoreView, Spread, VarianceParams};
 use crate::report::{TrialLimits, TrialReport, UpdateEvent};
@@ -206,14 +206,13 @@ impl OvertArchitecture for VarianceSubtraction {
     }
 
     #[inline(always)]
-    fn scores(&self, at: Located, out: &mut [f64]) {
-        match self
-            .layout()
-            .strengths(&self.stats, self.mean.row_index_at(at))
-        {
-            Some(row) => out.copy_from_slice(&row[..out.len()]),
-            None => out.fill(0.0),
-        }
+    fn scores(&self, at: Located) -> Scores<'_> {
+        // A view without statistics: mean 0 and variance 0, strength 0 for every action.
+        Scores::or_uniform(
+            self.layout()
+                .strengths(&self.stats, self.mean.row_index_at(at)),
+            0.0,
+        )
     }
 
     #[inline(always)]
@@ -330,8 +329,9 @@ mod tests {
         assert_eq!(report.updates[1].error, -8.0);
         // V_I is the best strength over the overt actions; the untried action 0 has strength 0.
         assert_eq!(vs.state_value(s3), 2.0);
-        let mut scores = [f64::NAN; 2];
-        vs.scores(views[0].at(), &mut scores);
+        let Scores::Row(scores) = vs.scores(views[0].at()) else {
+            panic!("a view with statistics has its row of strengths")
+        };
         assert_eq!(scores, [0.0, 2.0]);
         assert_eq!(vs.state_value(InternalState(4)), 0.0, "an unseen state");
         assert_eq!(
