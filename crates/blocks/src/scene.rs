@@ -315,8 +315,23 @@ impl Scene {
     /// assert_ne!(a.pile_key(), "g rb".parse::<Scene>().unwrap().pile_key());
     /// ```
     pub fn pile_key(&self) -> Vec<u8> {
+        self.pile_key_without(|_| false)
+    }
+
+    /// The [`Scene::pile_key`] of this pile with the stacks `s` for which `removed(s)` holds
+    /// taken away (stacks counted from the left, from 0), without building that pile.
+    ///
+    /// ```
+    /// use deictic_blocks::Scene;
+    /// let a: Scene = "gr b r".parse().unwrap();
+    /// assert_eq!(a.pile_key_without(|s| s == 1), "gr r".parse::<Scene>().unwrap().pile_key());
+    /// ```
+    pub fn pile_key_without(&self, removed: impl Fn(usize) -> bool) -> Vec<u8> {
         let mut key = Vec::with_capacity(self.n_blocks() + self.stacks.len() + 2);
-        for stack in &self.stacks {
+        for (s, stack) in self.stacks.iter().enumerate() {
+            if removed(s) {
+                continue;
+            }
             key.extend(stack.iter().map(|&b| 1 + self.color(b) as u8));
             key.push(0);
         }
@@ -325,6 +340,27 @@ impl Scene {
             key.push(1 + self.color(h) as u8);
         }
         key
+    }
+
+    /// The stacks of this pile (not its held block) without the stacks `s` for which `removed(s)`
+    /// holds (counted from the left, from 0), block ids in reading order
+    /// ([`Scene::from_color_stacks`]). With the hand empty, its [`Scene::pile_key`] is
+    /// [`Scene::pile_key_without`]`(removed)`.
+    ///
+    /// ```
+    /// use deictic_blocks::Scene;
+    /// let a: Scene = "gr b r".parse().unwrap();
+    /// assert_eq!(a.without_stacks(|s| s == 1), "gr r".parse().unwrap());
+    /// ```
+    pub fn without_stacks(&self, removed: impl Fn(usize) -> bool) -> Scene {
+        let color_stacks: Vec<Vec<Color>> = self
+            .stacks
+            .iter()
+            .enumerate()
+            .filter(|&(s, _)| !removed(s))
+            .map(|(_, stack)| stack.iter().map(|&b| self.color(b)).collect())
+            .collect();
+        Scene::from_color_stacks(&color_stacks).expect("a sub-pile of a valid pile is valid")
     }
 
     /// A scene built from stacks of colors (left to right, bottom to top), hand empty. Block ids are

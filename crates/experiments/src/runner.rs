@@ -20,7 +20,7 @@ use deictic_learners::{
     TrialMode, TrialReport, UtileSuffixMemory, VarianceSubtraction, WindowedQ,
 };
 use deictic_mdp::{Chain, ChainState};
-use deictic_perception::plan::without_inert_outliers;
+use deictic_perception::plan::inert_outlier_stacks;
 use deictic_perception::{
     green_task_plan, optimal_plan, AliasedChain, Embodied, Environment, Feedback, Figure3,
     Figure3Config, InternalAction, RevealingChain, SensoryMotor,
@@ -301,7 +301,7 @@ static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32, BuildHasherDefault<StateHashe
 /// The optimal steps of a start scene (0 if the search limit is hit), memoized process-wide.
 ///
 /// Outlying blocks that cannot change the optimum are removed first
-/// ([`without_inert_outliers`], docs/model.md section 7.1): the search and the memo key are the
+/// ([`deictic_perception::plan::without_inert_outliers`], docs/model.md section 7.1): the search and the memo key are the
 /// reduced pile's, which gives the same number as the search on the whole pile and lets the
 /// piles of `lion-outliers` share memo entries.
 ///
@@ -314,15 +314,21 @@ static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32, BuildHasherDefault<StateHashe
 pub fn optimal_steps(task: &BlocksTask, sm: &Figure3, scene: &Scene) -> u32 {
     let task = &task.deterministic();
     let paper = task.goal == Goal::HoldGreen;
-    let reduced = paper
-        .then(|| without_inert_outliers(&sm.config, scene))
+    // The memo key is the reduced pile's; the reduced pile itself is built only to search it.
+    let removed = paper
+        .then(|| inert_outlier_stacks(&sm.config, scene))
         .flatten();
-    let scene = reduced.as_ref().unwrap_or(scene);
+    let pile = match &removed {
+        Some(removed) => scene.pile_key_without(|s| removed[s]),
+        None => scene.pile_key(),
+    };
     let memo = MEMO.get_or_init(|| RwLock::new(HashMap::default()));
-    let key = (sm.config, task.goal, scene.pile_key());
+    let key = (sm.config, task.goal, pile);
     if let Some(&s) = memo.read().expect("the memo is never poisoned").get(&key) {
         return s;
     }
+    let reduced = removed.map(|removed| scene.without_stacks(|s| removed[s]));
+    let scene = reduced.as_ref().unwrap_or(scene);
     let limit = plan_limit(scene.n_blocks());
     let plan = if paper {
         green_task_plan(task, sm, scene, limit)

@@ -338,6 +338,14 @@ pub fn outlier_protectors(blocks_above: usize) -> usize {
 /// green block; otherwise the result is `None`. Any scan order, start binding and findable-held
 /// setting. Block ids of the result are renumbered in reading order, which changes no plan length.
 pub fn without_inert_outliers(config: &Figure3Config, scene: &Scene) -> Option<Scene> {
+    let removed = inert_outlier_stacks(config, scene)?;
+    Some(scene.without_stacks(|s| removed[s]))
+}
+
+/// The stacks [`without_inert_outliers`] removes from `scene` (`removed[s]` for stack `s`,
+/// counted from the left), or `None` when it returns `None`: what a memo keyed by the reduced
+/// pile needs ([`Scene::pile_key_without`]) before the reduced pile is built.
+pub fn inert_outlier_stacks(config: &Figure3Config, scene: &Scene) -> Option<Vec<bool>> {
     if config.color_choice != ColorChoice::First || scene.held().is_some() {
         return None;
     }
@@ -368,16 +376,7 @@ pub fn without_inert_outliers(config: &Figure3Config, scene: &Scene) -> Option<S
             kept_of_color[color as usize] += 1;
         }
     }
-    if !any {
-        return None;
-    }
-    let color_stacks: Vec<Vec<Color>> = stacks
-        .iter()
-        .zip(&removed)
-        .filter(|(_, &r)| !r)
-        .map(|(stack, _)| stack.iter().map(|&b| scene.color(b)).collect())
-        .collect();
-    Some(Scene::from_color_stacks(&color_stacks).expect("a sub-pile of a valid pile is valid"))
+    any.then_some(removed)
 }
 
 /// The optimal steps of a green-task start pile, computed on the pile

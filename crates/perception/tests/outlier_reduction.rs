@@ -5,7 +5,9 @@
 
 use deictic_blocks::{BlocksTask, Color, PileGenerator, Scene};
 use deictic_perception::figure3::{ColorChoice, Figure3Config, ScanOrder, StartBindings};
-use deictic_perception::plan::{green_task_steps, outlier_protectors, without_inert_outliers};
+use deictic_perception::plan::{
+    green_task_steps, inert_outlier_stacks, outlier_protectors, without_inert_outliers,
+};
 use deictic_perception::{green_task_plan, Figure3};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
@@ -36,9 +38,15 @@ fn compare(config: Figure3Config, generator: PileGenerator, n: usize, seed: u64)
     let mut reduced = 0;
     for _ in 0..n {
         let scene = generator.generate(&mut rng);
+        let removed = inert_outlier_stacks(&config, &scene);
         if let Some(r) = without_inert_outliers(&config, &scene) {
             assert!(r.n_blocks() < scene.n_blocks());
+            // The optimal-steps memo keys the reduced pile before building it.
+            let removed = removed.as_ref().expect("the stacks of a reduction");
+            assert_eq!(r.pile_key(), scene.pile_key_without(|s| removed[s]));
             reduced += 1;
+        } else {
+            assert_eq!(removed, None, "{scene}");
         }
         let fast = green_task_steps(&task, &sm, &scene, LIMIT).expect("solvable");
         assert_eq!(fast, full(&sm, &scene), "{config:?} on {scene}");
