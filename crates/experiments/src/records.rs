@@ -99,7 +99,13 @@ fn solved_column(field: &str) -> Result<bool, String> {
 }
 
 /// Appends the decimal digits of `n` to `out`.
+#[inline]
 fn push_decimal(out: &mut Vec<u8>, mut n: u32) {
+    if n < 10 {
+        // Most fields of a trial row are one digit (counts of a class's updates, 0 or 1).
+        out.push(b'0' + n as u8);
+        return;
+    }
     let mut digits = [0u8; 10];
     let mut i = digits.len();
     loop {

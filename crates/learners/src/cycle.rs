@@ -256,6 +256,7 @@ pub(crate) fn views_agree<S>(table: &QTable, views: &[View<S>], n_overt: usize) 
 /// agreement read overt values only, which perceptual updates do not change, so each view's trust
 /// is read once, when it joins `S_t`.
 #[allow(clippy::too_many_arguments)]
+#[inline(never)]
 pub(crate) fn variable_perceptual_cycle<E, R, V, T>(
     table: &mut QTable,
     value: V,
