@@ -4,14 +4,16 @@
 //! piles of the `lion-outliers` experiment (4 blocks plus 0–20 outliers), where the runner's
 //! per-run memo rarely hits; the same piles with the outlier reduction (`green_task_steps`,
 //! docs/model.md section 7.1); and the optimal steps of a whole run's 1000 `lion-outliers` piles
-//! memoized by pile notation as the runner does, with the full search and with the reduction.
+//! memoized by pile notation as the runner does, with the full search and with the reduction;
+//! and the memo keys of that run's piles, with the reduced pile built or keyed without building
+//! it (a memo hit in the runner's `optimal_steps`).
 
 mod common;
 
 use common::{n_blocks, piles, OUTLIERS};
 use criterion::{criterion_main, BenchmarkId, Criterion, Throughput};
 use deictic_blocks::{BlocksTask, PileGenerator, Scene};
-use deictic_perception::plan::{green_task_steps, without_inert_outliers};
+use deictic_perception::plan::{green_task_steps, inert_outlier_stacks, without_inert_outliers};
 use deictic_perception::{
     green_task_lower_bound, green_task_plan, optimal_plan, Bindings, Figure3,
 };
@@ -172,6 +174,32 @@ fn planner(c: &mut Criterion) {
                 black_box(memoized(&reduced))
             })
         },
+    );
+    // The memo key of each pile of the run, as on a memo hit (docs/performance.md, 2026-12-23):
+    // the reduced pile built and its key taken, against the key of the reduced pile taken from
+    // the whole pile without building it, as `optimal_steps` in the runner does now.
+    let built = |p: &Scene| {
+        without_inert_outliers(&sm.config, p).map_or_else(|| p.pile_key(), |r| r.pile_key())
+    };
+    let keyed = |p: &Scene| {
+        inert_outlier_stacks(&sm.config, p).map_or_else(
+            || p.pile_key(),
+            |removed| p.pile_key_without(|s| removed[s]),
+        )
+    };
+    for p in &run {
+        assert_eq!(built(p), keyed(p), "{p}");
+    }
+    group.sample_size(20);
+    group.bench_with_input(
+        BenchmarkId::new("memo keys of a run/reduced pile built", "lion-outliers"),
+        &run,
+        |b, run| b.iter(|| run.iter().map(|p| built(black_box(p)).len()).sum::<usize>()),
+    );
+    group.bench_with_input(
+        BenchmarkId::new("memo keys of a run/reduced pile keyed", "lion-outliers"),
+        &run,
+        |b, run| b.iter(|| run.iter().map(|p| keyed(black_box(p)).len()).sum::<usize>()),
     );
     group.finish();
 }
