@@ -6,6 +6,7 @@ use crate::params::TieBreak;
 use deictic_perception::{InternalAction, InternalState};
 use rand::Rng;
 use std::collections::HashMap;
+use std::hint::select_unpredictable;
 use std::hash::{BuildHasherDefault, Hasher};
 
 /// A fast hasher for 32-bit internal-state keys (multiplicative, Fibonacci hashing). Not
@@ -499,17 +500,23 @@ impl<T> Argmax<T> {
         value: f64,
         ties: TieBreak,
         rng: &mut R,
-    ) {
-        if value > self.value {
-            self.value = value;
-            self.best = item;
-            self.n_best = 1;
-        } else if value == self.value && ties == TieBreak::Random {
+    ) where
+        T: Copy,
+    {
+        let beats = value > self.value;
+        if !beats && value == self.value && ties == TieBreak::Random {
             self.n_best += 1;
             if rng.random_range(0..self.n_best) == 0 {
                 self.best = item;
             }
+            return;
         }
+        // A larger value replaces the best without a branch: whether the next value is a new
+        // maximum is as good as random in a scan of action values, so a branch on it is
+        // mispredicted often (docs/performance.md, 2026-12-23).
+        self.value = select_unpredictable(beats, value, self.value);
+        self.best = select_unpredictable(beats, item, self.best);
+        self.n_best = select_unpredictable(beats, 1, self.n_best);
     }
 }
 
