@@ -223,8 +223,9 @@ pub struct CompiledWorld {
     n_perceptual: usize,
     /// Next pair per pair and internal action ([`NONE`] for an overt action at a goal).
     next: Vec<u32>,
-    /// Internal state per pair.
-    internal: Vec<InternalState>,
+    /// Internal state per pair, with its number (what [`Environment::observe_numbered`] gives a
+    /// learner): the order in which the build first met the state.
+    internal: Vec<(InternalState, u32)>,
     /// Whether each world state is a goal (for the paper's task, the hand holds green).
     goal: Vec<bool>,
     /// Difficulty class per world state (most difficult if none, as the direct runner logs it).
@@ -327,7 +328,8 @@ impl CompiledWorld {
             return None;
         }
         let mut next = vec![NONE; n_pairs * n_actions];
-        let mut internal = vec![InternalState(0); n_pairs];
+        let mut internal = vec![(InternalState(0), 0); n_pairs];
+        let mut numbers: FastMap<InternalState, u32> = FastMap::default();
         let mut is_goal = Vec::with_capacity(n_worlds);
         let mut class = Vec::with_capacity(n_worlds);
         for (w, &(code, marker)) in worlds.iter().enumerate() {
@@ -340,7 +342,9 @@ impl CompiledWorld {
                     action: marker,
                     attention: object(s),
                 };
-                internal[pair] = sm.perceive(scene, &bindings);
+                let state = sm.perceive(scene, &bindings);
+                let next_number = numbers.len() as u32;
+                internal[pair] = (state, *numbers.entry(state).or_insert(next_number));
                 let row = &mut next[pair * n_actions..(pair + 1) * n_actions];
                 if !goal.is_met(scene) {
                     for (a, cell) in row[..n_overt].iter_mut().enumerate() {
@@ -486,7 +490,14 @@ impl Environment for CompiledEnv {
 
     #[inline]
     fn observe(&self) -> InternalState {
-        self.world.internal[self.pair as usize]
+        self.world.internal[self.pair as usize].0
+    }
+
+    /// The internal state with its number in the compiled world, read together in one load.
+    #[inline(always)]
+    fn observe_numbered(&self) -> (InternalState, Option<u32>) {
+        let (state, number) = self.world.internal[self.pair as usize];
+        (state, Some(number))
     }
 
     #[inline(always)]
@@ -548,6 +559,9 @@ mod tests {
         let mut compiled = CompiledEnv::new(world.clone(), 5000.0);
         let mut direct: BlocksEnv = Embodied::new(task, sm, "g".parse().expect("a pile"));
         let mut steps = 0;
+        // The numbers of the states seen: one per state, never shared.
+        let mut numbers: HashMap<InternalState, u32> = HashMap::new();
+        let mut states: HashMap<u32, InternalState> = HashMap::new();
         for _ in 0..300 {
             direct.reset(&mut rng);
             let (class, optimal) = compiled.start_trial(direct.state(), |_| 7);
@@ -555,6 +569,11 @@ mod tests {
             assert_eq!(optimal, 7);
             for _ in 0..60 {
                 assert_eq!(compiled.observe(), direct.observe());
+                let (state, number) = compiled.observe_numbered();
+                let number = number.expect("the compiled world numbers its states");
+                assert_eq!(state, compiled.observe());
+                assert_eq!(*numbers.entry(state).or_insert(number), number);
+                assert_eq!(*states.entry(number).or_insert(state), state);
                 let a = InternalAction(rng.random_range(0..14));
                 let before = goal
                     .class(direct.state())

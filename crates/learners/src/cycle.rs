@@ -130,12 +130,12 @@ pub(crate) fn collect_view<S>(
 /// Returns `s_c`, or `None` if the system has no perceptual action (the cycle is then over).
 #[inline(always)]
 fn start_views<E: Environment>(
-    table: &QTable,
+    table: &mut QTable,
     settings: CycleSettings,
     env: &E,
     views: &mut Vec<View<E::Snapshot>>,
 ) -> Option<Located> {
-    let s_c = table.locate(env.observe());
+    let s_c = table.locate_numbered(env.observe_numbered());
     views.clear();
     views.push(View::seen(
         s_c,
@@ -208,7 +208,7 @@ where
 {
     env.act(pact, rng);
     report.perceptual_actions += 1;
-    let s_next = table.locate(env.observe());
+    let s_next = table.locate_numbered(env.observe_numbered());
     if settings.learn {
         let target = value(table, s_next);
         table.update_located(s_c, pact, settings.alpha, target);

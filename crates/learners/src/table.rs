@@ -6,8 +6,8 @@ use crate::params::TieBreak;
 use deictic_perception::{InternalAction, InternalState};
 use rand::Rng;
 use std::collections::HashMap;
-use std::hint::select_unpredictable;
 use std::hash::{BuildHasherDefault, Hasher};
+use std::hint::select_unpredictable;
 
 /// A fast hasher for 32-bit internal-state keys (multiplicative, Fibonacci hashing). Not
 /// collision-resistant against adversaries, which internal states are not.
@@ -32,6 +32,10 @@ impl Hasher for StateHasher {
 /// array reads per lookup (a page directory, then a page) instead of a hash. Larger states go to a
 /// hash map.
 pub const DENSE_STATES: u32 = 1 << 20;
+
+/// Numbers of internal states ([`QTable::locate_numbered`]) below this are kept beside the
+/// table; larger ones (an environment with very many numbered states) are looked up by state.
+pub const MAX_NUMBERED: u32 = 1 << 16;
 
 /// log2 of the states per page of the direct index. Pages are allocated on first use, so a run
 /// that sees a few hundred states zeroes tens of KiB, not the 4 MiB of one flat index. With 64
@@ -77,6 +81,9 @@ pub struct QTable {
     rows: HashMap<u32, u32, BuildHasherDefault<StateHasher>>,
     values: Vec<f64>,
     n_rows: u32,
+    /// Rows found by the environment's numbers ([`QTable::locate_numbered`]): per number, the
+    /// state (high 32 bits) and its row + 1 (low 32 bits), or 0 if not yet known.
+    numbered: Vec<u64>,
 }
 
 impl QTable {
@@ -93,6 +100,7 @@ impl QTable {
             rows: HashMap::default(),
             values: Vec::new(),
             n_rows: 0,
+            numbered: Vec::new(),
         }
     }
 
@@ -204,6 +212,44 @@ impl QTable {
             state,
             row: self.find(state),
         }
+    }
+
+    /// `state` located as [`QTable::locate`] does, by `number`, the number the environment
+    /// gives it ([`deictic_perception::Environment::observe_numbered`]), if it has one: the row
+    /// kept at that number if it is `state`'s, else a lookup by state, whose row is then kept
+    /// there. The number only shortens the lookup (one read instead of the direct index's two):
+    /// the row found is always `state`'s own. Numbers from [`MAX_NUMBERED`] up are not kept.
+    #[inline(always)]
+    pub(crate) fn locate_numbered(
+        &mut self,
+        (state, number): (InternalState, Option<u32>),
+    ) -> Located {
+        let Some(n) = number.filter(|&n| n < MAX_NUMBERED) else {
+            return self.locate(state);
+        };
+        if let Some(&kept) = self.numbered.get(n as usize) {
+            if kept as u32 != 0 && (kept >> 32) as u32 == state.0 {
+                return Located {
+                    state,
+                    row: Some(kept as u32 - 1),
+                };
+            }
+        }
+        let row = self.find(state);
+        if let Some(r) = row {
+            self.keep_numbered(n, state, r);
+        }
+        Located { state, row }
+    }
+
+    /// Keeps `row` as the row of `state` at number `n` ([`QTable::locate_numbered`]).
+    #[cold]
+    fn keep_numbered(&mut self, n: u32, state: InternalState, row: u32) {
+        let n = n as usize;
+        if self.numbered.len() <= n {
+            self.numbered.resize(n + 1, 0);
+        }
+        self.numbered[n] = (state.0 as u64) << 32 | (row as u64 + 1);
     }
 
     /// The row of a located state, if it had one when located (or got one by
@@ -557,6 +603,36 @@ mod tests {
         assert_eq!(states, vec![5, 9, DENSE_STATES + 7]);
         assert_eq!(t.max_over(InternalState(5), 1..3), 7.0);
         assert_eq!(t.max_over(InternalState(5), 1..2), 2.0);
+    }
+
+    #[test]
+    fn a_state_located_by_its_number_has_its_own_row_whatever_the_number() {
+        let mut t = QTable::new(2, 0.0);
+        let (a, b) = (InternalState(5), InternalState(DENSE_STATES + 9));
+        t.set(a, InternalAction(0), 1.0);
+        t.set(b, InternalAction(0), 2.0);
+        let value = |t: &QTable, at: Located| t.located_row(at).map(|r| r[0]);
+        // Unseen states have no row, by number or not, and nothing is kept for them.
+        let unseen = t.locate_numbered((InternalState(6), Some(0)));
+        assert_eq!(unseen.row_index(), None);
+        for _ in 0..2 {
+            // First looked up by state and kept at the number, then found there.
+            let at = t.locate_numbered((a, Some(0)));
+            assert_eq!((at, value(&t, at)), (t.locate(a), Some(1.0)));
+        }
+        assert_eq!(t.numbered[0], (a.0 as u64) << 32 | 1, "row 0 of state 5, kept");
+        // A number the table holds for another state: the lookup is by state, and the number
+        // now keeps the new state's row.
+        let at = t.locate_numbered((b, Some(0)));
+        assert_eq!((at, value(&t, at)), (t.locate(b), Some(2.0)));
+        let at = t.locate_numbered((a, Some(0)));
+        assert_eq!((at, value(&t, at)), (t.locate(a), Some(1.0)));
+        // No number, or one too large to keep: by state.
+        for number in [None, Some(MAX_NUMBERED), Some(u32::MAX)] {
+            assert_eq!(t.locate_numbered((b, number)), t.locate(b));
+        }
+        assert_eq!(t.numbered.len(), 1, "only the numbers below MAX_NUMBERED are kept");
+        assert_eq!(t.n_states(), 2, "locating creates no row");
     }
 
     #[test]

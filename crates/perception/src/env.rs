@@ -32,6 +32,17 @@ pub trait Environment {
     /// The current internal state `P(s, c)`.
     fn observe(&self) -> InternalState;
 
+    /// The current internal state with the number this environment gives it, if it numbers its
+    /// internal states (`None` by default): a small number, the same on every observation of
+    /// that state, and never the same for two states. A learner may keep what it knows of a
+    /// state at its number, to find it again without a lookup by state; the number says nothing
+    /// about the world. An environment that writes its own [`Environment::observe`] and not this
+    /// method numbers nothing.
+    #[inline(always)]
+    fn observe_numbered(&self) -> (InternalState, Option<u32>) {
+        (self.observe(), None)
+    }
+
     /// Executes an internal action. Overt actions may change the world; perceptual ones change
     /// only the configuration.
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback;
@@ -58,8 +69,8 @@ pub trait Environment {
 
 /// Implements, inside an `impl Environment for Wrapper`, the [`Environment`] methods that a
 /// wrapper passes on unchanged to the environment in its field `inner`: any of `n_overt`,
-/// `n_perceptual`, `observe`, `snapshot`, `restore` and `consistent_view`, named in the call, or
-/// all six (`delegate_environment!(inner: all)`). The
+/// `n_perceptual`, `observe` (with `observe_numbered`), `snapshot`, `restore` and
+/// `consistent_view`, named in the call, or all of them (`delegate_environment!(inner: all)`). The
 /// wrapper writes `type Snapshot` and the methods it changes (`act`, say) itself; the wrapped
 /// environment's `Snapshot` must be the wrapper's.
 ///
@@ -107,9 +118,15 @@ macro_rules! delegate_environment {
             self.$inner.n_perceptual()
         }
     };
+    // The numbering goes with the observation: a wrapper that passes `observe` on passes the
+    // inner environment's numbers on with it, and one that writes its own `observe` has none.
     (@one $inner:ident observe) => {
         fn observe(&self) -> $crate::InternalState {
             self.$inner.observe()
+        }
+        #[inline(always)]
+        fn observe_numbered(&self) -> ($crate::InternalState, Option<u32>) {
+            self.$inner.observe_numbered()
         }
     };
     (@one $inner:ident snapshot) => {
