@@ -33,8 +33,9 @@ impl Hasher for StateHasher {
 /// hash map.
 pub const DENSE_STATES: u32 = 1 << 20;
 
-/// Numbers of internal states ([`QTable::locate_numbered`]) below this are kept beside the
-/// table; larger ones (an environment with very many numbered states) are looked up by state.
+/// Numbers of internal states (`deictic_perception::Environment::observe_numbered`) below this
+/// are kept beside the table, to find a state's row in one read; larger ones (an environment with
+/// very many numbered states) are looked up by state.
 pub const MAX_NUMBERED: u32 = 1 << 16;
 
 /// log2 of the states per page of the direct index. Pages are allocated on first use, so a run
