@@ -621,7 +621,11 @@ mod tests {
             let at = t.locate_numbered((a, Some(0)));
             assert_eq!((at, value(&t, at)), (t.locate(a), Some(1.0)));
         }
-        assert_eq!(t.numbered[0], (a.0 as u64) << 32 | 1, "row 0 of state 5, kept");
+        assert_eq!(
+            t.numbered[0],
+            (a.0 as u64) << 32 | 1,
+            "row 0 of state 5, kept"
+        );
         // A number the table holds for another state: the lookup is by state, and the number
         // now keeps the new state's row.
         let at = t.locate_numbered((b, Some(0)));
@@ -632,7 +636,11 @@ mod tests {
         for number in [None, Some(MAX_NUMBERED), Some(u32::MAX)] {
             assert_eq!(t.locate_numbered((b, number)), t.locate(b));
         }
-        assert_eq!(t.numbered.len(), 1, "only the numbers below MAX_NUMBERED are kept");
+        assert_eq!(
+            t.numbered.len(),
+            1,
+            "only the numbers below MAX_NUMBERED are kept"
+        );
         assert_eq!(t.n_states(), 2, "locating creates no row");
     }
 
