@@ -301,9 +301,10 @@ static MEMO: OnceLock<RwLock<HashMap<MemoKey, u32, BuildHasherDefault<StateHashe
 /// The optimal steps of a start scene (0 if the search limit is hit), memoized process-wide.
 ///
 /// Outlying blocks that cannot change the optimum are removed first
-/// ([`deictic_perception::plan::without_inert_outliers`], docs/model.md section 7.1): the search and the memo key are the
-/// reduced pile's, which gives the same number as the search on the whole pile and lets the
-/// piles of `lion-outliers` share memo entries.
+/// ([`deictic_perception::plan::without_inert_outliers`], docs/model.md section 7.1): the search
+/// and the memo key are the reduced pile's, which gives the same number as the search on the
+/// whole pile and lets the piles of `lion-outliers` share memo entries. The key is taken from the
+/// whole pile ([`Scene::pile_key_without`]); the reduced pile is built only on a memo miss.
 ///
 /// The search runs on the deterministic task ([`BlocksTask::deterministic`]): under slips and
 /// tips the column stays the deterministic optimum (docs/model.md, "Quasi-deterministic worlds").
