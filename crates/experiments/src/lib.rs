@@ -9,6 +9,7 @@
 //! deictic-report's job; the command line is deictic-cli's. This crate depends on neither, nor on
 //! any argument-parsing, plotting or progress-bar crate.
 
+pub mod checksum;
 pub mod compiled;
 pub mod config;
 pub mod consistency;

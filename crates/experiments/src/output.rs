@@ -4,6 +4,7 @@
 //! derivation, crate version, code fingerprint, git revision, wall time, thread count, peak memory
 //! and a checksum of each data file.
 
+use crate::checksum::FileHash;
 use crate::config::{Experiment, ExperimentConfig};
 use crate::records::{
     EvaluationRecord, SummaryRow, SummarySums, TrialRecord, EVALUATION_HEADER, TRIAL_HEADER,
@@ -81,7 +82,7 @@ pub fn write_atomic_streamed(
         path.extension().and_then(|e| e.to_str()).unwrap_or("")
     ));
     let mut f = fs::File::create(&tmp).map_err(io_err(&tmp))?;
-    let mut hash = Fnv1a::new();
+    let mut hash = FileHash::default();
     fill(&mut |piece: &[u8]| {
         hash.update(piece);
         f.write_all(piece)
@@ -95,15 +96,24 @@ pub fn write_atomic_streamed(
     Ok(hash.hex())
 }
 
-/// FNV-1a 64-bit checksum of a file's bytes, as 16 hex digits.
+/// The checksum a manifest records for a file's bytes: `xxh64:` and the 16 hex digits of their
+/// XXH64 ([`crate::checksum`]).
 pub fn checksum(bytes: &[u8]) -> String {
-    let mut h = Fnv1a::new();
+    let mut h = FileHash::default();
     h.update(bytes);
     h.hex()
 }
 
-/// The FNV-1a 64-bit hash of [`checksum`], fed in pieces: the checksum of a file read in chunks
-/// (so that a reader can check a file it does not hold in memory).
+/// Whether `recorded`, a manifest's checksum of either form ([`FileHash::like`]), is the checksum
+/// of `bytes`.
+fn checksum_matches(recorded: &str, bytes: &[u8]) -> bool {
+    let mut h = FileHash::like(recorded);
+    h.update(bytes);
+    h.hex() == recorded
+}
+
+/// The FNV-1a 64-bit hash, fed in pieces: the checksum of the manifests written before XXH64
+/// replaced it (16 hex digits), with which such a folder's files are still checked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Fnv1a(u64);
 
@@ -133,7 +143,7 @@ impl Fnv1a {
 /// A reader that hashes every byte read through it.
 struct Hashing<R> {
     inner: R,
-    hash: Fnv1a,
+    hash: FileHash,
 }
 
 impl<R: io::Read> io::Read for Hashing<R> {
@@ -587,7 +597,7 @@ fn open_checked(
     };
     let reader = Hashing {
         inner: file,
-        hash: Fnv1a::new(),
+        hash: FileHash::like(sum),
     };
     Ok((path, sum.clone(), reader))
 }
@@ -879,7 +889,7 @@ pub fn read_checked(dir: &Path, manifest: &Manifest, name: &str) -> Result<Vec<u
     let path = dir.join(name);
     let bytes = fs::read(&path).map_err(io_err(&path))?;
     match manifest.files.get(name) {
-        Some(sum) if *sum == checksum(&bytes) => Ok(bytes),
+        Some(sum) if checksum_matches(sum, &bytes) => Ok(bytes),
         Some(_) => Err(checksum_differs(path)),
         None => Err(not_listed(path)),
     }
@@ -1028,14 +1038,41 @@ mod tests {
     }
 
     #[test]
-    fn the_checksum_fed_in_pieces_is_the_checksum_of_the_whole() {
+    fn the_checksum_written_while_streaming_is_the_checksum_of_the_whole() {
         let bytes: Vec<u8> = (0..1000u32).map(|i| (i * 7 % 251) as u8).collect();
-        let mut h = Fnv1a::new();
-        for piece in bytes.chunks(33) {
-            h.update(piece);
-        }
-        assert_eq!(h.hex(), checksum(&bytes));
-        assert_eq!(Fnv1a::default().hex(), checksum(&[]));
+        let dir = std::env::temp_dir().join(format!("deictic-output-{}-sum", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let written = write_atomic_streamed(&dir.join("f.csv"), false, |sink| {
+            bytes.chunks(33).try_for_each(sink)
+        })
+        .unwrap();
+        assert_eq!(written, checksum(&bytes));
+        assert!(
+            written.starts_with("xxh64:") && written.len() == 6 + 16,
+            "{written}"
+        );
+        assert_ne!(checksum(&[]), checksum(&bytes[..1]));
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A folder whose manifest records FNV-1a checksums (16 bare hex digits, as written before
+    /// XXH64) is still read and checked, by FNV-1a.
+    #[test]
+    fn a_manifest_of_fnv1a_checksums_is_still_checked() {
+        let records = trial_records(40);
+        let bytes = trials_csv(&records);
+        let (dir, mut m) = folder_with("fnv", "trials.csv", &bytes);
+        let mut fnv = Fnv1a::new();
+        fnv.update(&bytes);
+        m.files.insert("trials.csv".to_string(), fnv.hex());
+        assert_eq!(fold_all(&dir, &m).unwrap(), records);
+        assert_eq!(read_trials(&dir, &m).unwrap(), records);
+        check_streaming(&dir, &m, "trials.csv").unwrap();
+        fs::write(dir.join("trials.csv"), &bytes[..bytes.len() - 1]).unwrap();
+        let e = fold_all(&dir, &m).unwrap_err().to_string();
+        assert!(e.contains("checksum differs"), "{e}");
+        assert_eq!(e, read_trials(&dir, &m).unwrap_err().to_string());
+        assert!(check_streaming(&dir, &m, "trials.csv").is_err());
     }
 
     /// A result folder in the temporary directory holding `name` with `bytes`, listed in a
