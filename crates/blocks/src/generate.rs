@@ -56,6 +56,19 @@ impl PileGenerator {
         draw.into_scene()
     }
 
+    /// [`PileGenerator::generate`] into `scene`, whatever it held: the same draws from `rng` and
+    /// the same pile, built in the scene's own stacks and caches (`World::reset_in_place` of a
+    /// blocks task, so that a trial's start allocates little).
+    pub fn generate_in_place<R: Rng + ?Sized>(&self, rng: &mut R, scene: &mut Scene) {
+        let mut draw = PileDraw {
+            colors: Vec::with_capacity(self.max_blocks()),
+            stacks: scene.take_stacks(),
+            ..PileDraw::default()
+        };
+        self.generate_into(rng, &mut draw);
+        scene.refill(&draw.colors, draw.stacks, draw.n_stacks);
+    }
+
     /// [`PileGenerator::generate`] into `draw`, a buffer kept between draws: the same draws from
     /// `rng` and the same pile, without building a [`Scene`] (the compiled world of
     /// `deictic-experiments` reads the pile's colors stack by stack) and, once `draw` has grown to

@@ -148,6 +148,22 @@ pub struct Scene {
     green: u16,
 }
 
+/// The derived color caches of a scene with blocks of `colors`: the bit set of the colors present,
+/// and the green block if there is exactly one (else `NO_GREEN`).
+fn color_summary(colors: &[Color]) -> (u8, u16) {
+    let present = colors.iter().fold(0u8, |m, &c| m | 1 << c as u8);
+    let mut greens = colors
+        .iter()
+        .enumerate()
+        .filter(|(_, &c)| c == Color::Green)
+        .map(|(i, _)| i);
+    let green = match (greens.next(), greens.next()) {
+        (Some(i), None) => i as u16,
+        _ => NO_GREEN,
+    };
+    (present, green)
+}
+
 /// `clone_from` copies into the scene's own stacks and position cache, reusing their allocations
 /// (a search that steps many successors in one scratch scene allocates only for the new ones).
 impl Clone for Scene {
@@ -240,16 +256,7 @@ impl Scene {
         if let Some(missing) = seen.iter().position(|s| !s) {
             return Err(SceneError::BadBlock(missing as u16));
         }
-        let present = colors.iter().fold(0u8, |m, &c| m | 1 << c as u8);
-        let mut greens = colors
-            .iter()
-            .enumerate()
-            .filter(|(_, &c)| c == Color::Green)
-            .map(|(i, _)| i);
-        let green = match (greens.next(), greens.next()) {
-            (Some(i), None) => i as u16,
-            _ => NO_GREEN,
-        };
+        let (present, green) = color_summary(&colors);
         let mut scene = Self {
             colors: colors.into(),
             stacks,
@@ -261,6 +268,40 @@ impl Scene {
         scene.positions = vec![HELD; scene.colors.len()];
         scene.reindex_from(0);
         Ok(scene)
+    }
+
+    /// The scene's stacks, taken out for a generator to fill ([`Scene::refill`] puts a pile back);
+    /// the scene has no stacks until then.
+    pub(crate) fn take_stacks(&mut self) -> Vec<Vec<BlockId>> {
+        std::mem::take(&mut self.stacks)
+    }
+
+    /// Makes this scene the pile of `colors` with the first `n_stacks` of `stacks`, the hand
+    /// empty: what `Scene::new(colors, stacks[..n_stacks], None)` gives for a valid pile, in this
+    /// scene's own buffers (its colors too, if no other scene shares them and the count is the
+    /// same). For generated piles, which are valid by construction (checked in debug builds).
+    pub(crate) fn refill(
+        &mut self,
+        colors: &[Color],
+        mut stacks: Vec<Vec<BlockId>>,
+        n_stacks: usize,
+    ) {
+        stacks.truncate(n_stacks);
+        self.stacks = stacks;
+        self.held = None;
+        match Arc::get_mut(&mut self.colors) {
+            Some(own) if own.len() == colors.len() => own.copy_from_slice(colors),
+            _ => self.colors = colors.into(),
+        }
+        (self.present, self.green) = color_summary(colors);
+        self.positions.clear();
+        self.positions.resize(colors.len(), HELD);
+        self.reindex_from(0);
+        debug_assert_eq!(
+            Scene::new(colors.to_vec(), self.stacks.clone(), None).as_ref(),
+            Ok(&*self),
+            "a refilled scene is the valid pile of its parts"
+        );
     }
 
     /// Recomputes the cached positions of the blocks in stacks `first..`.

@@ -144,6 +144,17 @@ impl World for BlocksTask {
         self.draw_start(rng)
     }
 
+    /// [`BlocksTask::draw_start`] into the last trial's scene, reusing its stacks
+    /// ([`PileGenerator::generate_in_place`]).
+    fn reset_in_place<R: Rng + ?Sized>(&self, state: &mut Scene, rng: &mut R) {
+        loop {
+            self.generator.generate_in_place(rng, state);
+            if self.goal.admits(state) {
+                return;
+            }
+        }
+    }
+
     fn step<R: Rng + ?Sized>(&self, state: &Scene, action: PhysicalAction, rng: &mut R) -> Scene {
         let mut next = state.clone();
         self.transition(&mut next, action, rng);
@@ -180,6 +191,58 @@ mod tests {
     use crate::scene::BlockId;
     use rand::{RngCore, SeedableRng};
     use rand_pcg::Pcg64Mcg;
+
+    /// A trial's start drawn into the last trial's scene is the pile `reset` draws, with the same
+    /// draws (the generator's state after each is the same): for every generator, with piles
+    /// that grow and shrink from one trial to the next (outliers), with a goal that refuses some
+    /// piles (green on blue draws again), and from a scene that shares its colors with a clone.
+    #[test]
+    fn a_start_drawn_in_place_is_the_start_reset_draws() {
+        let generators = [
+            PileGenerator::ClassUniform { n_blocks: 4 },
+            PileGenerator::ClassUniform { n_blocks: 1 },
+            PileGenerator::Unbiased { n_blocks: 6 },
+            PileGenerator::Outliers {
+                n_blocks: 4,
+                min_outliers: 0,
+                max_outliers: 20,
+            },
+        ];
+        for generator in generators {
+            for goal in Goal::ALL {
+                let t = BlocksTask {
+                    generator,
+                    goal,
+                    ..BlocksTask::default()
+                };
+                if goal != Goal::HoldGreen && generator.max_blocks() < 2 {
+                    continue; // no pile of one block is admitted: reset would not return
+                }
+                let (mut fresh, mut reused) =
+                    (Pcg64Mcg::seed_from_u64(11), Pcg64Mcg::seed_from_u64(11));
+                let mut scene: Scene = "r g b".parse().unwrap();
+                let mut kept = Vec::new();
+                for trial in 0..300 {
+                    let want = t.reset(&mut fresh);
+                    t.reset_in_place(&mut scene, &mut reused);
+                    assert_eq!(scene, want, "{generator:?} {goal:?} trial {trial}");
+                    assert_eq!(scene.to_string(), want.to_string());
+                    assert_eq!(scene.green_block(), want.green_block());
+                    for b in 0..want.n_blocks() {
+                        let b = BlockId(b as u16);
+                        assert_eq!(scene.position(b), want.position(b));
+                    }
+                    assert_eq!(fresh.next_u64(), reused.next_u64(), "the same draws");
+                    if trial % 7 == 0 {
+                        kept.push(scene.clone()); // shares its colors with `scene`
+                    }
+                }
+                for k in &kept {
+                    assert!(k.n_blocks() >= 1, "a kept clone stays whole");
+                }
+            }
+        }
+    }
 
     fn task(slip: f64, tip: f64) -> BlocksTask {
         BlocksTask {

@@ -40,6 +40,12 @@ pub trait World {
     /// Draws the start state of a new trial (a new problem instance).
     fn reset<R: Rng + ?Sized>(&self, rng: &mut R) -> Self::State;
 
+    /// [`World::reset`] into `state`, the last trial's state: the same draws from `rng` and the
+    /// same start state. Worlds whose states own heap memory override it to reuse that memory.
+    fn reset_in_place<R: Rng + ?Sized>(&self, state: &mut Self::State, rng: &mut R) {
+        *state = self.reset(rng);
+    }
+
     /// The transition function `W(s, a)`: samples the next state.
     fn step<R: Rng + ?Sized>(
         &self,

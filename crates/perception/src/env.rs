@@ -194,7 +194,7 @@ where
 
     /// Starts a new trial: draws a start state and resets the configuration.
     pub fn reset<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        self.state = self.world.reset(rng);
+        self.world.reset_in_place(&mut self.state, rng);
         self.config = self.sensory_motor.initial_config(&self.state);
     }
 
