@@ -234,11 +234,16 @@ mod tests {
                     }
                     assert_eq!(fresh.next_u64(), reused.next_u64(), "the same draws");
                     if trial % 7 == 0 {
-                        kept.push(scene.clone()); // shares its colors with `scene`
+                        // A clone shares its colors with `scene`: refilling `scene` must leave it.
+                        kept.push((scene.clone(), want.to_string()));
                     }
                 }
-                for k in &kept {
-                    assert!(k.n_blocks() >= 1, "a kept clone stays whole");
+                for (clone, pile) in &kept {
+                    assert_eq!(
+                        &clone.to_string(),
+                        pile,
+                        "a clone is not changed by a refill"
+                    );
                 }
             }
         }

@@ -187,7 +187,8 @@ pub struct Manifest {
     pub peak_rss_kib: u64,
     /// Internal actions (overt plus perceptual) simulated.
     pub internal_actions: u64,
-    /// Data files and their FNV-1a checksums.
+    /// Files and their checksums ([`checksum`]: `xxh64:` and 16 hex digits; 16 bare hex digits,
+    /// FNV-1a 64, in manifests written before XXH64).
     pub files: BTreeMap<String, String>,
 }
 
