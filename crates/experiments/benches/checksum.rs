@@ -3,8 +3,7 @@
 //! 12 MiB of a `trials.csv`-like text, about the size of one experiment's `trials.csv`.
 
 use criterion::{criterion_main, Criterion, Throughput};
-use deictic_experiments::checksum::Xxh64;
-use deictic_experiments::output::Fnv1a;
+use deictic_experiments::checksum::{Fnv1a, Xxh64};
 use std::hint::black_box;
 
 /// Rows of `run,trial,class,steps,...` text, `len` bytes.
@@ -33,21 +32,22 @@ fn checksums(c: &mut Criterion) {
     group.throughput(Throughput::Bytes(bytes.len() as u64));
     group.sample_size(20);
     // In 64 KiB pieces, as the report's buffered reader hands them over.
+    let in_pieces = |update: &mut dyn FnMut(&[u8])| {
+        for piece in bytes.chunks(1 << 16) {
+            update(black_box(piece));
+        }
+    };
     group.bench_function("fnv1a64", |b| {
         b.iter(|| {
             let mut h = Fnv1a::new();
-            for piece in bytes.chunks(1 << 16) {
-                h.update(black_box(piece));
-            }
+            in_pieces(&mut |piece| h.update(piece));
             h.hex()
         })
     });
     group.bench_function("xxh64", |b| {
         b.iter(|| {
             let mut h = Xxh64::new();
-            for piece in bytes.chunks(1 << 16) {
-                h.update(black_box(piece));
-            }
+            in_pieces(&mut |piece| h.update(piece));
             h.digest()
         })
     });

@@ -8,8 +8,6 @@
 //! waiting for the last, took a quarter of `deictic report`'s time (docs/performance.md). The
 //! value printed is the one `xxhsum -H1 FILE` prints.
 
-use crate::output::Fnv1a;
-
 const PRIME_1: u64 = 0x9E37_79B1_85EB_CA87;
 const PRIME_2: u64 = 0xC2B2_AE3D_27D4_EB4F;
 const PRIME_3: u64 = 0x1656_67B1_9E37_79F9;
@@ -142,6 +140,35 @@ impl Xxh64 {
         acc ^= acc >> 29;
         acc = acc.wrapping_mul(PRIME_3);
         acc ^ acc >> 32
+    }
+}
+
+/// The FNV-1a 64-bit hash, fed in pieces: the checksum of the manifests written before XXH64
+/// replaced it (16 hex digits), with which such a folder's files are still checked. Also
+/// `crate::output::Fnv1a`, where it was defined before.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Fnv1a(u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Fnv1a {
+    /// The hash of no bytes.
+    pub fn new() -> Self {
+        Self(crate::fingerprint::FNV_OFFSET)
+    }
+
+    /// Feeds `bytes` ([`crate::fingerprint::fnv1a64`], the one FNV-1a of the crate).
+    pub fn update(&mut self, bytes: &[u8]) {
+        self.0 = crate::fingerprint::fnv1a64(self.0, bytes);
+    }
+
+    /// The hash of the bytes fed so far, as 16 hex digits (an older manifest's checksum form).
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0)
     }
 }
 

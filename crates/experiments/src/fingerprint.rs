@@ -112,7 +112,7 @@ pub fn fingerprint(sources: &RecordSources) -> io::Result<String> {
 pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// FNV-1a 64 of `bytes`, continuing from `h` ([`FNV_OFFSET`] to start). Also the checksum of
-/// the result files of manifests written before XXH64 (`output::Fnv1a`, `crate::checksum`).
+/// the result files of manifests written before XXH64 (`crate::checksum::Fnv1a`).
 #[inline]
 pub fn fnv1a64(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {

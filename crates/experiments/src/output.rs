@@ -5,6 +5,7 @@
 //! and a checksum of each data file.
 
 use crate::checksum::FileHash;
+pub use crate::checksum::Fnv1a;
 use crate::config::{Experiment, ExperimentConfig};
 use crate::records::{
     EvaluationRecord, SummaryRow, SummarySums, TrialRecord, EVALUATION_HEADER, TRIAL_HEADER,
@@ -110,34 +111,6 @@ fn checksum_matches(recorded: &str, bytes: &[u8]) -> bool {
     let mut h = FileHash::like(recorded);
     h.update(bytes);
     h.hex() == recorded
-}
-
-/// The FNV-1a 64-bit hash, fed in pieces: the checksum of the manifests written before XXH64
-/// replaced it (16 hex digits), with which such a folder's files are still checked.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Fnv1a(u64);
-
-impl Default for Fnv1a {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl Fnv1a {
-    /// The hash of no bytes.
-    pub fn new() -> Self {
-        Self(crate::fingerprint::FNV_OFFSET)
-    }
-
-    /// Feeds `bytes` ([`crate::fingerprint::fnv1a64`], the one FNV-1a of the crate).
-    pub fn update(&mut self, bytes: &[u8]) {
-        self.0 = crate::fingerprint::fnv1a64(self.0, bytes);
-    }
-
-    /// The hash of the bytes fed so far, as 16 hex digits (the form of [`checksum`]).
-    pub fn hex(&self) -> String {
-        format!("{:016x}", self.0)
-    }
 }
 
 /// A reader that hashes every byte read through it.
