@@ -8,7 +8,8 @@ use crate::checksum::FileHash;
 pub use crate::checksum::Fnv1a;
 use crate::config::{Experiment, ExperimentConfig};
 use crate::records::{
-    EvaluationRecord, SummaryRow, SummarySums, TrialRecord, EVALUATION_HEADER, TRIAL_HEADER,
+    push_decimal, push_f64_display, EvaluationRecord, SummaryRow, SummarySums, TrialRecord,
+    EVALUATION_HEADER, TRIAL_HEADER,
 };
 use crate::runner::ChainRecord;
 use rayon::prelude::*;
@@ -373,21 +374,27 @@ fn chain_header(len: usize) -> Vec<u8> {
 
 /// [`chain_csv`] in pieces, in order, to `sink`.
 pub fn chain_csv_into(records: &[ChainRecord], sink: &mut Sink<'_>) -> std::io::Result<()> {
-    use std::io::Write as _;
-    // Numbers need no quoting, so rows are formatted straight into the buffer (the bytes of the
-    // csv crate's writer, without a String per field; tested below).
+    // Numbers need no quoting, so rows are formatted straight into the buffer: the bytes of the
+    // csv crate's writer given each number's `Display` text (tested below), without a String per
+    // field or the formatting machinery (criterion `chain-csv`, docs/performance.md).
     let len = records.first().map_or(0, |r| r.values.len());
     let row_bytes = 16 * (3 + 2 * len);
     let mut header = chain_header(len);
     header.push(b'\n');
     sink(&header)?;
     write_rows(sink, records, row_bytes, |r, row| {
-        write!(row, "{},{},{}", r.run, r.trial, r.steps).expect("in-memory write");
-        for v in &r.values {
-            write!(row, ",{v}").expect("in-memory write");
+        push_decimal(row, r.run);
+        row.push(b',');
+        push_decimal(row, r.trial);
+        row.push(b',');
+        push_decimal(row, r.steps);
+        for &v in &r.values {
+            row.push(b',');
+            push_f64_display(row, v);
         }
-        for g in &r.greedy {
-            write!(row, ",{g}").expect("in-memory write");
+        for &g in &r.greedy {
+            row.push(b',');
+            push_decimal(row, u32::from(g));
         }
         row.push(b'\n');
     })

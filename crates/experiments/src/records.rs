@@ -100,7 +100,7 @@ fn solved_column(field: &str) -> Result<bool, String> {
 
 /// Appends the decimal digits of `n` to `out`.
 #[inline]
-fn push_decimal(out: &mut Vec<u8>, mut n: u32) {
+pub(crate) fn push_decimal(out: &mut Vec<u8>, mut n: u32) {
     if n < 10 {
         // Most fields of a trial row are one digit (counts of a class's updates, 0 or 1).
         out.push(b'0' + n as u8);
@@ -117,6 +117,171 @@ fn push_decimal(out: &mut Vec<u8>, mut n: u32) {
         }
     }
     out.extend_from_slice(&digits[i..]);
+}
+
+/// Appends `v` to `out` exactly as `format!("{v}")` writes it (Rust's `Display` for `f64`: the
+/// shortest digits that read back as `v`, in positional notation, `-0` for −0, no `.0` after an
+/// integer), without the formatting machinery. The digits come from `ryu`, which finds the same
+/// shortest digits closest to `v`, except at an exact tie between two of them (`v` halfway
+/// between), where `ryu` takes the even one and `Display` the larger in magnitude; that case is
+/// detected exactly and rounded as `Display` does. Tested against `Display` on every power of ten
+/// and its neighbours and on hundreds of thousands of random values (below); the reproduction's
+/// `chain.csv` files are byte-identical to those written with `Display`.
+#[inline]
+pub(crate) fn push_f64_display(out: &mut Vec<u8>, v: f64) {
+    let mut buffer = ryu::Buffer::new();
+    if v.is_finite() && !may_be_halfway(v) {
+        let text = buffer.format_finite(v).as_bytes();
+        if !text.contains(&b'e') {
+            // `ddd.0` for an integer, else already as Display writes it (`dd.ddd`, `0.000ddd`).
+            out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
+            return;
+        }
+    }
+    push_f64_display_rewritten(out, v, &mut buffer);
+}
+
+/// Whether `v` could be exactly halfway between two shortest decimals, which needs its exact
+/// decimal expansion to be short (at most 18 significant digits) and its spacing to be at least
+/// a unit of the last digit: false for all but integers from 2^53 and values with few significant
+/// bits, so that the exact test of [`halfway_above`] is rarely reached.
+#[inline]
+fn may_be_halfway(v: f64) -> bool {
+    let bits = v.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i32;
+    let fraction = bits & ((1 << 52) - 1);
+    if exponent == 0 {
+        // Zero and the subnormals, whose expansions are hundreds of digits long.
+        return false;
+    }
+    let mantissa = fraction | 1 << 52;
+    // v = odd × 2^e.
+    let e = exponent - 1075 + mantissa.trailing_zeros() as i32;
+    let odd = mantissa >> mantissa.trailing_zeros();
+    if e >= 0 {
+        // An integer: below 2^53 its own digits are the shortest.
+        exponent - 1023 >= 53
+    } else {
+        // odd × 5^−e significant digits.
+        e >= -25
+            && 5u128
+                .pow(e.unsigned_abs())
+                .checked_mul(u128::from(odd))
+                .is_some_and(|m| m < 1_000_000_000_000_000_000)
+    }
+}
+
+/// [`push_f64_display`] for what `ryu` writes otherwise than `Display`: a value that may be
+/// halfway between two shortest decimals, the exponent notation of `ryu`, and the non-finite
+/// values.
+#[cold]
+fn push_f64_display_rewritten(out: &mut Vec<u8>, v: f64, buffer: &mut ryu::Buffer) {
+    if !v.is_finite() {
+        out.extend_from_slice(v.to_string().as_bytes());
+        return;
+    }
+    let text = buffer.format_finite(v).as_bytes();
+    // Read ryu's text (`ddd.0`, `dd.ddd`, `0.000ddd` or `d[.ddd]e±x`) as the digits d1…dn, without
+    // leading or trailing zeros, and the point: `v` = ±0.d1…dn × 10^point.
+    let (negative, text) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let (mantissa, exponent) = match text.iter().position(|&b| b == b'e') {
+        Some(e) => (
+            &text[..e],
+            std::str::from_utf8(&text[e + 1..])
+                .ok()
+                .and_then(|x| x.parse::<i32>().ok())
+                .expect("ryu writes a decimal exponent"),
+        ),
+        None => (text, 0),
+    };
+    let mut digits = [0u8; 24];
+    let mut n = 0;
+    let mut point = exponent;
+    let mut seen_point = false;
+    for &b in mantissa {
+        match b {
+            b'.' => seen_point = true,
+            b'0' if n == 0 => point -= seen_point as i32,
+            d => {
+                digits[n] = d;
+                n += 1;
+                point += !seen_point as i32;
+            }
+        }
+    }
+    while n > 1 && digits[n - 1] == b'0' {
+        n -= 1;
+    }
+    if n == 0 {
+        // ±0.
+        out.extend_from_slice(if negative { b"-0" } else { b"0" });
+        return;
+    }
+    let digits = &mut digits[..n];
+    if halfway_above(digits, point, v.abs()) {
+        // The last digit is even, so one more does not carry.
+        digits[n - 1] += 1;
+    }
+    if negative {
+        out.push(b'-');
+    }
+    if point <= 0 {
+        out.extend_from_slice(b"0.");
+        out.extend(std::iter::repeat_n(b'0', point.unsigned_abs() as usize));
+        out.extend_from_slice(digits);
+    } else if point as usize >= n {
+        out.extend_from_slice(digits);
+        out.extend(std::iter::repeat_n(b'0', point as usize - n));
+    } else {
+        let (whole, fraction) = digits.split_at(point as usize);
+        out.extend_from_slice(whole);
+        out.push(b'.');
+        out.extend_from_slice(fraction);
+    }
+}
+
+/// Whether `magnitude` is exactly halfway between the decimal 0.d1…dn × 10^point (`digits`, the
+/// last one even) and the next one up: the tie that `ryu` rounds to the even digit and `Display`
+/// up. The midpoint M × 10^q (M = d1…dn5) equals a double only if it is K × 2^e with K odd below
+/// 2^53, which integer arithmetic decides exactly.
+fn halfway_above(digits: &[u8], point: i32, magnitude: f64) -> bool {
+    let Some(&last) = digits.last() else {
+        return false;
+    };
+    if !(last - b'0').is_multiple_of(2) || digits.len() > 17 {
+        return false;
+    }
+    let m = digits
+        .iter()
+        .fold(0u64, |m, &d| m * 10 + u64::from(d - b'0'))
+        * 10
+        + 5;
+    let q = point - digits.len() as i32 - 1;
+    let (twos, odd) = (m.trailing_zeros() as i32, m >> m.trailing_zeros());
+    // M × 10^q = odd × 5^q × 2^(twos + q).
+    let k = if q >= 0 {
+        match 5u128
+            .checked_pow(q as u32)
+            .and_then(|p| p.checked_mul(u128::from(odd)))
+        {
+            Some(k) => k,
+            None => return false,
+        }
+    } else {
+        match 5u64.checked_pow(q.unsigned_abs()) {
+            Some(p) if odd.is_multiple_of(p) => u128::from(odd / p),
+            _ => return false,
+        }
+    };
+    let e = twos + q;
+    if k >= 1 << 53 || !(-1022..=1023).contains(&e) {
+        return false;
+    }
+    let scale = f64::from_bits(((e + 1023) as u64) << 52);
+    (k as f64) * scale == magnitude
 }
 
 /// Appends `numbers` as one CSV row (joined by commas, then a newline) to `out`.
@@ -608,6 +773,82 @@ impl SummarySums {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `push_f64_display(v)` against `format!("{v}")`.
+    fn assert_display(v: f64) {
+        let mut out = Vec::new();
+        push_f64_display(&mut out, v);
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            format!("{v}"),
+            "bits {:#x}",
+            v.to_bits()
+        );
+    }
+
+    #[test]
+    fn f64_fields_are_written_as_display_writes_them() {
+        use rand::{Rng, SeedableRng};
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.5,
+            0.1 + 0.2,
+            1e-5,
+            1e-6,
+            1.5e-7,
+            123e-9,
+            1e15,
+            1e16,
+            1.5e16,
+            1e17,
+            4e21,
+            1e300,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            2.225e-308,
+            f64::EPSILON,
+            9007199254740993.0,
+            // Exactly halfway between two shortest candidates (…776.2 and …776.3).
+            f64::from_bits(0xc31f542a19aaa2a1),
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for v in special {
+            assert_display(v);
+            assert_display(-v);
+        }
+        // Every power of ten and its neighbours, where the notation changes.
+        for k in -324..=308 {
+            let p: f64 = format!("1e{k}").parse().unwrap();
+            for v in [
+                p,
+                f64::from_bits(p.to_bits() + 1),
+                f64::from_bits(p.to_bits().saturating_sub(1)),
+            ] {
+                assert_display(v);
+            }
+        }
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(20261224);
+        for _ in 0..200_000 {
+            // Any bit pattern (every magnitude, subnormals, the odd NaN).
+            assert_display(f64::from_bits(rng.random()));
+            // Values like a chain's: rewards discounted and averaged.
+            let v = rng.random_range(0.0..2000.0) * 0.8f64.powi(rng.random_range(0..40));
+            assert_display(v);
+            assert_display((v * 100.0).round() / 100.0);
+            // Integers, which Display writes without `.0`.
+            assert_display(rng.random_range(-1e17..1e17f64).trunc());
+            // Odd quarters from 2^50 to 2^51 (…776.25: halfway between …776.2 and …776.3, both
+            // shortest) and integers from 2^53 to 2^60, where ties are common.
+            assert_display((rng.random_range(1u64 << 52..1 << 53) | 1) as f64 / 4.0);
+            assert_display(rng.random_range(1u64 << 53..1 << 60) as f64);
+        }
+    }
 
     fn rec(run: u32, trial: u32, class: u8, steps: u32, solved: bool) -> TrialRecord {
         TrialRecord {
