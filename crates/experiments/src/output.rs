@@ -787,7 +787,7 @@ pub fn fold_chain<A>(
     dir: &Path,
     manifest: &Manifest,
     init: impl Fn() -> A,
-    mut step: impl FnMut(&mut A, ChainRecord),
+    mut step: impl FnMut(&mut A, &ChainRecord),
 ) -> Result<A, OutputError> {
     fold_as_written_or_csv(
         dir,
@@ -796,7 +796,7 @@ pub fn fold_chain<A>(
         init,
         &mut step,
         |r, acc, step| fold_chain_as_written(r, acc, step),
-        |r, path, acc, step| for_each_chain_csv(r, path, |rec| step(acc, rec)),
+        |r, path, acc, step| for_each_chain_csv(r, path, |rec| step(acc, &rec)),
     )
 }
 
@@ -805,7 +805,7 @@ pub fn fold_chain<A>(
 fn fold_chain_as_written<A>(
     r: &mut impl io::BufRead,
     acc: &mut A,
-    step: &mut impl FnMut(&mut A, ChainRecord),
+    step: &mut impl FnMut(&mut A, &ChainRecord),
 ) -> io::Result<bool> {
     let mut line = Vec::with_capacity(256);
     r.read_until(b'\n', &mut line)?;
@@ -817,8 +817,17 @@ fn fold_chain_as_written<A>(
     if header != chain_header(len).as_slice() {
         return Ok(false);
     }
+    // One record, refilled row by row: no allocation per row.
+    let mut record = ChainRecord {
+        run: 0,
+        trial: 0,
+        steps: 0,
+        values: Vec::with_capacity(len),
+        greedy: Vec::with_capacity(len),
+    };
     fold_rows_as_written(r, &mut line, |row| {
-        step(acc, chain_row_as_written(row, len)?);
+        chain_row_as_written_into(row, len, &mut record)?;
+        step(acc, &record);
         Some(())
     })
 }
@@ -835,34 +844,38 @@ fn digits(field: &[u8]) -> Option<u32> {
     })
 }
 
-/// One row of `chain.csv` as [`chain_csv`] writes it, for a chain of `len` states: run, trial and
-/// steps as digits, `len` values as `f64` text, `len` greedy actions as digits; `None` for
-/// anything else. The record is the one [`for_each_chain_csv`] makes of the same row: the
-/// values through the same `str::parse::<f64>`, and each count `c` as `c as f64` cast back, as
-/// there.
-fn chain_row_as_written(row: &[u8], len: usize) -> Option<ChainRecord> {
+/// One row of `chain.csv` as [`chain_csv`] writes it, for a chain of `len` states, read into
+/// `record`: run, trial and steps as digits, `len` values as `f64` text, `len` greedy actions as
+/// digits; `None` for anything else (with `record` partly overwritten). The record is the one
+/// [`for_each_chain_csv`] makes of the same row: the values through the same `str::parse::<f64>`,
+/// and each count `c` as `c as f64` cast back, as there.
+fn chain_row_as_written_into(row: &[u8], len: usize, record: &mut ChainRecord) -> Option<()> {
     let mut fields = row.split(|&b| b == b',');
     let mut count = || digits(fields.next()?);
-    let (run, trial, steps) = (count()?, count()?, count()?);
-    let mut values = Vec::with_capacity(len);
+    (record.run, record.trial, record.steps) = (count()?, count()?, count()?);
+    record.values.clear();
     for _ in 0..len {
         let text = std::str::from_utf8(fields.next()?).ok()?;
-        values.push(text.parse::<f64>().ok()?);
+        record.values.push(text.parse::<f64>().ok()?);
     }
-    let mut greedy = Vec::with_capacity(len);
+    record.greedy.clear();
     for _ in 0..len {
-        greedy.push(f64::from(digits(fields.next()?)?) as u8);
+        record.greedy.push(f64::from(digits(fields.next()?)?) as u8);
     }
-    if fields.next().is_some() {
-        return None;
-    }
-    Some(ChainRecord {
-        run,
-        trial,
-        steps,
-        values,
-        greedy,
-    })
+    fields.next().is_none().then_some(())
+}
+
+/// [`chain_row_as_written_into`] into a new record.
+#[cfg(test)]
+fn chain_row_as_written(row: &[u8], len: usize) -> Option<ChainRecord> {
+    let mut record = ChainRecord {
+        run: 0,
+        trial: 0,
+        steps: 0,
+        values: Vec::new(),
+        greedy: Vec::new(),
+    };
+    chain_row_as_written_into(row, len, &mut record).map(|()| record)
 }
 
 /// Reads and checks a data file against the manifest's checksum.
@@ -1200,7 +1213,9 @@ mod tests {
         assert_eq!(streamed, records);
         assert_eq!(read_chain(&dir, &m).unwrap(), records);
         let folded = |dir: &Path, m: &Manifest| {
-            fold_chain(dir, m, Vec::new, |v: &mut Vec<ChainRecord>, r| v.push(r))
+            fold_chain(dir, m, Vec::new, |v: &mut Vec<ChainRecord>, r| {
+                v.push(r.clone())
+            })
         };
         assert_eq!(folded(&dir, &m).unwrap(), records);
         // Not as written (CRLF, a signed count, a fractional count): the csv reader's records,

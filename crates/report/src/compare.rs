@@ -375,7 +375,7 @@ pub fn experiment_stats(exp: &Loaded) -> Result<Vec<RunStats>, ReportError> {
                 &exp.dir,
                 &exp.manifest,
                 BTreeMap::new,
-                |m: &mut BTreeMap<u32, RunTrials>, r: ChainRecord| {
+                |m: &mut BTreeMap<u32, RunTrials>, r: &ChainRecord| {
                     m.entry(r.run).or_default().0.push((
                         r.trial,
                         r.steps,

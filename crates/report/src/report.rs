@@ -92,7 +92,7 @@ pub fn load(dir: &Path) -> Result<Loaded, ReportError> {
                         r.steps,
                         crate::compare::chain_trial_reached(r.steps, n_quit),
                     );
-                    c.add(&r);
+                    c.add(r);
                 },
             )?;
             if !chain.is_ordered() {
