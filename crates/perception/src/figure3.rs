@@ -591,6 +591,16 @@ impl Figure3 {
     /// The first block of `color` in scan order, if any (the held block last, if findable).
     #[inline]
     pub fn find_color(&self, scene: &Scene, color: Color) -> Option<BlockId> {
+        if color == Color::Green {
+            // The only green block, if there is one, is the first in every scan order when it is
+            // placed; held, no placed block is green. No scan (docs/performance.md, 2026-12-24).
+            if let Some(g) = scene.green_block() {
+                return match scene.position(g) {
+                    Some(_) => Some(g),
+                    None => self.findable_held(scene, color),
+                };
+            }
+        }
         // Plain loops, not a `flat_map` iterator chain or a closure-taking scan: this is on every
         // to-color action (docs/performance.md).
         let colors = scene.colors();
@@ -1171,6 +1181,57 @@ mod tests {
             &on(t, B(3)),
         );
         assert_eq!(next, on(t, B(0)));
+    }
+
+    #[test]
+    fn the_green_shortcut_finds_the_block_the_scan_finds() {
+        // `find_color` takes the only green block without scanning; the scan of `choose_color`'s
+        // other rules is the definition. Piles with outliers, none or two green blocks, a held
+        // block of each color, every scan order, with and without a findable held block.
+        use deictic_blocks::PileGenerator;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(24);
+        let generator = PileGenerator::Outliers {
+            n_blocks: 4,
+            min_outliers: 0,
+            max_outliers: 6,
+        };
+        let mut scenes: Vec<Scene> = ["rb r", "gr bg", "g", "r b"]
+            .iter()
+            .map(|t| t.parse().unwrap())
+            .collect();
+        scenes.extend((0..300).map(|_| generator.generate(&mut rng)));
+        for mut scene in scenes {
+            for held in [false, true] {
+                if held {
+                    // Grasp a random top block (with the marker on it).
+                    let tops: Vec<BlockId> =
+                        scene.stacks().iter().map(|s| s[s.len() - 1]).collect();
+                    let pick = tops[rng.random_range(0..tops.len())];
+                    assert!(scene.grasp(Object::Block(pick)));
+                }
+                for scan_order in [
+                    ScanOrder::LeftToRightTopDown,
+                    ScanOrder::LeftToRightBottomUp,
+                    ScanOrder::RightToLeftTopDown,
+                    ScanOrder::RightToLeftBottomUp,
+                ] {
+                    for held_block_findable in [false, true] {
+                        let sm = system(Figure3Config {
+                            scan_order,
+                            held_block_findable,
+                            ..Figure3Config::default()
+                        });
+                        for color in [Color::Red, Color::Green, Color::Blue] {
+                            let scanned = sm
+                                .scan(&scene, |b| scene.color(b) == color)
+                                .or_else(|| sm.findable_held(&scene, color));
+                            assert_eq!(sm.find_color(&scene, color), scanned, "{scene}");
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
