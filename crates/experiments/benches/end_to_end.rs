@@ -11,8 +11,9 @@
 //! and the compiled world (`deictic_experiments::compiled`), built once per process, is built.
 
 use criterion::{criterion_main, BenchmarkId, Criterion, Throughput};
-use deictic_experiments::config::named;
+use deictic_experiments::config::{named, ExperimentConfig, LearnerConfig};
 use deictic_experiments::runner::{run_blocks_run, DecisionLabels};
+use deictic_learners::TieBreak;
 use std::sync::atomic::AtomicU64;
 use std::time::Duration;
 
@@ -20,18 +21,30 @@ use std::time::Duration;
 const TRIALS: u32 = 1000;
 
 fn lion_runs(c: &mut Criterion) {
-    runs_of(c, "lion", "lion-run");
+    runs_of(c, "lion", "lion-run", |_| {});
 }
 
 /// The same for variance subtraction (the `variance-subtraction` experiment).
 fn variance_runs(c: &mut Criterion) {
-    runs_of(c, "variance-subtraction", "variance-run");
+    runs_of(c, "variance-subtraction", "variance-run", |_| {});
 }
 
-/// Runs 0 and 1 of the named experiment `name`, timed whole, as `end-to-end/ID`.
-fn runs_of(c: &mut Criterion, name: &str, id: &str) {
+/// The `lion` experiment with `ties = "random-once"` (one draw per decision, only at a tied
+/// maximum; other records than `lion`'s, so other runs), beside `lion-run`.
+fn lion_random_once_runs(c: &mut Criterion) {
+    runs_of(c, "lion", "lion-run-random-once", |config| {
+        if let LearnerConfig::Lion(p) = &mut config.learner {
+            p.ties = TieBreak::RandomOnce;
+        }
+    });
+}
+
+/// Runs 0 and 1 of the named experiment `name`, changed by `tweak`, timed whole, as
+/// `end-to-end/ID`.
+fn runs_of(c: &mut Criterion, name: &str, id: &str, tweak: impl Fn(&mut ExperimentConfig)) {
     let mut config = named(name).expect("the experiment exists");
     config.trials = TRIALS;
+    tweak(&mut config);
     let config = config.check().expect("a valid config");
     let labels = DecisionLabels::for_task(&config.task);
     let progress = AtomicU64::new(0);
@@ -63,7 +76,12 @@ fn runs_of(c: &mut Criterion, name: &str, id: &str) {
 }
 
 mod group {
-    criterion::criterion_group!(benches, super::lion_runs, super::variance_runs);
+    criterion::criterion_group!(
+        benches,
+        super::lion_runs,
+        super::variance_runs,
+        super::lion_random_once_runs
+    );
 }
 
 criterion_main!(group::benches);

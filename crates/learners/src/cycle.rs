@@ -9,7 +9,7 @@
 
 use crate::params::{RestoreView, TieBreak, Truncation};
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
-use crate::table::{argmax_row, max_of_iter, Argmax, Located, QTable};
+use crate::table::{argmax_row, max_of_iter, Argmax, Located, QTable, TiedMax};
 use crate::TrialMode;
 use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, Feedback, InternalAction, InternalState};
@@ -329,6 +329,9 @@ where
     R: Rng + ?Sized,
     Q: FnMut(Located) -> Scores<'a>,
 {
+    if ties == TieBreak::RandomOnce {
+        return policy_decision_drawn_once(views, n_overt, scores, rng);
+    }
     let mut best = Argmax::below_all((0usize, InternalAction(0)));
     for (i, v) in views.iter().enumerate() {
         match scores(v.at()) {
@@ -347,6 +350,56 @@ where
     best.best
 }
 
+/// [`policy_decision`] under [`TieBreak::RandomOnce`]: the maximum and the number of (view,
+/// action) pairs at it in one pass, then, if several, one draw and a second pass to the drawn one.
+fn policy_decision_drawn_once<'a, S, R, Q>(
+    views: &[View<S>],
+    n_overt: usize,
+    mut scores: Q,
+    rng: &mut R,
+) -> (usize, InternalAction)
+where
+    R: Rng + ?Sized,
+    Q: FnMut(Located) -> Scores<'a>,
+{
+    let mut best = TiedMax::below_all((0usize, InternalAction(0)));
+    for (i, v) in views.iter().enumerate() {
+        match scores(v.at()) {
+            Scores::Row(row) => {
+                for (a, &q) in row[..n_overt].iter().enumerate() {
+                    best.offer((i, InternalAction(a as u8)), q);
+                }
+            }
+            Scores::Uniform(q) => best.offer_many((i, InternalAction(0)), q, n_overt),
+        }
+    }
+    let Some(mut k) = best.draw(rng) else {
+        return best.first;
+    };
+    for (i, v) in views.iter().enumerate() {
+        match scores(v.at()) {
+            Scores::Row(row) => {
+                for (a, &q) in row[..n_overt].iter().enumerate() {
+                    if q == best.value {
+                        if k == 0 {
+                            return (i, InternalAction(a as u8));
+                        }
+                        k -= 1;
+                    }
+                }
+            }
+            Scores::Uniform(q) if q == best.value => {
+                if k < n_overt {
+                    return (i, InternalAction(k as u8));
+                }
+                k -= n_overt;
+            }
+            Scores::Uniform(_) => {}
+        }
+    }
+    unreachable!("the draw is below the number of maxima");
+}
+
 /// The view with the largest `score(s, action)` (Equation 18's lion for `action`).
 pub(crate) fn best_view<S, R, Q>(
     views: &[View<S>],
@@ -359,6 +412,24 @@ where
     R: Rng + ?Sized,
     Q: Fn(Located, InternalAction) -> f64,
 {
+    if ties == TieBreak::RandomOnce {
+        let mut best = TiedMax::below_all(0);
+        for (i, v) in views.iter().enumerate() {
+            best.offer(i, score(v.at(), action));
+        }
+        let Some(mut k) = best.draw(rng) else {
+            return best.first;
+        };
+        for (i, v) in views.iter().enumerate() {
+            if score(v.at(), action) == best.value {
+                if k == 0 {
+                    return i;
+                }
+                k -= 1;
+            }
+        }
+        unreachable!("the draw is below the number of maxima");
+    }
     let mut best = Argmax::below_all(0);
     for (i, v) in views.iter().enumerate() {
         best.offer(i, score(v.at(), action), ties, rng);
@@ -687,17 +758,40 @@ mod tests {
             })
         };
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
+        for ties in [TieBreak::Random, TieBreak::RandomOnce] {
+            let mut counts = std::collections::BTreeMap::new();
+            for _ in 0..3000 {
+                let d = policy_decision(&v, 3, ties, scores, &mut rng);
+                *counts.entry((d.0, d.1 .0)).or_insert(0) += 1;
+            }
+            assert_eq!(
+                counts.keys().copied().collect::<Vec<_>>(),
+                vec![(0, 1), (0, 2), (1, 0)]
+            );
+            for (&k, &n) in &counts {
+                assert!((850..1150).contains(&n), "{ties:?} {k:?}: {n} of 3000");
+            }
+        }
+        // A view without a row scores every action alike: with the maximum there, its actions
+        // tie with the other views' maximal pairs.
+        let uniform = |s: Located| {
+            if s.state.0 == 1 {
+                Scores::Row(&[5.0, 9.0, 9.0])
+            } else {
+                Scores::Uniform(9.0)
+            }
+        };
         let mut counts = std::collections::BTreeMap::new();
-        for _ in 0..3000 {
-            let d = policy_decision(&v, 3, TieBreak::Random, scores, &mut rng);
+        for _ in 0..5000 {
+            let d = policy_decision(&v, 3, TieBreak::RandomOnce, uniform, &mut rng);
             *counts.entry((d.0, d.1 .0)).or_insert(0) += 1;
         }
         assert_eq!(
             counts.keys().copied().collect::<Vec<_>>(),
-            vec![(0, 1), (0, 2), (1, 0)]
+            vec![(0, 1), (0, 2), (1, 0), (1, 1), (1, 2)]
         );
         for (&k, &n) in &counts {
-            assert!((850..1150).contains(&n), "{k:?}: {n} of 3000");
+            assert!((850..1150).contains(&n), "{k:?}: {n} of 5000");
         }
         let first = policy_decision(&v, 3, TieBreak::First, scores, &mut rng);
         assert_eq!((first.0, first.1 .0), (0, 1));
@@ -709,15 +803,17 @@ mod tests {
         // Q(s, a) = 4 for views 1 and 3, 2 for view 2.
         let score = |s: Located, _a: InternalAction| if s.state.0 == 2 { 2.0 } else { 4.0 };
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(12);
-        let mut counts = [0; 3];
-        for _ in 0..2000 {
-            counts[best_view(&v, InternalAction(0), TieBreak::Random, score, &mut rng)] += 1;
+        for ties in [TieBreak::Random, TieBreak::RandomOnce] {
+            let mut counts = [0; 3];
+            for _ in 0..2000 {
+                counts[best_view(&v, InternalAction(0), ties, score, &mut rng)] += 1;
+            }
+            assert_eq!(counts[1], 0);
+            assert!(
+                (850..1150).contains(&counts[0]) && (850..1150).contains(&counts[2]),
+                "{ties:?}: {counts:?}"
+            );
         }
-        assert_eq!(counts[1], 0);
-        assert!(
-            (850..1150).contains(&counts[0]) && (850..1150).contains(&counts[2]),
-            "{counts:?}"
-        );
         assert_eq!(
             best_view(&v, InternalAction(0), TieBreak::First, score, &mut rng),
             0

@@ -305,6 +305,10 @@ pub enum TieBreak {
     Random,
     /// The first maximum in index order.
     First,
+    /// Uniformly at random among the maxima, as `Random`, but with one draw per decision, made
+    /// only when several values tie at the maximum: the same distribution of choices from another
+    /// random stream, so other records than `Random`'s (docs/model.md section 9.3).
+    RandomOnce,
 }
 
 /// Which error moves the non-lion views (Figure 7, Update-Overt-Q-Estimates step 3).

@@ -440,7 +440,7 @@ pub fn argmax_row<R: Rng + ?Sized>(
         None => {
             let n = range.len();
             let k = match ties {
-                TieBreak::Random if n > 1 => rng.random_range(0..n),
+                TieBreak::Random | TieBreak::RandomOnce if n > 1 => rng.random_range(0..n),
                 _ => 0,
             };
             InternalAction((start + k) as u8)
@@ -550,6 +550,11 @@ impl<T> Argmax<T> {
     ) where
         T: Copy,
     {
+        debug_assert_ne!(
+            ties,
+            TieBreak::RandomOnce,
+            "a scan under RandomOnce uses TiedMax"
+        );
         let beats = value > self.value;
         if !beats && value == self.value && ties == TieBreak::Random {
             self.n_best += 1;
@@ -567,9 +572,77 @@ impl<T> Argmax<T> {
     }
 }
 
-/// Index of a maximal element; among equal maxima the first, or one uniformly at random.
+/// The running maximum of a scan under [`TieBreak::RandomOnce`]: the largest value, how many
+/// items share it and the first of them, kept without branches. After the scan, [`TiedMax::draw`]
+/// draws once if several items share the maximum, and the caller scans again for the drawn one.
+#[derive(Clone, Copy)]
+pub(crate) struct TiedMax<T> {
+    /// The largest value so far.
+    pub(crate) value: f64,
+    /// How many items have it.
+    count: usize,
+    /// The first of them.
+    pub(crate) first: T,
+}
+
+impl<T: Copy> TiedMax<T> {
+    /// Before any item: `default` with a value below every item.
+    #[inline(always)]
+    pub(crate) fn below_all(default: T) -> Self {
+        Self {
+            value: f64::NEG_INFINITY,
+            count: 0,
+            first: default,
+        }
+    }
+
+    /// Offers the next item of the scan.
+    #[inline(always)]
+    pub(crate) fn offer(&mut self, item: T, value: f64) {
+        self.offer_many(item, value, 1);
+    }
+
+    /// Offers `n` items of the same value, `item` the first of them.
+    #[inline(always)]
+    pub(crate) fn offer_many(&mut self, item: T, value: f64, n: usize) {
+        let beats = value > self.value;
+        let ties = (value == self.value) as usize * n;
+        self.count = select_unpredictable(beats, n, self.count + ties);
+        self.first = select_unpredictable(beats, item, self.first);
+        self.value = select_unpredictable(beats, value, self.value);
+    }
+
+    /// `None` if at most one item has the maximum (take [`TiedMax::first`]); else the one draw of
+    /// the decision, `k` uniform over the items at the maximum in scan order.
+    #[inline(always)]
+    pub(crate) fn draw<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<usize> {
+        (self.count > 1).then(|| rng.random_range(0..self.count))
+    }
+}
+
+/// Index of a maximal element; among equal maxima the first, or one uniformly at random (with a
+/// draw per tie met in the scan, or with [`TieBreak::RandomOnce`] one draw if the maximum is
+/// shared).
 #[inline(always)]
 pub fn argmax_slice<R: Rng + ?Sized>(values: &[f64], ties: TieBreak, rng: &mut R) -> usize {
+    if ties == TieBreak::RandomOnce {
+        let mut best = TiedMax::below_all(0);
+        for (i, &v) in values.iter().enumerate() {
+            best.offer(i, v);
+        }
+        let Some(mut k) = best.draw(rng) else {
+            return best.first;
+        };
+        for (i, &v) in values.iter().enumerate() {
+            if v == best.value {
+                if k == 0 {
+                    return i;
+                }
+                k -= 1;
+            }
+        }
+        unreachable!("the draw is below the number of maxima");
+    }
     let Some((&first, rest)) = values.split_first() else {
         return 0;
     };
@@ -682,13 +755,44 @@ mod tests {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
         let v = [1.0, 3.0, 3.0, 0.0, 3.0];
         assert_eq!(argmax_slice(&v, TieBreak::First, &mut rng), 1);
-        let mut counts = [0; 5];
-        for _ in 0..3000 {
-            counts[argmax_slice(&v, TieBreak::Random, &mut rng)] += 1;
+        for ties in [TieBreak::Random, TieBreak::RandomOnce] {
+            let mut counts = [0; 5];
+            for _ in 0..3000 {
+                counts[argmax_slice(&v, ties, &mut rng)] += 1;
+            }
+            assert_eq!(counts[0] + counts[3], 0, "{ties:?}");
+            for i in [1, 2, 4] {
+                assert!((850..1150).contains(&counts[i]), "{ties:?}: {counts:?}");
+            }
         }
-        assert_eq!(counts[0] + counts[3], 0);
-        for i in [1, 2, 4] {
-            assert!((850..1150).contains(&counts[i]), "{counts:?}");
-        }
+    }
+
+    #[test]
+    fn random_once_draws_once_and_only_at_a_tied_maximum() {
+        use rand::RngCore;
+        let rng = rand_pcg::Pcg64Mcg::seed_from_u64(2);
+        // How many 64-bit outputs `pick` takes from the generator.
+        let draws = |pick: &dyn Fn(&mut rand_pcg::Pcg64Mcg) -> usize| {
+            let mut used = rng.clone();
+            let _ = pick(&mut used);
+            let mut fresh = rng.clone();
+            (0..4)
+                .find(|_| {
+                    let same = fresh.clone().next_u64() == used.clone().next_u64();
+                    fresh.next_u64();
+                    same
+                })
+                .expect("at most a few draws")
+        };
+        // A unique maximum after ties at the running maximum (1.0, 1.0): no draw at all, where
+        // `Random` draws at the running tie.
+        let v = [1.0, 1.0, 5.0, 2.0];
+        assert_eq!(draws(&|r| argmax_slice(&v, TieBreak::RandomOnce, r)), 0);
+        assert_eq!(argmax_slice(&v, TieBreak::RandomOnce, &mut rng.clone()), 2);
+        assert_eq!(draws(&|r| argmax_slice(&v, TieBreak::Random, r)), 1);
+        // Three maxima: one draw, where `Random` draws at each of the two later ones.
+        let w = [4.0, 0.0, 4.0, 4.0];
+        assert_eq!(draws(&|r| argmax_slice(&w, TieBreak::RandomOnce, r)), 1);
+        assert_eq!(draws(&|r| argmax_slice(&w, TieBreak::Random, r)), 2);
     }
 }
