@@ -1,11 +1,12 @@
 //! The compiled world: for a small blocks task, every reachable (world state, configuration) pair
 //! of the Figure 3 system (paper Sections 2.1 and 2.3) enumerated once per process and stepped
-//! through dense integer tables — the next pair per internal action, the internal state `P(s, c)`
-//! per pair, goal and difficulty class per world state — instead of simulating the scene and the
-//! markers. It is an implementation detail of the runner: the same config gives the same records,
-//! byte for byte, with the table on or off (tested on every named blocks experiment), because the
-//! learner sees only internal states and feedback, which the tables give exactly, and the tables
-//! draw no random number (the pile of each trial is still drawn by the run's own generator).
+//! through dense integer tables — the next pair per internal action (with the number of its
+//! internal state), the internal state `P(s, c)` per pair, goal and difficulty class per world
+//! state — instead of simulating the scene and the markers. It is an implementation detail of the
+//! runner: the same config gives the same records, byte for byte, with the table on or off
+//! (tested on every named blocks experiment), because the learner sees only internal states and
+//! feedback, which the tables give exactly, and the tables draw no random number (the pile of
+//! each trial is still drawn by the run's own generator).
 //!
 //! World states are canonical, as in the consistency analysis (`deictic_perception::marked`):
 //! block ids in reading order, since the Figure 3 system and the blocks world depend only on
@@ -221,8 +222,10 @@ pub struct CompiledWorld {
     n_overt: usize,
     /// Perceptual internal actions.
     n_perceptual: usize,
-    /// Next pair per pair and internal action ([`NONE`] for an overt action at a goal).
-    next: Vec<u32>,
+    /// Next pair per pair and internal action ([`NONE`] for an overt action at a goal), with the
+    /// number of the next pair's internal state (0 after [`NONE`]): read in the same load as the
+    /// pair, so that a learner's row lookup by number need not wait for the `internal` read.
+    next: Vec<(u32, u32)>,
     /// Internal state per pair, with its number (what [`Environment::observe_numbered`] gives a
     /// learner): the order in which the build first met the state.
     internal: Vec<(InternalState, u32)>,
@@ -359,6 +362,10 @@ impl CompiledWorld {
                 }
             }
         }
+        let next = next
+            .iter()
+            .map(|&p| (p, if p == NONE { 0 } else { internal[p as usize].1 }))
+            .collect();
         Some(Self {
             slots,
             n_actions,
@@ -407,6 +414,8 @@ impl CompiledWorld {
 pub struct CompiledEnv {
     world: Arc<CompiledWorld>,
     pair: u32,
+    /// The number of `pair`'s internal state (`CompiledWorld::internal`), kept beside it.
+    number: u32,
     goal_reward: f64,
     /// Difficulty class of the world state before each overt action of the trial, in order.
     pub classes: Vec<DifficultyClass>,
@@ -419,6 +428,7 @@ impl CompiledEnv {
         Self {
             world,
             pair: 0,
+            number: 0,
             goal_reward,
             classes: Vec::with_capacity(64),
         }
@@ -466,6 +476,7 @@ impl CompiledEnv {
         optimal: impl FnOnce() -> u32,
     ) -> (DifficultyClass, u32) {
         self.pair = pair;
+        self.number = self.world.internal[pair as usize].1;
         self.classes.clear();
         let known = &self.world.optimal[index as usize];
         let mut steps = known.load(Ordering::Relaxed);
@@ -493,17 +504,17 @@ impl Environment for CompiledEnv {
         self.world.internal[self.pair as usize].0
     }
 
-    /// The internal state with its number in the compiled world, read together in one load.
+    /// The internal state with its number in the compiled world (the number kept since the
+    /// last move, the state read).
     #[inline(always)]
     fn observe_numbered(&self) -> (InternalState, Option<u32>) {
-        let (state, number) = self.world.internal[self.pair as usize];
-        (state, Some(number))
+        (self.world.internal[self.pair as usize].0, Some(self.number))
     }
 
     #[inline(always)]
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, _rng: &mut R) -> Feedback {
         let w = &*self.world;
-        let next = w.next[self.pair as usize * w.n_actions + action.index()];
+        let (next, number) = w.next[self.pair as usize * w.n_actions + action.index()];
         if action.index() < w.n_overt {
             self.classes.push(w.class[self.pair as usize / w.slots]);
             assert_ne!(
@@ -511,6 +522,7 @@ impl Environment for CompiledEnv {
                 "no overt action after a goal: the trial has ended"
             );
             self.pair = next;
+            self.number = number;
             let goal = w.goal[next as usize / w.slots];
             Feedback {
                 reward: if goal { self.goal_reward } else { 0.0 },
@@ -518,6 +530,7 @@ impl Environment for CompiledEnv {
             }
         } else {
             self.pair = next;
+            self.number = number;
             Feedback {
                 reward: 0.0,
                 goal: false,
@@ -533,6 +546,7 @@ impl Environment for CompiledEnv {
 
     fn restore(&mut self, snapshot: &u32) {
         self.pair = *snapshot;
+        self.number = self.world.internal[self.pair as usize].1;
     }
 }
 
@@ -578,10 +592,18 @@ mod tests {
                 let before = goal
                     .class(direct.state())
                     .or(Some(DifficultyClass::MostDifficult));
+                let (compiled_view, direct_view) = (compiled.snapshot(), direct.snapshot());
                 let f = direct.act(a, &mut rng);
                 assert_eq!(compiled.act(a, &mut rng), f, "action {a:?}");
                 if a.index() < 8 {
                     assert_eq!(compiled.classes.last().copied(), before);
+                } else if rng.random_range(0..4) == 0 {
+                    // Restoring the view before a perceptual action restores its state and
+                    // number (the lion's restored view).
+                    compiled.restore(&compiled_view);
+                    direct.restore(&direct_view);
+                    assert_eq!(compiled.observe_numbered(), (state, Some(number)));
+                    assert_eq!(compiled.observe(), direct.observe());
                 }
                 steps += 1;
                 if f.goal {
