@@ -19,7 +19,8 @@ pub fn install_interrupt_handler() {
 
 /// [`run::run_and_write_with`] with Ctrl-C wired to [`INTERRUPTED`] and, if `bar`, a progress bar
 /// on stderr redrawn every 100 ms from the runner's counters (from the moment the runner has
-/// counted the trials to do, so a refusal before that draws none).
+/// counted the trials to do, so a refusal before that draws none). The drawing thread is woken
+/// when the run returns, so the program does not wait out its last 100 ms.
 pub fn run_with_bar(
     config: &Experiment,
     out: &Path,
@@ -34,21 +35,28 @@ pub fn run_with_bar(
         ..options
     };
     std::thread::scope(|scope| {
-        if bar {
+        let drawer = bar.then(|| {
             let (progress, name) = (&progress, config.name.clone());
-            scope.spawn(move || draw(progress, name));
+            scope.spawn(move || draw(progress, name))
+        });
+        // The runner sets `finished` on every way out, which ends the drawing thread once it
+        // wakes: at its next tick, or at once when unparked here.
+        let result = run::run_and_write_with(config, out, options);
+        if let Some(drawer) = &drawer {
+            drawer.thread().unpark();
         }
-        // The runner sets `finished` on every way out, which ends the drawing thread.
-        run::run_and_write_with(config, out, options)
+        result
     })
 }
 
+/// Draws the bar until `progress.finished`, waking every 100 ms (10 ms before the total is
+/// known) or when [`run_with_bar`] unparks it.
 fn draw(progress: &Progress, name: String) {
     while progress.total.load(Ordering::Relaxed) == 0 {
         if progress.finished.load(Ordering::Relaxed) {
             return;
         }
-        std::thread::sleep(Duration::from_millis(10));
+        std::thread::park_timeout(Duration::from_millis(10));
     }
     let bar = ProgressBar::new(0);
     bar.set_style(
@@ -63,7 +71,7 @@ fn draw(progress: &Progress, name: String) {
     };
     while !progress.finished.load(Ordering::Relaxed) {
         update(&bar);
-        std::thread::sleep(Duration::from_millis(100));
+        std::thread::park_timeout(Duration::from_millis(100));
     }
     update(&bar);
     bar.finish();
