@@ -9,7 +9,7 @@
 
 use crate::params::{RestoreView, TieBreak, Truncation};
 use crate::report::{TraceEvent, TrialLimits, TrialReport};
-use crate::table::{argmax_row, max_of_iter, Argmax, Located, QTable, TiedMax};
+use crate::table::{argmax_row, drawn_once, max_of_iter, Argmax, Located, QTable, TiedMax};
 use crate::TrialMode;
 use deictic_mdp::TrialEnd;
 use deictic_perception::{Environment, Feedback, InternalAction, InternalState};
@@ -413,22 +413,8 @@ where
     Q: Fn(Located, InternalAction) -> f64,
 {
     if ties == TieBreak::RandomOnce {
-        let mut best = TiedMax::below_all(0);
-        for (i, v) in views.iter().enumerate() {
-            best.offer(i, score(v.at(), action));
-        }
-        let Some(mut k) = best.draw(rng) else {
-            return best.first;
-        };
-        for (i, v) in views.iter().enumerate() {
-            if score(v.at(), action) == best.value {
-                if k == 0 {
-                    return i;
-                }
-                k -= 1;
-            }
-        }
-        unreachable!("the draw is below the number of maxima");
+        let scan = || views.iter().map(|v| score(v.at(), action)).enumerate();
+        return drawn_once(0, scan, rng);
     }
     let mut best = Argmax::below_all(0);
     for (i, v) in views.iter().enumerate() {

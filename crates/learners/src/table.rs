@@ -620,28 +620,38 @@ impl<T: Copy> TiedMax<T> {
     }
 }
 
+/// The choice under [`TieBreak::RandomOnce`] among the `(item, value)` pairs of `scan` (called
+/// twice, giving the same pairs each time): the maximum and how many pairs share it in one pass,
+/// then, if several, one draw `k` and a second pass to the `k`-th of them. `default` if `scan` is
+/// empty.
+#[inline(always)]
+pub(crate) fn drawn_once<T, I, R>(default: T, scan: impl Fn() -> I, rng: &mut R) -> T
+where
+    T: Copy,
+    I: Iterator<Item = (T, f64)>,
+    R: Rng + ?Sized,
+{
+    let mut best = TiedMax::below_all(default);
+    for (item, value) in scan() {
+        best.offer(item, value);
+    }
+    let Some(k) = best.draw(rng) else {
+        return best.first;
+    };
+    scan()
+        .filter(|&(_, value)| value == best.value)
+        .nth(k)
+        .expect("the draw is below the number of maxima")
+        .0
+}
+
 /// Index of a maximal element; among equal maxima the first, or one uniformly at random (with a
 /// draw per tie met in the scan, or with [`TieBreak::RandomOnce`] one draw if the maximum is
 /// shared).
 #[inline(always)]
 pub fn argmax_slice<R: Rng + ?Sized>(values: &[f64], ties: TieBreak, rng: &mut R) -> usize {
     if ties == TieBreak::RandomOnce {
-        let mut best = TiedMax::below_all(0);
-        for (i, &v) in values.iter().enumerate() {
-            best.offer(i, v);
-        }
-        let Some(mut k) = best.draw(rng) else {
-            return best.first;
-        };
-        for (i, &v) in values.iter().enumerate() {
-            if v == best.value {
-                if k == 0 {
-                    return i;
-                }
-                k -= 1;
-            }
-        }
-        unreachable!("the draw is below the number of maxima");
+        return drawn_once(0, || values.iter().copied().enumerate(), rng);
     }
     let Some((&first, rest)) = values.split_first() else {
         return 0;
