@@ -216,7 +216,6 @@ fn build_deictic() -> Result<()> {
     build.args([
         "build",
         "--release",
-        "-q",
         "-p",
         "deictic-cli",
         "--bin",
@@ -319,10 +318,16 @@ struct Runs {
     quick: bool,
     /// `--force`: start over where a folder holds other results.
     force: bool,
+    /// How long building (or checking) the release binary took, in seconds.
+    build_s: f64,
+    /// When the build was done: the start of the work whose time the closing line gives.
+    built: std::time::Instant,
 }
 
 impl Runs {
-    /// Parses `[--quick] [--out DIR] [--threads T] [--force]` and builds the release `deictic`.
+    /// Parses `[--quick] [--out DIR] [--threads T] [--force]` and builds the release `deictic`
+    /// (saying so first: on a fresh clone the build takes a minute or more, and cargo's progress
+    /// is shown).
     fn parse(args: &[String], task: &'static str) -> Result<Self> {
         let opts = options(args, &["--out", "--threads"], &["--quick", "--force"])?;
         let value = |key: &str| {
@@ -330,15 +335,29 @@ impl Runs {
                 .find(|(k, _)| k == key)
                 .and_then(|(_, v)| v.clone())
         };
-        let runs = Runs {
+        let (out, threads) = (value("--out"), value("--threads"));
+        eprintln!("{task}: building the release `deictic` (cargo build --release)");
+        let start = std::time::Instant::now();
+        build_deictic()?;
+        let built = std::time::Instant::now();
+        Ok(Runs {
             task,
-            out: value("--out").map_or_else(|| PathBuf::from("results"), PathBuf::from),
-            threads: value("--threads"),
+            out: out.map_or_else(|| PathBuf::from("results"), PathBuf::from),
+            threads,
             quick: opts.iter().any(|(k, _)| k == "--quick"),
             force: opts.iter().any(|(k, _)| k == "--force"),
-        };
-        build_deictic()?;
-        Ok(runs)
+            build_s: (built - start).as_secs_f64(),
+            built,
+        })
+    }
+
+    /// The closing line's time: the work since the build, and the build's own time (a check
+    /// of a tenth of a second when nothing changed), e.g. `8.6 s after a 52.3 s build`, the work
+    /// to a tenth of a second if `tenths`, else to a second.
+    fn took(&self, tenths: bool) -> String {
+        let work = self.built.elapsed().as_secs_f64();
+        let precision = usize::from(tenths);
+        format!("{work:.precision$} s after a {:.1} s build", self.build_s)
     }
 
     /// Runs every job with `deictic run`: with `--threads T` (all the cores without it), up to
@@ -486,7 +505,6 @@ const BEYOND: &[&str] = &[
 /// `deictic report DIR`, whose "Beyond the paper" section reads them. The same folder as
 /// `reproduce-figures` by default, so the report has both.
 fn beyond(args: &[String]) -> Result<()> {
-    let start = std::time::Instant::now();
     let runs = Runs::parse(args, "beyond")?;
     let jobs: Vec<Job> = std::iter::once("lion")
         .chain(BEYOND.iter().copied())
@@ -498,9 +516,9 @@ fn beyond(args: &[String]) -> Result<()> {
     runs.all(&jobs)?;
     runs.report()?;
     println!(
-        "beyond the paper: {} experiments in {:.0} s: open {} (section \"Beyond the paper\")",
+        "beyond the paper: {} experiments in {}: open {} (section \"Beyond the paper\")",
         jobs.len(),
-        start.elapsed().as_secs_f64(),
+        runs.took(false),
         runs.out.join("report.md").display()
     );
     Ok(())
@@ -552,19 +570,18 @@ fn compare_jobs() -> Vec<Job> {
 /// "Comparison of learners" section reads them. The same folder as `reproduce-figures` by
 /// default, so the report has both.
 fn compare(args: &[String]) -> Result<()> {
-    let start = std::time::Instant::now();
     let runs = Runs::parse(args, "compare")?;
     let jobs = compare_jobs();
     runs.all(&jobs)?;
     runs.report()?;
     println!(
         "comparison of learners: {} experiments on {} blocks tasks and {} on the long chain, at {} \
-         master seeds, in {:.0} s: open {} (section \"Comparison of learners\")",
+         master seeds, in {}: open {} (section \"Comparison of learners\")",
         COMPARE.len(),
         COMPARE_GOALS.len() + 1,
         CHAIN_LONG.len(),
         EXTRA_SEEDS.len() + 1,
-        start.elapsed().as_secs_f64(),
+        runs.took(false),
         runs.out.join("report.md").display()
     );
     Ok(())
@@ -594,7 +611,6 @@ fn chain_long_jobs() -> Vec<Job> {
 /// `chain-long`: every [`CHAIN_LONG`] experiment at three master seeds (see
 /// [`chain_long_jobs`]), then the table of `deictic-report`'s example `chain_long` on DIR.
 fn chain_long(args: &[String]) -> Result<()> {
-    let start = std::time::Instant::now();
     let runs = Runs::parse(args, "chain-long")?;
     let jobs = chain_long_jobs();
     runs.all(&jobs)?;
@@ -602,11 +618,11 @@ fn chain_long(args: &[String]) -> Result<()> {
     table.arg(&runs.out);
     run(table)?;
     println!(
-        "the long chain: {} experiments at {} master seeds in {:.0} s (docs/beyond.md, \"The long \
+        "the long chain: {} experiments at {} master seeds in {} (docs/beyond.md, \"The long \
          chain\")",
         CHAIN_LONG.len(),
         EXTRA_SEEDS.len() + 1,
-        start.elapsed().as_secs_f64()
+        runs.took(false)
     );
     Ok(())
 }
@@ -617,7 +633,6 @@ fn chain_long(args: &[String]) -> Result<()> {
 /// reproduction started again runs only what is missing; a folder of another scale or config (or
 /// of other code) is refused by `deictic` with exit code 2, which is passed on with a hint.
 fn reproduce(args: &[String]) -> Result<()> {
-    let start = std::time::Instant::now();
     let run = Runs::parse(args, "reproduce-figures")?;
     let jobs = jobs();
     run.all(&jobs)?;
@@ -628,8 +643,8 @@ fn reproduce(args: &[String]) -> Result<()> {
         .ok()
         .and_then(|json| top_level_number(&json, "peak_rss_kib"));
     println!(
-        "reproduction finished in {:.1} s ({} experiment runs: {} at their own seed, {} at each of seeds {}){}: open {}",
-        start.elapsed().as_secs_f64(),
+        "reproduction finished in {} ({} experiment runs: {} at their own seed, {} at each of seeds {}){}: open {}",
+        run.took(true),
         jobs.len(),
         EXPERIMENTS.len(),
         SEEDED_EXPERIMENTS.len(),
