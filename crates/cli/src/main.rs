@@ -589,12 +589,13 @@ fn run_experiment(args: RunArgs) -> Result<()> {
     match result {
         Some(manifest) => {
             eprintln!(
-                "{}: {} runs x {} trials in {:.1} s ({} threads); results in {}",
+                "{}: {} runs x {} trials in {:.1} s ({} thread{}); results in {}",
                 config.name,
                 config.runs,
                 config.trials,
                 manifest.wall_time_s,
                 threads,
+                if threads == 1 { "" } else { "s" },
                 out.display()
             );
             eprintln!("next: deictic report {}", out.display());
