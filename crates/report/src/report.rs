@@ -741,29 +741,51 @@ mod tests {
         trials: u32,
         steps_solved: impl Fn(u32, u32) -> (u32, bool),
     ) -> Loaded {
+        fake_records(name, seed, runs, trials, |run, trial| {
+            let (steps, solved) = steps_solved(run, trial);
+            TrialRecord {
+                steps,
+                solved,
+                ..plain_record(run, trial)
+            }
+        })
+    }
+
+    /// Trial `trial` of run `run` as [`fake`] makes it with 10 steps, solved: class t % 4,
+    /// search optimum 8, one update per class and no overestimate.
+    fn plain_record(run: u32, trial: u32) -> TrialRecord {
+        TrialRecord {
+            run,
+            trial,
+            class: DifficultyClass::ALL[trial as usize % 4],
+            steps: 10,
+            solved: true,
+            optimal_steps: 8,
+            perceptual_actions: 0,
+            updates: [1; 4],
+            overestimates: [0; 4],
+            suppressions: [0; 4],
+            labelled: [0; 4],
+            inconsistent: [0; 4],
+        }
+    }
+
+    /// [`fake`] with every record given by `record(run, trial)` (whose `run` and `trial` fields
+    /// must be those two).
+    fn fake_records(
+        name: &str,
+        seed: u64,
+        runs: u32,
+        trials: u32,
+        record: impl Fn(u32, u32) -> TrialRecord,
+    ) -> Loaded {
         let mut config = deictic_experiments::config::named(name).unwrap();
         config.seed = seed;
         config.runs = runs;
         config.trials = trials;
         let trials_v: Vec<TrialRecord> = (0..runs)
             .flat_map(|run| (0..trials).map(move |trial| (run, trial)))
-            .map(|(run, trial)| {
-                let (steps, solved) = steps_solved(run, trial);
-                TrialRecord {
-                    run,
-                    trial,
-                    class: DifficultyClass::ALL[trial as usize % 4],
-                    steps,
-                    solved,
-                    optimal_steps: 8,
-                    perceptual_actions: 0,
-                    updates: [1; 4],
-                    overestimates: [0; 4],
-                    suppressions: [0; 4],
-                    labelled: [0; 4],
-                    inconsistent: [0; 4],
-                }
-            })
+            .map(|(run, trial)| record(run, trial))
             .collect();
         let blocks = BlocksAggregates::of(&trials_v, trials);
         let mut outcomes = RunOutcomes::new(trials);
@@ -795,6 +817,194 @@ mod tests {
 
     fn row<'a>(rows: &'a [ClaimRow], id: &str) -> &'a ClaimRow {
         rows.iter().find(|r| r.id == id).unwrap()
+    }
+
+    /// The trials per run of the claim tests' experiments ([`shaped`]): the first window is
+    /// trials 0–9, the final window trials 36–39, one of each class in class order.
+    const TRIALS: u32 = 40;
+    /// The first trial of the final window of [`TRIALS`] trials (an easy one).
+    const FINAL_START: u32 = 36;
+
+    /// An experiment `name` at seed 1 of `runs` runs of [`TRIALS`] trials: [`plain_record`]s
+    /// changed by `edit(run, trial, record)`.
+    fn shaped(name: &str, runs: u32, edit: impl Fn(u32, u32, &mut TrialRecord)) -> Loaded {
+        fake_records(name, 1, runs, TRIALS, |run, trial| {
+            let mut r = plain_record(run, trial);
+            edit(run, trial, &mut r);
+            r
+        })
+    }
+
+    /// The verdict of claim `id` on `exps` (the experiments it needs).
+    fn verdict(id: &str, exps: &[Loaded]) -> Verdict {
+        let view: BTreeMap<String, &Loaded> =
+            exps.iter().map(|e| (e.manifest.name.clone(), e)).collect();
+        crate::claims::claim(id).unwrap().evaluate(&view).verdict
+    }
+
+    /// An experiment `name` of 10 runs whose final trials take `steps` each, with the first
+    /// final trial of runs `0..failed` not solved: a final failure of 2.5 % per failed run.
+    fn final_steps_failing(name: &str, steps: u32, failed: u32) -> Loaded {
+        shaped(name, 10, move |run, t, r| {
+            if t >= FINAL_START {
+                r.steps = steps;
+                r.solved = !(t == FINAL_START && run < failed);
+            }
+        })
+    }
+
+    // The pass/fail tests of claims C4 and C6–C10 (crate::claims), each met at the edge of its
+    // thresholds and missed just beyond each, one at a time (C5 has its own in claims.rs). The
+    // values are exact in binary (quarters and tenths of sums), so the edges are the constants.
+    use Verdict::{NotReproduced as Fail, Reproduced as Pass};
+
+    #[test]
+    fn c4_passes_at_the_edges_of_its_tests_and_fails_just_beyond_each() {
+        // The lion: `first` steps in each of the first 10 trials, the final trials `last` steps
+        // out of an optimum of `optimum` each, and runs 0..failed failing one final trial.
+        let lion = |first: u32, last: [u32; 4], optimum: u32, failed: u32| {
+            shaped(names::LION, 10, move |run, t, r| {
+                r.optimal_steps = optimum;
+                if t < 10 {
+                    r.steps = first;
+                }
+                if t >= FINAL_START {
+                    r.steps = last[(t - FINAL_START) as usize];
+                    r.solved = !(t == FINAL_START && run < failed);
+                }
+            })
+        };
+        let random = |steps| {
+            shaped(names::RANDOM, 10, move |_, _, r| {
+                r.steps = steps;
+                r.solved = false;
+            })
+        };
+        let c4 = |l, r| verdict("C4", &[l, r]);
+        // First 10 trials 25 steps, final 12.5 at ×1.25 of an optimum of 10, 2.5 % failure,
+        // random 27: every edge at once.
+        assert_eq!(c4(lion(25, [12, 13, 12, 13], 10, 1), random(27)), Pass);
+        // Final steps 10.5, the lower end, at ×1.17 of an optimum of 9.
+        assert_eq!(c4(lion(30, [10, 11, 10, 11], 9, 0), random(30)), Pass);
+        let missed = [
+            (
+                lion(24, [12; 4], 10, 0),
+                random(30),
+                "first 10 trials 24 steps",
+            ),
+            (
+                lion(30, [13; 4], 10, 0),
+                random(30),
+                "final 13 steps (×1.3)",
+            ),
+            (
+                lion(30, [10; 4], 8, 0),
+                random(30),
+                "final 10 steps (×1.25)",
+            ),
+            (lion(30, [11; 4], 10, 0), random(30), "×1.1 of the optimum"),
+            (lion(30, [12; 4], 8, 0), random(30), "×1.5 of the optimum"),
+            (lion(30, [12; 4], 10, 2), random(30), "final failure 5 %"),
+            (lion(30, [12; 4], 10, 0), random(26), "random 26 steps"),
+        ];
+        for (l, r, what) in missed {
+            assert_eq!(c4(l, r), Fail, "{what}");
+        }
+    }
+
+    #[test]
+    fn c6_passes_at_the_edges_of_its_tests_and_fails_just_beyond_each() {
+        // Ten updates of each class in every final trial (40 a run), and `over[k]` of class
+        // k's overestimated in the first: a final overestimation of over[k] / 40.
+        let c6 = |over: [u32; 4]| {
+            let lion = shaped(names::LION, 2, move |_, t, r| {
+                if t >= FINAL_START {
+                    r.updates = [10; 4];
+                }
+                if t == FINAL_START {
+                    r.overestimates = over;
+                }
+            });
+            verdict("C6", &[lion])
+        };
+        assert_eq!(c6([4, 8, 12, 16]), Pass, "10 %, 20 %, 30 %, 40 %");
+        assert_eq!(
+            c6([4, 4, 4, 14]),
+            Pass,
+            "most difficult 35 %, easy tied lowest"
+        );
+        assert_eq!(c6([0, 8, 12, 22]), Pass, "most difficult 55 %");
+        assert_eq!(c6([5, 8, 12, 16]), Fail, "easy 12.5 %");
+        assert_eq!(c6([4, 3, 12, 16]), Fail, "intermediate below easy");
+        assert_eq!(c6([4, 8, 12, 13]), Fail, "most difficult 32.5 %");
+        assert_eq!(c6([4, 8, 12, 23]), Fail, "most difficult 57.5 %");
+    }
+
+    #[test]
+    fn c7_passes_at_the_edges_of_its_tests_and_fails_just_beyond_each() {
+        let outliers = |steps, failed| final_steps_failing(names::LION_OUTLIERS, steps, failed);
+        let lion = |failed| final_steps_failing(names::LION, 12, failed);
+        let c7 = |o, l| verdict("C7", &[o, l]);
+        assert_eq!(c7(outliers(12, 0), lion(0)), Pass, "as good as the lion");
+        assert_eq!(
+            c7(outliers(15, 4), lion(0)),
+            Pass,
+            "3 steps, 10 points worse"
+        );
+        assert_eq!(c7(outliers(11, 0), lion(0)), Fail, "a step better");
+        assert_eq!(c7(outliers(16, 0), lion(0)), Fail, "4 steps worse");
+        assert_eq!(c7(outliers(12, 5), lion(0)), Fail, "12.5 points worse");
+        assert_eq!(c7(outliers(12, 0), lion(1)), Fail, "2.5 points better");
+    }
+
+    #[test]
+    fn c8_passes_at_the_edge_of_its_test_and_fails_just_below() {
+        let variance = |failed| final_steps_failing(names::VARIANCE_SUBTRACTION, 12, failed);
+        let lion = |failed| final_steps_failing(names::LION, 12, failed);
+        let c8 = |v, l| verdict("C8", &[v, l]);
+        assert_eq!(c8(variance(8), lion(0)), Pass, "20 points above");
+        assert_eq!(c8(variance(10), lion(2)), Pass, "25 %, 20 points above 5 %");
+        assert_eq!(c8(variance(7), lion(0)), Fail, "17.5 points above");
+        assert_eq!(c8(variance(8), lion(1)), Fail, "17.5 points above 2.5 %");
+    }
+
+    #[test]
+    fn c9_passes_at_the_edge_of_its_test_and_fails_just_below() {
+        // Plain Q failing the first `first_run` final trials of run 0 and `others` of the
+        // other nine runs' (a quarter per trial).
+        let c9 = |first_run: u32, others: u32| {
+            let plain = shaped(names::PLAIN_Q, 10, move |run, t, r| {
+                if t >= FINAL_START {
+                    let failing = if run == 0 { first_run } else { others };
+                    r.solved = t - FINAL_START >= failing;
+                }
+            });
+            verdict("C9", &[plain])
+        };
+        assert_eq!(c9(2, 2), Pass, "50 %");
+        assert_eq!(c9(4, 4), Pass, "all");
+        assert_eq!(c9(1, 2), Fail, "47.5 %");
+    }
+
+    #[test]
+    fn c10_reads_the_most_difficult_class_alone_at_the_edge_of_its_test() {
+        // 20 runs: the most difficult final trial (39) of runs 0..failed not solved, and the
+        // easy one (36) of every run not solved, which C10 does not read.
+        let c10 = |failed: u32| {
+            let nquit = shaped(names::LION_NQUIT40, 20, move |run, t, r| {
+                if t == FINAL_START {
+                    r.solved = false;
+                }
+                if t == FINAL_START + 3 {
+                    assert_eq!(r.class, DifficultyClass::MostDifficult);
+                    r.solved = run >= failed;
+                }
+            });
+            verdict("C10", &[nquit])
+        };
+        assert_eq!(c10(0), Pass, "none");
+        assert_eq!(c10(1), Pass, "5 %");
+        assert_eq!(c10(2), Fail, "10 %");
     }
 
     #[test]
