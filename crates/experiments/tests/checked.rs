@@ -178,11 +178,18 @@ fn an_oracle_lion_run_without_labels_computes_them() {
             .collect::<Vec<_>>()
     };
     assert_eq!(decisions(&given), decisions(&own));
+    let labelled = |r: &Vec<deictic_experiments::records::TrialRecord>| {
+        r.iter().map(|t| t.labelled.iter().sum::<u32>()).sum::<u32>()
+    };
+    assert!(labelled(&given) > 0, "labels given, the updates are labelled");
+    assert_eq!(labelled(&own), 0, "no labels given, none written");
     assert!(run_blocks_run_until(&exp, 0, None, &progress, &stop)
         .unwrap()
         .is_some());
     assert!(run_blocks_run_records(&exp, 0, None, &progress, &stop)
         .unwrap()
         .is_some());
-    train_run(&exp, 0, None, 0).unwrap();
+    // The run is trained without labels too, updating decisions in its three trials.
+    let (_, updated) = train_run(&exp, 0, None, 0).unwrap();
+    assert!(!updated.is_empty());
 }

@@ -92,12 +92,17 @@ fn the_new_learners_give_the_same_records_for_any_thread_count_and_differ_from_p
         let shard = run_blocks(&c, 2..4, 2, &progress).unwrap();
         assert_eq!(&one[120..], &shard[..], "{name}");
         assert_ne!(one, plain, "{name} is not plain Q");
-        // The piles are the run's (the learner draws from the run's generator only after them).
-        assert!(one
-            .iter()
-            .zip(&plain)
-            .take(1)
-            .all(|(a, b)| a.class == b.class));
+        // The piles are the run's (the learner draws from the run's generator only after
+        // them): each run's first pile is plain Q's.
+        for run in 0..4 {
+            let (a, b) = (&one[run * 60], &plain[run * 60]);
+            assert_eq!((a.run, a.trial), (run as u32, 0));
+            assert_eq!(
+                (a.class, a.optimal_steps),
+                (b.class, b.optimal_steps),
+                "{name} run {run}"
+            );
+        }
     }
 }
 

@@ -205,11 +205,14 @@ fn the_four_block_task_has_states_without_a_consistent_representation() {
     assert!(a.n_consistent_states() > 0 && a.n_consistent_states() < a.internal.len());
     // Every easy state (green clear) has a consistent view: attention on green, action-to-green
     // or grasp.
+    let mut easy = 0;
     for (i, w) in a.world_states.iter().enumerate() {
         if w.scene.difficulty_class() == Some(deictic_blocks::DifficultyClass::Easy) {
             assert!(a.world[i].n_consistent_views > 0, "{}", w.scene);
+            easy += 1;
         }
     }
+    assert!(easy > 0, "the loop saw easy states");
     // `r r gr` with the action marker on the table has none: its best move (to-green, to-top)
     // differs from that of `gr r r` (to-red reaches the top block), and every view of one is also
     // a view of the other (attention on green, on a red on the table, or on the red on green all

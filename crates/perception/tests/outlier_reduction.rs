@@ -98,9 +98,9 @@ fn the_reduction_agrees_with_the_full_search_on_lion_outliers_piles() {
 #[test]
 fn the_reduction_agrees_with_the_full_search_under_every_scan_order_and_start() {
     for (i, config) in configs().into_iter().enumerate() {
-        compare(config, LION_OUTLIERS, 2000, 100 + i as u64);
+        let a = compare(config, LION_OUTLIERS, 2000, 100 + i as u64);
         // Exactly 20 outliers, the most of `lion-outliers`.
-        compare(
+        let b = compare(
             config,
             PileGenerator::Outliers {
                 n_blocks: 4,
@@ -110,6 +110,12 @@ fn the_reduction_agrees_with_the_full_search_under_every_scan_order_and_start() 
             500,
             200 + i as u64,
         );
+        // The reduction must have fired, or both sides ran the full search: it removes an
+        // outlier from most piles of 0–20 outliers and from nearly every pile of 20.
+        assert!(
+            a > 1000 && b > 450,
+            "{config:?}: {a} of 2000, {b} of 500 reduced"
+        );
     }
 }
 
@@ -117,7 +123,7 @@ fn the_reduction_agrees_with_the_full_search_under_every_scan_order_and_start() 
 fn the_reduction_agrees_with_the_full_search_with_more_blocks_on_green() {
     // Up to 5 blocks on green (two protectors kept per color from 3 on), and many outliers.
     for (i, config) in configs().into_iter().take(5).enumerate() {
-        compare(
+        let c = compare(
             config,
             PileGenerator::Outliers {
                 n_blocks: 6,
@@ -127,6 +133,7 @@ fn the_reduction_agrees_with_the_full_search_with_more_blocks_on_green() {
             300,
             300 + i as u64,
         );
+        assert!(c > 150, "{config:?}: {c} of 300 reduced");
     }
 }
 

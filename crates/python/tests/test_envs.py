@@ -153,6 +153,7 @@ def test_observation_modes_describe_the_same_state():
     rng = np.random.default_rng(0)
     for env in (bits, aspects, full):
         env.reset(seed=11)
+    on_block = 0
     for _ in range(300):
         a = int(rng.integers(14))
         ob, ra, ta, tra, ia = bits.step(a)
@@ -171,17 +172,20 @@ def test_observation_modes_describe_the_same_state():
         kind, h = of["action_marker"]
         if kind >= 2:
             assert oa["action_color"] == of["pile"][kind - 2][h]
+            on_block += 1
         elif kind == 0:
             assert oa["action_is_block"] == 0
         if ta or tra:
             for env in (bits, aspects, full):
                 env.reset()
+    assert on_block > 0, "the action marker was on a block in a stack at some step"
 
 
 def test_the_action_mask_marks_the_actions_that_change_something():
     env = deictic.BlocksEnv()
     rng = np.random.default_rng(1)
     obs, info = env.reset(seed=5)
+    masked = grasped_or_placed = 0
     for _ in range(400):
         mask = info["action_mask"]
         a = int(rng.integers(14))
@@ -190,10 +194,13 @@ def test_the_action_mask_marks_the_actions_that_change_something():
         after = (env.pile(), info["internal_state"], env.unwrapped._core.full()[2:])
         if not mask[a]:
             assert before == after, (a, before)
+            masked += 1
         if mask[a] and a in (0, 1):
             assert before[0] != after[0]
+            grasped_or_placed += 1
         if terminated or truncated:
             obs, info = env.reset()
+    assert masked > 0 and grasped_or_placed > 0, (masked, grasped_or_placed)
     assert deictic.OVERT_MASK.tolist() == [1] * 8 + [0] * 6
     assert deictic.ACTION_NAMES[0] == "grasp" and len(deictic.ACTION_NAMES) == 14
 
