@@ -1,6 +1,6 @@
 """Keyword arguments of the environments and of `deictic.run`, turned into the dotted TOML paths of
-the experiment config (docs/model.md, README "Your own experiment"), so the Rust side checks them
-exactly as `deictic run` checks a config file."""
+the experiment config (docs/model.md; README, "The CLI", on config files), so the Rust side checks
+them exactly as `deictic run` checks a config file."""
 
 from __future__ import annotations
 
