@@ -179,9 +179,14 @@ fn an_oracle_lion_run_without_labels_computes_them() {
     };
     assert_eq!(decisions(&given), decisions(&own));
     let labelled = |r: &Vec<deictic_experiments::records::TrialRecord>| {
-        r.iter().map(|t| t.labelled.iter().sum::<u32>()).sum::<u32>()
+        r.iter()
+            .map(|t| t.labelled.iter().sum::<u32>())
+            .sum::<u32>()
     };
-    assert!(labelled(&given) > 0, "labels given, the updates are labelled");
+    assert!(
+        labelled(&given) > 0,
+        "labels given, the updates are labelled"
+    );
     assert_eq!(labelled(&own), 0, "no labels given, none written");
     assert!(run_blocks_run_until(&exp, 0, None, &progress, &stop)
         .unwrap()
