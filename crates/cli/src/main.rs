@@ -583,7 +583,9 @@ fn run_experiment(args: RunArgs) -> Result<()> {
     };
     let result =
         progress::run_with_bar(&config, &out, options, !args.quiet).map_err(|e| match e {
-            run::RunError::OtherConfig(_) => anyhow::Error::from(BadInput(e.to_string())),
+            run::RunError::OtherConfig(_) | run::RunError::Occupied(_) => {
+                anyhow::Error::from(BadInput(e.to_string()))
+            }
             other => anyhow::Error::from(other),
         })?;
     match result {

@@ -1152,6 +1152,81 @@ fn out_folders_holding_other_results_are_refused_without_force() {
 }
 
 #[test]
+fn out_folders_whose_runs_or_shard_a_run_would_destroy_are_refused_without_force() {
+    let d = temp_dir("out-in-the-way");
+    let random = |out: &Path, extra: &[&str]| -> Vec<String> {
+        [
+            "run", "random", "--runs", "4", "--trials", "10", "--quiet", "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([path_str(out).to_string()])
+        .chain(extra.iter().map(|s| s.to_string()))
+        .collect()
+    };
+    let run_refused = |args: Vec<String>, needles: &[&str]| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&d, &args, 2, needles);
+    };
+    let run_ok = |args: Vec<String>| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        ok(&args);
+    };
+    // A runs/ folder of the user's own, which assembling the results would delete.
+    let own = d.join("own");
+    std::fs::create_dir_all(own.join("runs/notes")).unwrap();
+    std::fs::write(own.join("runs/notes/notes.txt"), "precious").unwrap();
+    run_refused(
+        random(&own, &[]),
+        &["own", "runs/ folder that is not saved runs", "--force"],
+    );
+    // A file named runs where the saved runs go.
+    let file = d.join("file");
+    std::fs::create_dir_all(&file).unwrap();
+    std::fs::write(file.join("runs"), "mine").unwrap();
+    run_refused(random(&file, &[]), &["a file named `runs`", "--force"]);
+    // A finished shard, and another shard (of the same or another count) sent to its folder.
+    let shard = d.join("shard");
+    run_ok(random(&shard, &["--shard", "0/2"]));
+    for other in ["1/2", "0/3"] {
+        run_refused(
+            random(&shard, &["--shard", other]),
+            &[
+                "the finished shard 0/2",
+                other,
+                "a folder of its own",
+                "--force",
+            ],
+        );
+    }
+    // A shard sent to the assembled results of the experiment.
+    let whole = d.join("whole");
+    run_ok(random(&whole, &[]));
+    run_refused(
+        random(&whole, &["--shard", "1/2"]),
+        &["the assembled results", "shard 1/2", "--force"],
+    );
+    // With --force each is discarded and the run done.
+    run_ok(random(&own, &["--force"]));
+    assert!(!own.join("runs").exists() && own.join("manifest.json").is_file());
+    run_ok(random(&file, &["--force"]));
+    assert!(file.join("manifest.json").is_file());
+    run_ok(random(&shard, &["--shard", "1/2", "--force"]));
+    let json = std::fs::read_to_string(shard.join("shard.json")).unwrap();
+    assert!(json.contains("\"index\": 1"), "{json}");
+    let chunks = std::fs::read_dir(shard.join("runs")).unwrap().count();
+    assert_eq!(
+        chunks, 4,
+        "runs 1 and 3 with config.toml and code.json: {json}"
+    );
+    // The whole experiment run in a shard's folder takes over its saved runs and is no longer
+    // a shard to merge.
+    run_ok(random(&shard, &[]));
+    assert!(!shard.join("shard.json").exists() && shard.join("manifest.json").is_file());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
 fn saved_runs_of_other_code_are_refused_without_force() {
     let d = temp_dir("other-code");
     let shard = |i: u32, extra: &[&str]| -> Vec<String> {

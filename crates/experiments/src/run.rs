@@ -57,6 +57,13 @@ impl Shard {
     }
 }
 
+impl std::fmt::Display for Shard {
+    /// `I/N`, as `--shard` takes it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
 /// What a shard folder records beside its chunks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShardManifest {
@@ -158,9 +165,103 @@ pub enum RunError {
     /// The folder holds saved runs of a different config or of other code; nothing was changed.
     #[error("{}: holds saved runs {}; choose another folder or pass --force to discard them and start over", .0.dir.display(), .0.what)]
     OtherConfig(Mismatch),
+    /// The folder holds something else a run would overwrite or delete ([`InTheWay`]); nothing
+    /// was changed. `what` is a phrase after "holds".
+    #[error("{}: holds {}; choose another folder or pass --force to discard it and start over", .0.dir.display(), .0.what)]
+    Occupied(Mismatch),
     /// Shards to merge do not fit together.
     #[error("{0}")]
     Merge(String),
+}
+
+/// What in a result folder a run must not overwrite or delete without `force`, besides saved
+/// runs of another config or of other code ([`saved_runs_mismatch`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum InTheWay {
+    /// A file named `runs` where the saved runs go.
+    RunsFile,
+    /// A `runs/` folder with files in it but neither `runs/config.toml` nor `runs/code.json`
+    /// (which a run writes first): not saved runs, and a run deletes `runs/` when it assembles
+    /// the folder.
+    ForeignRuns,
+    /// For a shard: the finished shard `theirs` of another index or count (its `shard.json`
+    /// would be overwritten and its chunks mixed with this shard's).
+    OtherShard(Shard),
+    /// For a shard: a `shard.json` that cannot be read.
+    UnreadableShard,
+    /// For a shard: the assembled results of an experiment (`manifest.json`).
+    Assembled,
+}
+
+impl InTheWay {
+    /// What is in the way in `out` for a run of `shard` (`None`: the whole experiment), if
+    /// anything.
+    fn of(out: &Path, shard: Option<Shard>) -> Option<Self> {
+        let runs_dir = out.join("runs");
+        if runs_dir.exists() && !runs_dir.is_dir() {
+            return Some(Self::RunsFile);
+        }
+        let has_files = || std::fs::read_dir(&runs_dir).is_ok_and(|mut d| d.next().is_some());
+        let ours = |f: &str| runs_dir.join(f).is_file();
+        if runs_dir.is_dir() && !ours("config.toml") && !ours("code.json") && has_files() {
+            return Some(Self::ForeignRuns);
+        }
+        let shard = shard?;
+        if out.join("manifest.json").is_file() {
+            return Some(Self::Assembled);
+        }
+        let path = out.join("shard.json");
+        if !path.exists() {
+            return None;
+        }
+        let theirs = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<ShardManifest>(&t).ok());
+        match theirs {
+            Some(m) if m.shard == shard => None,
+            Some(m) => Some(Self::OtherShard(m.shard)),
+            None => Some(Self::UnreadableShard),
+        }
+    }
+
+    /// The phrase after "holds" in [`RunError::Occupied`], for a run of `shard`.
+    fn what(&self, shard: Option<Shard>) -> String {
+        let own = shard.map_or_else(String::new, |s| format!("shard {s}"));
+        match self {
+            Self::RunsFile => "a file named `runs` where the saved runs go".to_string(),
+            Self::ForeignRuns => "a runs/ folder that is not saved runs (no runs/config.toml), \
+                                  which the run would delete"
+                .to_string(),
+            Self::OtherShard(theirs) => {
+                format!("the finished shard {theirs}; {own} goes into a folder of its own")
+            }
+            Self::UnreadableShard => "a shard.json that cannot be read".to_string(),
+            Self::Assembled => {
+                format!(
+                    "the assembled results of an experiment; {own} goes into a folder of its own"
+                )
+            }
+        }
+    }
+
+    /// With `--force`: removes what is in the way (nothing for [`InTheWay::Assembled`]: the
+    /// shard is written beside the results).
+    fn discard(&self, out: &Path) {
+        let runs_dir = out.join("runs");
+        match self {
+            Self::RunsFile => {
+                let _ = std::fs::remove_file(&runs_dir);
+            }
+            Self::ForeignRuns => {
+                let _ = std::fs::remove_dir_all(&runs_dir);
+            }
+            Self::OtherShard(_) | Self::UnreadableShard => {
+                let _ = std::fs::remove_dir_all(&runs_dir);
+                let _ = std::fs::remove_file(out.join("shard.json"));
+            }
+            Self::Assembled => {}
+        }
+    }
 }
 
 /// Why the saved runs in `runs_dir` must not be resumed by this build for `config`, if so.
@@ -489,6 +590,15 @@ pub fn run_and_write_with(
     };
     let runs_dir = out.join("runs");
     let saved_config = runs_dir.join("config.toml");
+    if let Some(in_the_way) = InTheWay::of(out, options.shard) {
+        if !options.force {
+            return Err(RunError::Occupied(Mismatch {
+                dir: out.to_path_buf(),
+                what: in_the_way.what(options.shard),
+            }));
+        }
+        in_the_way.discard(out);
+    }
     if let Some(what) = saved_runs_mismatch(&runs_dir, config) {
         if !options.force {
             return Err(RunError::OtherConfig(Mismatch {
@@ -602,6 +712,9 @@ pub fn run_and_write_with(
     let manifest =
         pool.install(|| folder.write(out, config, &wanted, wall_time_s, options.threads))?;
     let _ = std::fs::remove_dir_all(&runs_dir);
+    // A shard's record, if the whole experiment was run in a shard's folder (its saved runs
+    // taken over): the folder is now an assembled one, no longer a shard to merge.
+    let _ = std::fs::remove_file(out.join("shard.json"));
     Ok(Some(manifest))
 }
 
