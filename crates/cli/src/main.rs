@@ -84,9 +84,9 @@ enum Command {
         /// The task to analyse.
         #[arg(value_enum)]
         task: AnalysedTask,
-        /// Blocks in the pile (blocks task only), 1 to 6.
-        #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = parse_blocks)]
-        blocks: u16,
+        /// Blocks in the pile (blocks task only), 1 to 6 [default: 4].
+        #[arg(long, allow_negative_numbers = true, value_parser = parse_blocks)]
+        blocks: Option<u16>,
         /// Output format.
         #[arg(long, value_enum, default_value_t = consistency::Format::Text)]
         format: consistency::Format,
@@ -392,6 +392,16 @@ fn run(cli: Cli) -> Result<()> {
                     BadInput("--outliers applies to the blocks task only".to_string()).into(),
                 );
             }
+            if blocks.is_some() && task != AnalysedTask::Blocks {
+                return Err(BadInput(format!(
+                    "--blocks applies to the blocks task only, not to \"{}\"",
+                    task.to_possible_value()
+                        .expect("no skipped variants")
+                        .get_name()
+                ))
+                .into());
+            }
+            let blocks = blocks.unwrap_or(4);
             if system.is_some() && task != AnalysedTask::Blocks {
                 return Err(BadInput(format!(
                     "--system applies to the blocks task only, not to \"{}\"",

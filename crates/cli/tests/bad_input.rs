@@ -724,13 +724,17 @@ fn bad_consistency_arguments_are_refused() {
         "attention_stack = \"own-stack\"\nheight = \"tallest\"",
     );
     std::fs::write(&bad, text).unwrap();
-    let cases: [(&[&str], &[&str]); 16] = [
+    let cases: [(&[&str], &[&str]); 17] = [
         (
             &["maze"],
             &["'maze'", "chain", "chain-transparent", "blocks"],
         ),
         (&["blocks", "--blocks", "0"], &["--blocks", "'0'", "1..=6"]),
         (&["blocks", "--blocks", "7"], &["--blocks", "'7'", "1..=6"]),
+        (
+            &["chain", "--blocks", "3"],
+            &["--blocks", "blocks task only", "\"chain\""],
+        ),
         (
             &["chain", "--format", "xml"],
             &["--format", "'xml'", "text", "csv", "summary"],
