@@ -165,8 +165,9 @@ pub enum RunError {
     /// The folder holds saved runs of a different config or of other code; nothing was changed.
     #[error("{}: holds saved runs {}; choose another folder or pass --force to discard them and start over", .0.dir.display(), .0.what)]
     OtherConfig(Mismatch),
-    /// The folder holds something else a run would overwrite or delete ([`InTheWay`]); nothing
-    /// was changed. `what` is a phrase after "holds".
+    /// The folder holds something else a run would overwrite or delete (a file named `runs`, a
+    /// `runs/` folder that is not saved runs, or for a shard another shard or assembled
+    /// results); nothing was changed. `what` is a phrase after "holds".
     #[error("{}: holds {}; choose another folder or pass --force to discard it and start over", .0.dir.display(), .0.what)]
     Occupied(Mismatch),
     /// Shards to merge do not fit together.
