@@ -277,7 +277,10 @@ def test_noise_keyword_arguments_slip_and_jitter_as_the_config_says():
     for seed in range(5):
         assert plain.reset(seed=seed)[1]["pile"] == quiet.reset(seed=seed)[1]["pile"]
         for a in (3, 0, 5, 1):
-            assert plain.step(a)[:2][1] == quiet.step(a)[:2][1]
+            one, two = plain.step(a)[1:4], quiet.step(a)[1:4]
+            assert one == two
+            if one[1] or one[2]:
+                break
 
 
 BAD = [
@@ -323,9 +326,13 @@ def test_bad_chain_arguments_and_actions_raise_value_error():
         deictic.ChainEnv(obs_mode="bits")
     env = deictic.BlocksEnv()
     env.reset(seed=0)
-    for bad in (14, -1, 2.5, "grasp", True, np.array([1, 2])):
+    for bad in (14, -1, 2.5, "grasp", True, np.array([1, 2]), 2**63, -(2**63) - 1, 2**64,
+                np.uint64(2**64 - 1)):
         with pytest.raises(ValueError, match="action"):
             env.step(bad)
+    for bad in ("run", 5, [("run", 1)]):
+        with pytest.raises(ValueError, match="options = .*: must be None or a dict"):
+            env.reset(seed=1, options=bad)
     with pytest.raises(ValueError, match="reset options: unknown keyword argument 'runs'"):
         env.reset(options={"runs": 1})
     for bad in (-1, 2**63, 2**64, 1.5, True, "7"):
@@ -333,3 +340,41 @@ def test_bad_chain_arguments_and_actions_raise_value_error():
             env.reset(seed=bad)
     with pytest.raises(ValueError, match=r"action = 2: must be an integer in 0..2"):
         deictic.ChainEnv().step(2)
+
+
+def test_step_needs_a_reset_first_and_after_each_trial():
+    """The bare classes refuse a step before the first reset and after a trial ended (the goal
+    would otherwise be paid again), with Gymnasium's ResetNeeded, which is also a ValueError."""
+    import gymnasium as gym
+
+    for env in (deictic.BlocksEnv(), deictic.ChainEnv()):
+        with pytest.raises(ValueError, match=r"step\(\) before reset\(\)"):
+            env.step(0)
+        with pytest.raises(gym.error.ResetNeeded):
+            env.step(0)
+    chain = deictic.ChainEnv()
+    chain.reset(seed=0)
+    rewards = [chain.step(1)[1] for _ in range(7)]
+    assert rewards[-1] == 5000.0, "g reached on the 7th a_r"
+    with pytest.raises(ValueError, match="after the trial ended"):
+        chain.step(1)
+    chain.reset()
+    assert chain.step(1)[1] == 0.0, "a reset starts the next trial"
+    short = deictic.BlocksEnv(n_quit=2)
+    short.reset(seed=3)
+    results = [short.step(5)[2:4] for _ in range(2)]
+    assert results[-1] == (False, True), results
+    with pytest.raises(ValueError, match="after the trial ended"):
+        short.step(5)
+
+
+def test_numpy_scalars_are_taken_as_the_numbers_they_hold():
+    plain = deictic.BlocksEnv(n_blocks=5, n_quit=40, goal_reward=100.0)
+    numpy = deictic.BlocksEnv(
+        n_blocks=np.int64(5), n_quit=np.int32(40), goal_reward=np.float32(100.0)
+    )
+    assert numpy.config_toml == plain.config_toml
+    toml = deictic.config_toml("lion", **{"learner.alpha": np.float64(0.25), "runs": np.int64(3)})
+    assert "alpha = 0.25" in toml and "runs = 3" in toml
+    with pytest.raises(ValueError, match="n_blocks: give it inside generator"):
+        deictic.BlocksEnv(n_blocks=5, generator={"n_blocks": 3})

@@ -69,6 +69,12 @@ def test_run_refuses_bad_input_with_value_error():
         (dict(runs=0), "runs = 0: must be in 1..=1000000"),
         (dict(trials=2.5), "trials = 2.5: must be an integer"),
         (dict(threads=0), "threads = 0"),
+        (dict(threads=100_000), r"threads = 100000: must be in 1..=1024"),
+        (dict(threads=2**64), r"threads = .*: must be in 1..=1024"),
+        (dict(overrides="x"), "overrides = 'x': must be a dict of dotted TOML paths"),
+        (dict(overrides=5), "overrides = 5: must be a dict"),
+        (dict(overrides={1: 2}), "overrides = .*: must be a dict"),
+        (dict(overrides=[("runs", 1)]), "overrides = .*: must be a dict"),
         (dict(overrides={"learner.alpha": 2}), r"learner.alpha = 2: must be in \(0, 1\]"),
         (dict(overrides={"learner.beta": 2}), "learner.beta"),
     ]:
@@ -102,6 +108,18 @@ def test_consistency_of_the_aliased_chain():
     assert deictic.consistency("chain-transparent")["n_consistent"] == 7
     with pytest.raises(ValueError, match='task = "maze"'):
         deictic.consistency("maze")
+    for bad, message in [
+        (dict(gamma="0.5"), "gamma = '0.5': must be a number in"),
+        (dict(gamma=1.0), "gamma = 1.0"),
+        (dict(goal_reward=True), "goal_reward = True: must be a number"),
+        (dict(goal_reward=1e300), "goal_reward = 1e[+]?300"),
+        (dict(goal_reward=None), "goal_reward = None"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            deictic.consistency("chain", **bad)
+    with pytest.raises(ValueError, match="perception = \\[\\]: must be a dict"):
+        deictic.consistency("blocks", n_blocks=2, perception=[])
+    assert deictic.consistency("chain", gamma=np.float64(0.8))["n_consistent"] == 5
     with pytest.raises(ValueError, match="n_blocks = 7"):
         deictic.consistency("blocks", n_blocks=7)
     with pytest.raises(ValueError, match="task.perception.scan_order"):

@@ -74,8 +74,11 @@ def test_the_chain_vector_env_and_make_vec():
 
 
 def test_bad_vector_input_raises_value_error():
-    with pytest.raises(ValueError, match="num_envs = 0"):
-        deictic.VectorEnv(0)
+    for bad in (0, -1, 2**64):
+        with pytest.raises(ValueError, match="num_envs = .*: must be an integer in 1..=1048576"):
+            deictic.VectorEnv(bad)
+    with pytest.raises(ValueError, match="action_masks = 'no': must be True or False"):
+        deictic.VectorEnv(2, action_masks="no")
     with pytest.raises(ValueError, match="task.generator.n_blocks = 0"):
         deictic.VectorEnv(2, n_blocks=0)
     with pytest.raises(ValueError, match="unknown keyword argument 'obs_mode'"):

@@ -8,7 +8,16 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from ._envs import ACTION_NAMES, ASPECTS, N_OVERT, OVERT_MASK, BlocksEnv, ChainEnv, decode_aspects
+from ._envs import (
+    ACTION_NAMES,
+    ASPECTS,
+    N_OVERT,
+    OVERT_MASK,
+    BlocksEnv,
+    ChainEnv,
+    ResetNeeded,
+    decode_aspects,
+)
 from ._experiments import config_toml, consistency, experiments, run
 from ._vector import VectorEnv
 
@@ -17,6 +26,7 @@ __all__ = [
     "ASPECTS",
     "N_OVERT",
     "OVERT_MASK",
+    "ResetNeeded",
     "BlocksEnv",
     "ChainEnv",
     "VectorEnv",

@@ -44,10 +44,38 @@ def check_config_source(config: Any) -> str | None:
     )
 
 
+def plain(value: Any) -> Any:
+    """`value` with NumPy scalars (`np.int64(5)`, `np.float32(0.1)`, `np.bool_(True)`) turned
+    into Python ones, inside dicts and lists too, so that a config value may be either."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, dict):
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    return value
+
+
+def check_overrides(value: Any) -> dict[str, Any]:
+    """`overrides=` of `deictic.run` and `deictic.config_toml`: None, or a dict of dotted TOML
+    paths (strings) to values; else ValueError."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise ValueError(
+            f"overrides = {value!r}: must be a dict of dotted TOML paths to values, "
+            "e.g. {'learner.alpha': 0.2}"
+        )
+    return {k: plain(v) for k, v in value.items()}
+
+
 def overrides(kwargs: dict[str, Any], table: dict[str, str], n_blocks: Any = None) -> dict:
     """The TOML-path overrides of the task keyword arguments `kwargs` (None values are left out).
-    `n_blocks` is a shorthand for `generator={"n_blocks": ...}` keeping the generator's kind."""
+    `n_blocks` is a shorthand for `generator={"n_blocks": ...}` keeping the generator's kind.
+    NumPy scalars are taken as the Python numbers they hold."""
     out: dict[str, Any] = {}
+    kwargs = {name: plain(value) for name, value in kwargs.items()}
+    n_blocks = plain(n_blocks)
     for name, value in kwargs.items():
         if value is None:
             continue
@@ -60,6 +88,8 @@ def overrides(kwargs: dict[str, Any], table: dict[str, str], n_blocks: Any = Non
                     "unbiased, outliers"
                 )
             if "kind" not in value:
+                if n_blocks is not None and "n_blocks" in value:
+                    raise ValueError("n_blocks: give it inside generator={...}, not both")
                 # Fields of the config's own generator kind, changed one by one.
                 for key, v in value.items():
                     out[f"{path}.{key}"] = v
@@ -76,7 +106,7 @@ def overrides(kwargs: dict[str, Any], table: dict[str, str], n_blocks: Any = Non
             )
         out[path] = value
     if n_blocks is not None:
-        if "task.generator" in out:
+        if "task.generator" in out or "task.generator.n_blocks" in out:
             raise ValueError("n_blocks: give it inside generator={...}, not both")
         out["task.generator.n_blocks"] = n_blocks
     return out

@@ -66,6 +66,11 @@ def decode_aspects(state: int) -> dict[str, int]:
     return {name: (state >> shift) & mask for name, shift, mask in _ASPECT_SHIFTS}
 
 
+class ResetNeeded(gym.error.ResetNeeded, ValueError):
+    """`step()` before the first `reset()` or after the trial ended: Gymnasium's `ResetNeeded`,
+    and a `ValueError` like every other refused call of the package."""
+
+
 def _check_choice(name: str, value: Any, allowed: tuple) -> None:
     if value not in allowed:
         shown = ", ".join(repr(a) for a in allowed)
@@ -98,6 +103,8 @@ class _DeicticEnv(gym.Env):
         )
         self._seed: int | None = None
         self._state = 0
+        # Until the first reset, and after a trial ends, step() refuses to go on.
+        self._needs_reset = True
         self._n = self._core.size
         self._masks = _MASKS if self._KIND == "blocks" else _MASKS[:4, :2]
 
@@ -120,6 +127,8 @@ class _DeicticEnv(gym.Env):
         `self.np_random`."""
         if seed is not None:
             seed = _check_seed(seed)
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options = {options!r}: must be None or a dict like {{'run': 3}}")
         super().reset(seed=seed)
         run = self._run
         if options:
@@ -136,6 +145,7 @@ class _DeicticEnv(gym.Env):
             self._state = self._core.reset(self._seed, run)
         else:
             self._state = self._core.reset(None)
+        self._needs_reset = False
         info = {
             "overt_steps": 0,
             "actions": 0,
@@ -154,11 +164,19 @@ class _DeicticEnv(gym.Env):
             if action.shape != ():
                 raise ValueError(f"action = {action!r}: must be one integer")
             action = action.item()
-        if not is_integer(action):
+        if not is_integer(action) or not 0 <= int(action) < self.action_space.n:
             raise ValueError(
                 f"action = {action!r}: must be an integer in 0..{self.action_space.n}"
             )
+        if self._needs_reset:
+            raise ResetNeeded(
+                "step() before reset(): call reset() to start a trial"
+                if self._seed is None
+                else "step() after the trial ended (terminated or truncated): call reset() "
+                "to start the next"
+            )
         state, reward, terminated, truncated, overt = self._core.step(int(action))
+        self._needs_reset = terminated or truncated
         self._state = state
         overt_steps, actions = self._core.counts()
         info = {

@@ -9,7 +9,10 @@ from typing import Any
 import numpy as np
 
 from . import _deictic
-from ._config import check_config_source, is_integer
+from ._config import check_config_source, check_overrides, is_integer, plain
+
+#: Most worker threads `deictic.run` takes (as `deictic run --threads`).
+MAX_THREADS = 1024
 
 
 def experiments() -> dict[str, str]:
@@ -29,7 +32,7 @@ def config_toml(config: Any, **overrides: Any) -> str:
     """The checked config (a named experiment, a TOML file's path or TOML text) with `overrides`
     (dotted TOML paths, e.g. `{"learner.alpha": 0.2}` passed as `**{...}`), as TOML: what
     `deictic run NAME --dump-config` prints."""
-    return _deictic.config_toml(check_config_source(config), overrides)
+    return _deictic.config_toml(check_config_source(config), check_overrides(overrides))
 
 
 def run(
@@ -54,14 +57,16 @@ def run(
     `run`, `trial`, `steps`, `values` (shape (n, length): V_I along the optimal trajectory) and
     `greedy` (the greedy action there). The checked config is under the key `"config"` as TOML.
     """
-    table: dict[str, Any] = dict(overrides or {})
+    table: dict[str, Any] = check_overrides(overrides)
     for name, value in (("runs", runs), ("trials", trials), ("seed", seed)):
         value = _int_override(name, value)
         if value is not None:
             table[name] = value
     threads = _int_override("threads", threads)
-    if threads is not None and threads < 1:
-        raise ValueError(f"threads = {threads}: must be at least 1 (None: every core)")
+    if threads is not None and not 1 <= threads <= MAX_THREADS:
+        raise ValueError(
+            f"threads = {threads}: must be in 1..={MAX_THREADS} (None: every core)"
+        )
     source = check_config_source(config)
     if source is None:
         raise ValueError("config = None: must be a named experiment, a TOML file's path or TOML text")
@@ -103,8 +108,16 @@ def consistency(
         raise ValueError("perception: only for task='blocks'")
     if gamma is None:
         gamma = 0.9 if task == "blocks" else 0.8
+    gamma, goal_reward = plain(gamma), plain(goal_reward)
+    for name, value, ok in (
+        ("gamma", gamma, lambda v: 0 <= v < 1),
+        ("goal_reward", goal_reward, lambda v: 0 < v <= 1e12),
+    ):
+        if not isinstance(value, (int, float)) or isinstance(value, bool) or not ok(value):
+            allowed = "in [0, 1)" if name == "gamma" else "in (0, 1e12]"
+            raise ValueError(f"{name} = {value!r}: must be a number {allowed}")
     perception_toml = ""
-    if perception:
+    if perception is not None:
         if not isinstance(perception, dict):
             raise ValueError(f"perception = {perception!r}: must be a dict like [task.perception]")
         perception_toml = _deictic.config_toml(

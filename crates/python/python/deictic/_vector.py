@@ -53,8 +53,10 @@ class VectorEnv(gym.vector.VectorEnv):
     ):
         if task not in ("blocks", "chain"):
             raise ValueError(f"task = {task!r}: must be 'blocks' or 'chain'")
-        if not is_integer(num_envs):
+        if not is_integer(num_envs) or not 1 <= int(num_envs) <= 1048576:
             raise ValueError(f"num_envs = {num_envs!r}: must be an integer in 1..=1048576")
+        if not isinstance(action_masks, (bool, np.bool_)):
+            raise ValueError(f"action_masks = {action_masks!r}: must be True or False")
         table = BLOCKS_TASK_KWARGS if task == "blocks" else CHAIN_TASK_KWARGS
         allowed = ["num_envs", "task", "config", "action_masks", *table]
         if task == "blocks":
