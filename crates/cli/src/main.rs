@@ -378,12 +378,14 @@ fn run(cli: Cli) -> Result<()> {
                 )
                 .into());
             }
+            let task_name = task
+                .to_possible_value()
+                .expect("no skipped variants")
+                .get_name()
+                .to_string();
             if config.is_some() && task == AnalysedTask::ChainTransparent {
                 return Err(BadInput(format!(
-                    "--config applies to the tasks \"blocks\" and \"chain\", not to \"{}\"",
-                    task.to_possible_value()
-                        .expect("no skipped variants")
-                        .get_name()
+                    "--config applies to the tasks \"blocks\" and \"chain\", not to \"{task_name}\""
                 ))
                 .into());
             }
@@ -392,25 +394,18 @@ fn run(cli: Cli) -> Result<()> {
                     BadInput("--outliers applies to the blocks task only".to_string()).into(),
                 );
             }
-            if blocks.is_some() && task != AnalysedTask::Blocks {
-                return Err(BadInput(format!(
-                    "--blocks applies to the blocks task only, not to \"{}\"",
-                    task.to_possible_value()
-                        .expect("no skipped variants")
-                        .get_name()
-                ))
-                .into());
+            for (flag, given) in [
+                ("--blocks", blocks.is_some()),
+                ("--system", system.is_some()),
+            ] {
+                if given && task != AnalysedTask::Blocks {
+                    return Err(BadInput(format!(
+                        "{flag} applies to the blocks task only, not to \"{task_name}\""
+                    ))
+                    .into());
+                }
             }
             let blocks = blocks.unwrap_or(4);
-            if system.is_some() && task != AnalysedTask::Blocks {
-                return Err(BadInput(format!(
-                    "--system applies to the blocks task only, not to \"{}\"",
-                    task.to_possible_value()
-                        .expect("no skipped variants")
-                        .get_name()
-                ))
-                .into());
-            }
             let system = system.map_or(System::Figure3, consistency::SystemChoice::system);
             let text = match (task, config) {
                 (AnalysedTask::Chain, Some(name)) => {
