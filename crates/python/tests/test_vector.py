@@ -96,3 +96,9 @@ def test_bad_vector_input_raises_value_error():
     for bad in (-1, 2**64, [0, -1]):
         with pytest.raises(ValueError, match=r"seed = .*: must be an integer in 0..2\*\*63"):
             vec.reset(seed=bad)
+    # The last run index is 2**32 - 1: environment 1 of 2 may take it, not one beyond.
+    vec.reset(seed=0, options={"run_offset": 2**32 - 2})
+    with pytest.raises(ValueError, match=r"run_offset = 4294967295: must be an integer in 0..="):
+        vec.reset(seed=0, options={"run_offset": 2**32 - 1})
+    with pytest.raises(ValueError, match="options = 'x': must be None or a dict"):
+        vec.reset(seed=0, options="x")

@@ -113,6 +113,10 @@ class VectorEnv(gym.vector.VectorEnv):
         `seed[i]` and run `run_offset + i`. Without a seed, the first reset takes one from
         `self.np_random` and later ones draw the next piles."""
         run_offset = 0
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(
+                f"options = {options!r}: must be None or a dict like {{'run_offset': 8}}"
+            )
         if options:
             unknown(
                 {k: v for k, v in options.items() if k != "run_offset"},
@@ -120,9 +124,10 @@ class VectorEnv(gym.vector.VectorEnv):
                 "reset options",
             )
             run_offset = options.get("run_offset", 0)
-            if not is_integer(run_offset) or not 0 <= run_offset < 2**32 - self.num_envs:
+            # Environment i runs run_offset + i, and the last run index is 2**32 - 1.
+            if not is_integer(run_offset) or not 0 <= run_offset <= 2**32 - self.num_envs:
                 raise ValueError(
-                    f"run_offset = {run_offset!r}: must be an integer in 0..2**32 - num_envs"
+                    f"run_offset = {run_offset!r}: must be an integer in 0..=2**32 - num_envs"
                 )
         if isinstance(seed, (list, tuple, np.ndarray)):
             seeds = [_check_seed(s) for s in seed]
