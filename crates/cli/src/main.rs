@@ -53,6 +53,10 @@ enum Command {
     Solve {
         /// The pile: stacks separated by spaces, each bottom to top in r, g, b (e.g. "gr b").
         pile: String,
+        /// Most (pile, marker bindings) states the search may keep, 1 to 50000000; each takes
+        /// up to about 1.3 KB on a pile of 20 blocks, so the default needs up to 6.5 GB.
+        #[arg(long, default_value_t = 5_000_000, allow_negative_numbers = true, value_parser = parse_max_states)]
+        max_states: usize,
     },
     /// List the named experiments, one a line, with a one-line description.
     List,
@@ -204,6 +208,13 @@ fn parse_blocks(text: &str) -> Result<u16, String> {
     parse_in(text, 1, consistency::MAX_BLOCKS as u64).map(|n| n as u16)
 }
 
+/// Most states `solve --max-states` allows.
+const MAX_SEARCH_STATES: u64 = 50_000_000;
+
+fn parse_max_states(text: &str) -> Result<usize, String> {
+    parse_in(text, 1, MAX_SEARCH_STATES).map(|n| n as usize)
+}
+
 fn parse_outliers(text: &str) -> Result<u32, String> {
     parse_in(text, 0, consistency::MAX_BLOCKS as u64).map(|n| n as u32)
 }
@@ -287,11 +298,16 @@ fn run(cli: Cli) -> Result<()> {
             };
             say_raw!("{}", view::show(&scene, &bindings));
         }
-        Command::Solve { pile } => {
+        Command::Solve { pile, max_states } => {
             let scene = parse_pile_arg(&pile)?;
             let task = BlocksTask::default();
             let sm = Figure3::default();
-            let plan = green_task_plan(&task, &sm, &scene, 5_000_000)?;
+            let plan = green_task_plan(&task, &sm, &scene, max_states).map_err(|e| match e {
+                deictic_perception::PlanError::TooLarge(_) => {
+                    anyhow::anyhow!("{e}; --max-states N raises the limit ({max_states} now)")
+                }
+                other => other.into(),
+            })?;
             let mut env = Embodied::new(task, sm, scene);
             let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(0);
             say!("start: {}", env.state());

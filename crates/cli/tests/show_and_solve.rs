@@ -108,6 +108,25 @@ fn solve_of_a_hard_pile_matches_the_hand_derivation() {
 }
 
 #[test]
+fn solve_past_its_search_limit_fails_naming_the_option_that_raises_it() {
+    let run = deictic(&["solve", "b grbr", "--max-states", "10"]);
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    assert!(
+        run.stderr
+            .contains("search stopped after visiting 10 states")
+            && run
+                .stderr
+                .contains("--max-states N raises the limit (10 now)"),
+        "{}",
+        run.stderr
+    );
+    assert!(run.stdout.is_empty(), "{}", run.stdout);
+    let bad = deictic(&["solve", "b grbr", "--max-states", "0"]);
+    assert_eq!(bad.code, Some(2), "stderr: {}", bad.stderr);
+    assert!(bad.stderr.contains("--max-states") && bad.stderr.contains("1..=50000000"));
+}
+
+#[test]
 fn an_unknown_letter_is_bad_input() {
     for command in ["show", "solve"] {
         assert_bad_input(
