@@ -11,7 +11,7 @@ use crate::config::{base_config, value_error, with_overrides};
 use crate::env::{
     draw, marker_place, notation, write_bits, BlocksCore, ChainCore, Core, Step, BITS,
 };
-use deictic_experiments::config::{ExperimentConfig, TaskConfig};
+use deictic_experiments::config::{ExperimentConfig, LearnerConfig, TaskConfig};
 use deictic_experiments::records::{TrialRecord, TRIAL_HEADER};
 use deictic_experiments::runner::{
     optimal_steps as runner_optimal_steps, run_blocks, run_chain, BlocksRun,
@@ -42,8 +42,15 @@ fn env_config(
             )))
         }
     };
-    let base = base_config(source.unwrap_or(default))?;
+    let mut base = base_config(source.unwrap_or(default))?;
     let is_blocks = matches!(base.task, TaskConfig::Blocks { .. });
+    // An environment has no learner: the config's own would only be checked against the task's
+    // limits (a lion's cycle longer than `max_actions`), so on the blocks task the random agent
+    // stands in for it (a chain experiment needs a learner with values, and the chain's limits
+    // do not depend on it).
+    if is_blocks {
+        base.learner = LearnerConfig::Random;
+    }
     if is_blocks != (kind == "blocks") {
         return Err(PyValueError::new_err(format!(
             "config = {:?}: its task is {}, this environment needs a {kind} task",

@@ -378,3 +378,13 @@ def test_numpy_scalars_are_taken_as_the_numbers_they_hold():
     assert "alpha = 0.25" in toml and "runs = 3" in toml
     with pytest.raises(ValueError, match="n_blocks: give it inside generator"):
         deictic.BlocksEnv(n_blocks=5, generator={"n_blocks": 3})
+
+
+def test_a_blocks_environment_checks_the_task_not_a_learner():
+    """A trial shorter than the lion's perceptual cycle is a valid environment: its config's
+    learner is the random agent's, which has no cycle to fit into max_actions."""
+    env = deictic.BlocksEnv(n_quit=1, max_actions=3)
+    env.reset(seed=0)
+    assert 'kind = "random"' in env.config_toml
+    steps = [env.step(8)[3] for _ in range(3)]
+    assert steps == [False, False, True], "truncated at max_actions = 3"

@@ -110,7 +110,10 @@ class _DeicticEnv(gym.Env):
 
     @property
     def config_toml(self) -> str:
-        """The checked experiment config this environment runs, as TOML."""
+        """The checked experiment config this environment runs, as TOML. An environment has no
+        learner: on the blocks task the config's `[learner]` is the random agent's, so that only
+        the task's own limits are checked (a lion's perceptual cycle may be longer than a short
+        `max_actions`)."""
         return self._core.config_toml()
 
     def action_mask(self) -> np.ndarray:
