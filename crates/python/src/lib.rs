@@ -91,7 +91,7 @@ fn check_action(action: i64, n: usize) -> PyResult<u8> {
 }
 
 /// One environment: the blocks task through Figure 3, or the chain.
-#[pyclass(module = "deictic._deictic", unsendable)]
+#[pyclass(module = "deictic._deictic")]
 pub struct Env {
     core: Core,
     config: ExperimentConfig,
@@ -274,7 +274,7 @@ impl Env {
 }
 
 /// N environments of one config, stepped together; env i is run `run_offset + i`.
-#[pyclass(module = "deictic._deictic", unsendable)]
+#[pyclass(module = "deictic._deictic")]
 pub struct VecEnv {
     cores: Vec<Core>,
     needs_reset: Vec<bool>,

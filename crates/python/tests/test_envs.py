@@ -388,3 +388,35 @@ def test_a_blocks_environment_checks_the_task_not_a_learner():
     assert 'kind = "random"' in env.config_toml
     steps = [env.step(8)[3] for _ in range(3)]
     assert steps == [False, False, True], "truncated at max_actions = 3"
+
+
+def test_an_environment_may_be_used_from_another_thread():
+    """The native classes are Send + Sync: made in one thread and stepped in another, an
+    environment gives what it gives in one thread (they were pyo3 `unsendable`, and panicked)."""
+    import threading
+
+    def trial(env):
+        env.reset(seed=5)
+        out = []
+        for i in range(200):
+            out.append(env.step(i % 14)[1:4])
+            if out[-1][1] or out[-1][2]:
+                break
+        return out
+
+    here = trial(deictic.BlocksEnv())
+    made, there = [], []
+    maker = threading.Thread(target=lambda: made.append(deictic.BlocksEnv()))
+    maker.start()
+    maker.join()
+    stepper = threading.Thread(target=lambda: there.extend(trial(made[0])))
+    stepper.start()
+    stepper.join()
+    assert there == here and len(here) > 1
+    vec = deictic.VectorEnv(2)
+    vec.reset(seed=0)
+    steps = []
+    t = threading.Thread(target=lambda: steps.append(vec.step(np.zeros(2, dtype=np.int64))))
+    t.start()
+    t.join()
+    assert steps[0][1].shape == (2,)
