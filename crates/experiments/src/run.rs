@@ -136,13 +136,16 @@ pub fn results_code_mismatch(manifest: &Manifest) -> Option<String> {
         .map(|why| format!("holds results of other code ({why})"))
 }
 
-/// Saved runs that a command must not resume.
+/// A folder that a command must not resume or write into: saved runs of another config or of
+/// other code ([`RunError::OtherConfig`]), or something a run would overwrite or delete
+/// ([`RunError::Occupied`]).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Mismatch {
     /// The result folder.
     pub dir: PathBuf,
-    /// What differs, as a phrase after "holds saved runs": `of a different config`, or `of other
-    /// code (...)` naming the versions or fingerprints.
+    /// What differs or is in the way, as a phrase after "holds saved runs" (`of a different
+    /// config`, or `of other code (...)` naming the versions or fingerprints) or after "holds"
+    /// (a file named `runs` where the saved runs go, ...).
     pub what: String,
 }
 
