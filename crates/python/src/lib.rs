@@ -46,8 +46,8 @@ fn env_config(
     let is_blocks = matches!(base.task, TaskConfig::Blocks { .. });
     // An environment has no learner: the config's own would only be checked against the task's
     // limits (a lion's cycle longer than `max_actions`), so on the blocks task the random agent
-    // stands in for it (a chain experiment needs a learner with values, and the chain's limits
-    // do not depend on it).
+    // stands in for it. A chain experiment must keep a learner with values, so there the
+    // config's own stays.
     if is_blocks {
         base.learner = LearnerConfig::Random;
     }

@@ -88,8 +88,6 @@ def overrides(kwargs: dict[str, Any], table: dict[str, str], n_blocks: Any = Non
                     "unbiased, outliers"
                 )
             if "kind" not in value:
-                if n_blocks is not None and "n_blocks" in value:
-                    raise ValueError("n_blocks: give it inside generator={...}, not both")
                 # Fields of the config's own generator kind, changed one by one.
                 for key, v in value.items():
                     out[f"{path}.{key}"] = v

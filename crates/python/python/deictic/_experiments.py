@@ -109,13 +109,12 @@ def consistency(
     if gamma is None:
         gamma = 0.9 if task == "blocks" else 0.8
     gamma, goal_reward = plain(gamma), plain(goal_reward)
-    for name, value, ok in (
-        ("gamma", gamma, lambda v: 0 <= v < 1),
-        ("goal_reward", goal_reward, lambda v: 0 < v <= 1e12),
+    for name, value, ok, allowed in (
+        ("gamma", gamma, lambda v: 0 <= v < 1, "[0, 1)"),
+        ("goal_reward", goal_reward, lambda v: 0 < v <= 1e12, "(0, 1e12]"),
     ):
         if not isinstance(value, (int, float)) or isinstance(value, bool) or not ok(value):
-            allowed = "in [0, 1)" if name == "gamma" else "in (0, 1e12]"
-            raise ValueError(f"{name} = {value!r}: must be a number {allowed}")
+            raise ValueError(f"{name} = {value!r}: must be a number in {allowed}")
     perception_toml = ""
     if perception is not None:
         if not isinstance(perception, dict):
