@@ -72,6 +72,27 @@ fn threads_and_merged_shards_give_identical_bytes() {
             "{file}: merged shards"
         );
     }
+    // The merged manifest records what the shards took (their shard.json), not the merge alone:
+    // the sum of their wall times, the most threads, the largest peak memory.
+    let json = |p: PathBuf| -> serde_json::Value {
+        serde_json::from_slice(&read(&p)).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    };
+    let merged = json(d.join("merged/manifest.json"));
+    let (mut wall, mut threads, mut peak) = (0.0, 0, 0);
+    for i in 0..3 {
+        let shard = json(d.join(format!("s{i}/shard.json")));
+        let w = shard["wall_time_s"].as_f64().unwrap();
+        assert!(w > 0.0, "shard {i} records its wall time: {shard}");
+        let t = shard["threads"].as_u64().unwrap();
+        assert!(t >= 1, "shard {i} records its threads: {shard}");
+        wall += w;
+        threads = threads.max(t);
+        peak = peak.max(shard["peak_rss_kib"].as_u64().unwrap());
+    }
+    assert!(merged["wall_time_s"].as_f64().unwrap() >= wall, "{merged}");
+    assert_eq!(merged["threads"].as_u64().unwrap(), threads, "{merged}");
+    assert!(merged["peak_rss_kib"].as_u64().unwrap() >= peak, "{merged}");
+    assert!(peak > 0, "the shards' peak memory is known on Linux");
     // A shard set with a run missing is refused with exit code 2.
     let out = deictic()
         .args(["merge", &s("s0"), &s("s2"), "--out", &s("bad")])

@@ -153,11 +153,15 @@ pub struct Manifest {
     pub code_fingerprint: String,
     /// `git rev-parse HEAD` of the working directory, or `unknown`.
     pub git_revision: String,
-    /// Wall time of the run in seconds.
+    /// Wall time of the run in seconds (of its last invocation, if it was resumed). For a folder
+    /// `deictic merge` assembled: the sum of the shards' wall times and the merge's, i.e. the
+    /// time the experiment took one shard after another, not the elapsed time when the shards ran
+    /// side by side (shards written before their `shard.json` recorded it count 0).
     pub wall_time_s: f64,
-    /// Worker threads used.
+    /// Worker threads used; for a merged folder, the most any shard used.
     pub threads: usize,
-    /// Peak resident memory of the process in KiB (Linux `VmHWM`), 0 if unknown.
+    /// Peak resident memory of the process in KiB (Linux `VmHWM`), 0 if unknown; for a merged
+    /// folder, the largest of the shards' and the merge's.
     pub peak_rss_kib: u64,
     /// Internal actions (overt plus perceptual) simulated.
     pub internal_actions: u64,
@@ -435,6 +439,19 @@ pub fn write_results(
     wall_time_s: f64,
     threads: usize,
 ) -> Result<Manifest, OutputError> {
+    write_results_peak(dir, config, data, wall_time_s, threads, 0)
+}
+
+/// [`write_results`], the manifest's peak memory at least `other_peak_kib` (the largest of the
+/// processes that ran the runs elsewhere: the shards of a merge).
+pub(crate) fn write_results_peak(
+    dir: &Path,
+    config: &Experiment,
+    data: &RunData,
+    wall_time_s: f64,
+    threads: usize,
+    other_peak_kib: u64,
+) -> Result<Manifest, OutputError> {
     match data {
         RunData::Blocks {
             trials: records,
@@ -448,7 +465,7 @@ pub fn write_results(
                 blocks: Some((&sums, evaluation)),
                 internal_actions: data.internal_actions(),
             };
-            write_folder(dir, config, folder, wall_time_s, threads)
+            write_folder(dir, config, folder, wall_time_s, threads, other_peak_kib)
         }
         RunData::Chain(records) => {
             let folder = FolderData {
@@ -457,7 +474,7 @@ pub fn write_results(
                 blocks: None,
                 internal_actions: data.internal_actions(),
             };
-            write_folder(dir, config, folder, wall_time_s, threads)
+            write_folder(dir, config, folder, wall_time_s, threads, other_peak_kib)
         }
     }
 }
@@ -484,6 +501,7 @@ pub(crate) fn write_folder(
     data: FolderData<'_>,
     wall_time_s: f64,
     threads: usize,
+    other_peak_kib: u64,
 ) -> Result<Manifest, OutputError> {
     fs::create_dir_all(dir).map_err(io_err(dir))?;
     // A folder is complete when its manifest is there, so an old manifest goes first: a write
@@ -539,7 +557,7 @@ pub(crate) fn write_folder(
         git_revision: git_revision(),
         wall_time_s,
         threads,
-        peak_rss_kib: peak_rss_kib(),
+        peak_rss_kib: peak_rss_kib().max(other_peak_kib),
         internal_actions: data.internal_actions,
         files,
     };

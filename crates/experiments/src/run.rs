@@ -14,8 +14,8 @@
 use crate::config::{Experiment, ExperimentConfig, TaskConfig};
 use crate::output::{
     chain_csv, code_fingerprint, evaluation_csv, read_chain_bytes, read_evaluation_bytes,
-    read_trials_bytes, trials_csv, write_atomic, write_atomic_with, write_folder, write_results,
-    FolderData, Manifest, OutputError, RunData, Sink,
+    read_manifest, read_trials_bytes, trials_csv, write_atomic, write_atomic_with, write_folder,
+    write_results_peak, FolderData, Manifest, OutputError, RunData, Sink,
 };
 use crate::records::{EvaluationRecord, SummarySums};
 use crate::runner::{run_blocks_run_records, run_chain_run_until, thread_pool, DecisionLabels};
@@ -73,6 +73,16 @@ pub struct ShardManifest {
     pub shard: Shard,
     /// The runs it holds.
     pub runs: Vec<u32>,
+    /// Wall time of the shard's run in seconds (of its last invocation, if it was resumed), for
+    /// the merged manifest; 0 in shard folders written before it was recorded.
+    #[serde(default)]
+    pub wall_time_s: f64,
+    /// Worker threads the shard used; 0 if not recorded.
+    #[serde(default)]
+    pub threads: usize,
+    /// Peak resident memory of the shard's process in KiB (Linux `VmHWM`); 0 if unknown.
+    #[serde(default)]
+    pub peak_rss_kib: u64,
 }
 
 /// The code that saved a folder's runs or wrote its results: stored as `runs/code.json`, and in
@@ -257,12 +267,17 @@ enum InTheWay {
     UnreadableShard,
     /// For a shard: the assembled results of an experiment (`manifest.json`).
     Assembled,
+    /// For the whole experiment: results it must not overwrite, a `manifest.json` of another
+    /// config or of other code, or one that cannot be read (checked under the folder's lock, so
+    /// that no other process can write them between a caller's check and the run); the phrase
+    /// after "holds".
+    OtherResults(String),
 }
 
 impl InTheWay {
     /// What is in the way in `out` for a run of `shard` (`None`: the whole experiment), if
     /// anything.
-    fn of(out: &Path, shard: Option<Shard>) -> Option<Self> {
+    fn of(out: &Path, config: &Experiment, shard: Option<Shard>) -> Option<Self> {
         let runs_dir = out.join("runs");
         if runs_dir.exists() && !runs_dir.is_dir() {
             return Some(Self::RunsFile);
@@ -271,6 +286,18 @@ impl InTheWay {
         let ours = |f: &str| runs_dir.join(f).is_file();
         if runs_dir.is_dir() && !ours("config.toml") && !ours("code.json") && has_files() {
             return Some(Self::ForeignRuns);
+        }
+        if shard.is_none() && out.join("manifest.json").is_file() {
+            return match read_manifest(out) {
+                Ok(m) if m.config != *config.config() => Some(Self::OtherResults(
+                    "the results of a different config".to_string(),
+                )),
+                Ok(m) => results_code_mismatch(&m)
+                    .map(|why| Self::OtherResults(why.trim_start_matches("holds ").to_string())),
+                Err(e) => Some(Self::OtherResults(format!(
+                    "a manifest.json that cannot be read ({e})"
+                ))),
+            };
         }
         let shard = shard?;
         if out.join("manifest.json").is_file() {
@@ -319,6 +346,7 @@ impl InTheWay {
                     "the assembled results of an experiment; {own} goes into a folder of its own"
                 )
             }
+            Self::OtherResults(what) => what.clone(),
         }
     }
 
@@ -336,7 +364,8 @@ impl InTheWay {
             Self::OtherShard(_) | Self::UnfinishedShard(_) | Self::UnreadableShard => {
                 discard_shard(out);
             }
-            Self::Assembled => {}
+            // The new results replace them: `write_folder` removes the old manifest first.
+            Self::Assembled | Self::OtherResults(_) => {}
         }
     }
 }
@@ -645,7 +674,7 @@ impl Folder {
             blocks: sums.as_ref().map(|s| (s, &evaluation[..])),
             internal_actions,
         };
-        write_folder(out, config, folder, wall_time_s, threads)
+        write_folder(out, config, folder, wall_time_s, threads, 0)
     }
 }
 
@@ -669,7 +698,7 @@ pub fn run_and_write_with(
     let _lock = FolderLock::acquire(out)?;
     let runs_dir = out.join("runs");
     let saved_config = runs_dir.join("config.toml");
-    if let Some(in_the_way) = InTheWay::of(out, options.shard) {
+    if let Some(in_the_way) = InTheWay::of(out, config, options.shard) {
         if !options.force {
             return Err(RunError::Occupied(Mismatch {
                 dir: out.to_path_buf(),
@@ -790,6 +819,9 @@ pub fn run_and_write_with(
             config: config.config().clone(),
             shard,
             runs: wanted,
+            wall_time_s: start.elapsed().as_secs_f64(),
+            threads: options.threads.max(1),
+            peak_rss_kib: crate::output::peak_rss_kib(),
         };
         let json = serde_json::to_string_pretty(&manifest).expect("shard manifests serialize");
         write_atomic(&out.join("shard.json"), json.as_bytes())?;
@@ -847,6 +879,9 @@ fn merge_locked(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manifes
     let start = Instant::now();
     let mut config: Option<ExperimentConfig> = None;
     let mut owner: std::collections::BTreeMap<u32, PathBuf> = std::collections::BTreeMap::new();
+    // What the shards took, for the merged manifest: their wall times summed, the most threads
+    // and the largest peak memory of any.
+    let (mut shards_wall_s, mut shards_threads, mut shards_peak_kib) = (0.0, 1, 0);
     for dir in shards {
         let path = dir.join("shard.json");
         let text = std::fs::read_to_string(&path).map_err(|e| {
@@ -862,6 +897,9 @@ fn merge_locked(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manifes
                 format!("not a shard manifest ({e}); run that shard again"),
             )
         })?;
+        shards_wall_s += m.wall_time_s;
+        shards_threads = shards_threads.max(m.threads);
+        shards_peak_kib = shards_peak_kib.max(m.peak_rss_kib);
         match &config {
             None => config = Some(m.config.clone()),
             Some(c) if *c != m.config => {
@@ -927,11 +965,12 @@ fn merge_locked(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manifes
     if discard && saved.is_some_and(|text| text != config.to_toml()) {
         discard_shard(out);
     }
-    Ok(write_results(
+    Ok(write_results_peak(
         out,
         &config,
         &data,
-        start.elapsed().as_secs_f64(),
-        1,
+        shards_wall_s + start.elapsed().as_secs_f64(),
+        shards_threads,
+        shards_peak_kib,
     )?)
 }

@@ -272,3 +272,40 @@ fn an_oracle_lion_run_without_labels_computes_them() {
     let (_, updated) = train_run(&exp, 0, None, 0).unwrap();
     assert!(!updated.is_empty());
 }
+
+#[test]
+fn a_run_over_another_configs_results_is_refused_under_the_lock_unless_forced() {
+    use deictic_experiments::run::RunError;
+    let small = |seed: u64| {
+        let mut c = named("random").unwrap();
+        (c.runs, c.trials, c.seed) = (2, 5, seed);
+        c.check().unwrap()
+    };
+    let (a, b) = (small(1), small(2));
+    let out = support::temp_dir("checked", "other-results");
+    run_and_write_with(&a, &out, RunOptions::default()).unwrap();
+    let before = std::fs::read(out.join("manifest.json")).unwrap();
+    // The same config again rewrites the same results.
+    run_and_write_with(&a, &out, RunOptions::default()).unwrap();
+    // Another config is refused and the folder left as it was: a caller's check before the lock
+    // (the CLI's) cannot see what another process wrote in the meantime.
+    let e = run_and_write_with(&b, &out, RunOptions::default()).unwrap_err();
+    assert!(matches!(e, RunError::Occupied(_)), "{e}");
+    assert!(e.to_string().contains("the results of a different config"), "{e}");
+    let m = deictic_experiments::output::read_manifest(&out).unwrap();
+    assert_eq!(m.config, *a.config());
+    assert!(!out.join("runs").exists(), "no saved runs of the refused config");
+    // A manifest that cannot be read is not overwritten without force either.
+    std::fs::write(out.join("manifest.json"), b"{").unwrap();
+    let e = run_and_write_with(&b, &out, RunOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("cannot be read"), "{e}");
+    std::fs::write(out.join("manifest.json"), &before).unwrap();
+    // With force the new config's results replace them.
+    let forced = RunOptions {
+        force: true,
+        ..RunOptions::default()
+    };
+    let m = run_and_write_with(&b, &out, forced).unwrap().unwrap();
+    assert_eq!(m.config, *b.config());
+    std::fs::remove_dir_all(&out).unwrap();
+}
