@@ -41,9 +41,11 @@ pub enum ConfigError {
 pub const MAX_RUNS: u32 = 1_000_000;
 /// Most trials per run.
 pub const MAX_TRIALS: u32 = 10_000_000;
-/// Most trials of one experiment in all (runs × trials): every record is held in memory while the
-/// result folder is assembled (about 100 bytes per blocks trial, plus its CSV text), so this keeps
-/// that to a few GB; the paper's experiments have 200 000 (lion-long 1 000 000).
+/// Most trials of one experiment in all (runs × trials). The runner holds one run's records at a
+/// time, not the experiment's, but the data file holds them all (about 62 bytes a blocks trial in
+/// `trials.csv`: 0.6 GB at this bound), and so do the evaluation records while the folder is
+/// assembled and the arrays Python's `deictic.run` returns; this keeps those to a few GB. The
+/// paper's experiments have 200 000 (lion-long 1 000 000).
 pub const MAX_TOTAL_TRIALS: u64 = 10_000_000;
 /// Largest master seed: TOML integers are signed 64-bit, and `config.toml` must hold the seed.
 pub const MAX_SEED: u64 = i64::MAX as u64;
@@ -1751,7 +1753,7 @@ impl ExperimentConfig {
                 self.trials,
                 &format!(
                     "runs x trials = {} x {} = {total} must be <= {MAX_TOTAL_TRIALS} \
-                     (every record is held in memory while the result is assembled)",
+                     (the data file holds every record)",
                     self.runs, self.trials
                 ),
             ));
@@ -2101,8 +2103,8 @@ impl ExperimentConfig {
                 e.trials,
                 &format!(
                     "runs x (trials / every) x evaluation trials = {} x {} x {} = {total} must \
-                     be <= {MAX_TOTAL_TRIALS} (every record is held in memory while the result is \
-                     assembled)",
+                     be <= {MAX_TOTAL_TRIALS} (every evaluation record is held in memory while the \
+                     result is assembled)",
                     self.runs,
                     self.trials / e.every,
                     e.trials
