@@ -291,10 +291,16 @@ fn a_run_over_another_configs_results_is_refused_under_the_lock_unless_forced() 
     // (the CLI's) cannot see what another process wrote in the meantime.
     let e = run_and_write_with(&b, &out, RunOptions::default()).unwrap_err();
     assert!(matches!(e, RunError::Occupied(_)), "{e}");
-    assert!(e.to_string().contains("the results of a different config"), "{e}");
+    assert!(
+        e.to_string().contains("the results of a different config"),
+        "{e}"
+    );
     let m = deictic_experiments::output::read_manifest(&out).unwrap();
     assert_eq!(m.config, *a.config());
-    assert!(!out.join("runs").exists(), "no saved runs of the refused config");
+    assert!(
+        !out.join("runs").exists(),
+        "no saved runs of the refused config"
+    );
     // A manifest that cannot be read is not overwritten without force either.
     std::fs::write(out.join("manifest.json"), b"{").unwrap();
     let e = run_and_write_with(&b, &out, RunOptions::default()).unwrap_err();

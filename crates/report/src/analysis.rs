@@ -141,8 +141,8 @@ pub fn ratio_to_optimal(records: &[TrialRecord], window: Range<u32>) -> Estimate
 /// (fixate green and pick it up, plus five per block unstacked above it: fixate its top, pick up,
 /// fixate the table, put down, fixate green again; no to-color shortcut). Averaged over k = 0…3
 /// it is 9.5, the mean optimum that "just under 12 steps" at 125 % implies (Section 5,
-/// Figure 11: 11.9 / 1.25 ≈ 9.5); the search optimum of our task
-/// (`optimal_steps`) averages 8.1 (docs/reproduction.md, "Steps relative to optimal").
+/// Figure 11: 11.9 / 1.25 ≈ 9.5); the search optimum of our task (`optimal_steps`) averages 7.40
+/// with the default start (docs/reproduction.md, "Steps relative to optimal").
 pub fn count_optimum(class: DifficultyClass) -> u32 {
     2 + 5 * class.index() as u32
 }
@@ -170,7 +170,8 @@ pub fn onset(rows: &[SummaryRow], group: &str, drop: f64) -> Option<u32> {
         return None;
     }
     let initial = window_mean(&series[..10])?;
-    (0..series.len() - 10).find_map(|t| {
+    // Every full window, the last (trials len−10..len) included.
+    (0..=series.len() - 10).find_map(|t| {
         window_mean(&series[t..t + 10])
             .filter(|&m| m <= initial - drop)
             .map(|_| series[t].0)
@@ -227,6 +228,32 @@ pub fn chain_policy_instability(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_onset_in_the_last_full_window_is_found() {
+        let row = |trial: u32, steps_mean: f64| SummaryRow {
+            trial,
+            group: "easy".into(),
+            n: 1,
+            steps_mean,
+            steps_ci95: 0.0,
+            success_mean: 0.0,
+            success_ci95: 0.0,
+            optimal_mean: 0.0,
+            perceptual_mean: 0.0,
+            updates: 0,
+            overestimation: 0.0,
+            suppression: 0.0,
+            inconsistency: 0.0,
+        };
+        // 30 trials at 30 steps but the last at 0: only the last full window, 20..30, has a mean
+        // (27) at least 2 below the first 10's; the onset is named by its first trial.
+        let rows: Vec<SummaryRow> = (0..30)
+            .map(|t| row(t, if t == 29 { 0.0 } else { 30.0 }))
+            .collect();
+        assert_eq!(onset(&rows, "easy", 2.0), Some(20));
+        assert_eq!(onset(&rows, "easy", 4.0), None, "never 4 below");
+    }
 
     #[test]
     fn runs_are_grouped_the_same_in_file_order_and_shuffled() {

@@ -8,7 +8,8 @@
 use crate::aggregate::Window;
 use crate::analysis::onset;
 use crate::report::{
-    by_class, describe_config, describe_loaded, est, pct, v_star_chain, Loaded, PAPER_CHAIN_GAMMA,
+    by_class, describe_config, describe_loaded, est, est_beside, pct, pct_beside, v_star_chain,
+    Loaded, PAPER_CHAIN_GAMMA,
 };
 use deictic_blocks::DifficultyClass;
 use deictic_experiments::config::names;
@@ -577,7 +578,14 @@ fn c4(exps: &[&Loaded]) -> Outcome {
     Outcome {
         measured: format!(
             "first 10 trials {} steps; final {} steps, {} of the search optimum (×{}; tested), {} of the 2 + 5k count (×{}; shown); final failure {}; random {} steps",
-            est(&first), est(&f.steps), pct(&ratio), est(&ratio), pct(&count_ratio), est(&count_ratio), pct(&f.failure), est(&random)
+            est_beside(&first, &[C4_FIRST_STEPS_MIN]),
+            est_beside(&f.steps, &[*C4_FINAL_STEPS.start(), *C4_FINAL_STEPS.end()]),
+            pct_beside(&ratio, &[*C4_RATIO_TO_OPTIMUM.start(), *C4_RATIO_TO_OPTIMUM.end()]),
+            est(&ratio),
+            pct(&count_ratio),
+            est(&count_ratio),
+            pct_beside(&f.failure, &[C4_FINAL_FAILURE_BELOW]),
+            est_beside(&random, &[C4_RANDOM_STEPS_MIN])
         ),
         passed: ok,
         insufficient: None,
@@ -737,7 +745,15 @@ fn c5(exps: &[&Loaded]) -> Outcome {
             )),
             yes_no(test.ordered),
             yes_no(test.on_time()),
-            by_class(&f.class_failure, pct),
+            by_class(
+                &f.class_failure.iter().enumerate().collect::<Vec<_>>(),
+                |&(class, e)| if class == DifficultyClass::MostDifficult.index() {
+                    // The tested one, printed never on the wrong side of the bounds.
+                    pct_beside(e, &[*C5_FINAL_FAILURE.start(), *C5_FINAL_FAILURE.end()])
+                } else {
+                    pct(e)
+                }
+            ),
             percent_range(&C5_FINAL_FAILURE),
             yes_no(test.final_ok)
         ),
@@ -903,7 +919,7 @@ fn c9(exps: &[&Loaded]) -> Outcome {
     Outcome {
         measured: format!(
             "final failure {}; final steps {}",
-            pct(&f.failure),
+            pct_beside(&f.failure, &[C9_FAILURE_MIN]),
             est(&f.steps)
         ),
         passed: f.failure.mean >= C9_FAILURE_MIN,
@@ -934,7 +950,7 @@ fn c10(exps: &[&Loaded]) -> Outcome {
     Outcome {
         measured: format!(
             "final most-difficult failure {}; all classes {}",
-            pct(f.most_difficult_failure()),
+            pct_beside(f.most_difficult_failure(), &[C10_MOST_DIFFICULT_MAX]),
             pct(&f.failure)
         ),
         passed: f.most_difficult_failure().mean <= C10_MOST_DIFFICULT_MAX,

@@ -240,10 +240,35 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
 /// `mean ± CI` with two decimals; `n/a (nothing measured)` for an estimate of nothing, and the mean
 /// alone (`(n = 1: no CI)`) for an estimate of one value, whose CI is unknown, not 0.
 pub(crate) fn est(e: &Estimate) -> String {
+    shown(e, 1.0, "", 2, &[])
+}
+
+/// [`est`] beside a test against the thresholds `bounds`: the mean gets more decimals (up to 5)
+/// where two would print it as a threshold it is not, e.g. 12.503 beside "in [10.5, 12.5]".
+pub(crate) fn est_beside(e: &Estimate, bounds: &[f64]) -> String {
+    shown(e, 1.0, "", 2, bounds)
+}
+
+/// `scale · e` with `decimals` decimals (the mean more, where it would otherwise print as one of
+/// `bounds`, scaled alike) and `unit` after the mean: what [`est`] and [`pct`] print.
+fn shown(e: &Estimate, scale: f64, unit: &str, decimals: usize, bounds: &[f64]) -> String {
+    let mean = scale * e.mean;
+    let on_a_bound = |d: usize| {
+        let printed: f64 = format!("{mean:.d$}")
+            .parse()
+            .expect("a formatted number parses");
+        bounds
+            .iter()
+            .map(|b| scale * b)
+            .any(|b| b != mean && (printed - b).abs() <= 1e-9 * b.abs().max(1.0))
+    };
+    let d = (decimals..decimals + 3)
+        .find(|&d| !on_a_bound(d))
+        .unwrap_or(decimals + 3);
     match e.n {
         0 => "n/a (nothing measured)".to_string(),
-        1 => format!("{:.2} (n = 1: no CI)", e.mean),
-        _ => format!("{:.2} ± {:.2}", e.mean, e.ci95),
+        1 => format!("{mean:.d$}{unit} (n = 1: no CI)"),
+        _ => format!("{mean:.d$}{unit} ± {:.decimals$}", scale * e.ci95),
     }
 }
 
@@ -259,11 +284,13 @@ pub(crate) fn by_class<T>(values: &[T], show: impl Fn(&T) -> String) -> String {
 
 /// [`est`] as a percentage with one decimal.
 pub(crate) fn pct(e: &Estimate) -> String {
-    match e.n {
-        0 => "n/a (nothing measured)".to_string(),
-        1 => format!("{:.1} % (n = 1: no CI)", 100.0 * e.mean),
-        _ => format!("{:.1} % ± {:.1}", 100.0 * e.mean, 100.0 * e.ci95),
-    }
+    shown(e, 100.0, " %", 1, &[])
+}
+
+/// [`pct`] beside a test against the thresholds `bounds` (fractions): 4.957 % beside "in [5 %,
+/// 15 %]: no" prints `4.96 %`, not `5.0 %` (see [`est_beside`]).
+pub(crate) fn pct_beside(e: &Estimate, bounds: &[f64]) -> String {
+    shown(e, 100.0, " %", 1, bounds)
 }
 
 /// A short description of an experiment's config for the table.
@@ -844,6 +871,35 @@ mod tests {
     use super::*;
     use crate::claims::{final_of, Verdict};
     use deictic_experiments::records::TrialRecord;
+
+    #[test]
+    fn a_value_beside_a_threshold_never_prints_as_the_threshold() {
+        let e = |mean: f64, ci95: f64| Estimate { mean, ci95, n: 200 };
+        // lion-long's final most-difficult failure, tested against [5 %, 15 %].
+        assert_eq!(pct(&e(0.04957, 0.0098)), "5.0 % ± 1.0");
+        assert_eq!(
+            pct_beside(&e(0.04957, 0.0098), &[0.05, 0.15]),
+            "4.96 % ± 1.0"
+        );
+        assert_eq!(
+            pct_beside(&e(0.150004, 0.01), &[0.05, 0.15]),
+            "15.0004 % ± 1.0"
+        );
+        // On the bound, or clear of it: the usual decimals.
+        assert_eq!(pct_beside(&e(0.05, 0.01), &[0.05]), "5.0 % ± 1.0");
+        assert_eq!(pct_beside(&e(0.0612, 0.01), &[0.05]), "6.1 % ± 1.0");
+        assert_eq!(est_beside(&e(12.503, 0.2), &[10.5, 12.5]), "12.503 ± 0.20");
+        assert_eq!(
+            est_beside(&e(13.15, 0.17), &[10.5, 12.5]),
+            est(&e(13.15, 0.17))
+        );
+        let one = Estimate {
+            mean: 0.04957,
+            ci95: 0.0,
+            n: 1,
+        };
+        assert_eq!(pct_beside(&one, &[0.05]), "4.96 % (n = 1: no CI)");
+    }
 
     /// A blocks experiment `name` at master seed `seed` held in memory: `runs` runs of `trials`
     /// trials, trial t of run r of class t % 4 (search optimum 8) with `steps_solved(r, t)`.
