@@ -30,6 +30,9 @@ pub enum Verdict {
     NotConfirmed,
     /// An experiment it needs is not in the folder.
     Missing,
+    /// An estimate it compares rests on fewer than 2 runs, so its 95 % CI is unknown and no
+    /// difference can be said to exceed it.
+    Insufficient,
 }
 
 impl Verdict {
@@ -41,12 +44,23 @@ impl Verdict {
         }
     }
 
+    /// [`Verdict::of`] `ok`, a rule that compares `estimates`; [`Verdict::Insufficient`] if any
+    /// of them rests on fewer than 2 runs.
+    fn comparing(estimates: &[&Estimate], ok: bool) -> Self {
+        if estimates.iter().any(|e| e.n < 2) {
+            Verdict::Insufficient
+        } else {
+            Verdict::of(ok)
+        }
+    }
+
     /// The wording in the table.
     pub fn text(self) -> &'static str {
         match self {
             Verdict::Confirmed => "**confirmed**",
             Verdict::NotConfirmed => "**not confirmed**",
             Verdict::Missing => "not run",
+            Verdict::Insufficient => "insufficient data (a CI needs 2 runs)",
         }
     }
 }
@@ -72,6 +86,18 @@ pub struct BeyondRow {
 /// √(h_a² + h_b²) with h the CI half-widths (independent runs).
 pub fn larger(a: &Estimate, b: &Estimate) -> bool {
     a.mean - b.mean > (a.ci95 * a.ci95 + b.ci95 * b.ci95).sqrt()
+}
+
+/// The mean over runs of a per-run difference `a(run) − b(run)`, of the runs that have both, and
+/// its 95 % CI: what compares two measurements of the same runs (paired samples), where
+/// [`larger`]'s interval, which takes them as independent, would not fit.
+pub fn paired_difference(a: &BTreeMap<u32, f64>, b: &BTreeMap<u32, f64>) -> Estimate {
+    Estimate::of(a.iter().filter_map(|(run, x)| b.get(run).map(|y| x - y)))
+}
+
+/// A paired difference ([`paired_difference`]) is larger than 0: its mean exceeds its 95 % CI.
+pub fn positive(difference: &Estimate) -> bool {
+    difference.mean > difference.ci95
 }
 
 /// A rate as a percentage with its CI, e.g. `21.3 % ± 2.4`.
@@ -167,18 +193,32 @@ impl Windows {
 
     /// The failure over window `i`, per run, across runs.
     pub fn failure(&self, i: usize) -> Estimate {
-        Estimate::of(self.runs.values().filter_map(|p| {
-            let s = p.sums[i];
+        Estimate::of(self.failure_per_run(i).into_values())
+    }
+
+    /// The failure over window `i` of each run with a trial in it.
+    pub fn failure_per_run(&self, i: usize) -> BTreeMap<u32, f64> {
+        self.per_run(i, |s| {
             (s.trials > 0).then(|| s.failures as f64 / s.trials as f64)
-        }))
+        })
     }
 
     /// The steps over optimal steps in window `i`, per run, across runs.
     pub fn ratio_to_optimal(&self, i: usize) -> Estimate {
-        Estimate::of(self.runs.values().filter_map(|p| {
-            let s = p.sums[i];
-            (s.optimal > 0).then(|| s.steps as f64 / s.optimal as f64)
-        }))
+        Estimate::of(self.ratio_per_run(i).into_values())
+    }
+
+    /// The steps over optimal steps in window `i` of each run with a trial in it.
+    pub fn ratio_per_run(&self, i: usize) -> BTreeMap<u32, f64> {
+        self.per_run(i, ratio_of)
+    }
+
+    /// `value` of each run's sums over window `i`, where it has one.
+    fn per_run(&self, i: usize, value: impl Fn(&Sums) -> Option<f64>) -> BTreeMap<u32, f64> {
+        self.runs
+            .iter()
+            .filter_map(|(&run, p)| value(&p.sums[i]).map(|v| (run, v)))
+            .collect()
     }
 
     /// The failure over the last [`WINDOW`] trials before the budget, per run, across runs, and
@@ -226,6 +266,25 @@ pub struct EvaluationPoint {
     pub solved_ratio: Estimate,
 }
 
+/// Steps over optimal steps of sums that have an optimum.
+fn ratio_of(s: &Sums) -> Option<f64> {
+    (s.optimal > 0).then(|| s.steps as f64 / s.optimal as f64)
+}
+
+/// The steps over optimal steps of each run's evaluation trials after `after` learning trials
+/// (every trial counted, as [`EvaluationPoint::ratio`]).
+pub fn evaluation_ratio_per_run(records: &[EvaluationRecord], after: u32) -> BTreeMap<u32, f64> {
+    let mut runs: BTreeMap<u32, Sums> = BTreeMap::new();
+    for r in records.iter().filter(|r| r.after == after) {
+        runs.entry(r.run)
+            .or_default()
+            .count(r.solved, r.steps, r.optimal_steps);
+    }
+    runs.iter()
+        .filter_map(|(&run, s)| ratio_of(s).map(|v| (run, v)))
+        .collect()
+}
+
 /// The greedy evaluation curve: one [`EvaluationPoint`] per evaluation (`after`), in order.
 pub fn evaluation_curve(records: &[EvaluationRecord]) -> Vec<EvaluationPoint> {
     let mut by_point: BTreeMap<u32, BTreeMap<u32, (Sums, Sums)>> = BTreeMap::new();
@@ -240,7 +299,6 @@ pub fn evaluation_curve(records: &[EvaluationRecord]) -> Vec<EvaluationPoint> {
             solved.count(true, r.steps, r.optimal_steps);
         }
     }
-    let ratio_of = |s: &Sums| (s.optimal > 0).then(|| s.steps as f64 / s.optimal as f64);
     by_point
         .into_iter()
         .map(|(after, runs)| EvaluationPoint {
@@ -357,7 +415,7 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
             rule,
             experiments,
             measured,
-            verdict: Verdict::of(larger(&fnz, &fl)),
+            verdict: Verdict::comparing(&[&fnz, &fl], larger(&fnz, &fl)),
         });
     }
 
@@ -413,7 +471,10 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
             rule,
             experiments,
             measured,
-            verdict: Verdict::of(larger(&fnz, &ft) && larger(&fnz, &fp)),
+            verdict: Verdict::comparing(
+                &[&fnz, &ft, &fp],
+                larger(&fnz, &ft) && larger(&fnz, &fp),
+            ),
         });
     }
 
@@ -436,7 +497,7 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
                         names::LION_JITTER,
                         pct(&fj)
                     ),
-                    verdict: Verdict::of(larger(&fj, &fl)),
+                    verdict: Verdict::comparing(&[&fj, &fl], larger(&fj, &fl)),
                 });
             }
             _ => rows.push(missing("B4", prediction, rule, experiments)),
@@ -457,7 +518,7 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
             "Note 11: \"it may be possible to eliminate the distinction between the overt cycle and the perceptual cycle and integrate them into a single cycle in which the action (either overt or perceptual) with the highest utility is chosen\".",
         ),
     ] {
-        let rule = "the variant learns at least as well for its internal actions: its failure over the last 100 trials before B internal actions is not larger than the fixed n = 4 cycle's (B = the smaller of the two experiments' mean internal actions per run)";
+        let rule = "the variant learns at least as well for its internal actions: its failure over the last 100 trials before B internal actions is not larger than the fixed n = 4 cycle's (difference not beyond its 95 % CI; B = the smaller of the two experiments' mean internal actions per run)";
         let experiments = vec![names::LION, variant];
         let (Some(l), Some(v)) = (get(names::LION), get(variant)) else {
             rows.push(missing(id, prediction, rule, experiments));
@@ -492,36 +553,44 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
                 pct(&final_failure(l)),
                 pct(&final_failure(v)),
             ),
-            verdict: Verdict::of(!larger(&fv, &fl)),
+            verdict: Verdict::comparing(&[&fv, &fl], !larger(&fv, &fl)),
         });
     }
 
     // B8: the cost of exploration.
     {
         let prediction = "§5: the lion's solutions are about 125 % of optimal, a figure that includes the random actions of exploration (\"with probability 1-p (p = 0.9), the decision subsystem chooses its overt action randomly\").";
-        let rule = "greedy evaluation trials after the last learning trial take fewer steps relative to optimal than the learning trials of the final window (beyond the 95 % CI of the difference)";
+        let rule = "greedy evaluation trials after the last learning trial take fewer steps relative to optimal than the learning trials of the final window (the per-run difference beyond its 95 % CI: both are measured on the same runs)";
         let experiments = vec![names::LION_EVALUATED];
         match get(names::LION_EVALUATED) {
             Some(e) => {
-                let curve = evaluation_curve(&read_evaluation(&e.dir, &e.manifest)?);
+                let evaluation = read_evaluation(&e.dir, &e.manifest)?;
+                let curve = evaluation_curve(&evaluation);
                 match curve.last() {
                     Some(g) => {
                         let (lf, lr) = (final_failure(e), e.blocks.ratio_to_optimal(Window::Final));
+                        let final_trials = Window::Final.range(e.manifest.config.trials);
+                        let learning = windows_of(e, vec![final_trials], u64::MAX)?;
+                        let gain = paired_difference(
+                            &learning.ratio_per_run(0),
+                            &evaluation_ratio_per_run(&evaluation, g.after),
+                        );
                         rows.push(BeyondRow {
                             id: "B8",
                             prediction,
                             rule,
                             experiments,
                             measured: format!(
-                                "steps / optimal: learning (final window) {}, greedy (after {} trials) {} (solved greedy trials only: {}); failure: learning {}, greedy {}",
+                                "steps / optimal: learning (final window) {}, greedy (after {} trials) {} (solved greedy trials only: {}; learning − greedy per run {}); failure: learning {}, greedy {}",
                                 ratio(&lr),
                                 g.after,
                                 ratio(&g.ratio),
                                 ratio(&g.solved_ratio),
+                                ratio(&gain),
                                 pct(&lf),
                                 pct(&g.failure)
                             ),
-                            verdict: Verdict::of(larger(&lr, &g.ratio)),
+                            verdict: Verdict::comparing(&[&gain], positive(&gain)),
                         });
                     }
                     None => rows.push(BeyondRow {
@@ -537,7 +606,7 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
     // B9: decaying exploration.
     {
         let prediction = "Exploration need not cost 25 % (our question; the paper explores at a constant p = 0.9): p rising toward 1 over the trials.";
-        let rule = "with decaying exploration, the final window's steps relative to optimal are smaller than the constant-p lion's, and its failure is not larger";
+        let rule = "with decaying exploration, the final window's steps relative to optimal are smaller than the constant-p lion's, and its failure is not larger (each difference beyond, or not beyond, its 95 % CI)";
         let experiments = vec![names::LION, names::LION_DECAYING];
         match (get(names::LION), get(names::LION_DECAYING)) {
             (Some(l), Some(d)) => {
@@ -559,7 +628,10 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
                         pct(&lf),
                         pct(&df)
                     ),
-                    verdict: Verdict::of(larger(&lr, &dr) && !larger(&df, &lf)),
+                    verdict: Verdict::comparing(
+                        &[&lr, &dr, &df, &lf],
+                        larger(&lr, &dr) && !larger(&df, &lf),
+                    ),
                 });
             }
             _ => rows.push(missing("B9", prediction, rule, experiments)),
@@ -582,9 +654,9 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
         ),
     ] {
         let rule = if unlearns {
-            "failure over the 100 trials after the teacher goes silent (trial K) is larger than over the 100 trials before it"
+            "failure over the 100 trials after the teacher goes silent (trial K) is larger than over the 100 trials before it (the per-run difference beyond its 95 % CI: both windows are of the same runs)"
         } else {
-            "failure over the 100 trials after the teacher goes silent is not larger than over the 100 trials before it"
+            "failure over the 100 trials after the teacher goes silent is not larger than over the 100 trials before it (the per-run difference not beyond its 95 % CI: both windows are of the same runs)"
         };
         let experiments = vec![exp];
         let Some(e) = get(exp) else {
@@ -602,14 +674,16 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
         let after = k..k + WINDOW;
         let w = windows_of(e, vec![before.clone(), after.clone()], u64::MAX)?;
         let (fb, fa) = (w.failure(0), w.failure(1));
+        let rise = paired_difference(&w.failure_per_run(1), &w.failure_per_run(0));
         let mut measured = format!(
-            "K = {k}; failure over trials {}–{}: {}; over trials {}–{}: {}; final: {}",
+            "K = {k}; failure over trials {}–{}: {}; over trials {}–{}: {} (after − before per run: {}); final: {}",
             before.start,
             before.end - 1,
             pct(&fb),
             after.start,
             after.end - 1,
             pct(&fa),
+            pct(&rise),
             pct(&final_failure(e))
         );
         if let Some(l) = get(names::LION) {
@@ -622,14 +696,14 @@ pub fn rows(exps: &BTreeMap<String, Loaded>) -> Result<Vec<BeyondRow>, ReportErr
                 pct(&final_failure(l))
             );
         }
-        let rose = larger(&fa, &fb);
+        let rose = positive(&rise);
         rows.push(BeyondRow {
             id,
             prediction,
             rule,
             experiments,
             measured,
-            verdict: Verdict::of(if unlearns { rose } else { !rose }),
+            verdict: Verdict::comparing(&[&rise], if unlearns { rose } else { !rose }),
         });
     }
     Ok(rows)
@@ -868,6 +942,27 @@ mod tests {
         assert!(larger(&e(1.51, 0.3), &e(1.0, 0.4)));
         assert!(!larger(&e(1.49, 0.3), &e(1.0, 0.4)));
         assert!(!larger(&e(1.0, 0.0), &e(1.0, 0.0)));
+    }
+
+    #[test]
+    fn paired_samples_are_compared_by_their_per_run_differences() {
+        // Four runs whose two measurements vary together: each run rises by 0.1 or 0.12 from a
+        // level that differs widely between runs.
+        let before: BTreeMap<u32, f64> = [(0, 0.1), (1, 0.5), (2, 0.9), (3, 0.3)].into();
+        let after: BTreeMap<u32, f64> = [(0, 0.2), (1, 0.62), (2, 1.0), (3, 0.42), (9, 5.0)].into();
+        let d = paired_difference(&after, &before);
+        assert_eq!(d.n, 4, "run 9 has no pair");
+        assert!((d.mean - 0.11).abs() < 1e-12);
+        // sd of (0.1, 0.12, 0.1, 0.12) = 0.011547; 1.96 · sd / 2 = 0.011316.
+        assert!((d.ci95 - 0.011316).abs() < 1e-5, "{}", d.ci95);
+        assert!(positive(&d));
+        // Taken as independent, the same rise is lost in the spread between runs.
+        let (a, b) = (
+            Estimate::of(after.values().take(4).copied()),
+            Estimate::of(before.into_values()),
+        );
+        assert!(!larger(&a, &b));
+        assert!(!positive(&paired_difference(&BTreeMap::new(), &after)));
     }
 
     #[test]
