@@ -48,8 +48,14 @@ impl Default for PileGenerator {
 }
 
 impl PileGenerator {
-    /// Draws one pile. Parameters are assumed valid (see `deictic-experiments` for the checks):
-    /// `n_blocks ≥ 1`, `min_outliers ≤ max_outliers`, and at most 65535 blocks in all.
+    /// Draws one pile. An `n_blocks` of 0 is taken as 1 (every pile has its green block).
+    /// `deictic-experiments` checks its configurations so that neither panic below can happen.
+    ///
+    /// # Panics
+    /// For [`PileGenerator::Outliers`]: if `min_outliers > max_outliers` (no count to draw), and
+    /// if the pile drawn would have more than 65535 blocks in all (`n_blocks` plus the outliers
+    /// drawn; a [`Scene`] numbers its blocks with `u16`). The same holds for
+    /// [`PileGenerator::generate_in_place`] and [`PileGenerator::generate_into`].
     pub fn generate<R: Rng + ?Sized>(&self, rng: &mut R) -> Scene {
         let mut draw = PileDraw::default();
         self.generate_into(rng, &mut draw);
@@ -82,7 +88,17 @@ impl PileGenerator {
                 min_outliers,
                 max_outliers,
             } => {
+                assert!(
+                    min_outliers <= max_outliers,
+                    "an outliers generator needs min_outliers <= max_outliers, got {min_outliers} > {max_outliers}"
+                );
                 let extra = rng.random_range(min_outliers..=max_outliers);
+                let total = n_blocks.max(1) as usize + extra as usize;
+                assert!(
+                    total <= u16::MAX as usize,
+                    "a pile has at most 65535 blocks, this one would have {total} ({} + {extra} outliers)",
+                    n_blocks.max(1)
+                );
                 class_uniform(n_blocks, extra, rng, draw)
             }
         }
@@ -447,5 +463,40 @@ mod tests {
             assert!(s.difficulty_class().unwrap() <= DifficultyClass::MostDifficult);
         }
         assert_eq!(seen_max, 24);
+    }
+
+    #[test]
+    #[should_panic(expected = "min_outliers <= max_outliers, got 5 > 1")]
+    fn outliers_with_an_empty_range_panic() {
+        let gen = PileGenerator::Outliers {
+            n_blocks: 4,
+            min_outliers: 5,
+            max_outliers: 1,
+        };
+        gen.generate(&mut Pcg64Mcg::seed_from_u64(1));
+    }
+
+    #[test]
+    #[should_panic(expected = "at most 65535 blocks, this one would have 65536")]
+    fn a_pile_of_more_than_65535_blocks_panics() {
+        let gen = PileGenerator::Outliers {
+            n_blocks: 1,
+            min_outliers: u16::MAX,
+            max_outliers: u16::MAX,
+        };
+        gen.generate_into(&mut Pcg64Mcg::seed_from_u64(1), &mut PileDraw::default());
+    }
+
+    #[test]
+    fn a_pile_of_65535_blocks_is_drawn() {
+        let gen = PileGenerator::Outliers {
+            n_blocks: 2,
+            min_outliers: u16::MAX - 2,
+            max_outliers: u16::MAX - 2,
+        };
+        assert_eq!(
+            gen.generate(&mut Pcg64Mcg::seed_from_u64(1)).n_blocks(),
+            65535
+        );
     }
 }

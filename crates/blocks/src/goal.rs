@@ -70,9 +70,21 @@ impl Goal {
         }
     }
 
-    /// Whether a trial may start in `scene`: the goal is not met yet, and it can be reached (a
-    /// blue block exists for [`Goal::GreenOnBlue`], a red one for [`Goal::ClearGreenAndRed`]).
-    /// Every pile a generator draws is a start of [`Goal::HoldGreen`].
+    /// Whether a trial may start in `scene`: the goal is not met yet ([`Goal::is_met`]) and the
+    /// scene has a blue block for [`Goal::GreenOnBlue`], a red one for [`Goal::ClearGreenAndRed`]
+    /// (nothing more for [`Goal::HoldGreen`]). The green block is not looked at: in a scene with
+    /// exactly one green block, as every generated pile has, an admitted start can reach the goal,
+    /// but a scene without one can be admitted though the goal is out of reach
+    /// ([`Goal::fewest_grasps`] is `None`). Every pile a generator draws is a start of
+    /// [`Goal::HoldGreen`].
+    ///
+    /// ```
+    /// use deictic_blocks::{Goal, Scene};
+    ///
+    /// let no_green: Scene = "rb".parse().unwrap();
+    /// assert!(Goal::HoldGreen.admits(&no_green));
+    /// assert_eq!(Goal::HoldGreen.fewest_grasps(&no_green), None);
+    /// ```
     pub fn admits(self, scene: &Scene) -> bool {
         if self.is_met(scene) {
             return false;
@@ -85,11 +97,12 @@ impl Goal {
     }
 
     /// The fewest grasps of any sequence of grasps and places that reaches the goal from `scene`
-    /// (0 in a goal state), or `None` if no sequence does. Every block that has to move needs one
-    /// grasp, so this counts the moves of the physical task, whatever the markers. For
-    /// [`Goal::HoldGreen`] it is the blocks above green plus one (a held block is put down,
-    /// which costs no grasp); the other goals are searched (0-1
-    /// breadth-first search over canonical scenes, grasps costing 1 and places 0), which is
+    /// (0 in a goal state), or `None` if no sequence does (and, for [`Goal::HoldGreen`] outside a
+    /// goal state, whenever the scene has not exactly one green block). Every block that has to
+    /// move needs one grasp, so this counts the moves of the physical task, whatever the
+    /// markers. For [`Goal::HoldGreen`] it is the blocks above green plus one (a held block is
+    /// put down, which costs no grasp); the other goals are searched (0-1 breadth-first search
+    /// over canonical scenes, grasps costing 1 and places 0), which is
     /// meant for the small piles those tasks are run on (it is exponential in the blocks).
     pub fn fewest_grasps(self, scene: &Scene) -> Option<usize> {
         if self.is_met(scene) {

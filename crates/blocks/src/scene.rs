@@ -439,6 +439,12 @@ impl Scene {
     }
 
     /// The color of a block.
+    ///
+    /// # Panics
+    /// If `block` is not a block of this scene (`block.0 >= n_blocks()`), unlike
+    /// [`Scene::position`], [`Scene::is_clear`], [`Scene::blocks_above`] and [`Scene::grasp`],
+    /// which answer `None`, `false`, 0 and `false` for it. `colors().get(block.0 as usize)` is the
+    /// checked form.
     #[inline]
     pub fn color(&self, block: BlockId) -> Color {
         self.colors[block.0 as usize]
@@ -716,6 +722,15 @@ mod tests {
         // The result is a valid scene: rebuilding it from its parts gives the same scene.
         let rebuilt = Scene::new(s.colors().to_vec(), s.stacks().to_vec(), s.held()).unwrap();
         assert_eq!(rebuilt, s);
+    }
+
+    #[test]
+    #[should_panic(expected = "index out of bounds")]
+    fn the_color_of_a_block_not_in_the_scene_panics() {
+        let s = scene("gr b");
+        assert_eq!(s.position(BlockId(3)), None);
+        assert_eq!(s.colors().get(3), None);
+        s.color(BlockId(3));
     }
 
     #[test]

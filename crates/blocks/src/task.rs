@@ -75,10 +75,13 @@ impl Default for BlocksTask {
 
 impl BlocksTask {
     /// Draws a start pile: piles from the generator until the goal admits one
-    /// ([`Goal::admits`]: not met yet and reachable). The paper's goal admits every pile, so for
-    /// it this is one draw, [`PileGenerator::generate`]. The caller makes sure that some pile
-    /// the generator draws is admitted (a green-on-blue task needs 2 blocks at least), or this
-    /// does not return.
+    /// ([`Goal::admits`]: not met yet, with the blue or red block the goal needs). The paper's
+    /// goal admits every pile, so for it this is one draw, [`PileGenerator::generate`]. The
+    /// caller makes sure that some pile the generator draws is admitted (a green-on-blue task
+    /// needs 2 blocks at least), or this does not return.
+    ///
+    /// # Panics
+    /// Where [`PileGenerator::generate`] does.
     pub fn draw_start<R: Rng + ?Sized>(&self, rng: &mut R) -> Scene {
         loop {
             let pile = self.generator.generate(rng);

@@ -55,12 +55,29 @@ thread_local! {
 }
 
 /// Runs `f` with the compiled world turned off on this thread: the runner then simulates every
-/// task directly (for tests that compare both paths).
+/// task directly (for tests that compare both paths). The runner's functions that run on a pool
+/// of their own (`runner::run_blocks`, `run_blocks_with`, `run::run_and_write_with`) pass it on
+/// to their worker threads.
 pub fn with_direct<T>(f: impl FnOnce() -> T) -> T {
     let before = DIRECT.with(|d| d.replace(true));
     let out = f();
     DIRECT.with(|d| d.set(before));
     out
+}
+
+/// `f`, under [`with_direct`] if `direct`: how a worker thread takes on the setting of the thread
+/// that started the work ([`direct_here`]).
+pub(crate) fn direct_if<T>(direct: bool, f: impl FnOnce() -> T) -> T {
+    if direct {
+        with_direct(f)
+    } else {
+        f()
+    }
+}
+
+/// Whether [`with_direct`] is in force on this thread.
+pub(crate) fn direct_here() -> bool {
+    DIRECT.with(Cell::get)
 }
 
 /// Whether the compiled world is turned off, on this thread ([`with_direct`]) or for the process
@@ -437,6 +454,11 @@ impl CompiledEnv {
     /// Starts a trial on `pile` (drawn by the run's generator, as the direct path draws it):
     /// returns its difficulty class and optimal steps, `optimal(pile)` computed once per start
     /// for the whole process.
+    ///
+    /// # Panics
+    ///
+    /// If `pile` is not a start of the world's task: a pile of another size, with the hand full,
+    /// or one its goal does not admit.
     pub fn start_trial(
         &mut self,
         pile: &Scene,
@@ -450,6 +472,11 @@ impl CompiledEnv {
     /// on it ([`CompiledEnv::start_trial`]): the draws of `BlocksTask::draw_start` (again until
     /// the goal admits the pile, which is exactly when it is a start of the compiled world), but
     /// the pile is looked up by its colors without building a scene.
+    ///
+    /// # Panics
+    ///
+    /// If `generator` draws a pile of another size than the world's (none of which would ever be
+    /// a start).
     pub fn draw_trial<R: Rng + ?Sized>(
         &mut self,
         generator: &PileGenerator,
@@ -463,6 +490,11 @@ impl CompiledEnv {
             if let Some(&start) = self.world.starts.get(&code) {
                 break start;
             }
+            assert_eq!(
+                draw.colors().len() + 1,
+                self.world.slots,
+                "the generator draws piles of another size than the compiled world's"
+            );
         };
         self.start_at(pair, index, || optimal(&draw.scene()))
     }
@@ -514,6 +546,13 @@ impl Environment for CompiledEnv {
     #[inline(always)]
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, _rng: &mut R) -> Feedback {
         let w = &*self.world;
+        // Out of range, the index would read another pair's entries and move the world wrongly.
+        assert!(
+            action.index() < w.n_actions,
+            "internal action {} out of range: this environment has {} (Environment::act)",
+            action.index(),
+            w.n_actions
+        );
         let (next, number) = w.next[self.pair as usize * w.n_actions + action.index()];
         if action.index() < w.n_overt {
             self.classes.push(w.class[self.pair as usize / w.slots]);
@@ -612,6 +651,31 @@ mod tests {
             }
         }
         steps
+    }
+
+    /// A 3-block world of the paper's task, and an environment on it started on `"gr b"`.
+    fn small_env() -> CompiledEnv {
+        let sm = Figure3::new(Figure3Config::default());
+        let world = CompiledWorld::build(3, sm, Goal::HoldGreen, MAX_PAIRS).expect("small");
+        let mut env = CompiledEnv::new(Arc::new(world), 5000.0);
+        env.start_trial(&"gr b".parse().expect("a pile"), |_| 3);
+        env
+    }
+
+    #[test]
+    #[should_panic(expected = "internal action 14 out of range: this environment has 14")]
+    fn an_action_out_of_range_is_refused_not_read_from_another_pairs_row() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+        small_env().act(InternalAction(14), &mut rng);
+    }
+
+    #[test]
+    #[should_panic(expected = "the generator draws piles of another size")]
+    fn a_generator_of_another_size_is_refused_instead_of_drawing_for_ever() {
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+        let four = PileGenerator::ClassUniform { n_blocks: 4 };
+        let mut draw = PileDraw::default();
+        small_env().draw_trial(&four, &mut rng, &mut draw, |_| 0);
     }
 
     #[test]

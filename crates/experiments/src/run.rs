@@ -760,6 +760,8 @@ pub fn run_and_write_with(
         TaskConfig::Chain { .. } => None,
     };
     let pool = thread_pool(options.threads).expect("a thread pool");
+    // The caller's `compiled::with_direct` holds on the pool's threads too.
+    let direct = crate::compiled::direct_here();
     pool.install(|| {
         todo.par_iter()
             .try_for_each(|&run| -> Result<(), OutputError> {
@@ -767,7 +769,7 @@ pub fn run_and_write_with(
                     return Ok(());
                 }
                 // Checked before every trial: Ctrl-C does not wait for the rest of a long run.
-                let data = match config.task {
+                let data = crate::compiled::direct_if(direct, || match config.task {
                     TaskConfig::Blocks { .. } => run_blocks_run_records(
                         config,
                         run,
@@ -785,7 +787,7 @@ pub fn run_and_write_with(
                         run_chain_run_until(config, run, done_trials, interrupted)
                             .map(|r| r.map(RunData::Chain))
                     }
-                }
+                })
                 .expect("dispatched on the task kind");
                 let Some(data) = data.filter(|_| !interrupted.load(Ordering::SeqCst)) else {
                     return Ok(()); // abandoned (stopped part-way, or just as it ended): rerun it

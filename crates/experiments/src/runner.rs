@@ -604,6 +604,13 @@ pub fn run_blocks_run_records(
 /// public entry point for learners written outside this toolkit (any [`Learner`]). The run's
 /// generator, piles, limits and records are those `config` gives; `learner` should be untrained.
 /// Returns `Ok(None)` if `stop` was set.
+///
+/// # Panics
+///
+/// If the learner breaks [`Learner::run_trial`]'s contract, which the records rest on: a
+/// [`TrialReport`](deictic_learners::TrialReport) whose `steps` differs from the overt actions it
+/// took, or an update at an overt step the trial did not have; or acts after a goal (on a task the
+/// compiled world runs, `crate::compiled`).
 pub fn run_blocks_run_with<L: Learner>(
     config: &Experiment,
     run: u32,
@@ -649,15 +656,24 @@ fn run_trials<L: Learner>(
         let (class, optimal_steps) = start.next_trial();
         let classes = start.play(trial, full_state.as_ref(), &mut report, TrialMode::Learn);
         let mut rec = TrialRecord::of_trial(run, trial, class, optimal_steps, &report);
-        debug_assert_eq!(
-            classes.len(),
+        // A learner's report must describe the trial it played (`Learner::run_trial`): the
+        // records are built from it.
+        assert_eq!(
             report.steps as usize,
-            "one class per overt step"
+            classes.len(),
+            "the learner's TrialReport::steps is not the overt actions it took in the trial"
         );
         for u in &report.updates {
             let c = classes
                 .get(u.step as usize)
-                .expect("every update's step has a logged class")
+                .unwrap_or_else(|| {
+                    panic!(
+                        "the learner reported an update at overt step {} of a trial of {} overt \
+                         steps (UpdateEvent::step counts from 0)",
+                        u.step,
+                        classes.len()
+                    )
+                })
                 .index();
             rec.updates[c] += 1;
             rec.overestimates[c] += (u.error < 0.0) as u32;
@@ -744,6 +760,10 @@ pub fn run_blocks(
 
 /// [`run_blocks`] with learners of the caller's own: `make(run)` builds run `run`'s untrained
 /// learner; everything else (piles, limits, labels, records, run order) is as in [`run_blocks`].
+///
+/// # Panics
+///
+/// As [`run_blocks_run_with`], if a learner breaks [`Learner::run_trial`]'s contract.
 pub fn run_blocks_with<L, F>(
     config: &Experiment,
     runs: std::ops::Range<u32>,
@@ -781,8 +801,13 @@ fn runs_in_parallel<T: Send>(
     threads: usize,
     run: impl Fn(u32) -> Result<Vec<T>, WrongTask> + Sync,
 ) -> Result<Vec<T>, WrongTask> {
+    // The caller's `compiled::with_direct` holds on the pool's threads too.
+    let direct = crate::compiled::direct_here();
     thread_pool(threads).expect("a thread pool").install(|| {
-        let per_run: Vec<Vec<T>> = runs.into_par_iter().map(&run).collect::<Result<_, _>>()?;
+        let per_run: Vec<Vec<T>> = runs
+            .into_par_iter()
+            .map(|r| crate::compiled::direct_if(direct, || run(r)))
+            .collect::<Result<_, _>>()?;
         Ok(per_run.into_iter().flatten().collect())
     })
 }

@@ -99,3 +99,50 @@ fn every_named_blocks_experiment_gives_the_same_records_compiled_or_direct() {
         assert!(compiled.iter().any(|n| n == name), "{name} is compiled");
     }
 }
+
+/// A random agent that notes whether the runner gave it the compiled world.
+#[derive(Clone, Copy)]
+struct Noting<'a>(&'a AtomicBool);
+
+impl deictic_learners::Learner for Noting<'_> {
+    fn run_trial<E: deictic_perception::Environment, R: rand::Rng + ?Sized>(
+        &mut self,
+        env: &mut E,
+        limits: deictic_learners::TrialLimits,
+        rng: &mut R,
+        report: &mut deictic_learners::TrialReport,
+        mode: deictic_learners::TrialMode,
+    ) {
+        if std::any::type_name::<E>().contains("CompiledEnv") {
+            self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+        deictic_learners::RandomAgent.run_trial(env, limits, rng, report, mode);
+    }
+
+    fn table(&self) -> Option<&deictic_learners::QTable> {
+        None
+    }
+}
+
+#[test]
+fn with_direct_holds_on_the_runners_own_worker_threads() {
+    use deictic_experiments::runner::run_blocks_with;
+    let mut c = deictic_experiments::config::named("random").unwrap();
+    (c.runs, c.trials) = (4, 3);
+    let c = c.check().unwrap();
+    let progress = AtomicU64::new(0);
+    let compiled = AtomicBool::new(false);
+    let records = run_blocks_with(&c, 0..4, 2, |_| Noting(&compiled), &progress).unwrap();
+    assert!(
+        compiled.load(std::sync::atomic::Ordering::Relaxed),
+        "random's task is compiled"
+    );
+    let direct = AtomicBool::new(false);
+    let again =
+        with_direct(|| run_blocks_with(&c, 0..4, 2, |_| Noting(&direct), &progress)).unwrap();
+    assert!(
+        !direct.load(std::sync::atomic::Ordering::Relaxed),
+        "with_direct reaches the pool's threads"
+    );
+    assert_eq!(records, again, "and the records are the same");
+}

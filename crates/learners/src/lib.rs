@@ -46,7 +46,7 @@ pub use params::{
     Allowed, Cycle, Exploration, LionParams, NonLionError, NonLionsWhenSuppressed, OracleMode,
     OvertSarsaParams, ParamError, PlainQParams, RestoreView, SarsaLambdaParams, Spread,
     Suppression, TieBreak, Truncation, UsmParams, ValueOver, VarianceParams, WindowedQParams,
-    MAX_FRINGE_DEPTH, MAX_USM_INSTANCES, MAX_WINDOW,
+    MAX_ACTIONS, MAX_FRINGE_DEPTH, MAX_USM_INSTANCES, MAX_WINDOW,
 };
 pub use plain::QLearner;
 pub use random::RandomAgent;
@@ -77,7 +77,9 @@ pub enum TrialMode {
 pub trait Learner {
     /// Runs one trial in `mode` from the environment's current state until a goal is entered or
     /// a time limit of `limits` is reached ([`TrialLimits::end`]). `report` is cleared and filled
-    /// with the steps, the outcome and (learning) the updates.
+    /// with the steps, the outcome and (learning) the updates: `report.steps` is the number of
+    /// overt actions taken, and every update's `step` is below it. The trial ends with the action
+    /// that enters a goal: no action follows it ([`Environment::act`]).
     fn run_trial<E: Environment, R: Rng + ?Sized>(
         &mut self,
         env: &mut E,

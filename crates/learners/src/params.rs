@@ -104,6 +104,39 @@ pub enum ParamError {
     /// Utile Suffix Memory's leaf cap must be at least 1.
     #[error("max_leaves = {0}: must be >= 1")]
     MaxLeaves(u32),
+    /// A learner needs at least one overt action, and at most [`MAX_ACTIONS`] internal actions in
+    /// all (an `InternalAction` is a `u8`): the environment's sizes given to its constructor.
+    #[error("n_overt = {n_overt}: {}", actions_allowed(*n_perceptual))]
+    Actions {
+        /// The given number of overt actions.
+        n_overt: usize,
+        /// The given number of perceptual actions.
+        n_perceptual: usize,
+    },
+}
+
+/// Most internal actions (overt plus perceptual) a learner takes: an `InternalAction` is a `u8`.
+pub const MAX_ACTIONS: usize = 256;
+
+/// [`ParamError::Actions`]'s allowed range, in words.
+fn actions_allowed(n_perceptual: usize) -> String {
+    format!(
+        "must be in 1..={} (at most {MAX_ACTIONS} internal actions, with n_perceptual = \
+         {n_perceptual})",
+        MAX_ACTIONS.saturating_sub(n_perceptual)
+    )
+}
+
+/// The sizes a learner's constructor is given: at least one overt action, and at most
+/// [`MAX_ACTIONS`] in all.
+pub(crate) fn check_actions(n_overt: usize, n_perceptual: usize) -> Result<(), ParamError> {
+    if n_overt == 0 || n_overt.saturating_add(n_perceptual) > MAX_ACTIONS {
+        return Err(ParamError::Actions {
+            n_overt,
+            n_perceptual,
+        });
+    }
+    Ok(())
 }
 
 /// Deepest fringe of Utile Suffix Memory ([`UsmParams::fringe_depth`]), in history elements
@@ -192,6 +225,7 @@ impl ParamError {
             Self::SplitEvery(_) => "split_every",
             Self::MaxInstances(_) => "max_instances",
             Self::MaxLeaves(_) => "max_leaves",
+            Self::Actions { .. } => "n_overt",
         }
     }
 
@@ -223,6 +257,7 @@ impl ParamError {
             | Self::SplitEvery(n)
             | Self::MaxInstances(n)
             | Self::MaxLeaves(n) => n as f64,
+            Self::Actions { n_overt, .. } => n_overt as f64,
         }
     }
 
@@ -261,6 +296,9 @@ impl ParamError {
             | Self::ExplorationTrials(_) => int(1, None),
             Self::CycleMin { length, .. } => int(0, Some(u64::from(length))),
             Self::CycleCap { length, .. } => int(u64::from(length), None),
+            Self::Actions { n_perceptual, .. } => {
+                int(1, Some(MAX_ACTIONS.saturating_sub(n_perceptual) as u64))
+            }
         }
     }
 
@@ -292,6 +330,7 @@ impl ParamError {
             Self::CycleCap { length, .. } => format!("must be >= cycle_length = {length}"),
             Self::CycleWindow(_) | Self::ExplorationTrials(_) => "must be >= 1".to_string(),
             Self::HalfLife(_) => "must be finite and > 0".to_string(),
+            Self::Actions { n_perceptual, .. } => actions_allowed(*n_perceptual),
         }
     }
 }
@@ -1270,6 +1309,14 @@ mod tests {
             ParamError::SplitEvery(0),
             ParamError::MaxInstances(0),
             ParamError::MaxLeaves(0),
+            ParamError::Actions {
+                n_overt: 0,
+                n_perceptual: 6,
+            },
+            ParamError::Actions {
+                n_overt: 200,
+                n_perceptual: 100,
+            },
         ];
         for e in all {
             let text = e.to_string().replacen("suppression ", "suppression.", 1);
@@ -1409,5 +1456,28 @@ mod tests {
             ParamError::FringeDepth(0).to_string(),
             "fringe_depth = 0: must be in 1..=8"
         );
+    }
+}
+
+#[cfg(test)]
+mod action_tests {
+    use super::*;
+    use crate::{Lion, QLearner, SarsaLambda, VarianceSubtraction};
+
+    #[test]
+    fn learners_refuse_no_overt_action_and_more_actions_than_a_u8_names() {
+        let refused = |e: ParamError| {
+            assert_eq!(e.field(), "n_overt", "{e}");
+            assert!(matches!(e, ParamError::Actions { .. }), "{e}");
+        };
+        refused(Lion::new(LionParams::default(), 0, 0).unwrap_err());
+        refused(QLearner::new(PlainQParams::default(), 200, 100).unwrap_err());
+        refused(SarsaLambda::new(SarsaLambdaParams::default(), 0, 6).unwrap_err());
+        refused(VarianceSubtraction::new(VarianceParams::default(), 251, 6).unwrap_err());
+        assert!(
+            Lion::new(LionParams::default(), 250, 6).is_ok(),
+            "256 in all"
+        );
+        assert!(QLearner::new(PlainQParams::default(), 1, 0).is_ok());
     }
 }

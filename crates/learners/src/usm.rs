@@ -389,6 +389,7 @@ impl UtileSuffixMemory {
     /// A learner for `n_overt` overt and `n_perceptual` perceptual actions; parameters checked here.
     pub fn new(params: UsmParams, n_overt: usize, n_perceptual: usize) -> Result<Self, ParamError> {
         params.check()?;
+        crate::params::check_actions(n_overt, n_perceptual)?;
         let n_actions = n_overt + n_perceptual;
         Ok(Self {
             params,

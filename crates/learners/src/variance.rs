@@ -91,6 +91,7 @@ impl VarianceSubtraction {
         n_perceptual: usize,
     ) -> Result<Self, ParamError> {
         params.check()?;
+        crate::params::check_actions(n_overt, n_perceptual)?;
         Ok(Self {
             params,
             mean: QTable::new(n_overt + n_perceptual, 0.0),

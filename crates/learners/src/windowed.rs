@@ -133,6 +133,7 @@ impl WindowedQ {
         n_perceptual: usize,
     ) -> Result<Self, ParamError> {
         params.check()?;
+        crate::params::check_actions(n_overt, n_perceptual)?;
         Ok(Self {
             params,
             table: QTable::new(n_overt + n_perceptual, params.initial_value),

@@ -75,8 +75,18 @@ impl Chain {
         ChainState(self.length)
     }
 
-    /// The deterministic transition.
+    /// The deterministic transition: a_r from s_k to s_{k+1} (from the last state to g), a_l from
+    /// s_k to s_{k−1} (s0 stays); [`ChainAction::Stay`], and every action in g, leave the state.
+    ///
+    /// # Panics
+    /// If `state` is not a state of this chain: `state.0` above [`Chain::length`] (the goal's).
     pub fn next(&self, state: ChainState, action: ChainAction) -> ChainState {
+        assert!(
+            state.0 <= self.length,
+            "{state:?} is not a state of a chain of length {} (its states are ChainState(0) to ChainState({}), the goal)",
+            self.length,
+            self.length
+        );
         if state == self.goal() {
             return state;
         }
@@ -217,6 +227,71 @@ mod tests {
         assert_eq!(
             chain.actions(&ChainState(3)),
             [ChainAction::Left, ChainAction::Right]
+        );
+    }
+
+    #[test]
+    #[should_panic(expected = "ChainState(255) is not a state of a chain of length 7")]
+    fn a_state_past_the_goal_panics() {
+        Chain::paper().next(ChainState(255), ChainAction::Right);
+    }
+
+    #[test]
+    #[should_panic(expected = "ChainState(100) is not a state of a chain of length 3")]
+    fn a_state_past_a_short_chain_panics() {
+        Chain::new(3, 1.0).next(ChainState(100), ChainAction::Left);
+    }
+
+    #[test]
+    fn every_state_of_the_chain_steps_inside_it() {
+        let chain = Chain::new(3, 1.0);
+        let right: Vec<u8> = (0..=3)
+            .map(|k| chain.next(ChainState(k), ChainAction::Right).0)
+            .collect();
+        let left: Vec<u8> = (0..=3)
+            .map(|k| chain.next(ChainState(k), ChainAction::Left).0)
+            .collect();
+        assert_eq!(right, [1, 2, 3, 3]);
+        assert_eq!(left, [0, 0, 1, 3]);
+        let long = Chain::new(255, 1.0);
+        assert_eq!(long.next(ChainState(254), ChainAction::Right), long.goal());
+        assert_eq!(long.next(long.goal(), ChainAction::Right), long.goal());
+    }
+
+    /// A nonzero reward on a non-goal state is refused as not problem solving (not only a goal
+    /// reward that differs from another goal's).
+    #[test]
+    fn a_reward_outside_the_goal_is_not_problem_solving() {
+        struct Paying(Chain);
+        impl FiniteMdp for Paying {
+            type State = ChainState;
+            type Action = ChainAction;
+            fn states(&self) -> Vec<ChainState> {
+                self.0.states()
+            }
+            fn actions(&self, state: &ChainState) -> Vec<ChainAction> {
+                self.0.actions(state)
+            }
+            fn outcomes(&self, state: &ChainState, action: ChainAction) -> Vec<(ChainState, f64)> {
+                self.0.outcomes(state, action)
+            }
+            fn reward(&self, state: &ChainState) -> f64 {
+                if *state == ChainState(3) {
+                    1.0
+                } else {
+                    FiniteMdp::reward(&self.0, state)
+                }
+            }
+            fn is_terminal(&self, state: &ChainState) -> bool {
+                self.0.is_terminal(state)
+            }
+        }
+        assert_eq!(
+            solve_bfs(&Paying(Chain::paper()), 0.8).unwrap_err(),
+            SolveError::NotProblemSolving {
+                state: "ChainState(3)".into(),
+                reward: 1.0
+            }
         );
     }
 

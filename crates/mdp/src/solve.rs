@@ -26,7 +26,9 @@ pub enum SolveError {
         /// How many outcomes it has.
         n: usize,
     },
-    /// `solve_bfs` found a reward that is not the goal reward on a goal state.
+    /// `solve_bfs` found a reward it cannot take: a nonzero reward on a non-goal (non-terminal)
+    /// state, or on a goal (terminal) state a reward other than an earlier goal state's (every
+    /// goal must pay the same reward).
     #[error("solve_bfs needs zero reward outside goals and one goal reward; state {state} has reward {reward}")]
     NotProblemSolving {
         /// The state, as `Debug` text.

@@ -43,8 +43,12 @@ pub trait Environment {
         (self.observe(), None)
     }
 
-    /// Executes an internal action. Overt actions may change the world; perceptual ones change
-    /// only the configuration.
+    /// Executes an internal action, one of `0..n_overt + n_perceptual`. Overt actions may change
+    /// the world; perceptual ones change only the configuration. Once an action has entered a goal
+    /// (`Feedback::goal`) the trial is over, and the caller acts no more until the next trial
+    /// starts; an environment may panic on an action out of range or after a goal ([`Embodied`]
+    /// takes both as no-ops or as moves of the world as it is, the runner's compiled world
+    /// panics).
     fn act<R: Rng + ?Sized>(&mut self, action: InternalAction, rng: &mut R) -> Feedback;
 
     /// Saves the current configuration.

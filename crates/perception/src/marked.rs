@@ -77,13 +77,23 @@ impl MarkedBlocks {
     /// Enumerates every state reachable by overt actions from any pile of `n_blocks` blocks
     /// (one green, the others red or blue, hand empty) with the action marker where the system's
     /// `initial_config` puts it at the start of a trial (by default the leftmost stack's top block).
-    /// `n_blocks` should be small (the count grows quickly: see `deictic consistency`).
+    /// `n_blocks` should be small (the count grows quickly: see `deictic consistency`); 0 is taken
+    /// as 1.
+    ///
+    /// # Panics
+    ///
+    /// If `n_blocks` is above [`deictic_blocks::generate::MAX_ENUMERATED_BLOCKS`] (16), the most
+    /// the enumeration of piles covers (long before that the states would not fit in memory).
     pub fn new(n_blocks: u16, config: Figure3Config, goal_reward: f64) -> Self {
         Self::for_goal(n_blocks, config, Goal::HoldGreen, goal_reward)
     }
 
     /// [`MarkedBlocks::new`] for another goal: the starts are the piles the goal admits
     /// ([`Goal::admits`]), its goal states are terminal and pay `goal_reward`.
+    ///
+    /// # Panics
+    ///
+    /// As [`MarkedBlocks::new`], above 16 blocks.
     pub fn for_goal(n_blocks: u16, config: Figure3Config, goal: Goal, goal_reward: f64) -> Self {
         let system = Figure3::new(config);
         let mut this = Self {
