@@ -608,7 +608,7 @@ pub fn run_blocks_run_records(
 /// # Panics
 ///
 /// If the learner breaks [`Learner::run_trial`]'s contract, which the records rest on: a
-/// [`TrialReport`](deictic_learners::TrialReport) whose `steps` differs from the overt actions it
+/// [`TrialReport`] whose `steps` differs from the overt actions it
 /// took, or an update at an overt step the trial did not have; or acts after a goal (on a task the
 /// compiled world runs, `crate::compiled`).
 pub fn run_blocks_run_with<L: Learner>(
