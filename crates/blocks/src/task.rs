@@ -56,7 +56,9 @@ pub struct BlocksTask {
     pub generator: PileGenerator,
     /// What is rewarded (the paper's: holding green).
     pub goal: Goal,
-    /// Reward on entering a goal state (the paper's 5000).
+    /// Reward on entering a goal state (the paper's 5000). It must be finite: the learners'
+    /// values are sums of rewards, and a NaN or infinite one spreads through every row it reaches
+    /// (`deictic-experiments` checks its configs; a `BlocksTask` built by hand is not checked).
     pub goal_reward: f64,
     /// Slips and tips (Section 6.1); off by default.
     pub failures: FailureModel,

@@ -552,6 +552,12 @@ impl Estimate {
 
     /// The estimate of a sample of `n` values with sum `sum` and sum of squares `sum_sq`: that of
     /// [`Estimate::of`] (the same arithmetic), for a reader that keeps sums instead of values.
+    ///
+    /// The one-pass variance (sum of squares less n·mean²) loses the digits the values share: for
+    /// values whose spread is below about 1e-8 of their size (1e9 ± 1, say) the CI comes out 0.
+    /// The report's values (rates, steps, ratios near 1, chain values of at most the goal
+    /// reward with spreads far above that) are not near it; [`Estimate::of`] keeps the same
+    /// arithmetic so that an estimate from sums and one from values are equal to the bit.
     pub fn from_sums(n: u32, sum: f64, sum_sq: f64) -> Self {
         if n == 0 {
             return Self::default();

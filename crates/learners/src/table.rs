@@ -50,6 +50,13 @@ const DIRECTORY: usize = (DENSE_STATES >> PAGE_BITS) as usize;
 
 /// Action values `Q(s, a)` for every internal state seen, `n_actions` per state.
 ///
+/// # Panics
+///
+/// The accessors take actions (and ranges, and the length of `first_values`' `out`) below
+/// `n_actions`: they are not checked for a state without a row, which reads as the initial value
+/// whatever the action (and `max_over` of an empty range as the initial value too), but beyond
+/// `n_actions` they panic on a state that has one (`max_over` of an empty range is then −∞).
+///
 /// # Example
 ///
 /// ```
