@@ -427,6 +427,60 @@ fn a_report_names_the_shards_and_unfinished_runs_it_leaves_out() {
         .concat(),
     );
     std::fs::remove_file(d.join("random/shard.json")).unwrap();
+    // A seed folder's shard is named too: its results would be pooled. Alone in its seed
+    // folder, it is the error.
+    let seed = |name: &str| s(&format!("seed-777/{name}"));
+    run_ok(
+        &[
+            &[
+                "run",
+                "lion",
+                "--seed",
+                "777",
+                "--shard",
+                "1/2",
+                "--out",
+                &seed("lion"),
+            ][..],
+            &small,
+        ]
+        .concat(),
+    );
+    let out = deictic().args(["report", &s("")]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("seed-777: a seed folder with no results yet"),
+        "{err}"
+    );
+    assert!(
+        err.contains("seed-777/lion (a shard: join the shards"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(d.join("seed-777/lion")).unwrap();
+    run_ok(
+        &[
+            &["run", "lion", "--seed", "777", "--out", &seed("lion")][..],
+            &small,
+        ]
+        .concat(),
+    );
+    run_ok(
+        &[
+            &[
+                "run",
+                "random",
+                "--seed",
+                "777",
+                "--shard",
+                "1/2",
+                "--out",
+                &seed("random"),
+            ][..],
+            &small,
+        ]
+        .concat(),
+    );
     run_ok(&["report", &s("")]);
     let md = String::from_utf8(read(&d.join("report.md"))).unwrap();
     let note = md
@@ -438,6 +492,7 @@ fn a_report_names_the_shards_and_unfinished_runs_it_leaves_out() {
         note.contains("`random` (saved runs of a run not finished"),
         "{note}"
     );
+    assert!(note.contains("`seed-777/random` (a shard"), "{note}");
     assert!(!note.contains("`lion`"), "{note}");
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -435,7 +435,8 @@ fn relative(from: &Path, to: &Path) -> String {
     to.strip_prefix(from).unwrap_or(to).display().to_string()
 }
 
-/// The folders directly under `dir` that hold the work of `deictic run` but no results yet (no
+/// The folders directly under `dir` (the report's folder or one of its seed folders) that hold
+/// the work of `deictic run` but no results yet (no
 /// `manifest.json`), each with what it holds: a folder another process is writing now, a finished
 /// shard (to merge) or the saved runs of a run not finished (to resume). The report leaves them
 /// out and says so.
@@ -499,6 +500,18 @@ fn load_seed_folder(
     base: &BTreeMap<String, Loaded>,
 ) -> Result<BTreeMap<String, Loaded>, ReportError> {
     let exps = load_folders(folder)?;
+    let unfinished = unfinished_folders(folder);
+    if exps.is_empty() && !unfinished.is_empty() {
+        return Err(ReportError::Input(format!(
+            "{}: a seed folder with no results yet: {}",
+            folder.display(),
+            unfinished
+                .iter()
+                .map(|(p, why)| format!("{} ({why})", p.display()))
+                .collect::<Vec<_>>()
+                .join("; ")
+        )));
+    }
     if exps.is_empty() {
         return Err(ReportError::Input(format!(
             "{}: a seed folder with no result folders (each holds manifest.json; `deictic run NAME --seed {seed} --out {}/NAME`)",
@@ -685,7 +698,11 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
             prefix = crate::seeds::SEED_FOLDER_PREFIX
         );
     }
-    let unfinished = unfinished_folders(dir);
+    // Those of the seed folders too: their results are pooled into C4–C10 like `dir`'s.
+    let mut unfinished = unfinished_folders(dir);
+    for (_, seed_dir) in crate::seeds::seed_folders(dir).unwrap_or_default() {
+        unfinished.extend(unfinished_folders(&seed_dir));
+    }
     if !unfinished.is_empty() {
         let _ = write!(
             md,
