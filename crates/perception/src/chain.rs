@@ -6,7 +6,10 @@
 use crate::internal::{InternalAction, InternalState, SensoryMotor};
 use deictic_mdp::{ChainAction, ChainState};
 
-/// A fixed perception of the chain: world state s_k is seen as internal state `alias[k]`.
+/// A fixed perception of the chain: world state s_k is seen as internal state `alias[k]`. A state
+/// beyond the perception's length (a perception of a shorter chain given a longer one) is seen as
+/// itself, as by [`AliasedChain::identity`]: the analysis of a longer chain through a shorter
+/// chain's perception is that of the longer chain with only the shorter one's pairs merged.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct AliasedChain {
     alias: Vec<u8>,
