@@ -519,7 +519,7 @@ fn c3(exps: &[&Loaded]) -> Outcome {
     let (left, switches, ever) = e.chain.policy_instability(C3_STEP);
     Outcome {
         measured: format!(
-            "greedy a_l at s'{C3_STEP} at some point in {} of runs; after {} of trials; {} switches per run",
+            "greedy a_l at s'{C3_STEP} at some point in {} of runs, and at the end of {} of all trials; {} switches per run",
             pct(&ever),
             pct(&left),
             est(&switches)
