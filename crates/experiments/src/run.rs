@@ -52,7 +52,13 @@ impl Shard {
     }
 
     /// The runs of this shard among `0..runs`.
+    ///
+    /// # Panics
+    ///
+    /// If `count` is 0, which [`Shard::parse`] refuses (the fields are public, so a `Shard` built
+    /// by hand is not checked).
     pub fn runs(&self, runs: u32) -> Vec<u32> {
+        assert!(self.count > 0, "a shard of 0 shards (Shard::count must be >= 1)");
         (self.index..runs).step_by(self.count as usize).collect()
     }
 }

@@ -12,7 +12,9 @@ use rand::Rng;
 /// Limits of one trial.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TrialLimits {
-    /// Overt actions before the trial is truncated (the paper's n_quit = 30).
+    /// Overt actions before the trial is truncated (the paper's n_quit = 30). At least 1: the
+    /// learners check the limits after each action, so a trial takes one action whatever they are
+    /// (the random agent, which checks before, none at 0); configs refuse 0.
     pub n_quit: u32,
     /// Cap on all internal actions (overt plus perceptual) of a trial, for learners that mix them
     /// in one cycle (plain Q), which stop as soon as it is reached. The overt-cycle learners (lion,
