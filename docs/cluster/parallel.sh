@@ -3,12 +3,23 @@
 #
 #   EXPERIMENT=lion SHARDS=4 docs/cluster/parallel.sh
 #
-# PARALLEL=none uses the plain loop even where GNU parallel is installed; JOBS (default: the
-# cores) caps the shards the plain loop runs at once.
+# Settings (environment variables):
+#   EXPERIMENT  a name from `deictic list` or a config file (required)
+#   SHARDS      how many shards (default 4)
+#   OUT         where the shard folders go, OUT/NAME/I (default shards)
+#   RESULTS     where the merged folder goes, RESULTS/NAME (default results)
+#   EXTRA_ARGS  more arguments for each `deictic run`, e.g. "--runs 8 --trials 200"
+#   DEICTIC     the program (default: this checkout's target/release/deictic, or
+#               $CARGO_TARGET_DIR/release/deictic)
+#   PARALLEL    none: the plain loop even where GNU parallel is installed
+#   JOBS        the shards the plain loop runs at once (default: the cores)
 set -euo pipefail
 : "${EXPERIMENT:?set EXPERIMENT to a name from 'deictic list' or a config file}"
 SHARDS="${SHARDS:-4}"
-DEICTIC="${DEICTIC:-target/release/deictic}"
+# The default program is this checkout's, wherever the script is run from.
+REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+DEICTIC="${DEICTIC:-${CARGO_TARGET_DIR:-$REPO/target}/release/deictic}"
+[[ -x "$DEICTIC" ]] || { echo "no program at $DEICTIC: build it (cargo build --release) or set DEICTIC" >&2; exit 2; }
 NAME="$(basename "$EXPERIMENT" .toml)"
 BASE="${OUT:-shards}/$NAME"
 mkdir -p "$BASE"

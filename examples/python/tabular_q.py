@@ -1,6 +1,11 @@
 """Tabular 1-step Q-learning over the deictic observation (the 20 bits of Figure 3) on
 deictic/Blocks-v0: plain Q over all 14 internal actions, the baseline of Sections 1 and 7.
-Prints, per block of 200 trials, the share solved and the mean overt steps."""
+Prints, per block of 200 trials, the share solved and the mean overt steps.
+
+Expect it to learn little: this is the paper's point (claim C9). Perceptual aliasing misleads
+plain Q-learning through this sensory-motor system, so it solves about as many piles as a random
+agent (10-20 % here; the `plain-q` experiment, with its tuned parameters, ends near 43 %). The
+lion algorithm (`deictic.run("lion")`) is what learns the task."""
 
 import collections
 

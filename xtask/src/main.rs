@@ -310,7 +310,7 @@ fn slurm_test(args: &[String]) -> Result<()> {
 struct Runs {
     /// The task's name, for messages.
     task: &'static str,
-    /// `--out` (default `results`).
+    /// `--out` (default [`default_out`]: `results`, `results-quick` with `--quick`).
     out: PathBuf,
     /// `--threads`, passed on.
     threads: Option<String>,
@@ -322,6 +322,16 @@ struct Runs {
     build_s: f64,
     /// When the build was done: the start of the work whose time the closing line gives.
     built: std::time::Instant,
+}
+
+/// The folder the tasks write into without `--out`: `results`, or `results-quick` at the quick
+/// scale.
+fn default_out(quick: bool) -> &'static str {
+    if quick {
+        "results-quick"
+    } else {
+        "results"
+    }
 }
 
 impl Runs {
@@ -340,11 +350,14 @@ impl Runs {
         let start = std::time::Instant::now();
         build_deictic()?;
         let built = std::time::Instant::now();
+        let quick = opts.iter().any(|(k, _)| k == "--quick");
         Ok(Runs {
             task,
-            out: out.map_or_else(|| PathBuf::from("results"), PathBuf::from),
+            // The quick scale has a folder of its own, so that a smoke test never blocks or
+            // mixes with the full run's results (or reads as them).
+            out: out.map_or_else(|| PathBuf::from(default_out(quick)), PathBuf::from),
             threads,
-            quick: opts.iter().any(|(k, _)| k == "--quick"),
+            quick,
             force: opts.iter().any(|(k, _)| k == "--force"),
             build_s: (built - start).as_secs_f64(),
             built,

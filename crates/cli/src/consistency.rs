@@ -284,7 +284,9 @@ fn report(
             };
             let (system_name, configuration) = system_text(system, &config);
             let mut out = format!(
-                "task: blocks, {n_blocks} blocks (one green){goal_text}, {system_name}, gamma 0.9\n\
+                "task: blocks, {n_blocks} blocks (one green){goal_text}, {system_name}, gamma 0.9 \
+                 (whatever the learner's: which decisions are consistent does not depend on it, \
+                 docs/model.md section 10.7)\n\
                  world state = (pile, hand, action-marker binding); {configuration}\n\
                  piles (pile and hand): {}\n",
                 mdp.n_piles()

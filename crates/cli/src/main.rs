@@ -165,7 +165,7 @@ struct RunArgs {
     /// runs of a different config (or anything else in the way).
     #[arg(long)]
     force: bool,
-    /// No progress bar.
+    /// No progress bar, and no `next:` hint after the run (for scripts, such as `cargo xtask`).
     #[arg(long)]
     quiet: bool,
     /// Run only shard I of N (the runs r with r % N == I); join shards with `deictic merge`.
@@ -353,8 +353,9 @@ fn run(cli: Cli) -> Result<()> {
                     first_path.display()
                 )
             })?;
+            let defaulted = out.is_none();
             let out = out.unwrap_or_else(|| PathBuf::from("results").join(&first.config.name));
-            check_out_folder(&out, &first.config, force)?;
+            check_out_folder(&out, &first.config, force, defaulted)?;
             let manifest = run::merge_with(&dirs, &out, force).map_err(|e| match e {
                 run::RunError::Merge(m) => anyhow::Error::from(BadInput(m)),
                 e @ run::RunError::Busy(_) => busy(e),
@@ -367,6 +368,7 @@ fn run(cli: Cli) -> Result<()> {
                 manifest.config.runs,
                 out.display()
             );
+            eprintln!("next: deictic report {}", out.display());
         }
         Command::Report { dir, threads } => {
             let pool = runner::thread_pool(threads_or_all_cores(threads))
@@ -492,8 +494,64 @@ fn load_config(experiment: &str) -> Result<config::ExperimentConfig> {
         config::ExperimentConfig::from_toml(&text)
             .map_err(|e| BadInput(format!("invalid config {experiment:?}: {e}")).into())
     } else {
-        config::named(experiment).map_err(|e| BadInput(e.to_string()).into())
+        config::named(experiment).map_err(|e| {
+            let names: Vec<String> = config::named_experiments()
+                .into_iter()
+                .map(|c| c.name)
+                .collect();
+            let why = if experiment.contains(['.', '/', '\\']) {
+                // It looks like a path: the file is what is missing.
+                format!(
+                    "no config file {experiment:?} (a config file's name ends in .toml) and no \
+                     named experiment of that name; `deictic list` names the experiments"
+                )
+            } else {
+                match closest(experiment, &names) {
+                    Some(near) => format!(
+                        "unknown experiment {experiment:?} (did you mean {near:?}?); known \
+                         experiments: {}",
+                        names.join(", ")
+                    ),
+                    None => e.to_string(),
+                }
+            };
+            BadInput(why).into()
+        })
     }
+}
+
+/// The name of `names` nearest to `typed` (at most 2 edits: a letter left out, added, changed or
+/// two swapped), for a "did you mean" hint; `None` if none is that near.
+fn closest<'a>(typed: &str, names: &'a [String]) -> Option<&'a str> {
+    let distance = |a: &str, b: &str| -> usize {
+        // Optimal string alignment distance (Levenshtein with adjacent swaps).
+        let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+        let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+        for (i, row) in d.iter_mut().enumerate() {
+            row[0] = i;
+        }
+        for (j, cell) in d[0].iter_mut().enumerate() {
+            *cell = j;
+        }
+        for i in 1..=a.len() {
+            for j in 1..=b.len() {
+                let cost = usize::from(a[i - 1] != b[j - 1]);
+                d[i][j] = (d[i - 1][j] + 1)
+                    .min(d[i][j - 1] + 1)
+                    .min(d[i - 1][j - 1] + cost);
+                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                    d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
+                }
+            }
+        }
+        d[a.len()][b.len()]
+    };
+    names
+        .iter()
+        .map(|n| (distance(typed, n), n.as_str()))
+        .filter(|&(d, _)| d <= 2)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, n)| n)
 }
 
 /// The `--out` error of a folder another process is writing into ([`run::RunError::Busy`]).
@@ -510,11 +568,17 @@ fn check_out_folder(
     out: &std::path::Path,
     config: &config::ExperimentConfig,
     force: bool,
+    defaulted: bool,
 ) -> Result<bool> {
+    // A user who gave no --out is told which folder it was.
+    let label = if defaulted {
+        format!("{} (the default, results/NAME)", out.display())
+    } else {
+        out.display().to_string()
+    };
     let refuse = |why: String| -> Result<bool> {
         Err(BadInput(format!(
-            "--out {}: {why}; choose another folder or pass --force",
-            out.display()
+            "--out {label}: {why}; choose another folder or pass --force (which replaces them)"
         ))
         .into())
     };
@@ -539,7 +603,10 @@ fn check_out_folder(
                 }
             }
             Ok(_) if force => Ok(false),
-            Ok(_) => refuse("holds results of a different config".to_string()),
+            Ok(existing) => refuse(format!(
+                "holds results of a different config ({})",
+                config_difference(&existing.config, config)
+            )),
             Err(_) if force => Ok(false),
             Err(e) => refuse(format!("holds a manifest.json that cannot be read ({e})")),
         };
@@ -563,6 +630,18 @@ fn check_out_folder(
         }
     }
     Ok(false)
+}
+
+/// The first field in which the config of results `there` differs from the config asked for,
+/// e.g. `runs: 200 there, 3 asked`.
+fn config_difference(there: &config::ExperimentConfig, asked: &config::ExperimentConfig) -> String {
+    if there.seed != asked.seed {
+        return format!("seed: {} there, {} asked", there.seed, asked.seed);
+    }
+    match deictic_report::seeds::first_difference_but_seed(there, asked) {
+        Some((field, x, y)) => format!("{field}: {x} there, {y} asked"),
+        None => "no field differs".to_string(),
+    }
 }
 
 /// `--threads`, or every core when it is not given.
@@ -589,6 +668,7 @@ fn run_experiment(args: RunArgs) -> Result<()> {
         return Ok(());
     }
     let threads = threads_or_all_cores(args.threads);
+    let defaulted = args.out.is_none();
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("results").join(&config.name));
@@ -598,7 +678,7 @@ fn run_experiment(args: RunArgs) -> Result<()> {
         .map(run::Shard::parse)
         .transpose()
         .map_err(BadInput)?;
-    let complete = check_out_folder(&out, &config, args.force)?;
+    let complete = check_out_folder(&out, &config, args.force, defaulted)?;
     if complete && !args.force && shard.is_none() {
         eprintln!(
             "{}: results in {} are complete for this config; nothing to do (pass --force to run again)",
@@ -640,7 +720,9 @@ fn run_experiment(args: RunArgs) -> Result<()> {
                 if threads == 1 { "" } else { "s" },
                 out.display()
             );
-            eprintln!("next: deictic report {}", out.display());
+            if !args.quiet {
+                eprintln!("next: deictic report {}", out.display());
+            }
         }
         None => {
             let s = shard.expect("only shards skip assembly");

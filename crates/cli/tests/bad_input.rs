@@ -645,7 +645,19 @@ fn unknown_experiments_and_missing_config_files_are_refused() {
         &d,
         &["run", "lions", "--out", path_str(&out)],
         2,
-        &["\"lions\"", "known experiments", "lion-outliers"],
+        &[
+            "\"lions\"",
+            "(did you mean \"lion\"?)",
+            "known experiments",
+            "lion-outliers",
+        ],
+    );
+    // A path whose file is not there (a misspelt extension) is named as a missing file.
+    refused(
+        &d,
+        &["run", "my.tmol", "--out", path_str(&out)],
+        2,
+        &["no config file \"my.tmol\"", "ends in .toml"],
     );
     let missing = d.join("nofile.toml");
     refused(

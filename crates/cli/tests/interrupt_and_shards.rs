@@ -93,6 +93,21 @@ fn threads_and_merged_shards_give_identical_bytes() {
     assert_eq!(merged["threads"].as_u64().unwrap(), threads, "{merged}");
     assert!(merged["peak_rss_kib"].as_u64().unwrap() >= peak, "{merged}");
     assert!(peak > 0, "the shards' peak memory is known on Linux");
+    // A finished shard run again (a retried job) keeps what its first run took.
+    let first = json(d.join("s0/shard.json"))["wall_time_s"]
+        .as_f64()
+        .unwrap();
+    run_ok(
+        &[
+            &["run", "lion", "--shard", "0/3", "--out", &s("s0")][..],
+            &common,
+        ]
+        .concat(),
+    );
+    let again = json(d.join("s0/shard.json"))["wall_time_s"]
+        .as_f64()
+        .unwrap();
+    assert!(again > first, "{again} after {first}");
     // A shard set with a run missing is refused with exit code 2.
     let out = deictic()
         .args(["merge", &s("s0"), &s("s2"), "--out", &s("bad")])

@@ -1487,6 +1487,57 @@ fn holds_unexpected(message: &str, value: &toml::Value) -> bool {
 /// before the culprit). A missing field is located by adding it: only in its own table does that
 /// make the error stop naming it.
 fn locate_error(doc: &toml::Table) -> Option<String> {
+    locate_error_in(doc)
+}
+
+/// Where in `text` the field `located` (`path = value`, as [`locate_error`] gives it) is: the
+/// line that sets it (`at line N: alpah = 0.1`), or, if no line names it (an inline table, say),
+/// the TOML reader's own snippet; without the reader's repetition of the message, which the
+/// located line above it already gives. The reader points at the table's header, not the key,
+/// for a field that does not fit the table's type, so its snippet is the fallback only.
+fn where_in(text: &str, located: &str, e: &toml::de::Error) -> String {
+    let path = located.split(" = ").next().unwrap_or(located);
+    let wanted: Vec<&str> = path
+        .split('.')
+        .map(|s| s.split('[').next().unwrap_or(s))
+        .collect();
+    let mut table: Vec<String> = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if let Some(header) = t.strip_prefix('[') {
+            let header = header.trim_start_matches('[');
+            let name = header.split(']').next().unwrap_or("");
+            table = name
+                .split('.')
+                .map(|s| s.trim().trim_matches('"').to_string())
+                .collect();
+            continue;
+        }
+        let Some((key, _)) = t.split_once('=') else {
+            continue;
+        };
+        let full: Vec<String> = table
+            .iter()
+            .cloned()
+            .chain(
+                key.split('.')
+                    .map(|s| s.trim().trim_matches('"').to_string()),
+            )
+            .collect();
+        if !t.starts_with('#') && full == wanted {
+            return format!("at line {}: {t}", i + 1);
+        }
+    }
+    let full = e.to_string();
+    let full = full.trim_end();
+    full.strip_suffix(e.message().trim())
+        .unwrap_or(full)
+        .trim_end()
+        .to_string()
+}
+
+/// [`locate_error`]'s search.
+fn locate_error_in(doc: &toml::Table) -> Option<String> {
     let error_of = |d: toml::Table| {
         toml::Value::Table(d)
             .try_into::<ExperimentConfig>()
@@ -1696,7 +1747,10 @@ impl ExperimentConfig {
             });
             ConfigError::Toml(match located {
                 Some((located, hint)) => {
-                    format!("{located}: {message}{hint}\n{}", e.to_string().trim_end())
+                    format!(
+                        "{located}: {message}{hint}\n{}",
+                        where_in(text, &located, &e)
+                    )
                 }
                 None => e.to_string(),
             })
@@ -2253,6 +2307,31 @@ mod tests {
         for text in ["runs = = 2\n", "alpha = 1.e5\n", "runs = 0x\n"] {
             assert!(first_line(text).starts_with("TOML parse error"), "{text}");
         }
+    }
+
+    #[test]
+    fn a_located_error_names_the_line_of_its_key_once() {
+        let text = serialize_checked(&named("lion").unwrap()).replacen("alpha = ", "alpah = ", 1);
+        let line = text.lines().position(|l| l.starts_with("alpah")).unwrap() + 1;
+        let e = ExperimentConfig::from_toml(&text).unwrap_err().to_string();
+        assert!(
+            e.starts_with("learner.alpah = 0.1: unknown field `alpah`"),
+            "{e}"
+        );
+        assert!(e.contains(&format!("\nat line {line}: alpah = 0.1")), "{e}");
+        assert_eq!(e.matches("unknown field").count(), 1, "{e}");
+        // Dotted keys and an inline table: the line, or the reader's snippet without its
+        // repetition of the message.
+        let dotted = "name = \"x\"\n[task]\nkind = \"blocks\"\ngenerator.kind = \"class-uniform\"\ngenerator.n_blocks = \"four\"\n";
+        let e = ExperimentConfig::from_toml(dotted).unwrap_err().to_string();
+        assert!(
+            e.contains("at line 5: generator.n_blocks = \"four\""),
+            "{e}"
+        );
+        let inline = "name = \"x\"\ntask = { kind = \"chain\", goal_reward = \"a\" }\n";
+        let e = ExperimentConfig::from_toml(inline).unwrap_err().to_string();
+        assert!(e.contains("TOML parse error at line 2"), "{e}");
+        assert_eq!(e.matches("invalid type").count(), 1, "{e}");
     }
 
     #[test]

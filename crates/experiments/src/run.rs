@@ -58,7 +58,10 @@ impl Shard {
     /// If `count` is 0, which [`Shard::parse`] refuses (the fields are public, so a `Shard` built
     /// by hand is not checked).
     pub fn runs(&self, runs: u32) -> Vec<u32> {
-        assert!(self.count > 0, "a shard of 0 shards (Shard::count must be >= 1)");
+        assert!(
+            self.count > 0,
+            "a shard of 0 shards (Shard::count must be >= 1)"
+        );
         (self.index..runs).step_by(self.count as usize).collect()
     }
 }
@@ -79,8 +82,9 @@ pub struct ShardManifest {
     pub shard: Shard,
     /// The runs it holds.
     pub runs: Vec<u32>,
-    /// Wall time of the shard's run in seconds (of its last invocation, if it was resumed), for
-    /// the merged manifest; 0 in shard folders written before it was recorded.
+    /// Wall time of the shard's run in seconds, for the merged manifest: of the invocation that
+    /// finished it, plus those that ran it again once finished (an invocation interrupted before
+    /// the shard finished is not counted); 0 in shard folders written before it was recorded.
     #[serde(default)]
     pub wall_time_s: f64,
     /// Worker threads the shard used; 0 if not recorded.
@@ -823,7 +827,7 @@ pub fn run_and_write_with(
         });
     }
     if let Some(shard) = options.shard {
-        let manifest = ShardManifest {
+        let mut manifest = ShardManifest {
             config: config.config().clone(),
             shard,
             runs: wanted,
@@ -831,6 +835,17 @@ pub fn run_and_write_with(
             threads: options.threads.max(1),
             peak_rss_kib: crate::output::peak_rss_kib(),
         };
+        // The same shard finished here before (a job retried, or run again to check): what the
+        // earlier invocation took counts too, so that the merged manifest keeps the compute.
+        let earlier = std::fs::read_to_string(out.join("shard.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<ShardManifest>(&t).ok())
+            .filter(|m| (m.shard, &m.config, &m.runs) == (shard, &manifest.config, &manifest.runs));
+        if let Some(m) = earlier {
+            manifest.wall_time_s += m.wall_time_s;
+            manifest.threads = manifest.threads.max(m.threads);
+            manifest.peak_rss_kib = manifest.peak_rss_kib.max(m.peak_rss_kib);
+        }
         let json = serde_json::to_string_pretty(&manifest).expect("shard manifests serialize");
         write_atomic(&out.join("shard.json"), json.as_bytes())?;
         return Ok(None);

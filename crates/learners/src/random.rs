@@ -6,7 +6,8 @@ use crate::{Learner, TrialMode};
 use deictic_perception::{Environment, InternalAction};
 use rand::Rng;
 
-/// Picks overt actions uniformly at random until the goal or `n_quit`.
+/// Picks overt actions uniformly at random until the goal or a limit of [`TrialLimits`] (`n_quit`,
+/// or `max_actions` should it be the smaller).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RandomAgent;
 

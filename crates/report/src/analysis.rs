@@ -141,8 +141,8 @@ pub fn ratio_to_optimal(records: &[TrialRecord], window: Range<u32>) -> Estimate
 /// (fixate green and pick it up, plus five per block unstacked above it: fixate its top, pick up,
 /// fixate the table, put down, fixate green again; no to-color shortcut). Averaged over k = 0…3
 /// it is 9.5, the mean optimum that "just under 12 steps" at 125 % implies (Section 5,
-/// Figure 11: 11.9 / 1.25 ≈ 9.5); the search optimum of our task (`optimal_steps`) averages 7.40
-/// with the default start (docs/reproduction.md, "Steps relative to optimal").
+/// Figure 11: 11.9 / 1.25 ≈ 9.5); the search optimum of our task (`optimal_steps`) averages about
+/// 7.4 with the default start (docs/reproduction.md, "Steps relative to optimal").
 pub fn count_optimum(class: DifficultyClass) -> u32 {
     2 + 5 * class.index() as u32
 }

@@ -8,8 +8,8 @@
 use crate::aggregate::Window;
 use crate::analysis::onset;
 use crate::report::{
-    by_class, describe_config, describe_loaded, est, est_beside, pct, pct_beside, v_star_chain,
-    Loaded, PAPER_CHAIN_GAMMA,
+    by_class, decimals_beside, describe_config, describe_loaded, est, est_beside, pct, pct_beside,
+    v_star_chain, Loaded, PAPER_CHAIN_GAMMA,
 };
 use deictic_blocks::DifficultyClass;
 use deictic_experiments::config::names;
@@ -581,7 +581,7 @@ fn c4(exps: &[&Loaded]) -> Outcome {
             est_beside(&first, &[C4_FIRST_STEPS_MIN]),
             est_beside(&f.steps, &[*C4_FINAL_STEPS.start(), *C4_FINAL_STEPS.end()]),
             pct_beside(&ratio, &[*C4_RATIO_TO_OPTIMUM.start(), *C4_RATIO_TO_OPTIMUM.end()]),
-            est(&ratio),
+            est_beside(&ratio, &[*C4_RATIO_TO_OPTIMUM.start(), *C4_RATIO_TO_OPTIMUM.end()]),
             pct(&count_ratio),
             est(&count_ratio),
             pct_beside(&f.failure, &[C4_FINAL_FAILURE_BELOW]),
@@ -591,8 +591,16 @@ fn c4(exps: &[&Loaded]) -> Outcome {
         insufficient: None,
         config: describe_loaded(l),
         headline: format!(
-            "first 10 {:.1}, final {} steps, ×{:.2} search optimum (×{:.2} 2 + 5k), failure {}, random {:.1}",
-            first.mean, est(&f.steps), ratio.mean, count_ratio.mean, pct(&f.failure), random.mean
+            "first 10 {:.d1$}, final {} steps, ×{:.d2$} search optimum (×{:.2} 2 + 5k), failure {}, random {:.d3$}",
+            first.mean,
+            est_beside(&f.steps, &[*C4_FINAL_STEPS.start(), *C4_FINAL_STEPS.end()]),
+            ratio.mean,
+            count_ratio.mean,
+            pct_beside(&f.failure, &[C4_FINAL_FAILURE_BELOW]),
+            random.mean,
+            d1 = decimals_beside(first.mean, &[C4_FIRST_STEPS_MIN], 1),
+            d2 = decimals_beside(ratio.mean, &[*C4_RATIO_TO_OPTIMUM.start(), *C4_RATIO_TO_OPTIMUM.end()], 2),
+            d3 = decimals_beside(random.mean, &[C4_RANDOM_STEPS_MIN], 1),
         ),
     }
 }
@@ -767,7 +775,10 @@ fn c5(exps: &[&Loaded]) -> Outcome {
                 .map(|o| o.map_or("never".to_string(), |t| t.to_string()))
                 .collect::<Vec<_>>()
                 .join(" / "),
-            pct(f.most_difficult_failure())
+            pct_beside(
+                f.most_difficult_failure(),
+                &[*C5_FINAL_FAILURE.start(), *C5_FINAL_FAILURE.end()]
+            )
         ),
     }
 }
@@ -802,6 +813,12 @@ fn c6(exps: &[&Loaded]) -> Outcome {
         &over[DifficultyClass::Easy.index()],
         &over[DifficultyClass::MostDifficult.index()],
     );
+    // What the classes' rates are tested against: easy's bound, most difficult's range.
+    let c6_bounds = [
+        C6_EASY_MAX,
+        *C6_MOST_DIFFICULT.start(),
+        *C6_MOST_DIFFICULT.end(),
+    ];
     let ok = easy.mean <= C6_EASY_MAX
         && over.iter().all(|e| e.mean >= easy.mean)
         && C6_MOST_DIFFICULT.contains(&most_difficult.mean);
@@ -812,13 +829,20 @@ fn c6(exps: &[&Loaded]) -> Outcome {
         .zip(&over)
         .find_map(|(c, e)| nothing_in_final(e, &format!("{} value updates", c.name())));
     Outcome {
-        measured: format!("final overestimation: {}", by_class(&over, pct)),
+        measured: format!(
+            "final overestimation: {}",
+            by_class(&over, |e| pct_beside(e, &c6_bounds))
+        ),
         passed: ok,
         insufficient: no_updates,
         config: describe_loaded(l),
         headline: format!(
             "overestimation {}",
-            by_class(&over, |e| format!("{:.1} %", 100.0 * e.mean))
+            by_class(&over, |e| {
+                let pct_bounds = c6_bounds.map(|b| 100.0 * b);
+                let d = decimals_beside(100.0 * e.mean, &pct_bounds, 1);
+                format!("{:.d$} %", 100.0 * e.mean)
+            })
         ),
     }
 }
@@ -850,16 +874,26 @@ fn c7(exps: &[&Loaded]) -> Outcome {
     let (fo, fl) = (final_of(o), final_of(l));
     let ds = fo.steps.mean - fl.steps.mean;
     let df = fo.failure.mean - fl.failure.mean;
+    // The differences as tested, never printed on the wrong side of their ranges' ends.
+    let dd = decimals_beside(ds, &[*C7_STEPS_ABOVE.start(), *C7_STEPS_ABOVE.end()], 2);
+    let fd = decimals_beside(
+        100.0 * df,
+        &[
+            100.0 * C7_FAILURE_ABOVE.start(),
+            100.0 * C7_FAILURE_ABOVE.end(),
+        ],
+        1,
+    );
     Outcome {
         measured: format!(
-            "final steps {} vs lion {} (Δ {ds:+.2}); failure {} vs {} (Δ {:+.1} points); most-difficult failure {}",
+            "final steps {} vs lion {} (Δ {ds:+.dd$}); failure {} vs {} (Δ {:+.fd$} points); most-difficult failure {}",
             est(&fo.steps), est(&fl.steps), pct(&fo.failure), pct(&fl.failure), 100.0 * df, pct(fo.most_difficult_failure())
         ),
         passed: C7_STEPS_ABOVE.contains(&ds) && C7_FAILURE_ABOVE.contains(&df),
         insufficient: None,
         config: describe_loaded(o),
         headline: format!(
-            "Δ steps {ds:+.2}, Δ failure {:+.1} points",
+            "Δ steps {ds:+.dd$}, Δ failure {:+.fd$} points",
             100.0 * df
         ),
     }
@@ -925,7 +959,7 @@ fn c9(exps: &[&Loaded]) -> Outcome {
         passed: f.failure.mean >= C9_FAILURE_MIN,
         insufficient: None,
         config: describe_loaded(p),
-        headline: format!("failure {}", pct(&f.failure)),
+        headline: format!("failure {}", pct_beside(&f.failure, &[C9_FAILURE_MIN])),
     }
 }
 
@@ -956,7 +990,10 @@ fn c10(exps: &[&Loaded]) -> Outcome {
         passed: f.most_difficult_failure().mean <= C10_MOST_DIFFICULT_MAX,
         insufficient: nothing_in_final(f.most_difficult_failure(), "most-difficult trials"),
         config: describe_loaded(e),
-        headline: format!("most-difficult failure {}", pct(f.most_difficult_failure())),
+        headline: format!(
+            "most-difficult failure {}",
+            pct_beside(f.most_difficult_failure(), &[C10_MOST_DIFFICULT_MAX])
+        ),
     }
 }
 

@@ -249,22 +249,28 @@ pub(crate) fn est_beside(e: &Estimate, bounds: &[f64]) -> String {
     shown(e, 1.0, "", 2, bounds)
 }
 
-/// `scale · e` with `decimals` decimals (the mean more, where it would otherwise print as one of
-/// `bounds`, scaled alike) and `unit` after the mean: what [`est`] and [`pct`] print.
-fn shown(e: &Estimate, scale: f64, unit: &str, decimals: usize, bounds: &[f64]) -> String {
-    let mean = scale * e.mean;
+/// The decimals to print `value` with beside a test against the thresholds `bounds`: `decimals`,
+/// or up to 3 more where fewer would print it as a threshold it is not (4.957 beside 5 takes 2).
+pub(crate) fn decimals_beside(value: f64, bounds: &[f64], decimals: usize) -> usize {
     let on_a_bound = |d: usize| {
-        let printed: f64 = format!("{mean:.d$}")
+        let printed: f64 = format!("{value:.d$}")
             .parse()
             .expect("a formatted number parses");
         bounds
             .iter()
-            .map(|b| scale * b)
-            .any(|b| b != mean && (printed - b).abs() <= 1e-9 * b.abs().max(1.0))
+            .any(|&b| b != value && (printed - b).abs() <= 1e-9 * b.abs().max(1.0))
     };
-    let d = (decimals..decimals + 3)
+    (decimals..decimals + 3)
         .find(|&d| !on_a_bound(d))
-        .unwrap_or(decimals + 3);
+        .unwrap_or(decimals + 3)
+}
+
+/// `scale · e` with `decimals` decimals (the mean more, where it would otherwise print as one of
+/// `bounds`, scaled alike) and `unit` after the mean: what [`est`] and [`pct`] print.
+fn shown(e: &Estimate, scale: f64, unit: &str, decimals: usize, bounds: &[f64]) -> String {
+    let mean = scale * e.mean;
+    let scaled: Vec<f64> = bounds.iter().map(|b| scale * b).collect();
+    let d = decimals_beside(mean, &scaled, decimals);
     match e.n {
         0 => "n/a (nothing measured)".to_string(),
         1 => format!("{mean:.d$}{unit} (n = 1: no CI)"),
@@ -433,6 +439,43 @@ fn experiment_table(exp: &Loaded) -> String {
 
 fn relative(from: &Path, to: &Path) -> String {
     to.strip_prefix(from).unwrap_or(to).display().to_string()
+}
+
+/// A note, when experiments here ran fewer runs or trials than their named configs (the paper's
+/// scale): their verdicts test a small sample (a smoke test such as `--quick`), not the paper's
+/// claims; empty when every experiment has at least its named scale.
+fn smaller_scale_note(exps: &BTreeMap<String, Loaded>) -> String {
+    let smaller: Vec<String> = exps
+        .values()
+        .filter_map(|e| {
+            let c = &e.manifest.config;
+            let full = deictic_experiments::config::named(&e.manifest.name).ok()?;
+            (c.runs < full.runs || c.trials < full.trials).then(|| {
+                format!(
+                    "`{}` {} × {} (named: {} × {})",
+                    e.manifest.name, c.runs, c.trials, full.runs, full.trials
+                )
+            })
+        })
+        .collect();
+    if smaller.is_empty() {
+        return String::new();
+    }
+    let shown = smaller
+        .iter()
+        .take(3)
+        .cloned()
+        .collect::<Vec<_>>()
+        .join(", ");
+    let more = match smaller.len() {
+        n if n > 3 => format!(", and {} more", n - 3),
+        _ => String::new(),
+    };
+    format!(
+        "**Note: {} of the {} experiments here ran at a smaller scale than their named configs (runs × trials: {shown}{more}), so the verdicts below test that small sample — a smoke test such as `cargo xtask reproduce-figures --quick` — not the paper's claims at its scale.**\n\n",
+        smaller.len(),
+        exps.len()
+    )
 }
 
 /// The folders directly under `dir` (the report's folder or one of its seed folders) that hold
@@ -668,6 +711,7 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
         );
     }
     md.push_str(".\n\n");
+    md.push_str(&smaller_scale_note(&exps));
     if per_seed.len() > 1 {
         let _ = write!(
             md,
@@ -909,6 +953,16 @@ mod tests {
         assert_eq!(
             est_beside(&e(13.15, 0.17), &[10.5, 12.5]),
             est(&e(13.15, 0.17))
+        );
+        // Bare numbers (the headlines, C7's differences): 3.004 above a range ending at 3, and a
+        // difference just below 0, which would print as -0.00.
+        assert_eq!(decimals_beside(3.004, &[0.0, 3.0], 2), 3);
+        assert_eq!(decimals_beside(-0.001, &[0.0, 3.0], 2), 3);
+        assert_eq!(decimals_beside(2.5, &[0.0, 3.0], 2), 2);
+        assert_eq!(
+            decimals_beside(3.0, &[0.0, 3.0], 2),
+            2,
+            "on the bound itself"
         );
         let one = Estimate {
             mean: 0.04957,
