@@ -96,7 +96,9 @@ enum Command {
         format: consistency::Format,
         /// Analyse the task of this experiment (a named experiment or a TOML config): for `blocks`
         /// a blocks task of 1 to 6 blocks, no outliers, with its Figure 3 choices, instead of
-        /// `--blocks` with the default choices; for `chain` a chain task, with its length, aliased
+        /// `--blocks` with the default choices (values, such as the CSV's `ideal_value`, at
+        /// gamma 0.9 whatever its learner's: which decisions are consistent does not depend on
+        /// it); for `chain` a chain task, with its length, aliased
         /// pairs and look, at its learner's gamma, instead of the paper's chain.
         #[arg(long, conflicts_with = "blocks")]
         config: Option<String>,
@@ -114,9 +116,9 @@ enum Command {
     Trace {
         /// A named experiment or a TOML config with a blocks task.
         experiment: String,
-        /// Master seed.
-        #[arg(long, default_value_t = 1991, allow_negative_numbers = true, value_parser = parse_seed)]
-        seed: u64,
+        /// Master seed (default: the config's, 1991 for the named experiments).
+        #[arg(long, allow_negative_numbers = true, value_parser = parse_seed)]
+        seed: Option<u64>,
         /// Trials to train before the traced one (the traced trial is number K, 0-based; below
         /// the config's trials).
         #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = parse_trial)]
@@ -462,7 +464,9 @@ fn run(cli: Cli) -> Result<()> {
             html,
         } => {
             let mut config = load_config(&experiment)?;
-            config.seed = seed;
+            if let Some(seed) = seed {
+                config.seed = seed;
+            }
             let config = config
                 .check()
                 .map_err(|e| BadInput(format!("invalid option: {e}")))?;
@@ -711,10 +715,12 @@ fn run_experiment(args: RunArgs) -> Result<()> {
     match result {
         Some(manifest) => {
             eprintln!(
-                "{}: {} runs x {} trials in {:.1} s ({} thread{}); results in {}",
+                "{}: {} run{} x {} trial{} in {:.1} s ({} thread{}); results in {}",
                 config.name,
                 config.runs,
+                if config.runs == 1 { "" } else { "s" },
                 config.trials,
+                if config.trials == 1 { "" } else { "s" },
                 manifest.wall_time_s,
                 threads,
                 if threads == 1 { "" } else { "s" },

@@ -620,7 +620,12 @@ pub fn write_html(t: &Trace, path: &Path) -> Result<(), String> {
     }
     let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
     if let Some(p) = parent.filter(|p| !p.is_dir()) {
-        return Err(bad(format!("folder {} does not exist", p.display())));
+        let why = if p.exists() {
+            "is not a folder"
+        } else {
+            "does not exist"
+        };
+        return Err(bad(format!("{} {why}", p.display())));
     }
     output::write_atomic(path, render_html(t).as_bytes())
         .map_err(|e| bad(format!("cannot write there: {e}")))

@@ -695,7 +695,7 @@ fn a_trace_page_that_cannot_be_written_names_html_and_leaves_nothing() {
     std::fs::write(&file, b"not a folder").unwrap();
     let cases = [
         (d.join("no-such-folder").join("t.html"), "does not exist"),
-        (file.join("t.html"), "does not exist"),
+        (file.join("t.html"), "is not a folder"),
         (d.clone(), "is a folder"),
     ];
     for (path, why) in &cases {
@@ -868,13 +868,19 @@ fn bad_consistency_arguments_are_refused() {
                 "task.generator.kind",
                 "outliers",
                 "--outliers K",
-                "0 to 20",
+                "draws 0 to 20",
+                "K is at most 2",
             ],
         ),
         // 4 blocks + 3 outliers = 7 blocks, more than the analysis enumerates.
         (
             &["blocks", "--config", "lion-outliers", "--outliers", "3"],
-            &["task.generator.n_blocks", "1 to 6", "7"],
+            &[
+                "--outliers 3",
+                "4 + 3 = 7 blocks",
+                "at most 6",
+                "K is at most 2",
+            ],
         ),
         (
             &["blocks", "--config", "lion", "--outliers", "1"],

@@ -220,12 +220,22 @@ pub enum AnalysisError {
     #[error("task.kind: the exact chain analysis needs a `chain` task, got a blocks task (use `deictic consistency blocks`)")]
     NotChain,
     /// The generator adds a random number of outlying blocks and no count was chosen.
-    #[error("task.generator.kind = \"outliers\": the exact analysis needs piles of one size; choose the number of outliers with --outliers K ({min} to {max}, with n_blocks + K at most {MAX_BLOCKS})")]
+    #[error("task.generator.kind = \"outliers\": the exact analysis needs piles of one size; choose the number of outliers with --outliers K (the generator draws {min} to {max}; with its n_blocks = {n_blocks}, K is at most {} for n_blocks + K <= {MAX_BLOCKS})", (MAX_BLOCKS as u32).saturating_sub(*n_blocks))]
     OutliersNeedCount {
         /// The generator's smallest outlier count.
         min: u32,
         /// The generator's largest outlier count.
         max: u32,
+        /// The generator's core blocks.
+        n_blocks: u32,
+    },
+    /// An outlier count that makes the piles too large to enumerate.
+    #[error("--outliers {k}: piles of n_blocks + K = {n_blocks} + {k} = {} blocks, but the exact analysis allows at most {MAX_BLOCKS}; K is at most {} here", n_blocks + k, (MAX_BLOCKS as u32).saturating_sub(*n_blocks))]
+    OutliersTooMany {
+        /// The count asked for.
+        k: u32,
+        /// The generator's core blocks.
+        n_blocks: u32,
     },
     /// An outlier count outside the generator's range.
     #[error("--outliers {got}: allowed are {min} to {max} (the generator's min_outliers to max_outliers)")]
@@ -308,15 +318,16 @@ pub fn analysable(
         }
         (
             PileGenerator::Outliers {
+                n_blocks,
                 min_outliers: min,
                 max_outliers: max,
-                ..
             },
             None,
         ) => {
             return Err(AnalysisError::OutliersNeedCount {
                 min: min.into(),
                 max: max.into(),
+                n_blocks: n_blocks.into(),
             })
         }
         (
@@ -330,6 +341,12 @@ pub fn analysable(
             let (min, max) = (u32::from(min), u32::from(max));
             if !(min..=max).contains(&k) {
                 return Err(AnalysisError::OutliersOutOfRange { got: k, min, max });
+            }
+            if u32::from(n_blocks) + k > MAX_BLOCKS as u32 {
+                return Err(AnalysisError::OutliersTooMany {
+                    k,
+                    n_blocks: n_blocks.into(),
+                });
             }
             u32::from(n_blocks) + k
         }

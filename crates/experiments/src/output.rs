@@ -79,6 +79,24 @@ pub fn write_atomic_streamed(
     durable: bool,
     fill: impl FnOnce(&mut dyn FnMut(&[u8]) -> std::io::Result<()>) -> std::io::Result<()>,
 ) -> Result<String, OutputError> {
+    // A symbolic link is written through (the file it names is replaced, the link kept); a path
+    // that is neither a file nor missing (a device, a FIFO, a folder) is refused, since renaming
+    // over it would replace it.
+    let resolved;
+    let path = match fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => {
+            resolved = fs::canonicalize(path).map_err(io_err(path))?;
+            resolved.as_path()
+        }
+        _ => path,
+    };
+    if let Ok(m) = fs::metadata(path) {
+        if !m.is_file() {
+            return Err(io_err(path)(std::io::Error::other(
+                "is not a regular file (a folder, device or pipe); write to a file path",
+            )));
+        }
+    }
     let tmp = path.with_extension(format!(
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("")
@@ -1041,6 +1059,35 @@ fn for_each_chain_csv<R: io::Read>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(unix)]
+    #[test]
+    fn an_atomic_write_goes_through_a_link_and_refuses_what_is_not_a_file() {
+        let dir = std::env::temp_dir().join(format!("deictic-output-{}-link", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        let (target, link) = (dir.join("target.html"), dir.join("link.html"));
+        fs::write(&target, b"old").unwrap();
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink(),
+            "the link stays"
+        );
+        assert_eq!(
+            fs::read(&target).unwrap(),
+            b"new",
+            "what it names is written"
+        );
+        // A folder where the file would go is refused, and left as it was.
+        let e = write_atomic(&dir, b"x").unwrap_err().to_string();
+        assert!(e.contains("is not a regular file"), "{e}");
+        assert!(dir.is_dir());
+        fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn chain_csv_writes_the_bytes_of_the_csv_crate() {

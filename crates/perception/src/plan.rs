@@ -40,7 +40,7 @@ pub enum PlanError {
     #[error("no goal is reachable from this start")]
     Unreachable,
     /// The search reached its limit on visited states.
-    #[error("search stopped after visiting {0} states without reaching a goal")]
+    #[error("search stopped after visiting {0} state{s} without reaching a goal", s = if *.0 == 1 { "" } else { "s" })]
     TooLarge(usize),
 }
 
