@@ -19,7 +19,7 @@ SHARDS="${SHARDS:-4}"
 # The default program is this checkout's, wherever the script is run from.
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 DEICTIC="${DEICTIC:-${CARGO_TARGET_DIR:-$REPO/target}/release/deictic}"
-[[ -x "$DEICTIC" ]] || { echo "no program at $DEICTIC: build it (cargo build --release) or set DEICTIC" >&2; exit 2; }
+command -v "$DEICTIC" >/dev/null || { echo "no program $DEICTIC: build it (cargo build --release) or set DEICTIC" >&2; exit 2; }
 NAME="$(basename "$EXPERIMENT" .toml)"
 BASE="${OUT:-shards}/$NAME"
 mkdir -p "$BASE"

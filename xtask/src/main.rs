@@ -14,7 +14,7 @@ const TASKS: &[(&str, &str)] = &[
     (
         "reproduce-figures [--quick] [--out DIR] [--threads T] [--force]",
         "every experiment of the paper (those of claims C4–C10 also at two more master seeds), \
-         then figures and report.md (default DIR: results); resumes an interrupted reproduction, \
+         then figures and report.md (default DIR: results, results-quick with --quick); resumes an interrupted reproduction, \
          --force starts over",
     ),
     (

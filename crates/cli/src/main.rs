@@ -498,25 +498,34 @@ fn load_config(experiment: &str) -> Result<config::ExperimentConfig> {
         config::ExperimentConfig::from_toml(&text)
             .map_err(|e| BadInput(format!("invalid config {experiment:?}: {e}")).into())
     } else {
-        config::named(experiment).map_err(|e| {
+        config::named(experiment).map_err(|_| {
             let names: Vec<String> = config::named_experiments()
                 .into_iter()
                 .map(|c| c.name)
                 .collect();
-            let why = if experiment.contains(['.', '/', '\\']) {
-                // It looks like a path: the file is what is missing.
+            // A path (a folder in it) names a file that is not there; otherwise it is a name,
+            // perhaps mistyped, or a file name with a mistyped extension.
+            let why = if experiment.contains(['/', '\\']) {
                 format!(
-                    "no config file {experiment:?} (a config file's name ends in .toml) and no \
-                     named experiment of that name; `deictic list` names the experiments"
+                    "no file {experiment:?} and no named experiment of that name; `deictic \
+                     list` names the experiments"
                 )
             } else {
+                let file = if experiment.contains('.') {
+                    " and no file of that name"
+                } else {
+                    ""
+                };
                 match closest(experiment, &names) {
                     Some(near) => format!(
-                        "unknown experiment {experiment:?} (did you mean {near:?}?); known \
+                        "unknown experiment {experiment:?}{file} (did you mean {near:?}?); known \
                          experiments: {}",
                         names.join(", ")
                     ),
-                    None => e.to_string(),
+                    None => format!(
+                        "unknown experiment {experiment:?}{file}; known experiments: {}",
+                        names.join(", ")
+                    ),
                 }
             };
             BadInput(why).into()
@@ -639,10 +648,7 @@ fn check_out_folder(
 /// The first field in which the config of results `there` differs from the config asked for,
 /// e.g. `runs: 200 there, 3 asked`.
 fn config_difference(there: &config::ExperimentConfig, asked: &config::ExperimentConfig) -> String {
-    if there.seed != asked.seed {
-        return format!("seed: {} there, {} asked", there.seed, asked.seed);
-    }
-    match deictic_report::seeds::first_difference_but_seed(there, asked) {
+    match there.first_difference(asked) {
         Some((field, x, y)) => format!("{field}: {x} there, {y} asked"),
         None => "no field differs".to_string(),
     }

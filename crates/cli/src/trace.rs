@@ -627,7 +627,7 @@ pub fn write_html(t: &Trace, path: &Path) -> Result<(), String> {
         };
         return Err(bad(format!("{} {why}", p.display())));
     }
-    output::write_atomic(path, render_html(t).as_bytes())
+    output::write_atomic_through(path, render_html(t).as_bytes())
         .map_err(|e| bad(format!("cannot write there: {e}")))
 }
 

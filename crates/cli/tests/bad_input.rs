@@ -657,7 +657,10 @@ fn unknown_experiments_and_missing_config_files_are_refused() {
         &d,
         &["run", "my.tmol", "--out", path_str(&out)],
         2,
-        &["no config file \"my.tmol\"", "ends in .toml"],
+        &[
+            "unknown experiment \"my.tmol\" and no file of that name",
+            "known experiments",
+        ],
     );
     let missing = d.join("nofile.toml");
     refused(
@@ -868,8 +871,8 @@ fn bad_consistency_arguments_are_refused() {
                 "task.generator.kind",
                 "outliers",
                 "--outliers K",
+                "K from 0 to 2",
                 "draws 0 to 20",
-                "K is at most 2",
             ],
         ),
         // 4 blocks + 3 outliers = 7 blocks, more than the analysis enumerates.
@@ -879,7 +882,7 @@ fn bad_consistency_arguments_are_refused() {
                 "--outliers 3",
                 "4 + 3 = 7 blocks",
                 "at most 6",
-                "K is at most 2",
+                "K from 0 to 2",
             ],
         ),
         (

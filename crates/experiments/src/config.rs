@@ -1502,8 +1502,31 @@ fn where_in(text: &str, located: &str, e: &toml::de::Error) -> String {
         .map(|s| s.split('[').next().unwrap_or(s))
         .collect();
     let mut table: Vec<String> = Vec::new();
+    // Lines inside a multi-line string or a multi-line array are values, neither keys nor
+    // headers: skipped (roughly: brackets inside strings on those lines are counted too).
+    let (mut in_string, mut depth) = (None::<&str>, 0i64);
     for (i, line) in text.lines().enumerate() {
         let t = line.trim();
+        if let Some(quote) = in_string {
+            if t.matches(quote).count() % 2 == 1 {
+                in_string = None;
+            }
+            continue;
+        }
+        if depth > 0 {
+            depth += t.matches('[').count() as i64 - t.matches(']').count() as i64;
+            continue;
+        }
+        if let Some((_, value)) = t.split_once('=').filter(|_| !t.starts_with('[')) {
+            for quote in ["\"\"\"", "'''"] {
+                if value.matches(quote).count() % 2 == 1 {
+                    in_string = Some(quote);
+                }
+            }
+            if in_string.is_none() {
+                depth = value.matches('[').count() as i64 - value.matches(']').count() as i64;
+            }
+        }
         if let Some(header) = t.strip_prefix('[') {
             let header = header.trim_start_matches('[');
             let name = header.split(']').next().unwrap_or("");
@@ -1769,6 +1792,48 @@ impl ExperimentConfig {
     pub fn to_toml(&self) -> Result<String, ConfigError> {
         self.validate()?;
         Ok(serialize_checked(self))
+    }
+
+    /// The first field, as its TOML path (`learner.alpha`, `runs`), in which `self` and `other`
+    /// differ, with both values as TOML writes them (`self`'s first); `None` if they are equal. A
+    /// field one of them has and the other not (another learner's) reads `(none)` there.
+    pub fn first_difference(&self, other: &ExperimentConfig) -> Option<(String, String, String)> {
+        fn walk(
+            path: &str,
+            a: Option<&toml::Value>,
+            b: Option<&toml::Value>,
+        ) -> Option<(String, String, String)> {
+            match (a, b) {
+                (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                    // The name first and the description last: the fields that say most.
+                    let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+                    keys.sort_by_key(|k| {
+                        (
+                            usize::from(k.as_str() != "name")
+                                + usize::from(k.as_str() == "description"),
+                            k.as_str(),
+                        )
+                    });
+                    keys.dedup();
+                    keys.into_iter().find_map(|k| {
+                        let p = if path.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{path}.{k}")
+                        };
+                        walk(&p, x.get(k), y.get(k))
+                    })
+                }
+                (x, y) if x == y => None,
+                (x, y) => {
+                    let show =
+                        |v: Option<&toml::Value>| v.map_or("(none)".to_string(), |v| v.to_string());
+                    Some((path.to_string(), show(x), show(y)))
+                }
+            }
+        }
+        let tree = |c: &ExperimentConfig| toml::Value::try_from(c).ok();
+        walk("", tree(self).as_ref(), tree(other).as_ref())
     }
 
     /// Checks the config and, if every field is in range, makes it an [`Experiment`], the only
@@ -2310,6 +2375,25 @@ mod tests {
     }
 
     #[test]
+    fn the_first_difference_of_two_configs_is_named_by_its_path() {
+        let lion = named("lion").unwrap();
+        assert_eq!(lion.first_difference(&lion), None);
+        let mut faster = lion.clone();
+        if let LearnerConfig::Lion(p) = &mut faster.learner {
+            p.alpha = 0.2;
+        }
+        assert_eq!(
+            lion.first_difference(&faster),
+            Some(("learner.alpha".into(), "0.1".into(), "0.2".into()))
+        );
+        let (d, a, b) = lion.first_difference(&named("plain-q").unwrap()).unwrap();
+        assert_eq!(
+            (d.as_str(), a.as_str(), b.as_str()),
+            ("name", "\"lion\"", "\"plain-q\"")
+        );
+    }
+
+    #[test]
     fn a_located_error_names_the_line_of_its_key_once() {
         let text = serialize_checked(&named("lion").unwrap()).replacen("alpha = ", "alpah = ", 1);
         let line = text.lines().position(|l| l.starts_with("alpah")).unwrap() + 1;
@@ -2328,6 +2412,14 @@ mod tests {
             e.contains("at line 5: generator.n_blocks = \"four\""),
             "{e}"
         );
+        // A multi-line string's lines are not keys.
+        let text = "name = \"x\"\ndescription = \"\"\"\nruns = 200 in the paper\n\"\"\"\nruns = \"many\"\n";
+        let e = ExperimentConfig::from_toml(text).unwrap_err().to_string();
+        assert!(e.contains("at line 5: runs = \"many\""), "{e}");
+        // Nor are a multi-line array's rows headers.
+        let text = "name = \"x\"\n[task]\nkind = \"chain\"\naliased_pairs = [\n  [2, 5],\n]\ngoal_reward = \"a\"\n";
+        let e = ExperimentConfig::from_toml(text).unwrap_err().to_string();
+        assert!(e.contains("at line 7: goal_reward = \"a\""), "{e}");
         let inline = "name = \"x\"\ntask = { kind = \"chain\", goal_reward = \"a\" }\n";
         let e = ExperimentConfig::from_toml(inline).unwrap_err().to_string();
         assert!(e.contains("TOML parse error at line 2"), "{e}");

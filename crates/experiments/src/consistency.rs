@@ -220,7 +220,7 @@ pub enum AnalysisError {
     #[error("task.kind: the exact chain analysis needs a `chain` task, got a blocks task (use `deictic consistency blocks`)")]
     NotChain,
     /// The generator adds a random number of outlying blocks and no count was chosen.
-    #[error("task.generator.kind = \"outliers\": the exact analysis needs piles of one size; choose the number of outliers with --outliers K (the generator draws {min} to {max}; with its n_blocks = {n_blocks}, K is at most {} for n_blocks + K <= {MAX_BLOCKS})", (MAX_BLOCKS as u32).saturating_sub(*n_blocks))]
+    #[error("task.generator.kind = \"outliers\": the exact analysis needs piles of one size; {}", outliers_advice(*min, *max, *n_blocks))]
     OutliersNeedCount {
         /// The generator's smallest outlier count.
         min: u32,
@@ -230,12 +230,16 @@ pub enum AnalysisError {
         n_blocks: u32,
     },
     /// An outlier count that makes the piles too large to enumerate.
-    #[error("--outliers {k}: piles of n_blocks + K = {n_blocks} + {k} = {} blocks, but the exact analysis allows at most {MAX_BLOCKS}; K is at most {} here", n_blocks + k, (MAX_BLOCKS as u32).saturating_sub(*n_blocks))]
+    #[error("--outliers {k}: piles of n_blocks + K = {n_blocks} + {k} = {} blocks, but the exact analysis allows at most {MAX_BLOCKS}; {}", n_blocks + k, outliers_advice(*min, *max, *n_blocks))]
     OutliersTooMany {
         /// The count asked for.
         k: u32,
         /// The generator's core blocks.
         n_blocks: u32,
+        /// The generator's smallest outlier count.
+        min: u32,
+        /// The generator's largest outlier count.
+        max: u32,
     },
     /// An outlier count outside the generator's range.
     #[error("--outliers {got}: allowed are {min} to {max} (the generator's min_outliers to max_outliers)")]
@@ -260,6 +264,25 @@ pub enum AnalysisError {
     /// The config does not pass [`ExperimentConfig::validate`] (a field out of its range).
     #[error("invalid config: {0}")]
     Config(#[from] ConfigError),
+}
+
+/// What `--outliers K` may be for an outliers generator of `n_blocks` core blocks and `min` to
+/// `max` outliers, in words: the generator's range cut to `n_blocks + K <= MAX_BLOCKS`, or why no
+/// K is possible.
+fn outliers_advice(min: u32, max: u32, n_blocks: u32) -> String {
+    let fits = (MAX_BLOCKS as u32).saturating_sub(n_blocks);
+    let high = max.min(fits);
+    if n_blocks > MAX_BLOCKS as u32 || high < min {
+        format!(
+            "no K fits: the generator adds {min} to {max} outliers to {n_blocks} blocks, and the \
+             exact analysis allows at most {MAX_BLOCKS} blocks in a pile"
+        )
+    } else {
+        format!(
+            "choose the number of outliers with --outliers K, K from {min} to {high} (the \
+             generator draws {min} to {max}; n_blocks + K at most {MAX_BLOCKS})"
+        )
+    }
 }
 
 /// The paper's discount for the chain (Figure 6a's V*), used for a chain analysis when the
@@ -346,6 +369,8 @@ pub fn analysable(
                 return Err(AnalysisError::OutliersTooMany {
                     k,
                     n_blocks: n_blocks.into(),
+                    min,
+                    max,
                 });
             }
             u32::from(n_blocks) + k
@@ -390,6 +415,18 @@ pub fn choices_changed(config: &Figure3Config, base: &Figure3Config) -> Vec<Stri
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_outliers_advice_gives_the_ks_that_fit_or_says_none_does() {
+        assert!(outliers_advice(0, 20, 4).contains("K from 0 to 2"));
+        assert!(
+            outliers_advice(0, 1, 2).contains("K from 0 to 1"),
+            "the generator's max"
+        );
+        assert!(outliers_advice(1, 5, 6).starts_with("no K fits"));
+        assert!(outliers_advice(0, 3, 7).starts_with("no K fits"));
+        assert!(outliers_advice(2, 9, 4).contains("K from 2 to 2"));
+    }
     use deictic_perception::InternalState;
     use std::collections::BTreeSet;
 

@@ -62,6 +62,33 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_atomic_with(path, bytes, true)
 }
 
+/// [`write_atomic`] for a file the user names (`deictic trace --html FILE`): a symbolic link is
+/// written through, the file it names replaced and the link kept (a dangling link's target is
+/// created); a link to something that is not a regular file is refused as [`write_atomic`]
+/// refuses it.
+pub fn write_atomic_through(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let mut target = path.to_path_buf();
+    // Links to links are followed a few times; a loop of them ends in the refusal below.
+    for _ in 0..16 {
+        match fs::symlink_metadata(&target) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let next = fs::read_link(&target).map_err(io_err(&target))?;
+                target = match target.parent() {
+                    Some(folder) if next.is_relative() => folder.join(next),
+                    _ => next,
+                };
+            }
+            _ => break,
+        }
+    }
+    if fs::symlink_metadata(&target).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(io_err(path)(std::io::Error::other(
+            "is a chain of symbolic links that does not end",
+        )));
+    }
+    write_atomic(&target, bytes)
+}
+
 /// [`write_atomic`], flushing the data to disk before the rename only if `durable`. Without the
 /// flush a reader still never sees a half-written file, and a killed process loses nothing;
 /// only an operating-system crash can leave the file empty or short. The per-run files of a
@@ -79,19 +106,12 @@ pub fn write_atomic_streamed(
     durable: bool,
     fill: impl FnOnce(&mut dyn FnMut(&[u8]) -> std::io::Result<()>) -> std::io::Result<()>,
 ) -> Result<String, OutputError> {
-    // A symbolic link is written through (the file it names is replaced, the link kept); a path
-    // that is neither a file nor missing (a device, a FIFO, a folder) is refused, since renaming
-    // over it would replace it.
-    let resolved;
-    let path = match fs::symlink_metadata(path) {
-        Ok(m) if m.file_type().is_symlink() => {
-            resolved = fs::canonicalize(path).map_err(io_err(path))?;
-            resolved.as_path()
-        }
-        _ => path,
-    };
-    if let Ok(m) = fs::metadata(path) {
-        if !m.is_file() {
+    // A path that is neither missing, a file nor a symbolic link (a device, a FIFO, a folder) is
+    // refused: renaming over it would replace it. A link is replaced by the file, as a result
+    // folder's files must be its own (a folder of links into another must not write into that
+    // one); [`write_atomic_through`] writes through it instead.
+    if let Ok(m) = fs::symlink_metadata(path) {
+        if !m.is_file() && !m.file_type().is_symlink() {
             return Err(io_err(path)(std::io::Error::other(
                 "is not a regular file (a folder, device or pipe); write to a file path",
             )));
@@ -1068,20 +1088,24 @@ mod tests {
         fs::create_dir_all(&dir).unwrap();
         let (target, link) = (dir.join("target.html"), dir.join("link.html"));
         fs::write(&target, b"old").unwrap();
-        std::os::unix::fs::symlink(&target, &link).unwrap();
-        write_atomic(&link, b"new").unwrap();
-        assert!(
-            fs::symlink_metadata(&link)
-                .unwrap()
-                .file_type()
-                .is_symlink(),
-            "the link stays"
-        );
+        std::os::unix::fs::symlink("target.html", &link).unwrap();
+        write_atomic_through(&link, b"new").unwrap();
+        let is_link = |p: &Path| fs::symlink_metadata(p).unwrap().file_type().is_symlink();
+        assert!(is_link(&link), "the link stays");
         assert_eq!(
             fs::read(&target).unwrap(),
             b"new",
             "what it names is written"
         );
+        // A dangling link's target is created.
+        let dangling = dir.join("dangling.html");
+        std::os::unix::fs::symlink("made.html", &dangling).unwrap();
+        write_atomic_through(&dangling, b"made").unwrap();
+        assert_eq!(fs::read(dir.join("made.html")).unwrap(), b"made");
+        // A result file that is a link is replaced by the file; what it named is left alone.
+        write_atomic(&link, b"own").unwrap();
+        assert!(!is_link(&link));
+        assert_eq!(fs::read(&target).unwrap(), b"new");
         // A folder where the file would go is refused, and left as it was.
         let e = write_atomic(&dir, b"x").unwrap_err().to_string();
         assert!(e.contains("is not a regular file"), "{e}");
