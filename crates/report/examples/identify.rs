@@ -31,7 +31,7 @@
 //!   sensitivity result. The rule never looks at the paper's numbers.
 //!
 //! Writes `identify.md`, `identify-screen.csv` and `identify-learning.csv` to `--out` (default
-//! `results/identify`). `--quick` screens only the single-choice variants and runs 8 runs × 300
+//! `results/identify`; `results-quick/identify` with `--quick`). `--quick` screens only the single-choice variants and runs 8 runs × 300
 //! trials at one seed (a smoke test; its numbers mean nothing).
 
 use deictic_blocks::PileGenerator;
@@ -488,7 +488,13 @@ fn main() -> anyhow::Result<()> {
             .and_then(|i| args.get(i + 1).cloned())
     };
     let quick = args.iter().any(|a| a == "--quick");
-    let out = PathBuf::from(get("--out").unwrap_or_else(|| "results/identify".into()));
+    // The smoke test has a folder of its own, as `cargo xtask … --quick` does.
+    let default_out = if quick {
+        "results-quick/identify"
+    } else {
+        "results/identify"
+    };
+    let out = PathBuf::from(get("--out").unwrap_or_else(|| default_out.into()));
     let threads = match get("--threads") {
         Some(t) => t.parse()?,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
