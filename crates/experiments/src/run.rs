@@ -151,9 +151,14 @@ impl CodeStamp {
 /// written by other code (crate version or [`code_fingerprint`] differs, or none was recorded).
 /// `None` if the manifest's code is this build's. For the caller's "nothing to do" check.
 pub fn results_code_mismatch(manifest: &Manifest) -> Option<String> {
+    other_code_results(manifest).map(|what| format!("holds {what}"))
+}
+
+/// [`results_code_mismatch`]'s phrase after "holds": `results of other code (...)`.
+fn other_code_results(manifest: &Manifest) -> Option<String> {
     CodeStamp::of_manifest(manifest)
         .difference(&CodeStamp::current())
-        .map(|why| format!("holds results of other code ({why})"))
+        .map(|why| format!("results of other code ({why})"))
 }
 
 /// A folder that a command must not resume or write into: saved runs of another config or of
@@ -302,8 +307,7 @@ impl InTheWay {
                 Ok(m) if m.config != *config.config() => Some(Self::OtherResults(
                     "the results of a different config".to_string(),
                 )),
-                Ok(m) => results_code_mismatch(&m)
-                    .map(|why| Self::OtherResults(why.trim_start_matches("holds ").to_string())),
+                Ok(m) => other_code_results(&m).map(Self::OtherResults),
                 Err(e) => Some(Self::OtherResults(format!(
                     "a manifest.json that cannot be read ({e})"
                 ))),

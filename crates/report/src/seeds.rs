@@ -65,15 +65,6 @@ pub fn seed_folders(dir: &Path) -> Result<Vec<(u64, PathBuf)>, ReportError> {
 /// `None` if they differ at most in the seed. Every field of the config is named below, so that a
 /// field added to [`ExperimentConfig`] fails to compile here until it is compared.
 pub fn difference_but_seed(a: &ExperimentConfig, b: &ExperimentConfig) -> Option<String> {
-    first_difference_but_seed(a, b).map(|(field, x, y)| format!("{field} ({x} vs {y})"))
-}
-
-/// [`difference_but_seed`] as data: the field's name and its two values (`Debug` text), `a`'s
-/// first.
-pub fn first_difference_but_seed(
-    a: &ExperimentConfig,
-    b: &ExperimentConfig,
-) -> Option<(&'static str, String, String)> {
     let ExperimentConfig {
         name,
         description,
@@ -86,8 +77,8 @@ pub fn first_difference_but_seed(
         learner,
         evaluation,
     } = a;
-    let show = |field: &'static str, x: &dyn std::fmt::Debug, y: &dyn std::fmt::Debug| {
-        Some((field, format!("{x:?}"), format!("{y:?}")))
+    let show = |field: &str, x: &dyn std::fmt::Debug, y: &dyn std::fmt::Debug| {
+        Some(format!("{field} ({x:?} vs {y:?})"))
     };
     if *name != b.name {
         show("name", name, &b.name)
