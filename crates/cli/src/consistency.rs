@@ -49,7 +49,8 @@ pub enum Format {
     Text,
     /// One row per internal state.
     Csv,
-    /// One row of counts, with a header (blocks task only).
+    /// One row of counts, with a header (blocks task only; a class without start piles has
+    /// optimum `NaN`).
     Summary,
 }
 
@@ -321,7 +322,11 @@ fn report(
                 sc.start_optimum_by_class
                     .iter()
                     .zip(DifficultyClass::ALL)
-                    .map(|(m, c)| format!("{} {m:.2}", c.name()))
+                    .map(|(m, c)| if m.is_nan() {
+                        format!("{} none", c.name())
+                    } else {
+                        format!("{} {m:.2}", c.name())
+                    })
                     .collect::<Vec<_>>()
                     .join(", ")
             );

@@ -1210,6 +1210,30 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
         &["--out", "different config", "--force"],
     );
     assert!(!out.exists());
+    // Nor into one of the shards, by any spelling of its path (even with --force), which is left
+    // as it was.
+    let s1_listing = |dir: &Path| {
+        let mut names: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        names.sort();
+        names
+    };
+    let before = s1_listing(&s1);
+    let s1_again = d.join("s0").join("..").join("s1");
+    for extra in [&[][..], &["--force"][..]] {
+        let mut args = vec!["merge", p0, p1, "--out", path_str(&s1_again)];
+        args.extend_from_slice(extra);
+        refused(
+            &d,
+            &args,
+            2,
+            &["one of the shard folders to merge", "a folder of its own"],
+        );
+    }
+    assert_eq!(s1_listing(&s1), before);
+    assert!(s1.join("runs").join("run-000001.csv").is_file());
     ok(&["merge", p0, p1, "--out", path_str(&out)]);
     assert!(
         out.join("manifest.json").is_file(),

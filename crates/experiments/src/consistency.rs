@@ -122,7 +122,9 @@ pub struct BlocksScreen {
     pub world_by_class: [usize; 4],
     /// World states without a consistent representation (assumption 1 of Section 4 fails), by class.
     pub unrepresentable_by_class: [usize; 4],
-    /// Mean optimal steps of the start piles of each class, each distinct pile counted once.
+    /// Mean optimal steps of the start piles of each class, each distinct pile counted once; NaN
+    /// for a class without start piles (written `NaN` in [`BlocksScreen::csv_row`], as with fewer
+    /// than 4 blocks, where the difficult classes are empty).
     pub start_optimum_by_class: [f64; 4],
     /// Mean optimal steps over all start piles, each counted once.
     pub start_optimum: f64,

@@ -117,10 +117,7 @@ pub fn write_atomic_streamed(
             )));
         }
     }
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
+    let tmp = temporary_beside(path);
     let mut f = fs::File::create(&tmp).map_err(io_err(&tmp))?;
     let mut hash = FileHash::default();
     fill(&mut |piece: &[u8]| {
@@ -134,6 +131,17 @@ pub fn write_atomic_streamed(
     drop(f);
     fs::rename(&tmp, path).map_err(io_err(path))?;
     Ok(hash.hex())
+}
+
+/// The temporary file an atomic write of `path` fills before renaming it into place: beside it,
+/// hidden, and named so that no file of the user's is mistaken for it (`trace.html` is written
+/// as `.trace.html.deictic-tmp`). A killed write leaves it behind; the next write of the same
+/// path overwrites it.
+pub fn temporary_beside(path: &Path) -> PathBuf {
+    let mut name = std::ffi::OsString::from(".");
+    name.push(path.file_name().unwrap_or_default());
+    name.push(".deictic-tmp");
+    path.with_file_name(name)
 }
 
 /// The checksum a manifest records for a file's bytes: `xxh64:` and the 16 hex digits of their
@@ -1110,6 +1118,27 @@ mod tests {
         let e = write_atomic(&dir, b"x").unwrap_err().to_string();
         assert!(e.contains("is not a regular file"), "{e}");
         assert!(dir.is_dir());
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_atomic_write_leaves_a_users_tmp_file_alone_and_nothing_behind() {
+        let dir = std::env::temp_dir().join(format!("deictic-output-{}-tmp", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trace.html");
+        // The name the temporary file had before: a file of the user's may have it.
+        fs::write(dir.join("trace.html.tmp"), b"mine").unwrap();
+        write_atomic(&path, b"page").unwrap();
+        assert_eq!(fs::read(&path).unwrap(), b"page");
+        assert_eq!(fs::read(dir.join("trace.html.tmp")).unwrap(), b"mine");
+        assert_eq!(temporary_beside(&path), dir.join(".trace.html.deictic-tmp"));
+        assert!(!temporary_beside(&path).exists(), "no temporary file left");
+        // A file without an extension gets the same kind of name.
+        assert_eq!(
+            temporary_beside(Path::new("a/README")),
+            Path::new("a/.README.deictic-tmp")
+        );
         fs::remove_dir_all(&dir).unwrap();
     }
 

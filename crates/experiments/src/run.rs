@@ -892,6 +892,21 @@ pub fn merge_with(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manif
     // The output folder is locked before anything is read, so that no run writes into it while
     // the shards are read; a refused merge removes the folder again if it made it (empty).
     let existed = out.exists();
+    // Merged into one of its shards, a folder would hold a shard and the whole experiment at once.
+    if existed {
+        let same = |dir: &PathBuf| match (dir.canonicalize(), out.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if let Some(dir) = shards.iter().find(|d| same(d)) {
+            return Err(RunError::Merge(format!(
+                "{}: the output folder is one of the shard folders to merge ({}); merge into a \
+                 folder of its own",
+                out.display(),
+                dir.display()
+            )));
+        }
+    }
     let lock = FolderLock::acquire(out)?;
     let merged = merge_locked(shards, out, discard);
     drop(lock);

@@ -6,7 +6,7 @@
 
 use crate::aggregate::Window;
 use crate::plots::{line_chart, multi_panel, smoothed, Panel, Series};
-use crate::report::{Loaded, ReportError};
+use crate::report::{est, pct, Loaded, ReportError};
 use deictic_experiments::config::{names, ExperimentConfig, TaskConfig};
 use deictic_experiments::output::{fold_trials, read_evaluation};
 use deictic_experiments::records::{Estimate, EvaluationRecord, SummaryRow, TrialRecord};
@@ -100,14 +100,10 @@ pub fn positive(difference: &Estimate) -> bool {
     difference.mean > difference.ci95
 }
 
-/// A rate as a percentage with its CI, e.g. `21.3 % ± 2.4`.
-fn pct(e: &Estimate) -> String {
-    format!("{:.1} % ± {:.1}", 100.0 * e.mean, 100.0 * e.ci95)
-}
-
-/// A ratio with its CI, e.g. `1.31 ± 0.02`.
+/// A ratio with its CI, e.g. `1.31 ± 0.02` (the report's [`est`]: its text for fewer than two
+/// runs and for values all alike).
 fn ratio(e: &Estimate) -> String {
-    format!("{:.2} ± {:.2}", e.mean, e.ci95)
+    est(e)
 }
 
 /// One run's sums over one window: trials, failures, overt steps, optimal steps.

@@ -2,7 +2,8 @@
 //!
 //! Text is emitted as SVG `<text>` elements with `font-family="sans-serif"`; the viewer chooses the
 //! face. Without a font feature, `plotters` estimates label widths crudely (its "naive" font), which
-//! only affects layout. Every figure is written atomically: to `path` + `.tmp`, then renamed.
+//! only affects layout. Every figure is written atomically: to a temporary file beside it
+//! (`output::temporary_beside`), then renamed.
 //! Non-finite values are dropped, so the SVG never holds `NaN`; empty input gives empty axes.
 
 use std::io;
@@ -72,7 +73,7 @@ fn to_io<E: std::fmt::Display>(e: E) -> io::Error {
     io::Error::other(format!("plotting failed: {e}"))
 }
 
-/// Writes `bytes` to `path` + ".tmp", syncs it and renames it to `path` (creating the parent
+/// Writes `bytes` to a temporary file beside `path`, syncs it and renames it to `path` (creating the parent
 /// directory): the one atomic write of the crate, [`deictic_experiments::output::write_atomic_creating`].
 fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     deictic_experiments::output::write_atomic_creating(path, bytes)
@@ -847,9 +848,8 @@ mod tests {
             !svg.contains("NaN") && !svg.contains("inf"),
             "non-finite value"
         );
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        assert!(!Path::new(&tmp).exists(), "temporary file left behind");
+        let tmp = deictic_experiments::output::temporary_beside(path);
+        assert!(!tmp.exists(), "temporary file left behind");
         svg
     }
 
