@@ -1654,9 +1654,10 @@ fn written_name(path: &[String]) -> Vec<String> {
     path
 }
 
-/// The task's fields that a written config leaves out when off: the blocks task's `[task.noise]`
-/// (every field 0) and `[task.teacher]` (K = 0 and h = 0), and the chain task's `reveal = false`.
-const TASK_TABLES_SKIPPED_WHEN_OFF: [&str; 3] = ["noise", "teacher", "reveal"];
+/// The task's fields that a written config leaves out at their default: the blocks task's
+/// `[task.noise]` (every field 0), `[task.teacher]` (K = 0 and h = 0) and `goal = "hold-green"`
+/// (the paper's), and the chain task's `reveal = false`.
+const TASK_TABLES_SKIPPED_WHEN_OFF: [&str; 4] = ["noise", "teacher", "goal", "reveal"];
 
 /// Whether `path` of `doc` is in one of [`TASK_TABLES_SKIPPED_WHEN_OFF`] given explicitly at
 /// its default: the config written back (`back`) with that field of `doc` put in reads as the
@@ -2145,17 +2146,24 @@ fn check_chain_aliasing(
                  [[a, b], ...]",
             ))
         }
-        (Some(_), None) => {
+        (Some(true), None) => {
             if length < MIN_CHAIN_LENGTH {
                 return Err(field(
                     "task.length",
                     length,
                     &format!(
-                        "must be in {MIN_CHAIN_LENGTH}..=255 with task.aliased (the paper's \
-                         chain, whose aliased pair is s2 and s5); with task.aliased_pairs = [] \
-                         (nothing aliased) any length in 1..=255"
+                        "must be in {MIN_CHAIN_LENGTH}..=255 with task.aliased = true (the \
+                         paper's chain, whose aliased pair is s2 and s5); with nothing aliased \
+                         (task.aliased = false) any length in 1..=255"
                     ),
                 ));
+            }
+            return Ok(());
+        }
+        // `aliased = false` is `aliased_pairs = []`: nothing aliased, any length.
+        (Some(false), None) => {
+            if length == 0 {
+                return Err(field("task.length", length, "must be in 1..=255"));
             }
             return Ok(());
         }
@@ -2680,6 +2688,38 @@ mod tests {
     }
 
     #[test]
+    fn the_papers_goal_given_explicitly_is_read_as_the_default() {
+        // `goal = "hold-green"` is left out of a written config; given, it is the default, so
+        // that a config of another goal can be set back to the paper's.
+        let lion = named("lion").unwrap();
+        let text = lion.to_toml().unwrap();
+        assert!(!text.contains("goal ="), "{text}");
+        let explicit = text.replace(
+            "\n[task.generator]",
+            "goal = \"hold-green\"\n\n[task.generator]",
+        );
+        assert_ne!(explicit, text);
+        assert_eq!(ExperimentConfig::from_toml(&explicit).unwrap(), lion);
+        let other = named("lion-green-on-blue").unwrap();
+        let back = other
+            .to_toml()
+            .unwrap()
+            .replace("goal = \"green-on-blue\"", "goal = \"hold-green\"");
+        let c = ExperimentConfig::from_toml(&back).unwrap();
+        assert_eq!(c.task, lion.task);
+        // An unknown goal is still refused, naming the allowed ones.
+        let bad = text.replace(
+            "\n[task.generator]",
+            "goal = \"hold-red\"\n\n[task.generator]",
+        );
+        let e = ExperimentConfig::from_toml(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("task.goal") && e.contains("green-on-blue"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn chain_aliasing_reads_either_field_and_writes_only_what_was_given() {
         // The paper's configs are written as before: `aliased`, no pairs, no reveal.
         let fixed = named("chain-fixed").unwrap();
@@ -2707,6 +2747,16 @@ mod tests {
             "\nfixed_policy = true\nreveal = false\n",
         );
         assert_eq!(ExperimentConfig::from_toml(&explicit).unwrap(), fixed);
+        // A chain has no goal to choose: `goal` is refused there as unknown.
+        let goal = text.replace(
+            "\naliased = true\n",
+            "\naliased = true\ngoal = \"hold-green\"\n",
+        );
+        let e = ExperimentConfig::from_toml(&goal).unwrap_err().to_string();
+        assert!(
+            e.contains("task.goal") && e.contains("unknown field"),
+            "{e}"
+        );
         // The long chain: pairs and reveal written and read back.
         let long = named("chain-long-lion").unwrap();
         let text = long.to_toml().unwrap();
@@ -2755,9 +2805,13 @@ mod tests {
         );
         let e = err(with(None, Some(&[]), 0));
         assert!(e.starts_with("task.length = 0: must be in 1..=255"), "{e}");
-        // With `aliased` the paper's pair needs 6 states, as before; with pairs any length goes.
-        let e = err(with(Some(false), None, 5));
+        // With `aliased = true` the paper's pair needs 6 states; with nothing aliased (either
+        // spelling) or with pairs any length goes.
+        let e = err(with(Some(true), None, 5));
         assert!(e.starts_with("task.length = 5: must be in 6..=255"), "{e}");
+        with(Some(false), None, 3).validate().unwrap();
+        let e = err(with(Some(false), None, 0));
+        assert!(e.starts_with("task.length = 0: must be in 1..=255"), "{e}");
         with(None, Some(&[]), 1).validate().unwrap();
         with(None, Some(&[(0, 1), (2, 3)]), 4).validate().unwrap();
         // More pairs than any chain can hold is refused while reading.

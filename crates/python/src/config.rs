@@ -107,21 +107,35 @@ pub fn base_config(source: &str) -> PyResult<ExperimentConfig> {
 }
 
 /// `base` with the entries of `overrides` merged in: each key is a dotted TOML path
-/// (`task.generator`, `n_quit`, ...); a table value replaces the table at that path when
-/// `replace` lists the path, and is merged key by key otherwise. The result is checked.
+/// (`task.generator`, `learner.alpha`, `n_quit`, ...). A table value that names its `kind`
+/// replaces the table at that path (a generator or learner of that kind, its other fields at
+/// their defaults); one without a `kind` changes the named fields of the table there. A `kind`
+/// set by its own path (`learner.kind`) to another kind than the table's starts that table
+/// afresh, so that the fields of the old kind are not carried over. Entries that set a kind are
+/// applied first, so the order of the dict does not matter. The result is checked.
 pub fn with_overrides(
     base: &ExperimentConfig,
     overrides: &Bound<'_, PyDict>,
-    replace: &[&str],
 ) -> PyResult<ExperimentConfig> {
     let mut doc: toml::Table =
         toml::from_str(&base.to_toml().map_err(value_error)?).expect("a checked config reparses");
+    let mut entries = Vec::new();
     for (k, v) in overrides.iter() {
         if v.is_none() {
             continue;
         }
         let key: String = k.extract()?;
         let value = to_toml(&v, &key)?;
+        entries.push((key, value));
+    }
+    let sets_kind = |(key, value): &(String, toml::Value)| {
+        key == "kind"
+            || key.ends_with(".kind")
+            || value.as_table().is_some_and(|t| t.contains_key("kind"))
+    };
+    // A stable sort: the kinds first, in the caller's order, then the rest.
+    entries.sort_by_key(|e| !sets_kind(e));
+    for (key, value) in entries {
         let mut parts: Vec<&str> = key.split('.').collect();
         let last = parts.pop().expect("split gives one part at least");
         let mut table = &mut doc;
@@ -132,9 +146,12 @@ pub fn with_overrides(
                 .as_table_mut()
                 .ok_or_else(|| PyValueError::new_err(format!("{key}: {p} is not a table")))?;
         }
+        if last == "kind" && table.get("kind").is_some_and(|old| *old != value) {
+            table.clear();
+        }
         match (table.get_mut(last), value) {
             (Some(toml::Value::Table(old)), toml::Value::Table(new))
-                if !replace.contains(&key.as_str()) =>
+                if !new.contains_key("kind") =>
             {
                 old.extend(new);
             }
@@ -151,6 +168,7 @@ pub fn with_overrides(
         let first = message
             .split("\nTOML parse error")
             .next()
+            .and_then(|m| m.split("\nat line ").next())
             .unwrap_or(&message);
         PyValueError::new_err(first.to_string())
     })

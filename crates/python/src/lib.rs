@@ -64,8 +64,9 @@ fn env_config(
             if is_blocks { "blocks" } else { "chain" },
         )));
     }
-    // A generator given as a table replaces the config's (its fields depend on its kind).
-    let config = with_overrides(&base, overrides, &["task.generator"])?;
+    // A generator given as a table with its kind replaces the config's (its fields depend on
+    // its kind).
+    let config = with_overrides(&base, overrides)?;
     if let TaskConfig::Chain { reveal: true, .. } = config.task {
         return Err(PyValueError::new_err(
             "task.reveal = true: the Python chain environment offers the overt actions a_l and \
@@ -641,7 +642,7 @@ fn run_experiment<'py>(
     overrides: &Bound<'py, PyDict>,
     threads: Option<usize>,
 ) -> PyResult<RunColumns<'py>> {
-    let config = with_overrides(&base_config(config)?, overrides, &["task.generator"])?
+    let config = with_overrides(&base_config(config)?, overrides)?
         .check()
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let threads = match threads {
@@ -904,7 +905,7 @@ fn experiments() -> Vec<(String, String)> {
 /// The config of a named experiment, a TOML file or TOML text, with overrides, as TOML.
 #[pyfunction]
 fn config_toml(config: &str, overrides: &Bound<'_, PyDict>) -> PyResult<String> {
-    with_overrides(&base_config(config)?, overrides, &["task.generator"])?
+    with_overrides(&base_config(config)?, overrides)?
         .to_toml()
         .map_err(value_error)
 }

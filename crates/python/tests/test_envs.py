@@ -279,6 +279,37 @@ def test_the_goal_keyword_sets_the_task_and_its_piles():
     assert (reward, terminated) == (0.0, False)
 
 
+def test_the_papers_goal_can_be_asked_for_and_set_back():
+    # `hold-green` is the default: given, it is accepted, and it sets another goal's config back.
+    assert deictic.BlocksEnv(goal="hold-green").config_toml == deictic.BlocksEnv().config_toml
+    back = deictic.BlocksEnv(config="lion-green-on-blue", goal="hold-green")
+    assert "goal =" not in back.config_toml
+    _, info = back.reset(seed=3)
+    back.step(3)  # action-to-green
+    if info["class"] == 0:
+        _, reward, terminated, _, _ = back.step(0)  # grasp the clear green block: the goal
+        assert terminated and reward == 5000.0
+
+
+def test_an_unaliased_chain_may_be_short():
+    env = deictic.ChainEnv(aliased=False, length=3)
+    assert "\nlength = 3\n" in env.config_toml and "aliased = false" in env.config_toml
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="task.length = 3: must be in 6..=255 with task.aliased = true"):
+        deictic.ChainEnv(aliased=True, length=3)
+
+
+def test_decode_aspects_refuses_what_is_not_an_internal_state():
+    env = deictic.BlocksEnv(obs_mode="aspects")
+    _, info = env.reset(seed=0)
+    assert deictic.decode_aspects(np.uint32(info["internal_state"])) == deictic.decode_aspects(
+        info["internal_state"]
+    )
+    for bad in (-1, 2**20, 2**40, True, 1.0, "3", None):
+        with pytest.raises(ValueError, match=r"state = .*: must be an integer in 0..2\*\*20"):
+            deictic.decode_aspects(bad)
+
+
 def test_noise_keyword_arguments_slip_and_jitter_as_the_config_says():
     env, info = easy_env(noise={"slip": 1.0})
     assert "[task.noise]\nslip = 1.0\n" in env.config_toml
@@ -343,6 +374,8 @@ def test_bad_keyword_arguments_raise_value_error_naming_them(kwargs, words):
     for w in words:
         assert w in str(e.value), (w, str(e.value))
     assert "TOML parse error" not in str(e.value)
+    # Nor the line of the generated config text the caller never wrote.
+    assert "at line" not in str(e.value)
 
 
 def test_bad_chain_arguments_and_actions_raise_value_error():

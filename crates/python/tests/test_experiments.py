@@ -97,6 +97,27 @@ def test_run_of_a_chain_experiment_and_a_toml_text():
     assert 0 < r["values"][-1, 6] <= 5000
 
 
+def test_overrides_may_change_a_tables_kind_in_any_order():
+    # Another learner kind starts the learner table afresh: the lion's fields are not kept.
+    text = deictic.config_toml("lion", **{"learner.kind": "random"})
+    assert '[learner]\nkind = "random"\n' in text and "alpha" not in text.split("[learner]")[1]
+    r = deictic.run("lion", runs=1, trials=3, overrides={"learner": {"kind": "random"}})
+    assert (r["perceptual_actions"] == 0).all()
+    # A kind and its fields, in either order.
+    for order in (("learner.kind", "learner.lambda"), ("learner.lambda", "learner.kind")):
+        values = {"learner.kind": "sarsa-lambda", "learner.lambda": 0.5}
+        text = deictic.config_toml("lion", **{k: values[k] for k in order})
+        assert 'kind = "sarsa-lambda"' in text and "\nlambda = 0.5\n" in text, text
+    # A table without its kind changes the named fields of the config's own kind.
+    text = deictic.config_toml("lion-outliers", **{"task.generator": {"n_blocks": 5}})
+    assert 'kind = "outliers"' in text and "\nn_blocks = 5\n" in text, text
+    assert "\nmax_outliers = 20\n" in text
+    # One that names its kind replaces the table, the other fields at their defaults.
+    unbiased = {"kind": "unbiased", "n_blocks": 4}
+    text = deictic.config_toml("lion-outliers", **{"task.generator": unbiased})
+    assert 'kind = "unbiased"' in text and "outliers" not in text.split("[task.generator]")[1]
+
+
 def test_run_refuses_bad_input_with_value_error():
     for kwargs, message in [
         (dict(runs=0), "runs = 0: must be in 1..=1000000"),

@@ -91,6 +91,12 @@ def test_bad_vector_input_raises_value_error():
         vec.step(np.array([0, 14]))
     with pytest.raises(ValueError, match="must be 2 integers"):
         vec.step(np.array([0.5, 1.0]))
+    # An unsigned action above the signed range is named as given, not wrapped to a negative one.
+    with pytest.raises(ValueError, match=r"action = 9223372036854775809 \(environment 1\)"):
+        vec.step(np.array([0, 2**63 + 1], dtype=np.uint64))
+    # A 0-d array is one seed, as a NumPy scalar is.
+    obs, _ = vec.reset(seed=np.array(3))
+    assert (obs == vec.reset(seed=3)[0]).all()
     with pytest.raises(ValueError, match="a list of 3 seeds for 2"):
         vec.reset(seed=[1, 2, 3])
     for bad in (-1, 2**64, [0, -1]):

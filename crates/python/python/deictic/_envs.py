@@ -62,7 +62,9 @@ assert _shift == 20
 
 def decode_aspects(state: int) -> dict[str, int]:
     """The aspects of a Figure 3 internal state (docs/model.md section 3.1): colors are 0 none
-    (the table), 1 red, 2 green, 3 blue; blocks above saturate at 3."""
+    (the table), 1 red, 2 green, 3 blue; blocks above saturate at 3. `state` must be an integer
+    in 0..2**20, as `info["internal_state"]` is; anything else raises ValueError."""
+    state = check_below_power("state", state, 20)
     return {name: (state >> shift) & mask for name, shift, mask in _ASPECT_SHIFTS}
 
 

@@ -52,8 +52,11 @@ def run(
 
     `config` is a named experiment (`deictic.experiments()`), a TOML file's path or TOML text;
     `runs`, `trials` and `seed` override it as `--runs`, `--trials` and `--seed` do; `overrides`
-    sets any other field by its dotted TOML path (e.g. `{"learner.alpha": 0.2}`); `threads`
-    (default: every core) does not change the records.
+    sets any other field by its dotted TOML path (e.g. `{"learner.alpha": 0.2}`): a table value
+    that names its `kind` replaces the table (`{"learner": {"kind": "random"}}`), one without
+    changes the fields it names, and a `kind` of its own (`{"learner.kind": "sarsa-lambda"}`)
+    starts its table afresh, so the old kind's fields are not kept; `threads` (default: every
+    core) does not change the records.
 
     Blocks experiments give the columns of `trials.csv` (`run`, `trial`, `class`, `steps`,
     `solved`, `optimal_steps`, `perceptual_actions`, `updates_easy`, ...); chain experiments give

@@ -132,6 +132,8 @@ class VectorEnv(gym.vector.VectorEnv):
                 )
         # Everything is checked before anything changes: a refused reset leaves the
         # environments, their seeds and `np_random` as they were.
+        if isinstance(seed, np.ndarray) and seed.ndim == 0:
+            seed = seed.item()
         if isinstance(seed, (list, tuple, np.ndarray)):
             seeds = [_check_seed(s) for s in seed]
             if len(seeds) != self.num_envs:
@@ -168,6 +170,12 @@ class VectorEnv(gym.vector.VectorEnv):
             raise ValueError(
                 f"actions: must be {self.num_envs} integers in 0..{self._k}, "
                 f"got shape {a.shape} dtype {a.dtype}"
+            )
+        # An unsigned action above the signed range would wrap to a negative one below.
+        if a.dtype.kind == "u" and a.dtype.itemsize == 8 and (a >= 2**63).any():
+            i = int(np.argmax(a >= 2**63))
+            raise ValueError(
+                f"action = {int(a[i])} (environment {i}): must be an integer in 0..{self._k}"
             )
         return self._unpack(self._core.step(a.astype("<i8", copy=False).tobytes()))
 
