@@ -10,7 +10,7 @@ use deictic_blocks::{BlockId, Color, Object, Scene};
 use deictic_experiments::config::{Experiment, LearnerConfig};
 use deictic_experiments::output;
 use deictic_experiments::runner::{BlocksEnv, BlocksRun, ClassLog, DecisionLabels};
-use deictic_learners::{Learner, TraceEvent, TrialMode, TrialReport};
+use deictic_learners::{Learner, OracleMode, Suppression, TraceEvent, TrialMode, TrialReport};
 use deictic_perception::{
     Bindings, Environment, Feedback, InternalAction, InternalState, MarkerAspects, Observation,
     SensoryMotor,
@@ -78,8 +78,12 @@ pub struct Trace {
     pub experiment: String,
     /// The learner's kind (`lion`, `plain-q`, ...).
     pub learner: String,
-    /// Master seed.
+    /// Master seed (in the page's JSON a string: JavaScript's numbers round above 2^53).
+    #[serde(serialize_with = "as_string")]
     pub seed: u64,
+    /// What a suppressed update does to the lion's value under this learner's rule (the
+    /// viewer's note under such an update).
+    pub suppression: String,
     /// The traced trial (0-based; the learner was trained on the trials before it).
     pub trial: u32,
     /// The start pile in pile notation.
@@ -107,6 +111,44 @@ pub struct Trace {
     pub perceptual_actions: u32,
     /// Whether the green block was picked up.
     pub solved: bool,
+}
+
+/// `value` written as a JSON string.
+fn as_string<S: serde::Serializer>(value: &u64, serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.serialize_str(&value.to_string())
+}
+
+/// The sentence under a suppressed update in the viewer: why the lion was suppressed and what its
+/// value became, under the suppression rule and oracle of `learner` (docs/model.md section 9.10).
+fn suppression_note(learner: &LearnerConfig) -> String {
+    let LearnerConfig::Lion(p) = learner else {
+        return "This learner does not suppress.".to_string();
+    };
+    if matches!(p.oracle, OracleMode::Suppression | OracleMode::Both) {
+        return "The oracle labels this decision inconsistent (the exact analysis of Section 3), so \
+                it is suppressed whatever the error's sign: its action value is reset to 0."
+            .to_string();
+    }
+    let suspected = "the lion overestimated its 1-step return, so it is suspected of being \
+                     inconsistent and suppressed";
+    match p.suppression {
+        Suppression::Full => format!(
+            "A negative error: {suspected} (Figure 7: its action value is reset to 0; Section 4.2)."
+        ),
+        Suppression::Threshold { threshold } => format!(
+            "An error below \u{2212}{threshold}: {suspected} (its action value is reset to 0; the \
+             threshold variant of Section 6.1)."
+        ),
+        Suppression::Partial { fraction } => format!(
+            "A negative error: {suspected}; its action value is set to {fraction} of the 1-step \
+             target, not to 0 (the partial variant of Section 6.1)."
+        ),
+        Suppression::RelativeThreshold { fraction } => format!(
+            "An error below \u{2212}{fraction}\u{b7}|Q|: {suspected} (its action value is reset to \
+             0; the relative threshold, docs/model.md section 9.10)."
+        ),
+        Suppression::Off => "This lion does not suppress (the ablation).".to_string(),
+    }
 }
 
 /// An internal state decoded into the fields of Figure 3.
@@ -493,6 +535,7 @@ pub fn record(config: &Experiment, trial: u32) -> Result<Trace, String> {
         experiment: config.name.clone(),
         learner: config.learner.kind().to_string(),
         seed: config.seed,
+        suppression: suppression_note(&config.learner),
         trial,
         start: start.to_string(),
         class: task.goal.class(&start).map(|c| c.name().to_string()),

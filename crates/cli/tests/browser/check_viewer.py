@@ -78,6 +78,11 @@ return {
   lion: text('[data-role="lion"]', card),
   error: text('[data-role="error"]', card),
   suppressed: !!q('[data-role="suppressed"]', card),
+  note: text('.note', card),
+  filmCurrent: (() => { const t = q('#film .thumb.current'), f = q('#film');
+    if (!t) return null;
+    const l = t.offsetLeft - f.offsetLeft;
+    return {left: l - f.scrollLeft, right: l + t.offsetWidth - f.scrollLeft, width: f.clientWidth}; })(),
   views: [...card.querySelectorAll('tr[data-view]')].map((r) => +r.dataset.view),
   labels: [...card.querySelectorAll('.kv [data-label]')].map((p) => p.dataset.label),
 };
@@ -151,6 +156,16 @@ def check_step(driver, trace, i):
         expect(on == (bits[n] == "1"), f"event {i}: bit {n} shown {'on' if on else 'off'}, the state has {bits[n]}")
     expect(f"#{frame['state']} " in page["bitsState"],
            f"event {i}: the bits are titled {page['bitsState']!r}, not internal state {frame['state']}")
+    # The world at the goal is the end of the trial: no consistency label there.
+    at_goal = (trace["solved"] and event["frame"] == len(trace["frames"]) - 1
+               and event["kind"] != "perceptual")
+    expect(("goal reached" in page["bitsState"]) == at_goal,
+           f"event {i}: the bits are titled {page['bitsState']!r} (at the goal: {at_goal})")
+    # The step of the event (an update's own decision) is highlighted and in the strip's view.
+    fc = page["filmCurrent"]
+    if fc is not None:
+        expect(fc["left"] >= -1 and fc["right"] <= fc["width"] + 1,
+               f"event {i}: the current thumbnail is out of the filmstrip's view: {fc}")
     fields = {}
     for m in ("action", "attention"):
         for f in ("color", "shape", "blocks_above"):
@@ -191,6 +206,9 @@ def check_step(driver, trace, i):
         expect(page["lion"] == f"(#{d['state']}, {actions[d['action']]})",
                f"event {i}: the updated decision shown is {page['lion']!r}, the trace has {d}")
         expect(page["suppressed"] == event["suppressed"], f"event {i}: suppression shown wrong")
+        if event["suppressed"]:
+            expect(page["note"] == trace["suppression"],
+                   f"event {i}: the note says {page['note']!r}, not the learner's rule")
         expect(abs(float(page["error"]) - event["error"]) <= 0.05 + 1e-9,
                f"event {i}: error shown {page['error']}, the trace has {event['error']}")
         want_label = {True: "consistent", False: "inconsistent", None: "unlabelled"}[d["consistent"]]
@@ -283,6 +301,12 @@ def main():
         driver.execute_script("window.viewer.go(arguments[0])", shot)
         check_step(driver, trace, shot)
         driver.save_screenshot(str(out / "viewer.png"))
+        # A narrow window stacks the two columns and keeps the page as wide as the window (the
+        # filmstrip scrolls inside its card).
+        driver.set_window_size(900, 1000)
+        wide = driver.execute_script(
+            "return [document.documentElement.scrollWidth, document.documentElement.clientWidth]")
+        expect(wide[0] <= wide[1] + 1, f"a 900-px window: the page is {wide[0]} px wide for {wide[1]}")
         errors = [e for e in driver.get_log("browser") if e.get("level") == "SEVERE"]
         expect(not errors, f"the page logged errors: {errors}")
     finally:
