@@ -16,6 +16,7 @@
 set -euo pipefail
 : "${EXPERIMENT:?set EXPERIMENT to a name from 'deictic list' or a config file}"
 SHARDS="${SHARDS:-4}"
+[[ "$SHARDS" =~ ^[1-9][0-9]*$ ]] || { echo "SHARDS=$SHARDS: must be a whole number, at least 1" >&2; exit 2; }
 # The default program is this checkout's, wherever the script is run from.
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 DEICTIC="${DEICTIC:-${CARGO_TARGET_DIR:-$REPO/target}/release/deictic}"

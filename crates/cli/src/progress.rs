@@ -9,10 +9,12 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-/// Set by Ctrl-C (SIGINT) once [`install_interrupt_handler`] has run.
+/// Set by Ctrl-C (SIGINT), SIGTERM or SIGHUP once [`install_interrupt_handler`] has run.
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-/// Makes Ctrl-C stop the run: the runs in progress are abandoned, the saved ones kept.
+/// Makes Ctrl-C (SIGINT) stop the run, and SIGTERM and SIGHUP too (what `scancel`, a preempting
+/// scheduler or a closed terminal send): the runs in progress are abandoned, the saved ones kept,
+/// and the program says how many are saved and exits with code 1.
 pub fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
 }

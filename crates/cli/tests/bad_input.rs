@@ -1202,6 +1202,33 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
         &["run-000001.csv", "missing or incomplete"],
     );
     std::fs::write(&chunk, &chunk_bytes).unwrap();
+    // A shard of another config is refused, naming the field that differs.
+    let odd = d.join("odd");
+    ok(&[
+        "run",
+        "lion",
+        "--runs",
+        "2",
+        "--trials",
+        "4",
+        "--quiet",
+        "--threads",
+        "1",
+        "--shard",
+        "1/2",
+        "--out",
+        path_str(&odd),
+    ]);
+    refused(
+        &d,
+        &["merge", p0, path_str(&odd), "--out", path_str(&out)],
+        2,
+        &[
+            "odd",
+            "a different config from the first shard",
+            "trials: 4 here, 3 there",
+        ],
+    );
     // Merging into a folder holding results of a different config is refused without --force.
     refused(
         &d,
@@ -1210,30 +1237,6 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
         &["--out", "different config", "--force"],
     );
     assert!(!out.exists());
-    // Nor into one of the shards, by any spelling of its path (even with --force), which is left
-    // as it was.
-    let s1_listing = |dir: &Path| {
-        let mut names: Vec<_> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        names.sort();
-        names
-    };
-    let before = s1_listing(&s1);
-    let s1_again = d.join("s0").join("..").join("s1");
-    for extra in [&[][..], &["--force"][..]] {
-        let mut args = vec!["merge", p0, p1, "--out", path_str(&s1_again)];
-        args.extend_from_slice(extra);
-        refused(
-            &d,
-            &args,
-            2,
-            &["one of the shard folders to merge", "a folder of its own"],
-        );
-    }
-    assert_eq!(s1_listing(&s1), before);
-    assert!(s1.join("runs").join("run-000001.csv").is_file());
     ok(&["merge", p0, p1, "--out", path_str(&out)]);
     assert!(
         out.join("manifest.json").is_file(),

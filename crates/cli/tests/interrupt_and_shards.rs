@@ -273,13 +273,33 @@ fn sigint(child: &mut std::process::Child) {
     assert!(ok.success(), "kill -INT failed");
 }
 
+/// Sends SIGTERM (what `scancel` and a preempting scheduler send) to the child.
+fn sigterm(child: &mut std::process::Child) {
+    let ok = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success(), "kill -TERM failed");
+}
+
 #[test]
 fn a_run_interrupted_with_sigint_stops_says_how_to_resume_and_resumes() {
-    let stopped = resume_matches_uninterrupted("sigint", some_run_index(), sigint);
+    interrupted_with("sigint", sigint);
+}
+
+#[test]
+fn a_run_stopped_with_sigterm_stops_as_with_ctrl_c_and_resumes() {
+    interrupted_with("sigterm", sigterm);
+}
+
+/// A run stopped by `signal` (SIGINT or SIGTERM) part-way exits with code 1, says how many runs
+/// are saved and how to resume, and resumes to the bytes of an uninterrupted run.
+fn interrupted_with(name: &str, signal: fn(&mut std::process::Child)) {
+    let stopped = resume_matches_uninterrupted(name, some_run_index(), signal);
     assert_eq!(
         stopped.status.code(),
         Some(1),
-        "Ctrl-C is not success; stderr: {}",
+        "{name} is not success; stderr: {}",
         stopped.stderr
     );
     for needle in [
@@ -296,7 +316,7 @@ fn a_run_interrupted_with_sigint_stops_says_how_to_resume_and_resumes() {
     }
     assert!(
         stopped.took < EXIT_BOUND,
-        "exited {:?} after SIGINT",
+        "exited {:?} after {name}",
         stopped.took
     );
 }

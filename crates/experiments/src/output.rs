@@ -485,19 +485,6 @@ pub fn write_results(
     wall_time_s: f64,
     threads: usize,
 ) -> Result<Manifest, OutputError> {
-    write_results_peak(dir, config, data, wall_time_s, threads, 0)
-}
-
-/// [`write_results`], the manifest's peak memory at least `other_peak_kib` (the largest of the
-/// processes that ran the runs elsewhere: the shards of a merge).
-pub(crate) fn write_results_peak(
-    dir: &Path,
-    config: &Experiment,
-    data: &RunData,
-    wall_time_s: f64,
-    threads: usize,
-    other_peak_kib: u64,
-) -> Result<Manifest, OutputError> {
     match data {
         RunData::Blocks {
             trials: records,
@@ -511,7 +498,7 @@ pub(crate) fn write_results_peak(
                 blocks: Some((&sums, evaluation)),
                 internal_actions: data.internal_actions(),
             };
-            write_folder(dir, config, folder, wall_time_s, threads, other_peak_kib)
+            write_folder(dir, config, folder, wall_time_s, threads, 0)
         }
         RunData::Chain(records) => {
             let folder = FolderData {
@@ -520,7 +507,7 @@ pub(crate) fn write_results_peak(
                 blocks: None,
                 internal_actions: data.internal_actions(),
             };
-            write_folder(dir, config, folder, wall_time_s, threads, other_peak_kib)
+            write_folder(dir, config, folder, wall_time_s, threads, 0)
         }
     }
 }

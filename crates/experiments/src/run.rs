@@ -15,7 +15,7 @@ use crate::config::{Experiment, ExperimentConfig, TaskConfig};
 use crate::output::{
     chain_csv, code_fingerprint, evaluation_csv, read_chain_bytes, read_evaluation_bytes,
     read_manifest, read_trials_bytes, trials_csv, write_atomic, write_atomic_with, write_folder,
-    write_results_peak, FolderData, Manifest, OutputError, RunData, Sink,
+    FolderData, Manifest, OutputError, RunData, Sink,
 };
 use crate::records::{EvaluationRecord, SummarySums};
 use crate::runner::{run_blocks_run_records, run_chain_run_until, thread_pool, DecisionLabels};
@@ -443,12 +443,8 @@ fn read_eval_chunk(
     complete.then_some(recs)
 }
 
-/// A saved run's records, if its chunk exists and is complete for `config`.
-fn read_chunk(dir: &Path, config: &ExperimentConfig, run: u32) -> Option<RunData> {
-    read_chunk_bytes(dir, config, run).map(|(data, _)| data)
-}
-
-/// [`read_chunk`], with the chunk's bytes as read.
+/// A saved run's records, if its chunk exists and is complete for `config`, with the chunk's
+/// bytes as read.
 fn read_chunk_bytes(dir: &Path, config: &ExperimentConfig, run: u32) -> Option<(RunData, Vec<u8>)> {
     let bytes = std::fs::read(chunk_path(dir, run)).ok()?;
     // Every trial of the run, in order: record t is trial t of run `run`.
@@ -485,36 +481,6 @@ fn chunk_bytes(data: &RunData) -> Vec<u8> {
     match data {
         RunData::Blocks { trials, .. } => trials_csv(trials),
         RunData::Chain(r) => chain_csv(r),
-    }
-}
-
-fn join(parts: Vec<RunData>, config: &ExperimentConfig) -> RunData {
-    match config.task {
-        TaskConfig::Blocks { .. } => {
-            let (mut trials, mut evaluation) = (Vec::new(), Vec::new());
-            for p in parts {
-                match p {
-                    RunData::Blocks {
-                        trials: t,
-                        evaluation: e,
-                    } => {
-                        trials.extend(t);
-                        evaluation.extend(e);
-                    }
-                    RunData::Chain(_) => unreachable!("one task kind per experiment"),
-                }
-            }
-            RunData::Blocks { trials, evaluation }
-        }
-        TaskConfig::Chain { .. } => RunData::Chain(
-            parts
-                .into_iter()
-                .flat_map(|p| match p {
-                    RunData::Chain(r) => r,
-                    RunData::Blocks { .. } => unreachable!("one task kind per experiment"),
-                })
-                .collect(),
-        ),
     }
 }
 
@@ -570,12 +536,22 @@ struct Folder {
 
 /// What [`Folder`] keeps of one saved run.
 struct SavedRun {
-    /// Bytes of its chunk.
-    chunk_len: usize,
+    /// Where its rows of the data file are.
+    chunk: Chunk,
     /// Its evaluation trials.
     evaluation: Vec<EvaluationRecord>,
     /// Its internal actions.
     internal_actions: u64,
+}
+
+/// Where the data file's rows of one run come from when a result folder is assembled.
+enum Chunk {
+    /// A saved chunk holding this build's bytes of the run: its path and length (checked again
+    /// as it is copied).
+    File(PathBuf, usize),
+    /// The run's bytes, for a chunk that reads the same but is written otherwise in a folder that
+    /// is not this one's to rewrite (a shard being merged).
+    Held(Vec<u8>),
 }
 
 impl Folder {
@@ -588,8 +564,8 @@ impl Folder {
         }
     }
 
-    /// Adds run `run`, whose chunk of `chunk_len` bytes is [`chunk_bytes`] of `data`.
-    fn add(&self, run: u32, data: RunData, chunk_len: usize) {
+    /// Adds run `run`, whose rows of the data file, [`chunk_bytes`] of `data`, are in `chunk`.
+    fn add(&self, run: u32, data: RunData, chunk: Chunk) {
         let actions = data.internal_actions();
         let evaluation = match data {
             RunData::Blocks { trials, evaluation } => {
@@ -608,7 +584,7 @@ impl Folder {
             .insert(
                 run,
                 SavedRun {
-                    chunk_len,
+                    chunk,
                     evaluation,
                     internal_actions: actions,
                 },
@@ -630,12 +606,26 @@ impl Folder {
         if saved != &bytes[..] {
             write_atomic_with(&chunk_path(out, run), &bytes, false)?;
         }
-        self.add(run, data, bytes.len());
+        self.add(run, data, Chunk::File(chunk_path(out, run), bytes.len()));
         Ok(())
     }
 
+    /// Adds run `run` of a shard folder `dir` being merged, saved there as `saved` and read back
+    /// as `data`: a chunk written otherwise than this build writes it is not rewritten in the
+    /// shard, its bytes are held instead.
+    fn add_shards(&self, dir: &Path, run: u32, data: RunData, saved: &[u8]) {
+        let bytes = chunk_bytes(&data);
+        let chunk = if saved == &bytes[..] {
+            Chunk::File(chunk_path(dir, run), bytes.len())
+        } else {
+            Chunk::Held(bytes)
+        };
+        self.add(run, data, chunk);
+    }
+
     /// Writes the result folder of the runs `wanted` (every one added) to `out`: the data file
-    /// as the header and then each chunk's rows, in run order.
+    /// as the header and then each chunk's rows, in run order, read one chunk at a time; the
+    /// manifest's peak memory at least `other_peak_kib` (that of the shards of a merge).
     fn write(
         self,
         out: &Path,
@@ -643,6 +633,7 @@ impl Folder {
         wanted: &[u32],
         wall_time_s: f64,
         threads: usize,
+        other_peak_kib: u64,
     ) -> Result<Manifest, OutputError> {
         let runs = self.runs.into_inner().expect("the workers are done");
         let sums = self
@@ -668,17 +659,23 @@ impl Folder {
                 return sink(&empty);
             }
             for (i, r) in wanted.iter().enumerate() {
-                let path = chunk_path(out, *r);
-                let bytes = std::fs::read(&path)?;
-                if bytes.len() != runs[r].chunk_len {
-                    return Err(std::io::Error::other(format!(
-                        "{}: changed while the result folder was assembled",
-                        path.display()
-                    )));
-                }
+                let read;
+                let bytes: &[u8] = match &runs[r].chunk {
+                    Chunk::Held(bytes) => bytes,
+                    Chunk::File(path, len) => {
+                        read = std::fs::read(path)?;
+                        if read.len() != *len {
+                            return Err(std::io::Error::other(format!(
+                                "{}: changed while the result folder was assembled",
+                                path.display()
+                            )));
+                        }
+                        &read
+                    }
+                };
                 // Every chunk opens with the data file's header line; the first one's is kept.
                 let rows = bytes.iter().position(|&b| b == b'\n').map_or(0, |n| n + 1);
-                sink(if i == 0 { &bytes } else { &bytes[rows..] })?;
+                sink(if i == 0 { bytes } else { &bytes[rows..] })?;
             }
             Ok(())
         };
@@ -688,7 +685,7 @@ impl Folder {
             blocks: sums.as_ref().map(|s| (s, &evaluation[..])),
             internal_actions,
         };
-        write_folder(out, config, folder, wall_time_s, threads, 0)
+        write_folder(out, config, folder, wall_time_s, threads, other_peak_kib)
     }
 }
 
@@ -814,7 +811,7 @@ pub fn run_and_write_with(
                 }
                 let bytes = chunk_bytes(&data);
                 write_atomic_with(&chunk_path(out, run), &bytes, false)?;
-                folder.add(run, data, bytes.len());
+                folder.add(run, data, Chunk::File(chunk_path(out, run), bytes.len()));
                 Ok(())
             })
     })?;
@@ -858,7 +855,7 @@ pub fn run_and_write_with(
     // and the summary comes from the sums of every run.
     let wall_time_s = start.elapsed().as_secs_f64();
     let manifest =
-        pool.install(|| folder.write(out, config, &wanted, wall_time_s, options.threads))?;
+        pool.install(|| folder.write(out, config, &wanted, wall_time_s, options.threads, 0))?;
     let _ = std::fs::remove_dir_all(&runs_dir);
     // A shard's record, if the whole experiment was run in a shard's folder (its saved runs
     // taken over): the folder is now an assembled one, no longer a shard to merge.
@@ -892,21 +889,6 @@ pub fn merge_with(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manif
     // The output folder is locked before anything is read, so that no run writes into it while
     // the shards are read; a refused merge removes the folder again if it made it (empty).
     let existed = out.exists();
-    // Merged into one of its shards, a folder would hold a shard and the whole experiment at once.
-    if existed {
-        let same = |dir: &PathBuf| match (dir.canonicalize(), out.canonicalize()) {
-            (Ok(a), Ok(b)) => a == b,
-            _ => false,
-        };
-        if let Some(dir) = shards.iter().find(|d| same(d)) {
-            return Err(RunError::Merge(format!(
-                "{}: the output folder is one of the shard folders to merge ({}); merge into a \
-                 folder of its own",
-                out.display(),
-                dir.display()
-            )));
-        }
-    }
     let lock = FolderLock::acquire(out)?;
     let merged = merge_locked(shards, out, discard);
     drop(lock);
@@ -945,10 +927,15 @@ fn merge_locked(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manifes
         match &config {
             None => config = Some(m.config.clone()),
             Some(c) if *c != m.config => {
+                let differs = match m.config.first_difference(c) {
+                    Some((field, here, first)) => format!(" ({field}: {here} here, {first} there)"),
+                    None => String::new(),
+                };
                 return Err(RunError::Merge(format!(
-                    "{}: a different config from the first shard",
-                    dir.display()
-                )))
+                    "{}: a different config from the first shard, {}{differs}",
+                    dir.display(),
+                    shards[0].display()
+                )));
             }
             Some(_) => {}
         }
@@ -992,25 +979,29 @@ fn merge_locked(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manifes
             missing[0]
         )));
     }
-    let mut parts = Vec::with_capacity(config.runs as usize);
+    // The runs are read one at a time: what is kept of each is its sums and where its rows are,
+    // and the data file is copied from the shards' chunks, so that a merge's memory does not
+    // grow with runs × trials.
+    let folder = Folder::new(&config);
     for (&r, dir) in &owner {
         // shard.json lists the run, so its chunk was saved: a missing or short one is damage.
-        parts.push(read_chunk(dir, &config, r).ok_or_else(|| {
+        let (data, saved) = read_chunk_bytes(dir, &config, r).ok_or_else(|| {
             OutputError::malformed(
                 chunk_path(dir, r),
                 format!("run {r} is listed in shard.json but missing or incomplete"),
             )
-        })?);
+        })?;
+        folder.add_shards(dir, r, data, &saved);
     }
-    let data = join(parts, &config);
     let saved = std::fs::read_to_string(out.join("runs").join("config.toml")).ok();
     if discard && saved.is_some_and(|text| text != config.to_toml()) {
         discard_shard(out);
     }
-    Ok(write_results_peak(
+    let wanted: Vec<u32> = (0..config.runs).collect();
+    Ok(folder.write(
         out,
         &config,
-        &data,
+        &wanted,
         shards_wall_s + start.elapsed().as_secs_f64(),
         shards_threads,
         shards_peak_kib,

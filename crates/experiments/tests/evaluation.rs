@@ -115,8 +115,21 @@ fn evaluation_csv_is_the_same_bytes_for_threads_shards_merges_and_resumes() {
             d
         })
         .collect();
+    // A chunk of shard 1 written otherwise but reading the same (a leading zero in its first
+    // row's trial number): the merge writes this build's bytes of it and leaves the shard as it
+    // was.
+    let chunk = shards[1].join("runs").join("run-000001.csv");
+    let canonical = std::fs::read_to_string(&chunk).unwrap();
+    let mut lines: Vec<String> = canonical.lines().map(str::to_string).collect();
+    let mut fields: Vec<&str> = lines[1].split(',').collect();
+    assert_eq!((fields[0], fields[1]), ("1", "0"), "{}", lines[1]);
+    fields[1] = "00";
+    lines[1] = fields.join(",");
+    let edited = lines.join("\n") + "\n";
+    std::fs::write(&chunk, &edited).unwrap();
     let merged = temp_dir("merged");
     merge(&shards, &merged).unwrap();
+    assert_eq!(std::fs::read_to_string(&chunk).unwrap(), edited);
     // A resume: shard 0's saved runs are kept, the others run; one saved run lost its
     // evaluation chunk and is run again.
     let resumed = shards[0].clone();
