@@ -934,13 +934,13 @@ fn c8(exps: &[&Loaded]) -> Outcome {
 
 // ----- C9 -----
 
-/// C9: the least final failure rate of plain Q-learning (the paper: it does not learn the blocks
-/// task, Sections 1 and 7).
+/// C9: the least final failure rate of plain Q-learning (the paper argues that it does not learn
+/// the blocks task, Sections 1 and 7, without running it).
 pub const C9_FAILURE_MIN: f64 = 0.5;
 
 fn c9_statement() -> String {
     format!(
-        "Plain Q-learning does not learn the blocks task (§1, §7). Test: final failure ≥ {} %.",
+        "Plain Q-learning does not learn the blocks task (§1, §7 argue it; the paper runs no plain Q on this task). Test: final failure ≥ {} %.",
         percent(C9_FAILURE_MIN)
     )
 }
