@@ -163,8 +163,9 @@ struct RunArgs {
     /// Print the config as TOML and exit, without running.
     #[arg(long)]
     dump_config: bool,
-    /// Run again over a folder that is complete, or overwrite one that holds results or saved
-    /// runs of a different config (or anything else in the way).
+    /// Run again over a result folder that is complete, or overwrite one that holds results or
+    /// saved runs of a different config (or anything else in the way). A finished shard of this
+    /// config keeps its saved runs (remove its folder to run it again).
     #[arg(long)]
     force: bool,
     /// No progress bar, and no `next:` hint after the run (for scripts, such as `cargo xtask`).

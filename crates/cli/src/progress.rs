@@ -9,14 +9,32 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-/// Set by Ctrl-C (SIGINT), SIGTERM or SIGHUP once [`install_interrupt_handler`] has run.
+/// Set by Ctrl-C (SIGINT) or SIGTERM once [`install_interrupt_handler`] has run.
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-/// Makes Ctrl-C (SIGINT) stop the run, and SIGTERM and SIGHUP too (what `scancel`, a preempting
-/// scheduler or a closed terminal send): the runs in progress are abandoned, the saved ones kept,
-/// and the program says how many are saved and exits with code 1.
+/// Makes Ctrl-C (SIGINT) stop the run, and SIGTERM too (what `scancel` and a preempting scheduler
+/// send): the runs in progress are abandoned, the saved ones kept, and the program says how many
+/// are saved and exits with code 1. SIGHUP is left as it is, so that `nohup` still keeps a run
+/// going when its terminal closes.
 pub fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    #[cfg(unix)]
+    {
+        static ONCE: std::sync::Once = std::sync::Once::new();
+        ONCE.call_once(|| {
+            // A thread that waits for SIGTERM (signal-hook's safe iterator; the handler itself
+            // only records the signal).
+            if let Ok(mut signals) =
+                signal_hook::iterator::Signals::new([signal_hook::consts::SIGTERM])
+            {
+                std::thread::spawn(move || {
+                    for _ in signals.forever() {
+                        INTERRUPTED.store(true, Ordering::SeqCst);
+                    }
+                });
+            }
+        });
+    }
 }
 
 /// [`run::run_and_write_with`] with Ctrl-C wired to [`INTERRUPTED`] and, if `bar`, a progress bar

@@ -126,7 +126,8 @@ fn suppression_note(learner: &LearnerConfig) -> String {
     };
     if matches!(p.oracle, OracleMode::Suppression | OracleMode::Both) {
         return "The oracle labels this decision inconsistent (the exact analysis of Section 3), so \
-                it is suppressed whatever the error's sign: its action value is reset to 0."
+                it is suppressed whatever the error's sign: its action value is reset to 0 (a \
+                decision the labels do not know follows the configured rule)."
             .to_string();
     }
     let suspected = "the lion overestimated its 1-step return, so it is suspected of being \
@@ -678,9 +679,54 @@ pub fn write_html(t: &Trace, path: &Path) -> Result<(), String> {
 mod tests {
     use super::*;
     use deictic_experiments::config;
+    use deictic_learners::LionParams;
 
     fn lion(trial: u32) -> Trace {
         record(&config::named("lion").unwrap().check().unwrap(), trial).expect("lion traces")
+    }
+
+    #[test]
+    fn the_note_under_a_suppressed_update_follows_the_learners_rule() {
+        let note = |name: &str| suppression_note(&config::named(name).unwrap().learner);
+        assert!(
+            note("lion").contains("reset to 0; Section 4.2"),
+            "{}",
+            note("lion")
+        );
+        let partial = note("lion-partial");
+        assert!(
+            partial.contains("set to 0.95 of the 1-step target, not to 0"),
+            "{partial}"
+        );
+        let relative = note("lion-threshold");
+        assert!(
+            relative.contains("|Q|: the lion overestimated"),
+            "{relative}"
+        );
+        assert!(note("lion-no-suppression").contains("does not suppress"));
+        assert!(note("variance-subtraction").contains("does not suppress"));
+        let with = |change: &dyn Fn(&mut LionParams)| {
+            let mut learner = config::named("lion").unwrap().learner;
+            if let LearnerConfig::Lion(p) = &mut learner {
+                change(p);
+            }
+            suppression_note(&learner)
+        };
+        let threshold = with(&|p| p.suppression = Suppression::Threshold { threshold: 100.0 });
+        assert!(
+            threshold.contains("below \u{2212}100:") && threshold.contains("threshold variant"),
+            "{threshold}"
+        );
+        let oracle = with(&|p| p.oracle = OracleMode::Suppression);
+        assert!(
+            oracle.contains("oracle labels this decision inconsistent"),
+            "{oracle}"
+        );
+        // The seed is a string in the page's JSON, exact above 2^53.
+        let mut t = lion(0);
+        t.seed = u64::MAX;
+        let json = serde_json::to_value(&t).unwrap();
+        assert_eq!(json["seed"], serde_json::json!(u64::MAX.to_string()));
     }
 
     #[test]

@@ -97,6 +97,15 @@ fn each_system_analyses_the_two_block_task() {
         "{text}"
     );
     assert!(text.contains("assumption 1, Section 4, holds"), "{text}");
+    // Two blocks have no difficult piles: their optimum reads "none", not NaN (the summary row
+    // keeps NaN, as its help says).
+    assert!(
+        text.contains(
+            "by class: easy 1.33, intermediate 5.00, difficult none, most_difficult none"
+        ),
+        "{text}"
+    );
+    assert!(!text.contains("NaN"), "{text}");
 }
 
 /// `deictic consistency blocks --config lion-clear-green-red` with `extra` arguments; its stdout.

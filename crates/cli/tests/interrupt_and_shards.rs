@@ -292,6 +292,47 @@ fn a_run_stopped_with_sigterm_stops_as_with_ctrl_c_and_resumes() {
     interrupted_with("sigterm", sigterm);
 }
 
+/// A run started with SIGHUP ignored (as `nohup` starts it) keeps SIGHUP ignored: a closed
+/// terminal does not stop it, and it finishes.
+#[cfg(unix)]
+#[test]
+fn a_run_started_under_nohup_is_not_stopped_by_sighup() {
+    let d = temp_dir("nohup");
+    let out = d.join("run");
+    // `trap '' HUP` ignores SIGHUP, and exec keeps it ignored, as nohup does.
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg("trap '' HUP; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_deictic"))
+        .args(LION_RUN)
+        .arg(&out)
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while saved_runs(&out) < 2 {
+        assert!(start.elapsed() < Duration::from_secs(120), "no progress");
+        assert!(child.try_wait().unwrap().is_none(), "ended too soon");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let sent = Command::new("kill")
+        .args(["-HUP", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success(), "kill -HUP failed");
+    let status = child.wait().unwrap();
+    let mut stderr = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut stderr)
+        .unwrap();
+    assert!(status.success(), "{status:?}: {stderr}");
+    assert!(out.join("trials.csv").is_file(), "{stderr}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 /// A run stopped by `signal` (SIGINT or SIGTERM) part-way exits with code 1, says how many runs
 /// are saved and how to resume, and resumes to the bytes of an uninterrupted run.
 fn interrupted_with(name: &str, signal: fn(&mut std::process::Child)) {

@@ -1657,9 +1657,9 @@ fn written_name(path: &[String]) -> Vec<String> {
 /// The task's fields that a written config leaves out at their default: the blocks task's
 /// `[task.noise]` (every field 0), `[task.teacher]` (K = 0 and h = 0) and `goal = "hold-green"`
 /// (the paper's), and the chain task's `reveal = false`.
-const TASK_TABLES_SKIPPED_WHEN_OFF: [&str; 4] = ["noise", "teacher", "goal", "reveal"];
+const TASK_FIELDS_SKIPPED_AT_DEFAULT: [&str; 4] = ["noise", "teacher", "goal", "reveal"];
 
-/// Whether `path` of `doc` is in one of [`TASK_TABLES_SKIPPED_WHEN_OFF`] given explicitly at
+/// Whether `path` of `doc` is in one of [`TASK_FIELDS_SKIPPED_AT_DEFAULT`] given explicitly at
 /// its default: the config written back (`back`) with that field of `doc` put in reads as the
 /// same `config`. Each is a field of one task kind (the other refuses it as unknown), so a
 /// field that changes nothing is one at its default, not one that is ignored.
@@ -1672,7 +1672,7 @@ fn explicit_task_default(
     let [task, name, ..] = path else {
         return false;
     };
-    if task != "task" || !TASK_TABLES_SKIPPED_WHEN_OFF.contains(&name.as_str()) {
+    if task != "task" || !TASK_FIELDS_SKIPPED_AT_DEFAULT.contains(&name.as_str()) {
         return false;
     }
     let Some(given) = lookup(doc, &path[..2]) else {

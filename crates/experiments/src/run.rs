@@ -13,7 +13,7 @@
 
 use crate::config::{Experiment, ExperimentConfig, TaskConfig};
 use crate::output::{
-    chain_csv, code_fingerprint, evaluation_csv, read_chain_bytes, read_evaluation_bytes,
+    chain_csv, checksum, code_fingerprint, evaluation_csv, read_chain_bytes, read_evaluation_bytes,
     read_manifest, read_trials_bytes, trials_csv, write_atomic, write_atomic_with, write_folder,
     FolderData, Manifest, OutputError, RunData, Sink,
 };
@@ -546,9 +546,9 @@ struct SavedRun {
 
 /// Where the data file's rows of one run come from when a result folder is assembled.
 enum Chunk {
-    /// A saved chunk holding this build's bytes of the run: its path and length (checked again
-    /// as it is copied).
-    File(PathBuf, usize),
+    /// A saved chunk holding this build's bytes of the run: its path and [`checksum`], checked
+    /// again as it is copied (a shard being merged is not locked, so it could change meanwhile).
+    File(PathBuf, String),
     /// The run's bytes, for a chunk that reads the same but is written otherwise in a folder that
     /// is not this one's to rewrite (a shard being merged).
     Held(Vec<u8>),
@@ -606,7 +606,11 @@ impl Folder {
         if saved != &bytes[..] {
             write_atomic_with(&chunk_path(out, run), &bytes, false)?;
         }
-        self.add(run, data, Chunk::File(chunk_path(out, run), bytes.len()));
+        self.add(
+            run,
+            data,
+            Chunk::File(chunk_path(out, run), checksum(&bytes)),
+        );
         Ok(())
     }
 
@@ -616,7 +620,7 @@ impl Folder {
     fn add_shards(&self, dir: &Path, run: u32, data: RunData, saved: &[u8]) {
         let bytes = chunk_bytes(&data);
         let chunk = if saved == &bytes[..] {
-            Chunk::File(chunk_path(dir, run), bytes.len())
+            Chunk::File(chunk_path(dir, run), checksum(&bytes))
         } else {
             Chunk::Held(bytes)
         };
@@ -662,9 +666,9 @@ impl Folder {
                 let read;
                 let bytes: &[u8] = match &runs[r].chunk {
                     Chunk::Held(bytes) => bytes,
-                    Chunk::File(path, len) => {
+                    Chunk::File(path, sum) => {
                         read = std::fs::read(path)?;
-                        if read.len() != *len {
+                        if checksum(&read) != *sum {
                             return Err(std::io::Error::other(format!(
                                 "{}: changed while the result folder was assembled",
                                 path.display()
@@ -811,7 +815,11 @@ pub fn run_and_write_with(
                 }
                 let bytes = chunk_bytes(&data);
                 write_atomic_with(&chunk_path(out, run), &bytes, false)?;
-                folder.add(run, data, Chunk::File(chunk_path(out, run), bytes.len()));
+                folder.add(
+                    run,
+                    data,
+                    Chunk::File(chunk_path(out, run), checksum(&bytes)),
+                );
                 Ok(())
             })
     })?;
@@ -979,9 +987,9 @@ fn merge_locked(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manifes
             missing[0]
         )));
     }
-    // The runs are read one at a time: what is kept of each is its sums and where its rows are,
-    // and the data file is copied from the shards' chunks, so that a merge's memory does not
-    // grow with runs × trials.
+    // The runs are read one at a time: what is kept of each is its sums, its evaluation trials
+    // and where its rows are, and the data file is copied from the shards' chunks, so that a
+    // merge's memory does not grow with the trials.
     let folder = Folder::new(&config);
     for (&r, dir) in &owner {
         // shard.json lists the run, so its chunk was saved: a missing or short one is damage.

@@ -112,7 +112,8 @@ pub fn base_config(source: &str) -> PyResult<ExperimentConfig> {
 /// their defaults); one without a `kind` changes the named fields of the table there. A `kind`
 /// set by its own path (`learner.kind`) to another kind than the table's starts that table
 /// afresh, so that the fields of the old kind are not carried over. Entries that set a kind are
-/// applied first, so the order of the dict does not matter. The result is checked.
+/// applied first, outer tables before inner ones, so the order of the dict does not matter. The
+/// result is checked.
 pub fn with_overrides(
     base: &ExperimentConfig,
     overrides: &Bound<'_, PyDict>,
@@ -128,13 +129,24 @@ pub fn with_overrides(
         let value = to_toml(&v, &key)?;
         entries.push((key, value));
     }
-    let sets_kind = |(key, value): &(String, toml::Value)| {
-        key == "kind"
-            || key.ends_with(".kind")
-            || value.as_table().is_some_and(|t| t.contains_key("kind"))
+    // The depth of the table whose kind an entry sets (`learner.kind` and a `learner` table with
+    // a kind: 1; `learner.suppression.kind`: 2), or `None` if it sets no kind.
+    let kind_depth = |(key, value): &(String, toml::Value)| {
+        let depth = key.split('.').count();
+        if key == "kind" || key.ends_with(".kind") {
+            Some(depth - 1)
+        } else if value.as_table().is_some_and(|t| t.contains_key("kind")) {
+            Some(depth)
+        } else {
+            None
+        }
     };
-    // A stable sort: the kinds first, in the caller's order, then the rest.
-    entries.sort_by_key(|e| !sets_kind(e));
+    // A stable sort: the kinds first, outer tables before the tables inside them (a learner's new
+    // kind would clear a suppression set before it), then the rest, each in the caller's order.
+    entries.sort_by_key(|e| match kind_depth(e) {
+        Some(depth) => (0, depth),
+        None => (1, 0),
+    });
     for (key, value) in entries {
         let mut parts: Vec<&str> = key.split('.').collect();
         let last = parts.pop().expect("split gives one part at least");

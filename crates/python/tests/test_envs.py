@@ -284,11 +284,12 @@ def test_the_papers_goal_can_be_asked_for_and_set_back():
     assert deictic.BlocksEnv(goal="hold-green").config_toml == deictic.BlocksEnv().config_toml
     back = deictic.BlocksEnv(config="lion-green-on-blue", goal="hold-green")
     assert "goal =" not in back.config_toml
-    _, info = back.reset(seed=3)
+    # A pile whose green block is clear: grasping it is the paper's goal.
+    seed = next(s for s in range(200) if back.reset(seed=s)[1]["class"] == 0)
+    back.reset(seed=seed)
     back.step(3)  # action-to-green
-    if info["class"] == 0:
-        _, reward, terminated, _, _ = back.step(0)  # grasp the clear green block: the goal
-        assert terminated and reward == 5000.0
+    _, reward, terminated, _, _ = back.step(0)  # grasp
+    assert terminated and reward == 5000.0
 
 
 def test_an_unaliased_chain_may_be_short():

@@ -108,6 +108,17 @@ def test_overrides_may_change_a_tables_kind_in_any_order():
         values = {"learner.kind": "sarsa-lambda", "learner.lambda": 0.5}
         text = deictic.config_toml("lion", **{k: values[k] for k in order})
         assert 'kind = "sarsa-lambda"' in text and "\nlambda = 0.5\n" in text, text
+    # A learner's kind and its suppression's, in either order: the outer kind goes first, so
+    # the inner setting is kept (or its missing field named), never silently dropped.
+    lion_partial = {"learner.kind": "lion",
+                    "learner.suppression": {"kind": "partial", "fraction": 0.9}}
+    for order in (list(lion_partial), list(reversed(list(lion_partial)))):
+        text = deictic.config_toml("plain-q", **{k: lion_partial[k] for k in order})
+        assert 'kind = "partial"' in text and "fraction = 0.9" in text, (order, text)
+    nested = {"learner.suppression.kind": "partial", "learner": {"kind": "lion"}}
+    for order in (list(nested), list(reversed(list(nested)))):
+        with pytest.raises(ValueError, match="fraction"):
+            deictic.config_toml("lion", **{k: nested[k] for k in order})
     # A table without its kind changes the named fields of the config's own kind.
     text = deictic.config_toml("lion-outliers", **{"task.generator": {"n_blocks": 5}})
     assert 'kind = "outliers"' in text and "\nn_blocks = 5\n" in text, text

@@ -92,7 +92,7 @@ def test_bad_vector_input_raises_value_error():
     with pytest.raises(ValueError, match="must be 2 integers"):
         vec.step(np.array([0.5, 1.0]))
     # An unsigned action above the signed range is named as given, not wrapped to a negative one.
-    with pytest.raises(ValueError, match=r"action = 9223372036854775809 \(environment 1\)"):
+    with pytest.raises(ValueError, match=r"action = 9223372036854775809: must be an integer in 0..14 .*\(environment 1\)"):
         vec.step(np.array([0, 2**63 + 1], dtype=np.uint64))
     # A 0-d array is one seed, as a NumPy scalar is.
     obs, _ = vec.reset(seed=np.array(3))

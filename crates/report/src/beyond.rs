@@ -100,8 +100,8 @@ pub fn positive(difference: &Estimate) -> bool {
     difference.mean > difference.ci95
 }
 
-/// A ratio with its CI, e.g. `1.31 ± 0.02` (the report's [`est`]: its text for fewer than two
-/// runs and for values all alike).
+/// A ratio with its CI, e.g. `1.31 ± 0.02` (the report's [`est`], with its text for fewer than
+/// two runs).
 fn ratio(e: &Estimate) -> String {
     est(e)
 }

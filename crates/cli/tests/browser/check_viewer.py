@@ -81,8 +81,12 @@ return {
   note: text('.note', card),
   filmCurrent: (() => { const t = q('#film .thumb.current'), f = q('#film');
     if (!t) return null;
-    const l = t.offsetLeft - f.offsetLeft;
-    return {left: l - f.scrollLeft, right: l + t.offsetWidth - f.scrollLeft, width: f.clientWidth}; })(),
+    const a = t.getBoundingClientRect(), b = f.getBoundingClientRect();
+    return {left: a.left - b.left, right: a.right - b.left, width: f.clientWidth}; })(),
+  tickCurrent: (() => { const t = q('#timeline .tick.current'), f = q('#timeline');
+    if (!t) return null;
+    const a = t.getBoundingClientRect(), b = f.getBoundingClientRect();
+    return {top: a.top - b.top, bottom: a.bottom - b.top, height: f.clientHeight}; })(),
   views: [...card.querySelectorAll('tr[data-view]')].map((r) => +r.dataset.view),
   labels: [...card.querySelectorAll('.kv [data-label]')].map((p) => p.dataset.label),
 };
@@ -166,6 +170,9 @@ def check_step(driver, trace, i):
     if fc is not None:
         expect(fc["left"] >= -1 and fc["right"] <= fc["width"] + 1,
                f"event {i}: the current thumbnail is out of the filmstrip's view: {fc}")
+    tc = page["tickCurrent"]
+    expect(tc is not None and tc["top"] >= -3 and tc["bottom"] <= tc["height"] + 3,
+           f"event {i}: the current tick is out of the timeline's view: {tc}")
     fields = {}
     for m in ("action", "attention"):
         for f in ("color", "shape", "blocks_above"):
@@ -220,6 +227,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("page")
     p.add_argument("out")
+    p.add_argument("--long", help="a page of a long trial: only the scrolling of its timeline and "
+                   "filmstrip is checked, at its first, middle and last events")
     p.add_argument("--chromium", default="/usr/bin/chromium")
     p.add_argument("--chromedriver", default="/usr/bin/chromedriver")
     a = p.parse_args()
@@ -309,6 +318,20 @@ def main():
         expect(wide[0] <= wide[1] + 1, f"a 900-px window: the page is {wide[0]} px wide for {wide[1]}")
         errors = [e for e in driver.get_log("browser") if e.get("level") == "SEVERE"]
         expect(not errors, f"the page logged errors: {errors}")
+        if a.long:
+            long_page = pathlib.Path(a.long).resolve()
+            long_trace = embedded_trace(long_page.read_text(encoding="utf-8"))
+            driver.set_window_size(1440, 1280)
+            driver.get(long_page.as_uri())
+            m = len(long_trace["events"])
+            rows = driver.execute_script(
+                "const t = document.getElementById('timeline'); return [t.scrollHeight, t.clientHeight]")
+            expect(rows[0] > rows[1], f"the long page's {m} events fit the timeline ({rows}): not a long trial")
+            for i in (m - 1, m // 2, 0):
+                driver.execute_script("window.viewer.go(arguments[0])", i)
+                check_step(driver, long_trace, i)
+            errors = [e for e in driver.get_log("browser") if e.get("level") == "SEVERE"]
+            expect(not errors, f"the long page logged errors: {errors}")
     finally:
         driver.quit()
     print(f"browser test OK: {n} events checked in {time.monotonic() - started:.1f} s; "

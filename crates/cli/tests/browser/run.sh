@@ -51,7 +51,14 @@ trap 'exit 143' TERM INT
 page="$out/trace-lion-999.html"
 "$bin" trace lion --trial 999 --html "$page"
 rm -f "$out/viewer.png" "$out/viewer-step.png"
-"$venv/bin/python" "$here/check_viewer.py" "$page" "$out" \
+# A long trial too (a lion allowed 200 overt steps, traced at its first trial, which it does not
+# solve): more ticks than the timeline shows at once, so its scrolling is checked.
+long_config="$out/lion-long-trial.toml"
+"$bin" run lion --dump-config | sed 's/^name = "lion"$/name = "lion-200-steps"/; s/^n_quit = 30$/n_quit = 200/; s/^max_actions = 300$/max_actions = 2000/' >"$long_config"
+grep -q '^n_quit = 200$' "$long_config" || { echo "browser test: could not write $long_config" >&2; exit 1; }
+long_page="$out/trace-lion-200-steps.html"
+"$bin" trace "$long_config" --html "$long_page"
+"$venv/bin/python" "$here/check_viewer.py" "$page" "$out" --long "$long_page" \
   --chromium "$(command -v chromium)" --chromedriver "$(command -v chromedriver)"
 for png in viewer.png viewer-step.png; do
   [[ -s "$out/$png" ]] && [[ "$(head -c 8 "$out/$png" | od -An -tx1 | tr -d ' \n')" == 89504e470d0a1a0a ]] \

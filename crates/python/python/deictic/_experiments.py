@@ -55,7 +55,7 @@ def run(
     sets any other field by its dotted TOML path (e.g. `{"learner.alpha": 0.2}`): a table value
     that names its `kind` replaces the table (`{"learner": {"kind": "random"}}`), one without
     changes the fields it names, and a `kind` of its own (`{"learner.kind": "sarsa-lambda"}`)
-    starts its table afresh, so the old kind's fields are not kept; `threads` (default: every
+    that differs from the table's starts the table afresh, so the old kind's fields are not kept; `threads` (default: every
     core) does not change the records.
 
     Blocks experiments give the columns of `trials.csv` (`run`, `trial`, `class`, `steps`,

@@ -174,8 +174,10 @@ class VectorEnv(gym.vector.VectorEnv):
         # An unsigned action above the signed range would wrap to a negative one below.
         if a.dtype.kind == "u" and a.dtype.itemsize == 8 and (a >= 2**63).any():
             i = int(np.argmax(a >= 2**63))
+            split = " (0..8 overt, 8..14 perceptual)" if self._k == 14 else ""
             raise ValueError(
-                f"action = {int(a[i])} (environment {i}): must be an integer in 0..{self._k}"
+                f"action = {int(a[i])}: must be an integer in 0..{self._k}{split} "
+                f"(environment {i})"
             )
         return self._unpack(self._core.step(a.astype("<i8", copy=False).tobytes()))
 
