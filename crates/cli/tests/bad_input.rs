@@ -1160,15 +1160,15 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
         &["not a finished shard folder"],
     );
     // Two shards of 2; the second's shard.json damaged: exit code 1, naming the file.
-    let shard = |i: u32| {
-        let dir = d.join(format!("s{i}"));
+    let shard_of = |name: &str, i: u32, trials: &str| {
+        let dir = d.join(name);
         ok(&[
             "run",
             "lion",
             "--runs",
             "2",
             "--trials",
-            "3",
+            trials,
             "--quiet",
             "--threads",
             "1",
@@ -1179,7 +1179,7 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
         ]);
         dir
     };
-    let (s0, s1) = (shard(0), shard(1));
+    let (s0, s1) = (shard_of("s0", 0, "3"), shard_of("s1", 1, "3"));
     let manifest = s1.join("shard.json");
     let good = std::fs::read(&manifest).unwrap();
     std::fs::write(&manifest, &good[..good.len() / 2]).unwrap();
@@ -1203,22 +1203,7 @@ fn merge_refuses_folders_that_are_not_shards_and_damaged_shards() {
     );
     std::fs::write(&chunk, &chunk_bytes).unwrap();
     // A shard of another config is refused, naming the field that differs.
-    let odd = d.join("odd");
-    ok(&[
-        "run",
-        "lion",
-        "--runs",
-        "2",
-        "--trials",
-        "4",
-        "--quiet",
-        "--threads",
-        "1",
-        "--shard",
-        "1/2",
-        "--out",
-        path_str(&odd),
-    ]);
+    let odd = shard_of("odd", 1, "4");
     refused(
         &d,
         &["merge", p0, path_str(&odd), "--out", path_str(&out)],

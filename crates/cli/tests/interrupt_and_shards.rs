@@ -264,22 +264,23 @@ fn a_run_killed_with_sigkill_resumes_to_the_same_bytes() {
     assert!(!stopped.status.success());
 }
 
-/// Sends SIGINT (what Ctrl-C sends) to the child.
-fn sigint(child: &mut std::process::Child) {
+/// Sends the signal `name` (`INT`, `TERM`, `HUP`) to the child with `kill`.
+fn send(child: &std::process::Child, name: &str) {
     let ok = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{name}"), &child.id().to_string()])
         .status()
         .unwrap();
-    assert!(ok.success(), "kill -INT failed");
+    assert!(ok.success(), "kill -{name} failed");
+}
+
+/// Sends SIGINT (what Ctrl-C sends) to the child.
+fn sigint(child: &mut std::process::Child) {
+    send(child, "INT");
 }
 
 /// Sends SIGTERM (what `scancel` and a preempting scheduler send) to the child.
 fn sigterm(child: &mut std::process::Child) {
-    let ok = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(ok.success(), "kill -TERM failed");
+    send(child, "TERM");
 }
 
 #[test]
@@ -315,11 +316,7 @@ fn a_run_started_under_nohup_is_not_stopped_by_sighup() {
         assert!(child.try_wait().unwrap().is_none(), "ended too soon");
         std::thread::sleep(Duration::from_millis(2));
     }
-    let sent = Command::new("kill")
-        .args(["-HUP", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success(), "kill -HUP failed");
+    send(&child, "HUP");
     let status = child.wait().unwrap();
     let mut stderr = String::new();
     child

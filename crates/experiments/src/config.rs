@@ -2687,6 +2687,15 @@ mod tests {
         assert!(e.contains("unknown field") && e.contains("learner."), "{e}");
     }
 
+    /// The error of the config `text` with `from` replaced by `to`.
+    fn error_of(text: &str, from: &str, to: &str) -> String {
+        let changed = text.replace(from, to);
+        assert_ne!(changed, text, "{from:?} is not in the config");
+        ExperimentConfig::from_toml(&changed)
+            .unwrap_err()
+            .to_string()
+    }
+
     #[test]
     fn the_papers_goal_given_explicitly_is_read_as_the_default() {
         // `goal = "hold-green"` is left out of a written config; given, it is the default, so
@@ -2708,11 +2717,11 @@ mod tests {
         let c = ExperimentConfig::from_toml(&back).unwrap();
         assert_eq!(c.task, lion.task);
         // An unknown goal is still refused, naming the allowed ones.
-        let bad = text.replace(
+        let e = error_of(
+            &text,
             "\n[task.generator]",
             "goal = \"hold-red\"\n\n[task.generator]",
         );
-        let e = ExperimentConfig::from_toml(&bad).unwrap_err().to_string();
         assert!(
             e.contains("task.goal") && e.contains("green-on-blue"),
             "{e}"
@@ -2748,11 +2757,11 @@ mod tests {
         );
         assert_eq!(ExperimentConfig::from_toml(&explicit).unwrap(), fixed);
         // A chain has no goal to choose: `goal` is refused there as unknown.
-        let goal = text.replace(
+        let e = error_of(
+            &text,
             "\naliased = true\n",
             "\naliased = true\ngoal = \"hold-green\"\n",
         );
-        let e = ExperimentConfig::from_toml(&goal).unwrap_err().to_string();
         assert!(
             e.contains("task.goal") && e.contains("unknown field"),
             "{e}"
