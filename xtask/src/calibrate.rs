@@ -164,15 +164,21 @@ fn outcome(csv: &str, trials: u32) -> Result<Outcome> {
 }
 
 /// The base config with the `[task.perception]` lines set for `variant` (bit i set: choice i takes
-/// its alternative) and a name of its own. Fails if the base config does not hold the defaults
-/// this study expects, so a change of the config format cannot go unnoticed.
+/// its alternative), both markers starting on the table (`start = "table"`: the study was run so;
+/// the `lion` experiment has since started them on the leftmost top block) and a name of its own.
+/// Fails if the base config does not hold the defaults this study expects, so a change of the
+/// config format cannot go unnoticed.
 fn variant_toml(base: &str, variant: usize, name: &str) -> Result<String> {
     let mut out = String::with_capacity(base.len());
     let mut found = [false; 3];
     let mut named = false;
+    let mut started = false;
     for line in base.lines() {
         let key = line.split('=').next().unwrap_or("").trim();
-        if let Some(i) = CHOICES.iter().position(|c| c.key == key) {
+        if key == "start" {
+            started = true;
+            let _ = writeln!(out, "start = \"table\"");
+        } else if let Some(i) = CHOICES.iter().position(|c| c.key == key) {
             let c = &CHOICES[i];
             let value = line.split_once('=').map_or("", |(_, v)| v.trim());
             if value != c.default {
@@ -195,9 +201,9 @@ fn variant_toml(base: &str, variant: usize, name: &str) -> Result<String> {
             let _ = writeln!(out, "{line}");
         }
     }
-    if !named || found.iter().any(|f| !f) {
+    if !named || !started || found.iter().any(|f| !f) {
         bail!(
-            "the lion config lacks a name or one of the [task.perception] keys {:?}",
+            "the lion config lacks a name, start or one of the [task.perception] keys {:?}",
             CHOICES.map(|c| c.key)
         );
     }
@@ -207,7 +213,7 @@ fn variant_toml(base: &str, variant: usize, name: &str) -> Result<String> {
 /// The row label of a variant: "default" or the alternatives it takes.
 fn variant_label(variant: usize) -> String {
     if variant == 0 {
-        return "default (top-down scan, held block not findable, attention's own stack)".into();
+        return "default (top-down scan, held block not findable, attention's own stack; markers start on the table)".into();
     }
     CHOICES
         .iter()
@@ -237,13 +243,32 @@ pub fn figure3(args: &[String]) -> Result<()> {
             .and_then(|(_, v)| v.clone())
             .unwrap_or_else(|| d.to_string())
     };
-    let runs = get("--runs", "200");
-    let trials: u32 = get("--trials", "1000")
-        .parse()
-        .context("--trials must be a positive integer")?;
-    let seed = get("--seed", "1991");
+    // Numbers are checked here, before anything is built or written (exit code 2).
+    let number = |key: &str, default: &str, least: u64| -> u64 {
+        let v = get(key, default);
+        match v.parse::<u64>() {
+            Ok(n) if n >= least => n,
+            _ => {
+                eprintln!("error: {key} {v:?}: must be a whole number, at least {least}");
+                std::process::exit(2);
+            }
+        }
+    };
+    let runs = number("--runs", "200", 1).to_string();
+    let trials = u32::try_from(number("--trials", "1000", 1)).unwrap_or_else(|_| {
+        eprintln!("error: --trials: at most {}", u32::MAX);
+        std::process::exit(2);
+    });
+    let seed = number("--seed", "1991", 0).to_string();
     let threads = get("--threads", "");
-    let out = PathBuf::from(get("--out", "results/calibration-figure3"));
+    // Each seed has a folder of its own, so that the replication (`--seed 1992`) does not land on
+    // the first run's results; a variant already run there is kept (deictic resumes it).
+    let default_out = if seed == "1991" {
+        "results/calibration-figure3".to_string()
+    } else {
+        format!("results/calibration-figure3-seed-{seed}")
+    };
+    let out = PathBuf::from(get("--out", &default_out));
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
 
     super::build_deictic()?;
@@ -282,7 +307,6 @@ pub fn figure3(args: &[String]) -> Result<()> {
             seed.clone(),
             "--out".into(),
             dir.display().to_string(),
-            "--force".into(),
             "--quiet".into(),
         ];
         if !threads.is_empty() {
@@ -350,12 +374,17 @@ fn write(path: &Path, text: &str) -> Result<()> {
 mod tests {
     use super::*;
 
-    const BASE: &str = "name = \"lion\"\nruns = 200\n\n[task.perception]\nscan_order = \"left-to-right-top-down\"\nheld_block_findable = false\nattention_stack = \"own-stack\"\n\n[learner]\nkind = \"lion\"\n";
+    const BASE: &str = "name = \"lion\"\nruns = 200\n\n[task.perception]\nscan_order = \"left-to-right-top-down\"\nheld_block_findable = false\nattention_stack = \"own-stack\"\nstart = \"leftmost-top\"\n\n[learner]\nkind = \"lion\"\n";
 
     #[test]
     fn variants_change_only_their_perception_lines_and_name() {
         let v0 = variant_toml(BASE, 0, "x").unwrap();
-        assert_eq!(v0, BASE.replace("\"lion\"\nruns", "\"x\"\nruns"));
+        // The study's markers start on the table, as when it was run, whatever the lion's start.
+        assert_eq!(
+            v0,
+            BASE.replace("\"lion\"\nruns", "\"x\"\nruns")
+                .replace("start = \"leftmost-top\"", "start = \"table\"")
+        );
         let v5 = variant_toml(BASE, 5, "y").unwrap();
         assert!(v5.contains("scan_order = \"left-to-right-bottom-up\""));
         assert!(v5.contains("held_block_findable = false"));
@@ -368,6 +397,7 @@ mod tests {
         // A base config not at the defaults, or without the keys, is refused.
         assert!(variant_toml(&BASE.replace("false", "true"), 0, "z").is_err());
         assert!(variant_toml("name = \"lion\"\n", 0, "z").is_err());
+        assert!(variant_toml(&BASE.replace("start = \"leftmost-top\"\n", ""), 0, "z").is_err());
     }
 
     #[test]

@@ -716,6 +716,21 @@ fn task() -> Result<()> {
         Some("check") => check(),
         Some("slurm-test") => slurm_test(&args[1..]),
         Some(task @ ("calibrate" | "identify")) => {
+            // The studies read only their own options: anything else (a typo, --help) is refused
+            // here, before a study starts, and numbers are checked (exit code 2).
+            let (allowed, flags): (&[&str], &[&str]) = if task == "calibrate" {
+                (&["--runs", "--trials", "--out"], &[])
+            } else {
+                (&["--out", "--threads"], &["--quick"])
+            };
+            for (key, value) in options(&args[1..], allowed, flags)? {
+                if let (Some(v), true) = (&value, key != "--out") {
+                    if !matches!(v.parse::<u32>(), Ok(n) if n >= 1) {
+                        eprintln!("error: {key} {v:?}: must be a whole number, at least 1");
+                        std::process::exit(2);
+                    }
+                }
+            }
             let mut cmd = report_example(task);
             cmd.args(&args[1..]);
             run(cmd)

@@ -6,7 +6,7 @@
 //! calibrate`.
 
 use deictic_blocks::DifficultyClass;
-use deictic_experiments::config::{literal_lion, named, LearnerConfig};
+use deictic_experiments::config::{literal_lion, named, LearnerConfig, TaskConfig};
 use deictic_experiments::output::write_atomic;
 use deictic_experiments::records::Estimate;
 use deictic_experiments::runner::run_blocks;
@@ -14,6 +14,7 @@ use deictic_learners::{
     LionParams, NonLionError, NonLionsWhenSuppressed, RestoreView, Suppression, TieBreak,
     Truncation, ValueOver,
 };
+use deictic_perception::StartBindings;
 use deictic_report::analysis::{final_window, ratio_to_optimal, window_estimate};
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -46,6 +47,12 @@ fn main() -> anyhow::Result<()> {
     let mut eval =
         |stage: &'static str, label: String, p: LionParams, confirm: bool| -> (f64, f64) {
             let mut c = named("lion").expect("lion is a named experiment");
+            // The study was run with both markers starting on the table; the `lion` experiment
+            // has since started them on the leftmost top block (the identification study), so
+            // the start is set here, to keep this study's table what it was.
+            if let TaskConfig::Blocks { perception, .. } = &mut c.task {
+                perception.start = StartBindings::Table;
+            }
             // Confirmation runs use 4× the runs and an independent master seed.
             let runs = if confirm { 4 * runs } else { runs };
             if confirm {
@@ -230,7 +237,7 @@ fn main() -> anyhow::Result<()> {
 
     let mut csv = String::from("stage,label,failure,failure_ci95,steps,steps_ci95,ratio,ratio_ci95,most_difficult_failure,most_difficult_failure_ci95\n");
     let mut md = format!(
-        "Calibration of the lion on the 4-block task: {runs} runs × {trials} trials each (confirmation rows: {} runs, seed + 1), final window = last {} trials; mean ± 95 % CI over runs. Chosen: α={} α'={} γ={} with non-lions moved by their own error and the view restored.\n\n| stage | variant | failure | steps | steps / optimal | most-difficult failure |\n|---|---|---|---|---|---|\n",
+        "Calibration of the lion on the 4-block task, both markers starting on the table (`start = \"table\"`, as when the study was run; the `lion` experiment now starts them on the leftmost top block): {runs} runs × {trials} trials each (confirmation rows: {} runs, seed + 1), final window = last {} trials; mean ± 95 % CI over runs. Chosen: α={} α'={} γ={} with non-lions moved by their own error and the view restored.\n\n| stage | variant | failure | steps | steps / optimal | most-difficult failure |\n|---|---|---|---|---|---|\n",
         4 * runs,
         final_window(trials).len(),
         b.alpha,

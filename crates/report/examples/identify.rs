@@ -14,7 +14,7 @@
 //!   onsets by class, and C4's failure test and C5's timing test. Two start diagnostics (one
 //!   marker each), added after the first complete run, are reported and are never candidates.
 //! - *Re-calibration.* α × α' × γ around the calibrated values for the best admissible variant
-//!   (lowest pooled failure, then steps), at seed 1991.
+//!   (lowest pooled failure), at seed 1991.
 //! - *Oracle bound.* The lion with exact-label suppression, with the oracle view, and with both
 //!   (docs/model.md §9.16), on the baseline and on the best admissible variant, at the three
 //!   seeds: if even the oracles learn much more slowly than the paper, the gap lies in the world
@@ -31,8 +31,10 @@
 //!   sensitivity result. The rule never looks at the paper's numbers.
 //!
 //! Writes `identify.md`, `identify-screen.csv` and `identify-learning.csv` to `--out` (default
-//! `results/identify`; `results-quick/identify` with `--quick`). `--quick` screens only the single-choice variants and runs 8 runs × 300
-//! trials at one seed (a smoke test; its numbers mean nothing).
+//! `results/identify`; `results-quick/identify` with `--quick`). `--quick` is a smoke test whose
+//! numbers mean nothing, and it differs in kind, not only in size: it screens only the
+//! single-choice variants (so no screen-based combinations), runs 8 runs × 300 trials at one seed,
+//! re-calibrates on one grid cell and decides at one fresh seed.
 
 use deictic_blocks::PileGenerator;
 use deictic_blocks::{DifficultyClass, Object};
@@ -621,7 +623,8 @@ fn main() -> anyhow::Result<()> {
         results.push((v.clone(), run_set(v, calibrated, seeds)));
     }
 
-    // The best admissible variant by pooled failure, then steps.
+    // The best admissible variant by pooled failure (the first of equals in the variants' order:
+    // there is no tie-break on steps).
     let best = results
         .iter()
         .skip(1)
@@ -761,7 +764,13 @@ fn main() -> anyhow::Result<()> {
         );
     }
 
-    md.push_str("\n## Learning (the calibrated lion; failure over trials 900–999, mean ± 95 % CI over runs)\n\n");
+    let window = final_window(base.trials);
+    let _ = write!(
+        md,
+        "\n## Learning (the calibrated lion; failure over trials {}–{}, mean ± 95 % CI over runs)\n\n",
+        window.start,
+        window.end - 1
+    );
     md.push_str("| variant | admissible | seed | failure | steps | steps / search optimum | most-difficult failure | onsets easy / int. / diff. / most | C4 failure < 5 % | C5 onsets on time |\n|---|---|---|---|---|---|---|---|---|---|\n");
     let mut lcsv = String::from("variant,stage,admissible,seed,runs,trials,failure,failure_ci95,steps,steps_ci95,ratio,ratio_ci95,most_difficult_failure,most_difficult_failure_ci95,first10_steps,onset_easy,onset_intermediate,onset_difficult,onset_most_difficult,mean_optimum\n");
     let mut row = |md: &mut String,
@@ -876,13 +885,22 @@ fn main() -> anyhow::Result<()> {
             row(&mut md, &label, "fresh", true, seed.to_string(), l);
         }
     }
+    // "both" at the study's two fresh seeds; the quick smoke test has one.
+    let at_fresh = if fresh.len() == 2 {
+        "at both fresh seeds".to_string()
+    } else {
+        format!(
+            "at the fresh seed{} {fresh:?}",
+            if fresh.len() == 1 { "" } else { "s" }
+        )
+    };
     let _ = writeln!(
         md,
         "\n**Rule outcome:** {}.",
         if adopt {
-            format!("`{}` learns clearly better at both fresh seeds and contradicts no text: it qualifies as the new default", best.label)
+            format!("`{}` learns clearly better {at_fresh} and contradicts no text: it qualifies as the new default", best.label)
         } else {
-            format!("no variant qualifies: the best admissible variant (`{}`) does not learn clearly better than the baseline at both fresh seeds; every variant is a sensitivity result", best.label)
+            format!("no variant qualifies: the best admissible variant (`{}`) does not learn clearly better than the baseline {at_fresh}; every variant is a sensitivity result", best.label)
         }
     );
     write_atomic(&out.join("identify.md"), md.as_bytes())?;

@@ -392,7 +392,8 @@ fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
 }
 
 /// The series as drawn: unchanged up to [`SMOOTH_ABOVE`] points, else its line and band replaced
-/// by their centred moving average of [`SMOOTH_WINDOW`] points, and the legend saying so.
+/// by their centred moving average of [`SMOOTH_WINDOW`] points (the band: the average of each
+/// point's bounds, wider than the interval of a window's mean), and the legend saying so.
 pub fn smoothed(series: Series) -> Series {
     let (points, band) = clean(&series, None);
     if points.len() <= SMOOTH_ABOVE {
@@ -413,7 +414,7 @@ pub fn smoothed(series: Series) -> Series {
             .collect()
     });
     Series {
-        name: format!("{} ({SMOOTH_WINDOW}-trial moving average)", series.name),
+        name: format!("{} ({SMOOTH_WINDOW}-trial avg.)", series.name),
         points: points.iter().zip(&avg).map(|(p, &y)| (p.0, y)).collect(),
         band,
     }
@@ -512,12 +513,14 @@ fn runs_of(rows: &[SummaryRow]) -> u32 {
         .unwrap_or(0)
 }
 
-/// " (mean of N runs, 95 % CI)" or "" without runs.
+/// " (N runs; bands: 95 % CI of each trial's mean)" or "" without runs. A class's line is the
+/// mean over the runs whose pile at that trial is of the class (about a quarter of them), which
+/// the report says beside the figures.
 fn runs_note(rows: &[SummaryRow]) -> String {
     match runs_of(rows) {
         0 => String::new(),
         1 => " (1 run)".to_string(),
-        n => format!(" (mean of {n} runs, 95% CI)"),
+        n => format!(" ({n} runs; bands: 95% CI of each trial's mean)"),
     }
 }
 
@@ -529,7 +532,8 @@ fn last_trial(rows: &[SummaryRow]) -> u32 {
 /// Figure 6: utility versus time along the optimal trajectory of the chain. Panel a) the true
 /// utility `v_star[t]` = V*_E(x_t); panel b) the utility estimated for the perceived problem,
 /// `v_i[t]` = V_I(x_t), with its 95 % CI band over runs. y from 0 to 5500 (or the data's top).
-pub fn figure6(path: &Path, v_star: &[f64], v_i: &[Estimate]) -> io::Result<()> {
+/// `policy` says, after the title, how the policy was set (e.g. "policy held at a_r").
+pub fn figure6(path: &Path, v_star: &[f64], v_i: &[Estimate], policy: &str) -> io::Result<()> {
     let a = Series {
         name: "V*_E(x_t)".to_string(),
         points: v_star
@@ -563,7 +567,7 @@ pub fn figure6(path: &Path, v_star: &[f64], v_i: &[Estimate]) -> io::Result<()> 
     };
     multi_panel(
         path,
-        "Figure 6. Utility versus time along the optimal trajectory",
+        &format!("Figure 6. Utility versus time along the optimal trajectory ({policy})"),
         &[
             panel("a) actual decision problem, V*_E", a),
             panel("b) perceived decision problem, V_I", b),
@@ -571,7 +575,8 @@ pub fn figure6(path: &Path, v_star: &[f64], v_i: &[Estimate]) -> io::Result<()> 
     )
 }
 
-/// Figure 10: overt steps per trial of one typical run (unsmoothed), y from 0.
+/// Figure 10: overt steps per trial of one run, run 0 (the paper shows "a typical experimental
+/// run"; run 0 is not chosen), unsmoothed, y from 0.
 pub fn figure10(path: &Path, steps: &[u32]) -> io::Result<()> {
     let s = Series {
         name: "steps".to_string(),
@@ -583,7 +588,7 @@ pub fn figure10(path: &Path, steps: &[u32]) -> io::Result<()> {
         band: None,
     };
     let panel = Panel {
-        title: "Figure 10. Steps per trial, one typical run".to_string(),
+        title: "Figure 10. Steps per trial, one run (run 0)".to_string(),
         x_label: "trial".to_string(),
         y_label: "steps".to_string(),
         y_range: Some(zero_based(std::slice::from_ref(&s), 1.0)),
@@ -593,11 +598,18 @@ pub fn figure10(path: &Path, steps: &[u32]) -> io::Result<()> {
     render(path, CHART_SIZE, |root| draw_panel(root, &panel, 22, 1))
 }
 
-/// Figure 11: mean steps per trial of the lion agent (`all` rows of `lion`), the mean optimal
-/// steps of the same instances, and the random agent (`all` rows of `random`), with 95 % CI
-/// bands. Series longer than [`SMOOTH_ABOVE`] points are drawn as moving averages.
-pub fn figure11(path: &Path, lion: &[SummaryRow], random: &[SummaryRow]) -> io::Result<()> {
-    let lion_steps = group_series(lion, "all", "lion", Metric::Steps, None);
+/// Figure 11: mean steps per trial of the experiment's agent (`all` rows of `lion`, named `agent`
+/// in the legend: the lion, or whichever learner the experiment runs), the mean optimal steps of
+/// the same instances, and the random agent (`all` rows of `random`; none to leave it out), with
+/// 95 % CI bands. A random baseline of fewer trials says how many. Series longer than
+/// [`SMOOTH_ABOVE`] points are drawn as moving averages.
+pub fn figure11(
+    path: &Path,
+    agent: &str,
+    lion: &[SummaryRow],
+    random: &[SummaryRow],
+) -> io::Result<()> {
+    let lion_steps = group_series(lion, "all", agent, Metric::Steps, None);
     let optimal = Series {
         name: "optimal".to_string(),
         points: lion
@@ -607,7 +619,12 @@ pub fn figure11(path: &Path, lion: &[SummaryRow], random: &[SummaryRow]) -> io::
             .collect(),
         band: None,
     };
-    let random_steps = group_series(random, "all", "random", Metric::Steps, None);
+    let random_name = if !random.is_empty() && last_trial(random) < last_trial(lion) {
+        format!("random (trials 0–{})", last_trial(random))
+    } else {
+        "random".to_string()
+    };
+    let random_steps = group_series(random, "all", &random_name, Metric::Steps, None);
     let series: Vec<Series> = [lion_steps, optimal, random_steps]
         .into_iter()
         .map(smoothed)
@@ -960,9 +977,9 @@ mod tests {
 
         for (name, r) in [("zero", rows(0)), ("one", rows(1))] {
             let p = |f: &str| d.join(format!("{name}-{f}.svg"));
-            figure6(&p("6"), &[], &[]).unwrap();
+            figure6(&p("6"), &[], &[], "policy held").unwrap();
             figure10(&p("10"), &[]).unwrap();
-            figure11(&p("11"), &r, &r).unwrap();
+            figure11(&p("11"), "lion", &r, &r).unwrap();
             figure12(&p("12"), &r).unwrap();
             figure13(&p("13"), &r).unwrap();
             figure14(&p("14"), &r).unwrap();
@@ -1000,7 +1017,7 @@ mod tests {
                 n: 20,
             })
             .collect();
-        figure6(&path, &v_star, &v_i).unwrap();
+        figure6(&path, &v_star, &v_i, "policy held at a_r").unwrap();
         let svg = read(&path);
         assert!(svg.contains("Figure 6. Utility versus time"));
         assert!(svg.contains("a) actual decision problem"));
@@ -1040,11 +1057,15 @@ mod tests {
         for r in &mut random {
             r.steps_mean = 29.0;
         }
-        figure11(&d.join("long.svg"), &lion, &random).unwrap();
+        figure11(&d.join("long.svg"), "lion", &lion, &random).unwrap();
         let svg = read(&d.join("long.svg"));
-        assert!(svg.contains("Figure 11. Mean steps per trial (mean of 200 runs, 95% CI)"));
-        assert!(svg.contains("lion (10-trial moving average)"));
-        assert!(svg.contains("random (10-trial moving average)"));
+        assert!(svg.contains(
+            "Figure 11. Mean steps per trial (200 runs; bands: 95% CI of each trial&apos;s mean)"
+        ) || svg.contains(
+            "Figure 11. Mean steps per trial (200 runs; bands: 95% CI of each trial's mean)"
+        ));
+        assert!(svg.contains("lion (10-trial avg.)"));
+        assert!(svg.contains("random (10-trial avg.)"));
         for i in 0..3 {
             assert!(polylines_of(&svg, i) >= 2, "series {i}");
         }
@@ -1054,9 +1075,17 @@ mod tests {
             "bands of lion and random"
         );
 
-        figure11(&d.join("short.svg"), &rows(200), &rows(200)).unwrap();
+        figure11(&d.join("short.svg"), "lion", &rows(200), &rows(200)).unwrap();
         let svg = read(&d.join("short.svg"));
-        assert!(svg.contains("lion") && !svg.contains("moving average"));
+        assert!(svg.contains("lion") && !svg.contains("avg."));
+        // The legend names the experiment's own learner, and a shorter baseline its trials.
+        figure11(&d.join("q.svg"), "plain-q", &lion, &rows(400)).unwrap();
+        let svg = read(&d.join("q.svg"));
+        assert!(svg.contains("plain-q (10-trial avg.)") && !svg.contains(">lion"));
+        assert!(
+            svg.contains("random (trials 0–399) (10-trial avg.)"),
+            "{svg}"
+        );
     }
 
     #[test]
@@ -1088,10 +1117,7 @@ mod tests {
         }
         let svg = read(&d.join("12.svg"));
         assert!(svg.contains("a) trials 0–999") && svg.contains("b) trials 0–200"));
-        assert!(
-            svg.contains("easy (10-trial moving average)"),
-            "panel a smoothed"
-        );
+        assert!(svg.contains("easy (10-trial avg.)"), "panel a smoothed");
     }
 
     #[test]
@@ -1102,7 +1128,7 @@ mod tests {
         for series in &s {
             assert_eq!(series.points.len(), 201);
             assert_eq!(series.points.last().unwrap().0, 200.0);
-            assert!(!series.name.contains("moving average"));
+            assert!(!series.name.contains("avg."));
         }
     }
 

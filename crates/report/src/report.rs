@@ -196,12 +196,12 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
             let gamma = learner_gamma(&config.learner).unwrap_or(PAPER_CHAIN_GAMMA);
             let v_star = v_star_chain(length, goal_reward, gamma);
             let v_i = exp.chain.final_values();
-            let name = if fixed_policy {
-                "fig6.svg"
+            let (name, policy) = if fixed_policy {
+                ("fig6.svg", "policy held at a_r")
             } else {
-                "fig6-free-policy.svg"
+                ("fig6-free-policy.svg", "policy free to adapt")
             };
-            plots::figure6(&put(name), &v_star, &v_i)?;
+            plots::figure6(&put(name), &v_star, &v_i, policy)?;
         }
         TaskConfig::Blocks { generator, .. } => {
             let run0 = exp.blocks.run0_steps();
@@ -210,8 +210,13 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
                 plots::figure15(&put("fig15.svg"), &exp.summary)?;
             } else {
                 plots::figure10(&put("fig10.svg"), run0)?;
-                let random_rows = random.map_or(&[][..], |r| r.summary.as_slice());
-                plots::figure11(&put("fig11.svg"), &exp.summary, random_rows)?;
+                // The random agent's own figure has no baseline beside it.
+                let random_rows = match (&config.learner, random) {
+                    (LearnerConfig::Random, _) | (_, None) => &[][..],
+                    (_, Some(r)) => r.summary.as_slice(),
+                };
+                let agent = config.learner.kind();
+                plots::figure11(&put("fig11.svg"), agent, &exp.summary, random_rows)?;
                 plots::figure12(&put("fig12.svg"), &exp.summary)?;
                 plots::figure13(&put("fig13.svg"), &exp.summary)?;
                 // Figure 14 plots the fraction of value updates that overestimated: a learner
@@ -236,6 +241,17 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
     }
     Ok(written)
 }
+
+/// What the figures under "Experiments" show, said once above them.
+const FIGURES_NOTE: &str = "How to read the figures: a line is the mean over runs at each trial; \
+a class's line (Figures 12, 13, 15) is the mean over the runs whose pile at that trial is of that \
+class, about a quarter of them, and Figure 14's the share of all that class's updates; a band is \
+the 95 % CI of each trial's mean (normal, so it collapses at a share of 0 or 1). Series of more \
+than 300 trials are drawn as 10-trial centred moving averages, line and band alike (\"10-trial \
+avg.\"), so a band there is the average of the per-trial intervals, wider than the interval of \
+a 10-trial mean. Figure 10 is run 0, not a chosen run. `fig14-truth` puts beside Figure 14's \
+overestimations the share of lion updates whose decision the exact analysis (Section 3) labels \
+inconsistent.";
 
 /// `mean ± CI` with two decimals; `n/a (nothing measured)` for an estimate of nothing, and the mean
 /// alone (`(n = 1: no CI)`) for an estimate of one value, whose CI is unknown, not 0.
@@ -806,7 +822,7 @@ pub fn report_dir(dir: &Path) -> Result<Vec<PathBuf>, ReportError> {
         md.push_str(&c.markdown);
         written.extend(c.figures);
     }
-    md.push_str("\n## Experiments\n");
+    md.push_str(&format!("\n## Experiments\n\n{FIGURES_NOTE}\n"));
     for exp in exps.values() {
         let figs = figures_of.remove(&exp.manifest.name).unwrap_or_default();
         let _ = writeln!(
