@@ -689,6 +689,17 @@ fn run_experiment(args: RunArgs) -> Result<()> {
         .map(run::Shard::parse)
         .transpose()
         .map_err(BadInput)?;
+    if let Some(s) = shard.filter(|s| s.runs(config.runs).is_empty()) {
+        // Not an error: an array of more tasks than runs is a valid way to split an experiment,
+        // and merge accepts the empty shards; but a mistyped I/N should not pass unnoticed.
+        eprintln!(
+            "{}: shard {s} holds none of the {} run{} (run r goes to shard r % {}); it saves no runs",
+            config.name,
+            config.runs,
+            if config.runs == 1 { "" } else { "s" },
+            s.count
+        );
+    }
     let complete = check_out_folder(&out, &config, args.force, defaulted)?;
     if complete && !args.force && shard.is_none() {
         eprintln!(

@@ -119,6 +119,35 @@ fn threads_and_merged_shards_give_identical_bytes() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// A shard beyond the runs (9 of 16 for 8 runs) is run, saving nothing, and says so; a shard with
+/// runs says nothing of the kind.
+#[test]
+fn a_shard_that_holds_no_runs_says_so() {
+    let d = temp_dir("empty-shard");
+    let shard = |i: &str, out: &str| {
+        deictic()
+            .args([
+                "run", "lion", "--runs", "8", "--trials", "3", "--quiet", "--shard", i,
+            ])
+            .arg("--out")
+            .arg(d.join(out))
+            .output()
+            .unwrap()
+    };
+    let empty = shard("9/16", "s9");
+    let stderr = String::from_utf8_lossy(&empty.stderr);
+    assert!(empty.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("shard 9/16 holds none of the 8 runs"),
+        "{stderr}"
+    );
+    assert_eq!(saved_runs(&d.join("s9")), 0);
+    let full = shard("3/16", "s3");
+    assert!(full.status.success());
+    assert!(!String::from_utf8_lossy(&full.stderr).contains("holds none"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 fn saved_runs(dir: &Path) -> usize {
     std::fs::read_dir(dir.join("runs"))
         .map(|r| {
