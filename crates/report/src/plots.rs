@@ -120,8 +120,23 @@ pub fn line_chart(
 
 /// Draws panels side by side under a common figure title (Figures 6, 12, 13 and 15).
 pub fn multi_panel(path: &Path, title: &str, panels: &[Panel]) -> io::Result<()> {
-    let n = panels.len().max(1);
-    let size = (PANEL_SIZE.0 * n as u32, PANEL_SIZE.1 + TITLE_HEIGHT);
+    multi_panel_grid(path, title, panels, panels.len())
+}
+
+/// [`multi_panel`] with at most `columns` panels a row, the rows one under another (the
+/// four-class `fig14-truth` in two rows, which in one row was 2320 px wide).
+pub fn multi_panel_grid(
+    path: &Path,
+    title: &str,
+    panels: &[Panel],
+    columns: usize,
+) -> io::Result<()> {
+    let cols = columns.clamp(1, panels.len().max(1));
+    let rows = panels.len().max(1).div_ceil(cols);
+    let size = (
+        PANEL_SIZE.0 * cols as u32,
+        PANEL_SIZE.1 * rows as u32 + TITLE_HEIGHT,
+    );
     render(path, size, |root| {
         let (top, body) = root.split_vertically(TITLE_HEIGHT);
         top.draw(&Text::new(
@@ -133,7 +148,7 @@ pub fn multi_panel(path: &Path, title: &str, panels: &[Panel]) -> io::Result<()>
                 .pos(Pos::new(HPos::Center, VPos::Top)),
         ))
         .map_err(to_io)?;
-        for (area, panel) in body.split_evenly((1, n)).iter().zip(panels) {
+        for (area, panel) in body.split_evenly((rows, cols)).iter().zip(panels) {
             draw_panel(area, panel, 20, 2)?;
         }
         Ok(())
@@ -745,10 +760,11 @@ pub fn figure14_truth(path: &Path, rows: &[SummaryRow]) -> io::Result<()> {
             }
         })
         .collect();
-    multi_panel(
+    multi_panel_grid(
         path,
         "Overestimation (Figure 14) vs true inconsistency of the lion, by class of world state",
         &panels,
+        2,
     )
 }
 
@@ -1096,6 +1112,15 @@ mod tests {
         figure13(&d.join("13.svg"), &r).unwrap();
         figure14(&d.join("14.svg"), &r).unwrap();
         figure15(&d.join("15.svg"), &r).unwrap();
+        // The ground truth's four class panels: two rows of two, not one row of four.
+        figure14_truth(&d.join("14t.svg"), &r).unwrap();
+        let truth = read(&d.join("14t.svg"));
+        let (w, h) = (2 * PANEL_SIZE.0, 2 * PANEL_SIZE.1 + TITLE_HEIGHT);
+        assert!(
+            truth.starts_with(&format!("<svg width=\"{w}\" height=\"{h}\"")),
+            "{}",
+            &truth[..80]
+        );
         for (f, title, panels, bands) in [
             ("12", "Figure 12. Mean steps per trial by class", 2, 8),
             ("13", "Figure 13. Success rate by class", 2, 8),
