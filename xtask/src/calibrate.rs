@@ -229,14 +229,20 @@ fn pct(e: &Estimate) -> String {
     format!("{:.1} % ± {:.1}", 100.0 * e.mean, 100.0 * e.ci95)
 }
 
-/// `cargo xtask calibrate-figure3 [--runs N] [--trials N] [--seed S] [--out DIR] [--threads T]`:
-/// runs the study (defaults: 200 runs × 1000 trials, seed 1991, `results/calibration-figure3`).
+/// `cargo xtask calibrate-figure3 [--runs N] [--trials N] [--seed S] [--out DIR] [--threads T]
+/// [--force]`: runs the study (defaults: 200 runs × 1000 trials, seed 1991,
+/// `results/calibration-figure3`, or `results/calibration-figure3-seed-S` at another seed). A
+/// variant already run there with the same config is kept; one of another config is refused
+/// unless `--force` replaces it.
 pub fn figure3(args: &[String]) -> Result<()> {
     let opts = super::options(
         args,
         &["--runs", "--trials", "--seed", "--out", "--threads"],
-        &[],
+        &["--force"],
     )?;
+    // Passed on to every variant's run: a variant folder of another config (another --runs, say)
+    // is refused without it, and replaced with it.
+    let force = opts.iter().any(|(key, _)| key == "--force");
     let get = |k: &str, d: &str| {
         opts.iter()
             .find(|(key, _)| key == k)
@@ -309,6 +315,9 @@ pub fn figure3(args: &[String]) -> Result<()> {
             dir.display().to_string(),
             "--quiet".into(),
         ];
+        if force {
+            a.push("--force".into());
+        }
         if !threads.is_empty() {
             a.extend(["--threads".into(), threads.clone()]);
         }

@@ -41,7 +41,7 @@ const TASKS: &[(&str, &str)] = &[
         "the calibration study of the lion's open readings (docs/reproduction.md)",
     ),
     (
-        "calibrate-figure3 [--runs N] [--trials N] [--seed S] [--out DIR] [--threads T]",
+        "calibrate-figure3 [--runs N] [--trials N] [--seed S] [--out DIR] [--threads T] [--force]",
         "the Figure 3 choice points (docs/model.md sections 4.2, 4.4) with the calibrated lion \
          (docs/reproduction.md)",
     ),
@@ -716,20 +716,9 @@ fn task() -> Result<()> {
         Some("check") => check(),
         Some("slurm-test") => slurm_test(&args[1..]),
         Some(task @ ("calibrate" | "identify")) => {
-            // The studies read only their own options: anything else (a typo, --help) is refused
-            // here, before a study starts, and numbers are checked (exit code 2).
-            let (allowed, flags): (&[&str], &[&str]) = if task == "calibrate" {
-                (&["--runs", "--trials", "--out"], &[])
-            } else {
-                (&["--out", "--threads"], &["--quick"])
-            };
-            for (key, value) in options(&args[1..], allowed, flags)? {
-                if let (Some(v), true) = (&value, key != "--out") {
-                    if !matches!(v.parse::<u32>(), Ok(n) if n >= 1) {
-                        eprintln!("error: {key} {v:?}: must be a whole number, at least 1");
-                        std::process::exit(2);
-                    }
-                }
+            if let Err(e) = check_study_args(task, &args[1..]) {
+                eprintln!("error: {e}");
+                std::process::exit(2);
             }
             let mut cmd = report_example(task);
             cmd.args(&args[1..]);
@@ -742,9 +731,68 @@ fn task() -> Result<()> {
     }
 }
 
+/// The options of `cargo xtask calibrate` and `identify`, checked before the study starts: the
+/// studies read only their own options, so anything else (a typo, `--help`) would be ignored,
+/// and a bad number would fail late, without naming the option. `Err` names what is wrong.
+fn check_study_args(task: &str, args: &[String]) -> std::result::Result<(), String> {
+    let (allowed, flags): (&[&str], &[&str]) = if task == "calibrate" {
+        (&["--runs", "--trials", "--out"], &[])
+    } else {
+        (&["--out", "--threads"], &["--quick"])
+    };
+    let mut i = 0;
+    while i < args.len() {
+        let a = args[i].as_str();
+        if flags.contains(&a) {
+            i += 1;
+            continue;
+        }
+        if !allowed.contains(&a) {
+            let all: Vec<&str> = allowed.iter().chain(flags).copied().collect();
+            return Err(format!("unknown option {a:?}; allowed: {}", all.join(", ")));
+        }
+        let value = args
+            .get(i + 1)
+            .ok_or_else(|| format!("{a} needs a value"))?;
+        if a != "--out" && !matches!(value.parse::<u32>(), Ok(n) if n >= 1) {
+            return Err(format!("{a} {value:?}: must be a whole number, at least 1"));
+        }
+        i += 2;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use std::path::PathBuf;
+
+    #[test]
+    fn the_studies_refuse_unknown_options_and_bad_numbers_before_they_start() {
+        let check = |task: &str, args: &[&str]| {
+            let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+            super::check_study_args(task, &args)
+        };
+        assert!(check(
+            "calibrate",
+            &["--runs", "4", "--trials", "100", "--out", "x"]
+        )
+        .is_ok());
+        assert!(check("identify", &["--quick", "--out", "x", "--threads", "2"]).is_ok());
+        let e = check("identify", &["--help"]).unwrap_err();
+        assert!(
+            e.contains("unknown option \"--help\"") && e.contains("--quick"),
+            "{e}"
+        );
+        let e = check("calibrate", &["--quick"]).unwrap_err();
+        assert!(e.contains("unknown option \"--quick\""), "{e}");
+        for bad in ["0", "-1", "abc", "4294967296"] {
+            let e = check("calibrate", &["--runs", bad]).unwrap_err();
+            assert!(e.contains("--runs") && e.contains("at least 1"), "{e}");
+        }
+        assert!(check("identify", &["--threads"])
+            .unwrap_err()
+            .contains("needs a value"));
+    }
 
     use super::{
         chain_long_jobs, compare_jobs, compare_names, jobs, top_level_number, CHAIN_LONG, COMPARE,

@@ -615,9 +615,9 @@ pub fn figure10(path: &Path, steps: &[u32]) -> io::Result<()> {
 
 /// Figure 11: mean steps per trial of the experiment's agent (`all` rows of `lion`, named `agent`
 /// in the legend: the lion, or whichever learner the experiment runs), the mean optimal steps of
-/// the same instances, and the random agent (`all` rows of `random`; none to leave it out), with
-/// 95 % CI bands. A random baseline of fewer trials says how many. Series longer than
-/// [`SMOOTH_ABOVE`] points are drawn as moving averages.
+/// the same instances, and the random agent (`all` rows of `random`, cut at the experiment's last
+/// trial; no rows, no series), with 95 % CI bands. A random baseline of fewer trials says how
+/// many. Series longer than [`SMOOTH_ABOVE`] points are drawn as moving averages.
 pub fn figure11(
     path: &Path,
     agent: &str,
@@ -634,14 +634,16 @@ pub fn figure11(
             .collect(),
         band: None,
     };
-    let random_name = if !random.is_empty() && last_trial(random) < last_trial(lion) {
+    let last = last_trial(lion);
+    let random_name = if last_trial(random) < last {
         format!("random (trials 0–{})", last_trial(random))
     } else {
         "random".to_string()
     };
-    let random_steps = group_series(random, "all", &random_name, Metric::Steps, None);
-    let series: Vec<Series> = [lion_steps, optimal, random_steps]
+    let random_steps = group_series(random, "all", &random_name, Metric::Steps, Some(last));
+    let series: Vec<Series> = [lion_steps, optimal]
         .into_iter()
+        .chain((!random_steps.points.is_empty()).then_some(random_steps))
         .map(smoothed)
         .collect();
     let y = zero_based(&series, 1.0);
@@ -734,7 +736,7 @@ pub fn figure14_truth(path: &Path, rows: &[SummaryRow]) -> io::Result<()> {
                 .collect();
             let xs: Vec<f64> = sel.iter().map(|r| r.trial as f64).collect();
             let line = |name: &str, ys: Vec<f64>| Series {
-                name: format!("{name} ({SMOOTH_WINDOW}-trial mean)"),
+                name: format!("{name} ({SMOOTH_WINDOW}-trial avg.)"),
                 points: xs
                     .iter()
                     .copied()
@@ -1035,7 +1037,9 @@ mod tests {
             .collect();
         figure6(&path, &v_star, &v_i, "policy held at a_r").unwrap();
         let svg = read(&path);
-        assert!(svg.contains("Figure 6. Utility versus time"));
+        assert!(svg.contains(
+            "Figure 6. Utility versus time along the optimal trajectory (policy held at a_r)"
+        ));
         assert!(svg.contains("a) actual decision problem"));
         assert!(svg.contains("b) perceived decision problem"));
         // One series per panel, both in the first colour: 2 lines + 2 legend samples.
@@ -1054,7 +1058,7 @@ mod tests {
         let steps: Vec<u32> = (0..1000).map(|t| if t % 3 == 0 { 30 } else { 8 }).collect();
         figure10(&path, &steps).unwrap();
         let svg = read(&path);
-        assert!(svg.contains("Figure 10. Steps per trial"));
+        assert!(svg.contains("Figure 10. Steps per trial, one run (run 0)"));
         assert!(polylines_of(&svg, 0) >= 2);
         let line = svg
             .lines()
@@ -1097,11 +1101,32 @@ mod tests {
         // The legend names the experiment's own learner, and a shorter baseline its trials.
         figure11(&d.join("q.svg"), "plain-q", &lion, &rows(400)).unwrap();
         let svg = read(&d.join("q.svg"));
-        assert!(svg.contains("plain-q (10-trial avg.)") && !svg.contains(">lion"));
+        assert!(svg.contains("\nplain-q (10-trial avg.)") && !svg.contains("\nlion ("));
         assert!(
-            svg.contains("random (trials 0–399) (10-trial avg.)"),
+            svg.contains("\nrandom (trials 0–399) (10-trial avg.)"),
             "{svg}"
         );
+        // A longer baseline is cut at the experiment's last trial and named plainly.
+        figure11(&d.join("cut.svg"), "lion", &rows(400), &lion).unwrap();
+        let svg = read(&d.join("cut.svg"));
+        assert!(svg.contains("\nrandom (10-trial avg.)"), "{svg}");
+        let longest = |svg: &str, i: usize| {
+            svg.lines()
+                .filter(|l| l.starts_with("<polyline") && l.contains(&stroke(i)))
+                .map(point_count)
+                .max()
+                .unwrap()
+        };
+        assert_eq!(
+            longest(&svg, 2),
+            400,
+            "the baseline stops where the experiment does"
+        );
+        // No baseline (the random agent's own figure): no third series, no empty legend entry.
+        figure11(&d.join("own.svg"), "random", &lion, &[]).unwrap();
+        let svg = read(&d.join("own.svg"));
+        assert_eq!(svg.matches("\nrandom").count(), 1, "{svg}");
+        assert_eq!(polylines_of(&svg, 2), 0);
     }
 
     #[test]

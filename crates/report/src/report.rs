@@ -244,14 +244,16 @@ pub fn figures(exp: &Loaded, random: Option<&Loaded>) -> Result<Vec<PathBuf>, Re
 
 /// What the figures under "Experiments" show, said once above them.
 const FIGURES_NOTE: &str = "How to read the figures: a line is the mean over runs at each trial; \
-a class's line (Figures 12, 13, 15) is the mean over the runs whose pile at that trial is of that \
-class, about a quarter of them, and Figure 14's the share of all that class's updates; a band is \
-the 95 % CI of each trial's mean (normal, so it collapses at a share of 0 or 1). Series of more \
-than 300 trials are drawn as 10-trial centred moving averages, line and band alike (\"10-trial \
-avg.\"), so a band there is the average of the per-trial intervals, wider than the interval of \
-a 10-trial mean. Figure 10 is run 0, not a chosen run. `fig14-truth` puts beside Figure 14's \
-overestimations the share of lion updates whose decision the exact analysis (Section 3) labels \
-inconsistent.";
+a class's steps or success (Figures 12, 13, 15a-b) is the mean over the runs whose pile at that \
+trial is of that class, about a quarter of them; a band is the 95 % CI of each trial's mean \
+(normal, so it collapses at a share of 0 or 1). Overestimation (Figures 14, 15c) is, for each \
+class of world state updated, the overestimations over the updates of such states, summed over \
+all runs at that trial, with no band. Series of more than 300 trials are drawn as 10-trial \
+centred moving averages, line and band alike (\"10-trial avg.\"), so a band there is the average \
+of the per-trial intervals, wider than the interval of a 10-trial mean. Figure 10 is run 0, not \
+a chosen run. `fig14-truth` puts beside Figure 14's overestimations the share of lion updates \
+whose decision the exact analysis (Section 3) labels inconsistent, both always as 10-trial \
+averages.";
 
 /// `mean ± CI` with two decimals; `n/a (nothing measured)` for an estimate of nothing, and the mean
 /// alone (`(n = 1: no CI)`) for an estimate of one value, whose CI is unknown, not 0.

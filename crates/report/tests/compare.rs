@@ -204,6 +204,18 @@ fn the_table_across_seeds_appears_with_seed_folders_and_follows_each_seeds_recor
     ));
     assert!(md.contains("over the runs of every master seed present pooled"));
     assert!(dir.join(PROFILE_FIGURE).is_file());
+    // The figures are explained once, and plain Q's Figure 11 names plain Q (no random agent
+    // here, so no baseline).
+    assert!(
+        md.contains("## Experiments\n\nHow to read the figures: a line is the mean over runs"),
+        "{md}"
+    );
+    let fig11 = std::fs::read_to_string(dir.join(names::PLAIN_Q).join("fig11.svg")).unwrap();
+    assert!(fig11.contains("\nplain-q"), "{fig11}");
+    assert!(
+        !fig11.contains("\nlion") && !fig11.contains("\nrandom"),
+        "{fig11}"
+    );
 
     // The rows, from the records of each seed's folder.
     let own: BTreeMap<String, _> = [names::PLAIN_Q, names::SARSA_LAMBDA]
