@@ -617,7 +617,7 @@ impl Folder {
     /// Adds run `run` of a shard folder `dir` being merged, saved there as `saved` and read back
     /// as `data`: a chunk written otherwise than this build writes it is not rewritten in the
     /// shard, its bytes are held instead.
-    fn add_shards(&self, dir: &Path, run: u32, data: RunData, saved: &[u8]) {
+    fn add_from_shard(&self, dir: &Path, run: u32, data: RunData, saved: &[u8]) {
         let bytes = chunk_bytes(&data);
         let chunk = if saved == &bytes[..] {
             Chunk::File(chunk_path(dir, run), checksum(&bytes))
@@ -999,7 +999,7 @@ fn merge_locked(shards: &[PathBuf], out: &Path, discard: bool) -> Result<Manifes
                 format!("run {r} is listed in shard.json but missing or incomplete"),
             )
         })?;
-        folder.add_shards(dir, r, data, &saved);
+        folder.add_from_shard(dir, r, data, &saved);
     }
     let saved = std::fs::read_to_string(out.join("runs").join("config.toml")).ok();
     if discard && saved.is_some_and(|text| text != config.to_toml()) {
