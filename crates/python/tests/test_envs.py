@@ -292,6 +292,18 @@ def test_the_papers_goal_can_be_asked_for_and_set_back():
     assert terminated and reward == 5000.0
 
 
+def test_environments_refuse_to_be_copied_or_pickled():
+    import copy
+    import pickle
+
+    for env in (deictic.BlocksEnv(), deictic.ChainEnv(), deictic.VectorEnv(2)):
+        env.reset(seed=0)
+        name = type(env).__name__
+        for how in (copy.copy, copy.deepcopy, pickle.dumps):
+            with pytest.raises(TypeError, match=f"{name} cannot be"):
+                how(env)
+
+
 def test_an_unaliased_chain_may_be_short():
     env = deictic.ChainEnv(aliased=False, length=3)
     assert "\nlength = 3\n" in env.config_toml and "aliased = false" in env.config_toml

@@ -92,6 +92,20 @@ class _DeicticEnv(gym.Env):
     _TASK_KWARGS: dict[str, str] = {}
     _OBS_MODES: tuple[str, ...] = ()
 
+    def __copy__(self):
+        """Refused: the environment's state is in Rust, and a shallow copy would share it while
+        keeping its own trial flags, so either could step on after the other's trial ended.
+        Make a new environment instead (the same config and seed give the same trials)."""
+        raise TypeError(f"{type(self).__name__} cannot be copied: make a new one")
+
+    def __deepcopy__(self, memo):
+        """Refused, as `__copy__` (the state in Rust cannot be duplicated)."""
+        raise TypeError(f"{type(self).__name__} cannot be copied: make a new one")
+
+    def __reduce__(self):
+        """Refused: an environment cannot be pickled (its state is in Rust)."""
+        raise TypeError(f"{type(self).__name__} cannot be pickled: make a new one where needed")
+
     def __init__(self, config, obs_mode, render_mode, run, task, n_blocks=None):
         _check_choice("obs_mode", obs_mode, self._OBS_MODES)
         _check_choice("render_mode", render_mode, (None, "ansi"))

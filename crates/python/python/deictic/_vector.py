@@ -42,6 +42,20 @@ class VectorEnv(gym.vector.VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
+    def __copy__(self):
+        """Refused: the environment's state is in Rust, and a shallow copy would share it while
+        keeping its own trial flags, so either could step on after the other's trial ended.
+        Make a new environment instead (the same config and seed give the same trials)."""
+        raise TypeError(f"{type(self).__name__} cannot be copied: make a new one")
+
+    def __deepcopy__(self, memo):
+        """Refused, as `__copy__` (the state in Rust cannot be duplicated)."""
+        raise TypeError(f"{type(self).__name__} cannot be copied: make a new one")
+
+    def __reduce__(self):
+        """Refused: an environment cannot be pickled (its state is in Rust)."""
+        raise TypeError(f"{type(self).__name__} cannot be pickled: make a new one where needed")
+
     def __init__(
         self,
         num_envs: int = 1,
