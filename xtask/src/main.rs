@@ -263,6 +263,19 @@ fn options(
     allowed: &[&str],
     flags: &[&str],
 ) -> Result<Vec<(String, Option<String>)>> {
+    parse_options(args, allowed, flags).or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(2)
+    })
+}
+
+/// The `--flag VALUE` options (`allowed`) and bare flags (`flags`) of `args`, in order; `Err`
+/// names an unknown option or one without its value.
+fn parse_options(
+    args: &[String],
+    allowed: &[&str],
+    flags: &[&str],
+) -> std::result::Result<Vec<(String, Option<String>)>, String> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < args.len() {
@@ -271,23 +284,14 @@ fn options(
             out.push((a.clone(), None));
             i += 1;
         } else if allowed.contains(&a.as_str()) {
-            let Some(v) = args.get(i + 1) else {
-                eprintln!("error: {a} needs a value");
-                std::process::exit(2);
-            };
+            let v = args
+                .get(i + 1)
+                .ok_or_else(|| format!("{a} needs a value"))?;
             out.push((a.clone(), Some(v.clone())));
             i += 2;
         } else {
-            eprintln!(
-                "error: unknown option {a:?}; allowed: {}",
-                allowed
-                    .iter()
-                    .chain(flags)
-                    .copied()
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-            std::process::exit(2);
+            let all: Vec<&str> = allowed.iter().chain(flags).copied().collect();
+            return Err(format!("unknown option {a:?}; allowed: {}", all.join(", ")));
         }
     }
     Ok(out)
@@ -740,24 +744,12 @@ fn check_study_args(task: &str, args: &[String]) -> std::result::Result<(), Stri
     } else {
         (&["--out", "--threads"], &["--quick"])
     };
-    let mut i = 0;
-    while i < args.len() {
-        let a = args[i].as_str();
-        if flags.contains(&a) {
-            i += 1;
-            continue;
+    for (key, value) in parse_options(args, allowed, flags)? {
+        if let (Some(v), true) = (&value, key != "--out") {
+            if !matches!(v.parse::<u32>(), Ok(n) if n >= 1) {
+                return Err(format!("{key} {v:?}: must be a whole number, at least 1"));
+            }
         }
-        if !allowed.contains(&a) {
-            let all: Vec<&str> = allowed.iter().chain(flags).copied().collect();
-            return Err(format!("unknown option {a:?}; allowed: {}", all.join(", ")));
-        }
-        let value = args
-            .get(i + 1)
-            .ok_or_else(|| format!("{a} needs a value"))?;
-        if a != "--out" && !matches!(value.parse::<u32>(), Ok(n) if n >= 1) {
-            return Err(format!("{a} {value:?}: must be a whole number, at least 1"));
-        }
-        i += 2;
     }
     Ok(())
 }

@@ -84,13 +84,9 @@ def _check_run(run: Any) -> int:
     return check_below_power("run", run, 32)
 
 
-class _DeicticEnv(gym.Env):
-    """What both environments share: seeding, the trial rules and the info dict."""
-
-    metadata = {"render_modes": ["ansi"], "render_fps": 4}
-    _KIND = ""
-    _TASK_KWARGS: dict[str, str] = {}
-    _OBS_MODES: tuple[str, ...] = ()
+class _NotCopyable:
+    """Refuses `copy.copy`, `copy.deepcopy` and `pickle` for the environments (single and
+    vector), whose state is in Rust."""
 
     def __copy__(self):
         """Refused: the environment's state is in Rust, and a shallow copy would share it while
@@ -105,6 +101,15 @@ class _DeicticEnv(gym.Env):
     def __reduce__(self):
         """Refused: an environment cannot be pickled (its state is in Rust)."""
         raise TypeError(f"{type(self).__name__} cannot be pickled: make a new one where needed")
+
+
+class _DeicticEnv(_NotCopyable, gym.Env):
+    """What both environments share: seeding, the trial rules and the info dict."""
+
+    metadata = {"render_modes": ["ansi"], "render_fps": 4}
+    _KIND = ""
+    _TASK_KWARGS: dict[str, str] = {}
+    _OBS_MODES: tuple[str, ...] = ()
 
     def __init__(self, config, obs_mode, render_mode, run, task, n_blocks=None):
         _check_choice("obs_mode", obs_mode, self._OBS_MODES)

@@ -14,7 +14,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from . import _deictic
-from ._envs import ResetNeeded
+from ._envs import ResetNeeded, _NotCopyable
 from ._config import (
     BLOCKS_TASK_KWARGS,
     CHAIN_TASK_KWARGS,
@@ -26,7 +26,7 @@ from ._config import (
 )
 
 
-class VectorEnv(gym.vector.VectorEnv):
+class VectorEnv(_NotCopyable, gym.vector.VectorEnv):
     """N environments of one task, stepped in Rust.
 
     Arguments: `num_envs`; `task` "blocks" (default) or "chain"; `config` and the task keyword
@@ -41,20 +41,6 @@ class VectorEnv(gym.vector.VectorEnv):
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
-
-    def __copy__(self):
-        """Refused: the environment's state is in Rust, and a shallow copy would share it while
-        keeping its own trial flags, so either could step on after the other's trial ended.
-        Make a new environment instead (the same config and seed give the same trials)."""
-        raise TypeError(f"{type(self).__name__} cannot be copied: make a new one")
-
-    def __deepcopy__(self, memo):
-        """Refused, as `__copy__` (the state in Rust cannot be duplicated)."""
-        raise TypeError(f"{type(self).__name__} cannot be copied: make a new one")
-
-    def __reduce__(self):
-        """Refused: an environment cannot be pickled (its state is in Rust)."""
-        raise TypeError(f"{type(self).__name__} cannot be pickled: make a new one where needed")
 
     def __init__(
         self,
